@@ -1,0 +1,571 @@
+//! One FMU instance: the FMI 2.0 Co-Simulation state machine around a [`Model`], in safe Rust.
+//!
+//! Every refusal is a [`Refusal`] with the status to return and a reason to log. A call that is
+//! refused has no effect, so the instance stays usable; a model failure inside `doStep` puts the
+//! instance in the error state, as the standard prescribes.
+
+use std::ffi::CString;
+
+use model_api::{Access, BaseType, Causality, Model, ModelEnv, ModelError, Variability, Variable};
+use serde::{Deserialize, Serialize};
+
+use crate::logger::{Category, Logger};
+use crate::types::{self, Status};
+
+/// The states of the FMI 2.0 CS state machine that a synchronous slave can be in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Phase {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+    Fatal,
+}
+
+impl Phase {
+    const fn bit(self) -> u16 {
+        1 << (self as u16)
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Instantiated => "instantiated",
+            Phase::InitializationMode => "initializationMode",
+            Phase::StepComplete => "stepComplete",
+            Phase::StepFailed => "stepFailed",
+            Phase::StepCanceled => "stepCanceled",
+            Phase::Terminated => "terminated",
+            Phase::Error => "error",
+            Phase::Fatal => "fatal",
+        }
+    }
+}
+
+/// A set of phases in which a function may be called (the standard's table, per function).
+#[derive(Debug, Clone, Copy)]
+pub struct Allowed(u16);
+
+const fn set(phases: &[Phase]) -> Allowed {
+    let mut bits = 0;
+    let mut i = 0;
+    while i < phases.len() {
+        bits |= phases[i].bit();
+        i += 1;
+    }
+    Allowed(bits)
+}
+
+use Phase::*;
+
+/// Every state but fatal: free, reset, logging, FMU state handling.
+pub const ANY_BUT_FATAL: Allowed = set(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+]);
+pub const SETUP: Allowed = set(&[Instantiated]);
+pub const EXIT_INIT: Allowed = set(&[InitializationMode]);
+pub const TERMINATE: Allowed = set(&[StepComplete, StepFailed]);
+pub const GET: Allowed = set(&[InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+pub const SET: Allowed = set(&[Instantiated, InitializationMode, StepComplete]);
+pub const DO_STEP: Allowed = set(&[StepComplete]);
+pub const STATUS: Allowed = set(&[StepComplete, StepFailed, StepCanceled, Terminated]);
+pub const DERIVATIVES_IN: Allowed = set(&[Instantiated, InitializationMode, StepComplete]);
+pub const DERIVATIVES_OUT: Allowed = set(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+
+/// Why a call was refused: the status to return and the reason to log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Refusal {
+    pub status: Status,
+    pub message: String,
+}
+
+impl Refusal {
+    pub fn error(message: impl Into<String>) -> Self {
+        Self {
+            status: types::ERROR,
+            message: message.into(),
+        }
+    }
+}
+
+impl From<ModelError> for Refusal {
+    fn from(e: ModelError) -> Self {
+        Refusal::error(e.to_string())
+    }
+}
+
+pub type CallResult<T = ()> = Result<T, Refusal>;
+
+/// Simulation time kept as anchor + n * h, so that it does not drift over 10^8 steps; a change
+/// of step size re-anchors.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Clock {
+    pub start_s: f64,
+    pub stop_s: Option<f64>,
+    anchor_s: f64,
+    step_s: f64,
+    steps: u64,
+}
+
+impl Clock {
+    fn new(start_s: f64, stop_s: Option<f64>) -> Self {
+        Self {
+            start_s,
+            stop_s,
+            anchor_s: start_s,
+            step_s: 0.0,
+            steps: 0,
+        }
+    }
+
+    pub fn now(&self) -> f64 {
+        self.anchor_s + self.steps as f64 * self.step_s
+    }
+
+    fn advance(&mut self, step_s: f64) {
+        if step_s != self.step_s {
+            self.anchor_s = self.now();
+            self.steps = 0;
+            self.step_s = step_s;
+        }
+        self.steps += 1;
+    }
+}
+
+/// What an FMU state (fmi2FMUstate) holds: everything needed to continue bit-identically.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Snapshot<M> {
+    pub model: M,
+    pub phase: Phase,
+    pub clock: Clock,
+    pub outputs_stale: bool,
+}
+
+/// One instance of model `M` behind the C API.
+pub struct Instance<M: Model> {
+    pub(crate) logger: Logger,
+    pub(crate) phase: Phase,
+    pub(crate) model: M,
+    env: ModelEnv,
+    pub(crate) clock: Clock,
+    outputs_stale: bool,
+    /// Strings handed out by the last fmi2GetString; valid until the next call.
+    string_buffer: Vec<CString>,
+    pub(crate) guid: String,
+}
+
+impl<M: Model> std::fmt::Debug for Instance<M> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Instance")
+            .field("model", &M::info().model_identifier)
+            .field("phase", &self.phase)
+            .field("time", &self.clock.now())
+            .finish()
+    }
+}
+
+fn variable<M: Model>(vr: u32) -> CallResult<&'static Variable<M>> {
+    M::variables()
+        .get(vr as usize)
+        .ok_or_else(|| Refusal::error(format!("unknown value reference {vr}")))
+}
+
+fn check_type<M>(v: &Variable<M>, vr: u32, expected: BaseType) -> CallResult {
+    let actual = v.access.base_type();
+    if actual == expected {
+        Ok(())
+    } else {
+        Err(Refusal::error(format!(
+            "value reference {vr} ({}) is a {actual:?}, not a {expected:?}",
+            v.name
+        )))
+    }
+}
+
+impl<M: Model> Instance<M> {
+    pub fn new(logger: Logger, env: ModelEnv, guid: String) -> Self {
+        Self {
+            logger,
+            phase: Phase::Instantiated,
+            model: M::new(&env),
+            env,
+            clock: Clock::new(0.0, None),
+            outputs_stale: true,
+            string_buffer: Vec::new(),
+            guid,
+        }
+    }
+
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    pub fn time(&self) -> f64 {
+        self.clock.now()
+    }
+
+    /// Refuse a call made in a state where the standard does not allow it.
+    pub fn require(&self, allowed: Allowed) -> CallResult {
+        if self.phase == Phase::Fatal {
+            return Err(Refusal::error(
+                "the instance is in the fatal state; only fmi2FreeInstance may be called",
+            ));
+        }
+        if allowed.0 & self.phase.bit() == 0 {
+            return Err(Refusal::error(format!(
+                "may not be called in state {}",
+                self.phase.name()
+            )));
+        }
+        Ok(())
+    }
+
+    pub fn log(&self, status: Status, category: Category, message: &str) {
+        self.logger.log(status, category, message);
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> CallResult {
+        self.logger.set_debug_logging(on, categories)
+    }
+
+    pub fn setup_experiment(&mut self, start_s: f64, stop_s: Option<f64>) -> CallResult {
+        if !start_s.is_finite() {
+            return Err(Refusal::error(format!("startTime {start_s} is not finite")));
+        }
+        if let Some(stop) = stop_s
+            && !(stop.is_finite() && stop > start_s)
+        {
+            return Err(Refusal::error(format!(
+                "stopTime {stop} must be finite and greater than startTime {start_s}"
+            )));
+        }
+        self.clock = Clock::new(start_s, stop_s);
+        Ok(())
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> CallResult {
+        self.phase = Phase::InitializationMode;
+        self.outputs_stale = true;
+        self.logger.log(types::OK, Category::Events, "entered initialization mode");
+        Ok(())
+    }
+
+    /// Check every parameter against its bounds, then let the model compute its initial state.
+    fn initialize_model(&mut self) -> CallResult {
+        for v in M::variables() {
+            if !matches!(v.causality, Causality::Parameter) {
+                continue;
+            }
+            match v.access {
+                Access::Real { get, .. } => v.check_real(get(&self.model))?,
+                Access::Integer { get, .. } => v.check_integer(get(&self.model))?,
+                _ => {}
+            }
+        }
+        self.model.initialize(self.clock.start_s)?;
+        self.model.update_outputs();
+        self.outputs_stale = false;
+        Ok(())
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> CallResult {
+        self.initialize_model()?;
+        self.phase = Phase::StepComplete;
+        self.logger.log(
+            types::OK,
+            Category::Events,
+            &format!("initialized at t = {} s", self.clock.start_s),
+        );
+        Ok(())
+    }
+
+    pub fn terminate(&mut self) -> CallResult {
+        self.phase = Phase::Terminated;
+        Ok(())
+    }
+
+    pub fn reset(&mut self) -> CallResult {
+        self.model = M::new(&self.env);
+        self.clock = Clock::new(0.0, None);
+        self.phase = Phase::Instantiated;
+        self.outputs_stale = true;
+        self.logger.log(types::OK, Category::Events, "reset");
+        Ok(())
+    }
+
+    /// Bring lazily computed outputs up to date before a get.
+    fn refresh_outputs(&mut self) -> CallResult {
+        if !self.outputs_stale {
+            return Ok(());
+        }
+        match self.phase {
+            // In initialization mode the outputs follow from the parameters set so far.
+            Phase::InitializationMode => self.initialize_model(),
+            Phase::StepComplete | Phase::StepFailed => {
+                self.model.update_outputs();
+                self.outputs_stale = false;
+                Ok(())
+            }
+            _ => Ok(()),
+        }
+    }
+
+    fn read<T>(&mut self, vrs: &[u32], values: &mut [T], base: BaseType, get: impl Fn(&Variable<M>, &M) -> Option<T>) -> CallResult {
+        for &vr in vrs {
+            check_type(variable::<M>(vr)?, vr, base)?;
+        }
+        self.refresh_outputs()?;
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let v = variable::<M>(vr)?;
+            if let Some(x) = get(v, &self.model) {
+                *value = x;
+            }
+        }
+        Ok(())
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> CallResult {
+        self.read(vrs, values, BaseType::Real, |v, m| match v.access {
+            Access::Real { get, .. } => Some(get(m)),
+            _ => None,
+        })
+    }
+
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> CallResult {
+        self.read(vrs, values, BaseType::Integer, |v, m| match v.access {
+            Access::Integer { get, .. } => Some(get(m)),
+            _ => None,
+        })
+    }
+
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> CallResult {
+        self.read(vrs, values, BaseType::Boolean, |v, m| match v.access {
+            Access::Boolean { get, .. } => Some(i32::from(get(m))),
+            _ => None,
+        })
+    }
+
+    /// Strings are copied into a buffer owned by the instance and valid until the next call.
+    pub fn get_string(&mut self, vrs: &[u32]) -> CallResult<&[CString]> {
+        for &vr in vrs {
+            check_type(variable::<M>(vr)?, vr, BaseType::String)?;
+        }
+        self.refresh_outputs()?;
+        self.string_buffer.clear();
+        for &vr in vrs {
+            if let Access::String { get, .. } = variable::<M>(vr)?.access {
+                let text = get(&self.model).replace('\0', " ");
+                self.string_buffer
+                    .push(CString::new(text).map_err(|e| Refusal::error(e.to_string()))?);
+            }
+        }
+        Ok(&self.string_buffer)
+    }
+
+    /// Whether the environment may set this variable now (the standard's rules per state).
+    fn check_settable(&self, v: &Variable<M>, vr: u32) -> CallResult {
+        let name = v.name;
+        if v.variability == Variability::Constant || !v.access.is_settable() {
+            return Err(Refusal::error(format!(
+                "{name} (value reference {vr}) is a {} {}; it cannot be set",
+                variability_name(v.variability),
+                causality_name(v.causality)
+            )));
+        }
+        let allowed = match self.phase {
+            Phase::Instantiated | Phase::InitializationMode => v.has_start(),
+            Phase::StepComplete => {
+                v.causality == Causality::Input
+                    || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
+            }
+            _ => false,
+        };
+        if allowed {
+            Ok(())
+        } else {
+            Err(Refusal::error(format!(
+                "{name} (value reference {vr}) is a {} {} and may not be set in state {}",
+                variability_name(v.variability),
+                causality_name(v.causality),
+                self.phase.name()
+            )))
+        }
+    }
+
+    /// Validate every element first, then apply: a refused call changes nothing.
+    fn write<T: Copy>(
+        &mut self,
+        vrs: &[u32],
+        values: &[T],
+        base: BaseType,
+        check: impl Fn(&Variable<M>, T) -> CallResult,
+        apply: impl Fn(&Variable<M>, &mut M, T),
+    ) -> CallResult {
+        let after_init = self.phase == Phase::StepComplete;
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let v = variable::<M>(vr)?;
+            check_type(v, vr, base)?;
+            self.check_settable(v, vr)?;
+            // Tunable parameters changed during the run are checked now: no later
+            // initialization will look at them.
+            if after_init && v.causality == Causality::Parameter {
+                check(v, value)?;
+            }
+        }
+        for (&vr, &value) in vrs.iter().zip(values) {
+            apply(variable::<M>(vr)?, &mut self.model, value);
+        }
+        self.outputs_stale = true;
+        Ok(())
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        self.write(
+            vrs,
+            values,
+            BaseType::Real,
+            |v, x| Ok(v.check_real(x)?),
+            |v, m, x| {
+                if let Access::Real { set: Some(set), .. } = v.access {
+                    set(m, x);
+                }
+            },
+        )
+    }
+
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
+        self.write(
+            vrs,
+            values,
+            BaseType::Integer,
+            |v, x| Ok(v.check_integer(x)?),
+            |v, m, x| {
+                if let Access::Integer { set: Some(set), .. } = v.access {
+                    set(m, x);
+                }
+            },
+        )
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
+        self.write(
+            vrs,
+            values,
+            BaseType::Boolean,
+            |_, _| Ok(()),
+            |v, m, x| {
+                if let Access::Boolean { set: Some(set), .. } = v.access {
+                    set(m, x != types::FMI2_FALSE);
+                }
+            },
+        )
+    }
+
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> CallResult {
+        self.write(
+            vrs,
+            values,
+            BaseType::String,
+            |_, _| Ok(()),
+            |v, m, x| {
+                if let Access::String { set: Some(set), .. } = v.access {
+                    set(m, x);
+                }
+            },
+        )
+    }
+
+    pub fn do_step(&mut self, current_s: f64, step_s: f64) -> CallResult {
+        if !(step_s.is_finite() && step_s > 0.0) {
+            return Err(Refusal::error(format!(
+                "communicationStepSize {step_s} must be a positive finite number"
+            )));
+        }
+        let now = self.clock.now();
+        // A thousandth of a step: a master that accumulates t += h stays inside it for 1e8
+        // steps, a master that is a whole step off does not.
+        let tolerance = 1e-3 * step_s;
+        if !current_s.is_finite() || (current_s - now).abs() > tolerance {
+            return Err(Refusal::error(format!(
+                "currentCommunicationPoint {current_s} s is not the instance's time {now} s"
+            )));
+        }
+        if let Some(stop) = self.clock.stop_s
+            && now + step_s > stop + tolerance
+        {
+            return Err(Refusal::error(format!(
+                "a step of {step_s} s from {now} s would pass the stop time {stop} s"
+            )));
+        }
+        for v in M::variables() {
+            if v.causality != Causality::Input {
+                continue;
+            }
+            if let Access::Real { get, .. } = v.access {
+                let x = get(&self.model);
+                if !x.is_finite() {
+                    return Err(Refusal::error(format!(
+                        "input {} is {x} at t = {now} s; the step was not taken",
+                        v.name
+                    )));
+                }
+            }
+        }
+        self.refresh_outputs()?;
+        if let Err(e) = self.model.do_step(now, step_s) {
+            self.phase = Phase::Error;
+            return Err(e.into());
+        }
+        self.clock.advance(step_s);
+        self.outputs_stale = true;
+        Ok(())
+    }
+
+    pub fn snapshot(&self) -> Snapshot<M> {
+        Snapshot {
+            model: self.model.clone(),
+            phase: self.phase,
+            clock: self.clock,
+            outputs_stale: self.outputs_stale,
+        }
+    }
+
+    pub fn restore(&mut self, snapshot: &Snapshot<M>) {
+        self.model = snapshot.model.clone();
+        self.phase = snapshot.phase;
+        self.clock = snapshot.clock;
+        self.outputs_stale = snapshot.outputs_stale;
+    }
+}
+
+fn causality_name(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculated parameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local variable",
+    }
+}
+
+fn variability_name(v: Variability) -> &'static str {
+    match v {
+        Variability::Constant => "constant",
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}

@@ -1,0 +1,503 @@
+//! The contract between a pure-Rust simulation model and the FMI layer.
+//!
+//! A model declares its variables once, in a table of [`Variable`]s that carry the name, the
+//! unit, the bounds and the accessors. The FMI export layer serves `fmi2Get*`/`fmi2Set*` from that
+//! table and the modelDescription generator writes the XML from it, so the two cannot disagree.
+//! Value references are the positions in the table: they are never written by hand.
+
+use std::path::PathBuf;
+
+use serde::{Serialize, de::DeserializeOwned};
+
+pub mod units;
+
+/// FMI 2.0 causality of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+}
+
+/// FMI 2.0 variability of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// FMI 2.0 `initial` attribute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+/// The FMI base type of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+/// Typed accessors of one variable. `set` is `None` for variables the environment may not set.
+pub enum Access<M> {
+    Real {
+        get: fn(&M) -> f64,
+        set: Option<fn(&mut M, f64)>,
+        start: f64,
+    },
+    Integer {
+        get: fn(&M) -> i32,
+        set: Option<fn(&mut M, i32)>,
+        start: i32,
+    },
+    Boolean {
+        get: fn(&M) -> bool,
+        set: Option<fn(&mut M, bool)>,
+        start: bool,
+    },
+    String {
+        get: fn(&M) -> &str,
+        set: Option<fn(&mut M, &str)>,
+        start: &'static str,
+    },
+}
+
+impl<M> std::fmt::Debug for Access<M> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Access::Real { start, .. } => write!(f, "Real(start={start})"),
+            Access::Integer { start, .. } => write!(f, "Integer(start={start})"),
+            Access::Boolean { start, .. } => write!(f, "Boolean(start={start})"),
+            Access::String { start, .. } => write!(f, "String(start={start:?})"),
+        }
+    }
+}
+
+impl<M> Access<M> {
+    pub const fn base_type(&self) -> BaseType {
+        match self {
+            Access::Real { .. } => BaseType::Real,
+            Access::Integer { .. } => BaseType::Integer,
+            Access::Boolean { .. } => BaseType::Boolean,
+            Access::String { .. } => BaseType::String,
+        }
+    }
+
+    pub const fn is_settable(&self) -> bool {
+        match self {
+            Access::Real { set, .. } => set.is_some(),
+            Access::Integer { set, .. } => set.is_some(),
+            Access::Boolean { set, .. } => set.is_some(),
+            Access::String { set, .. } => set.is_some(),
+        }
+    }
+}
+
+/// One entry of a model's variable table.
+#[derive(Debug)]
+pub struct Variable<M> {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub unit: Option<&'static str>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// `min` is exclusive: the value must be strictly greater (masses, stiffness, time constants).
+    pub min_exclusive: bool,
+    /// For outputs: the names of the inputs this output depends on directly (feedthrough).
+    pub depends_on: &'static [&'static str],
+    pub access: Access<M>,
+}
+
+impl<M> Variable<M> {
+    /// A fixed real parameter with a start value.
+    pub const fn parameter(
+        name: &'static str,
+        unit: &'static str,
+        start: f64,
+        get: fn(&M) -> f64,
+        set: fn(&mut M, f64),
+    ) -> Self {
+        Self::base(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Access::Real {
+                get,
+                set: Some(set),
+                start,
+            },
+        )
+        .unit(unit)
+    }
+
+    /// A fixed integer parameter (selectors such as the actuator type).
+    pub const fn integer_parameter(
+        name: &'static str,
+        start: i32,
+        get: fn(&M) -> i32,
+        set: fn(&mut M, i32),
+    ) -> Self {
+        Self::base(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Access::Integer {
+                get,
+                set: Some(set),
+                start,
+            },
+        )
+    }
+
+    /// A fixed boolean parameter (switches).
+    pub const fn boolean_parameter(
+        name: &'static str,
+        start: bool,
+        get: fn(&M) -> bool,
+        set: fn(&mut M, bool),
+    ) -> Self {
+        Self::base(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Access::Boolean {
+                get,
+                set: Some(set),
+                start,
+            },
+        )
+    }
+
+    /// A fixed string parameter (file paths).
+    pub const fn string_parameter(
+        name: &'static str,
+        start: &'static str,
+        get: fn(&M) -> &str,
+        set: fn(&mut M, &str),
+    ) -> Self {
+        Self::base(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Access::String {
+                get,
+                set: Some(set),
+                start,
+            },
+        )
+    }
+
+    /// A continuous real input with a start value.
+    pub const fn input(
+        name: &'static str,
+        unit: &'static str,
+        start: f64,
+        get: fn(&M) -> f64,
+        set: fn(&mut M, f64),
+    ) -> Self {
+        Self::base(
+            name,
+            Causality::Input,
+            Variability::Continuous,
+            Access::Real {
+                get,
+                set: Some(set),
+                start,
+            },
+        )
+        .unit(unit)
+    }
+
+    /// A continuous real output (initial = calculated).
+    pub const fn output(name: &'static str, unit: &'static str, get: fn(&M) -> f64) -> Self {
+        Self::base(
+            name,
+            Causality::Output,
+            Variability::Continuous,
+            Access::Real {
+                get,
+                set: None,
+                start: 0.0,
+            },
+        )
+        .unit(unit)
+    }
+
+    /// A discrete integer output (counters).
+    pub const fn integer_output(name: &'static str, get: fn(&M) -> i32) -> Self {
+        Self::base(
+            name,
+            Causality::Output,
+            Variability::Discrete,
+            Access::Integer {
+                get,
+                set: None,
+                start: 0,
+            },
+        )
+    }
+
+    /// A discrete boolean output (flags).
+    pub const fn boolean_output(name: &'static str, get: fn(&M) -> bool) -> Self {
+        Self::base(
+            name,
+            Causality::Output,
+            Variability::Discrete,
+            Access::Boolean {
+                get,
+                set: None,
+                start: false,
+            },
+        )
+    }
+
+    const fn base(
+        name: &'static str,
+        causality: Causality,
+        variability: Variability,
+        access: Access<M>,
+    ) -> Self {
+        Self {
+            name,
+            description: "",
+            causality,
+            variability,
+            unit: None,
+            min: None,
+            max: None,
+            min_exclusive: false,
+            depends_on: &[],
+            access,
+        }
+    }
+
+    pub const fn describe(mut self, description: &'static str) -> Self {
+        self.description = description;
+        self
+    }
+
+    pub const fn unit(mut self, unit: &'static str) -> Self {
+        self.unit = if unit.is_empty() { None } else { Some(unit) };
+        self
+    }
+
+    pub const fn min(mut self, min: f64) -> Self {
+        self.min = Some(min);
+        self
+    }
+
+    pub const fn max(mut self, max: f64) -> Self {
+        self.max = Some(max);
+        self
+    }
+
+    pub const fn range(self, min: f64, max: f64) -> Self {
+        self.min(min).max(max)
+    }
+
+    /// The value must be strictly positive: written as min="0", enforced as > 0.
+    pub const fn positive(mut self) -> Self {
+        self.min = Some(0.0);
+        self.min_exclusive = true;
+        self
+    }
+
+    pub const fn tunable(mut self) -> Self {
+        self.variability = Variability::Tunable;
+        self
+    }
+
+    pub const fn local(mut self) -> Self {
+        self.causality = Causality::Local;
+        self
+    }
+
+    pub const fn depends_on(mut self, inputs: &'static [&'static str]) -> Self {
+        self.depends_on = inputs;
+        self
+    }
+
+    /// The FMI `initial` attribute that the standard's table implies for this
+    /// causality/variability pair (the default choice where several are allowed).
+    pub const fn initial(&self) -> Option<Initial> {
+        match (self.causality, self.variability) {
+            (Causality::Input, _) => None,
+            (Causality::Parameter, _) => Some(Initial::Exact),
+            (_, Variability::Constant) => Some(Initial::Exact),
+            (Causality::CalculatedParameter, _) => Some(Initial::Calculated),
+            (Causality::Output, _) | (Causality::Local, _) => Some(Initial::Calculated),
+        }
+    }
+
+    /// Whether a start value is written for this variable (inputs, parameters, constants).
+    pub const fn has_start(&self) -> bool {
+        !matches!(self.initial(), Some(Initial::Calculated))
+    }
+
+    /// Check a real value against this variable's bounds; the error names the variable.
+    pub fn check_real(&self, value: f64) -> Result<(), ModelError> {
+        let refuse = |reason: String| ModelError::InvalidParameter {
+            name: self.name.to_string(),
+            reason,
+        };
+        if !value.is_finite() {
+            return Err(refuse(format!("{value} is not a finite number")));
+        }
+        if let Some(min) = self.min {
+            if self.min_exclusive && value <= min {
+                return Err(refuse(format!("{value} must be greater than {min}")));
+            }
+            if value < min {
+                return Err(refuse(format!("{value} is below the minimum {min}")));
+            }
+        }
+        if let Some(max) = self.max
+            && value > max
+        {
+            return Err(refuse(format!("{value} is above the maximum {max}")));
+        }
+        Ok(())
+    }
+
+    /// Check an integer value against this variable's bounds.
+    pub fn check_integer(&self, value: i32) -> Result<(), ModelError> {
+        self.check_real(f64::from(value))
+    }
+}
+
+/// FMI DefaultExperiment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time_s: f64,
+    pub stop_time_s: f64,
+    pub step_size_s: f64,
+}
+
+/// What the modelDescription says about a model apart from its variables.
+#[derive(Debug)]
+pub struct ModelInfo {
+    pub model_identifier: &'static str,
+    pub model_name: &'static str,
+    pub description: &'static str,
+    pub version: &'static str,
+    pub default_experiment: DefaultExperiment,
+    /// Resource files the packager copies into `resources/` (paths relative to the workspace).
+    pub resources: &'static [&'static str],
+}
+
+/// Log categories every FMU of this project offers.
+pub const LOG_CATEGORIES: &[(&str, &str)] = &[
+    ("logEvents", "Events: initialization, resets, estimator covariance resets"),
+    ("logStatusWarning", "Calls that returned fmi2Warning"),
+    ("logStatusError", "Calls that returned fmi2Error, with the reason"),
+    ("logStatusFatal", "Calls that returned fmi2Fatal, with the reason"),
+    ("logCalls", "Every FMI call"),
+];
+
+/// Where a model finds its environment.
+#[derive(Debug, Clone, Default)]
+pub struct ModelEnv {
+    /// The unpacked `resources/` folder, if the importer gave one.
+    pub resource_dir: Option<PathBuf>,
+}
+
+/// Why a model refused something. Each variant names what was wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    #[error("parameter {name}: {reason}")]
+    InvalidParameter { name: String, reason: String },
+    #[error("input {name}: {reason}")]
+    InvalidInput { name: String, reason: String },
+    #[error("file {path}: {reason}")]
+    Resource { path: String, reason: String },
+    #[error("numerical failure at t = {time_s} s: {reason}")]
+    Numerical { time_s: f64, reason: String },
+}
+
+/// A pure-Rust co-simulation model: what the FMI layer needs and nothing about FMI.
+///
+/// Call order, mirrored from FMI 2.0 CS: `new` -> parameter sets -> `initialize` (may be called
+/// again while in initialization mode, so it must depend on parameters only) -> repeated
+/// (input sets, `update_outputs`, `do_step`).
+pub trait Model: Clone + Serialize + DeserializeOwned + 'static {
+    /// The model's identity and default experiment.
+    fn info() -> &'static ModelInfo;
+    /// The variable table; value reference = position.
+    fn variables() -> &'static [Variable<Self>];
+    /// A model with every variable at its start value.
+    fn new(env: &ModelEnv) -> Self;
+    /// Validate parameters beyond their bounds and compute the initial state from them.
+    fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError>;
+    /// Recompute the outputs that depend directly on inputs (called lazily after input sets).
+    fn update_outputs(&mut self) {}
+    /// Advance from `time_s` to `time_s + step_s` with the inputs held.
+    fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError>;
+}
+
+/// Look a variable up by name.
+pub fn variable_index<M>(variables: &[Variable<M>], name: &str) -> Option<usize> {
+    variables.iter().position(|v| v.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Dummy {
+        mass_kg: f64,
+    }
+
+    type V = Variable<Dummy>;
+
+    fn mass() -> V {
+        V::parameter("M", "kg", 1.0, |m| m.mass_kg, |m, v| m.mass_kg = v).positive()
+    }
+
+    #[test]
+    fn positive_bound_is_exclusive() {
+        let v = mass();
+        assert!(v.check_real(1e-9).is_ok());
+        let err = v.check_real(0.0).unwrap_err();
+        assert!(err.to_string().contains("parameter M"), "{err}");
+        assert!(v.check_real(f64::NAN).is_err());
+        assert!(v.check_real(-1.0).is_err());
+    }
+
+    #[test]
+    fn initial_follows_causality() {
+        let p = mass();
+        assert_eq!(p.initial(), Some(Initial::Exact));
+        assert!(p.has_start());
+        let o = V::output("y", "N", |m| m.mass_kg);
+        assert_eq!(o.initial(), Some(Initial::Calculated));
+        assert!(!o.has_start());
+        let i = V::input("u", "V", 0.0, |m| m.mass_kg, |m, v| m.mass_kg = v);
+        assert_eq!(i.initial(), None);
+        assert!(i.has_start());
+    }
+
+    #[test]
+    fn accessors_read_and_write() {
+        let v = mass();
+        let mut d = Dummy { mass_kg: 2.0 };
+        if let Access::Real { get, set, .. } = v.access {
+            assert_eq!(get(&d), 2.0);
+            set.unwrap()(&mut d, 3.0);
+            assert_eq!(d.mass_kg, 3.0);
+        } else {
+            panic!("mass is a real");
+        }
+    }
+}

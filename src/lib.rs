@@ -1,0 +1,1 @@
+//! Root package: holds the workspace integration tests (`tests/`) and benchmarks (`benches/`).
