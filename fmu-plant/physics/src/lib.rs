@@ -1,0 +1,10 @@
+//! Physics of the fatigue testing machines: actuators with their inner loops, the specimen
+//! mechanics of the paper's Eq. 1-7, the C(T) specimen and K_sp(t), and the integrators.
+//! Pure Rust: the FMUs export these models through `fmi2-export`.
+
+pub mod hydraulic;
+pub mod linalg;
+pub mod mechanics;
+pub mod specimen;
+
+pub use hydraulic::HydraulicPlant;

@@ -1,0 +1,416 @@
+//! The servo-hydraulic machine: servo-valve spool, load pressure with oil compressibility,
+//! cylinder force F_H = A P_L, and the specimen mechanics of Eq. 6.
+//!
+//! States x = [x_v (V, spool position in command units), F_H (N), z (m), z' (m/s)]:
+//!
+//! ```text
+//! tau_v x_v' + x_v = u
+//! (V_t / 4 beta) P_L' = Q_L - A z' - C_tl P_L,   Q_L = K_q x_v [sqrt(1 - sign(x_v) P_L / P_s)]
+//! M_sp z'' + B_sp z' + K_sp z = F_H - M_sp g,     F_H = A P_L,  y = K_sp z
+//! ```
+//!
+//! With a stiff oil column (4 beta A^2 / V_t >> K_sp) and K_q = K A this reduces to Eq. 9,
+//! tau y'' + y' = K K_sp u with tau = tau_v. The linear flow law is stepped exactly (matrix
+//! exponential over the step, refreshed as K_sp changes); the square-root law with RK4 substeps.
+
+use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Variable};
+use serde::{Deserialize, Serialize};
+
+use crate::linalg::{Discrete, rk4};
+use crate::mechanics::SpecimenParams;
+use crate::specimen::StiffnessProfile;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HydraulicParams {
+    pub valve_time_constant_s: f64,
+    /// K = K_q / A, the cylinder velocity per volt of command.
+    pub velocity_gain_m_per_s_v: f64,
+    pub piston_area_m2: f64,
+    pub supply_pressure_pa: f64,
+    pub oil_volume_m3: f64,
+    pub bulk_modulus_pa: f64,
+    pub leakage_m3_per_s_pa: f64,
+    pub square_root_flow: bool,
+    pub max_substep_s: f64,
+}
+
+impl Default for HydraulicParams {
+    fn default() -> Self {
+        Self {
+            valve_time_constant_s: 0.01,
+            velocity_gain_m_per_s_v: 1.0 / 5000.0,
+            piston_area_m2: 1.2e-3,
+            supply_pressure_pa: 21e6,
+            oil_volume_m3: 2e-5,
+            bulk_modulus_pa: 1.4e9,
+            leakage_m3_per_s_pa: 0.0,
+            square_root_flow: false,
+            max_substep_s: 2e-5,
+        }
+    }
+}
+
+impl HydraulicParams {
+    /// K_q = K A, the valve flow gain in m^3/(s V).
+    pub fn flow_gain(&self) -> f64 {
+        self.velocity_gain_m_per_s_v * self.piston_area_m2
+    }
+
+    /// 4 beta A / V_t: force rate per unit of net flow, N/m^3.
+    fn force_per_volume(&self) -> f64 {
+        4.0 * self.bulk_modulus_pa * self.piston_area_m2 / self.oil_volume_m3
+    }
+
+    /// The oil column's stiffness 4 beta A^2 / V_t in N/m.
+    pub fn oil_stiffness_n_per_m(&self) -> f64 {
+        self.force_per_volume() * self.piston_area_m2
+    }
+}
+
+/// Index of each state in the state vector.
+const XV: usize = 0;
+const FH: usize = 1;
+const Z: usize = 2;
+const ZD: usize = 3;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct HydraulicPlant {
+    pub hydraulic: HydraulicParams,
+    pub specimen: SpecimenParams,
+    /// Input: servo-valve command in V.
+    pub u: f64,
+    state: [f64; 4],
+    profile: Option<StiffnessProfile>,
+    start_time_s: f64,
+    stiffness_n_per_m: f64,
+    crack_length_m: f64,
+    /// The discretization in use and the (K_sp, h) it was built for.
+    cache: Option<(f64, f64, Discrete<4, 2>)>,
+}
+
+static INFO: ModelInfo = ModelInfo {
+    model_identifier: "plant_hydraulic",
+    model_name: "Servo-hydraulic fatigue testing machine",
+    description: "Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H",
+    version: env!("CARGO_PKG_VERSION"),
+    default_experiment: DefaultExperiment {
+        start_time_s: 0.0,
+        stop_time_s: 200.0,
+        step_size_s: 1e-3,
+    },
+    resources: &[],
+};
+
+type V = Variable<HydraulicPlant>;
+
+static VARIABLES: &[V] = &crate::plant_variables!(V;
+    V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Servo-valve command"),
+    V::output("y", "N", |m| m.force_n()).describe("Specimen force measured by the load cell, y = K_sp z"),
+    V::output("mu", "N", |m| m.state[FH]).describe("Hydraulic force F_H = A P_L from the chamber pressures"),
+    V::output("z", "m", |m| m.state[Z]).describe("Actuator displacement (LVDT)"),
+    V::output("K_sp", "N/m", |m| m.stiffness_n_per_m).describe("True specimen stiffness, for evaluation only"),
+    V::output("crack_length", "m", |m| m.crack_length_m).describe("Crack length a of the stiffness profile (0 for a constant K_sp)"),
+    V::output("P_L", "Pa", |m| m.state[FH] / m.hydraulic.piston_area_m2).describe("Load pressure P_a - P_b"),
+    V::output("x_v", "V", |m| m.state[XV]).describe("Servo-valve spool position in command units"),
+    V::output("z_dot", "m/s", |m| m.state[ZD]).describe("Actuator velocity"),
+    V::parameter("tau_v", "s", 0.01, |m| m.hydraulic.valve_time_constant_s, |m, v| m.hydraulic.valve_time_constant_s = v)
+        .positive()
+        .describe("Servo-valve time constant; equals the tau of Eq. 9"),
+    V::parameter("K", "m/(s.V)", 1.0 / 5000.0, |m| m.hydraulic.velocity_gain_m_per_s_v, |m, v| m.hydraulic.velocity_gain_m_per_s_v = v)
+        .positive()
+        .describe("Velocity gain K = K_q / A of valve and cylinder (Eq. 9)"),
+    V::parameter("A", "m2", 1.2e-3, |m| m.hydraulic.piston_area_m2, |m, v| m.hydraulic.piston_area_m2 = v)
+        .positive()
+        .describe("Effective piston area"),
+    V::parameter("P_s", "Pa", 21e6, |m| m.hydraulic.supply_pressure_pa, |m, v| m.hydraulic.supply_pressure_pa = v)
+        .positive()
+        .describe("Supply pressure (square-root flow law and the preload check)"),
+    V::parameter("V_t", "m3", 2e-5, |m| m.hydraulic.oil_volume_m3, |m, v| m.hydraulic.oil_volume_m3 = v)
+        .positive()
+        .describe("Total compressed oil volume of both chambers"),
+    V::parameter("beta", "Pa", 1.4e9, |m| m.hydraulic.bulk_modulus_pa, |m, v| m.hydraulic.bulk_modulus_pa = v)
+        .positive()
+        .describe("Effective bulk modulus of the oil"),
+    V::parameter("C_tl", "m3/(s.Pa)", 0.0, |m| m.hydraulic.leakage_m3_per_s_pa, |m, v| m.hydraulic.leakage_m3_per_s_pa = v)
+        .min(0.0)
+        .describe("Total leakage coefficient across the piston"),
+    V::boolean_parameter("sqrt_flow", false, |m| m.hydraulic.square_root_flow, |m, v| m.hydraulic.square_root_flow = v)
+        .describe("Use the square-root flow law Q_L = K_q x_v sqrt(1 - sign(x_v) P_L/P_s) instead of Q_L = K_q x_v"),
+    V::parameter("max_substep", "s", 2e-5, |m| m.hydraulic.max_substep_s, |m, v| m.hydraulic.max_substep_s = v)
+        .positive()
+        .describe("Largest RK4 substep for the square-root flow law (the linear law is stepped exactly)"),
+);
+
+impl HydraulicPlant {
+    pub fn force_n(&self) -> f64 {
+        self.stiffness_n_per_m * self.state[Z]
+    }
+
+    pub fn stiffness_n_per_m(&self) -> f64 {
+        self.stiffness_n_per_m
+    }
+
+    pub fn hydraulic_force_n(&self) -> f64 {
+        self.state[FH]
+    }
+
+    fn cycles_at(&self, time_s: f64) -> f64 {
+        (time_s - self.start_time_s) * self.specimen.cycle_frequency_hz
+    }
+
+    fn stiffness_at(&self, time_s: f64) -> f64 {
+        match &self.profile {
+            Some(p) => p.stiffness_n_per_m(self.cycles_at(time_s)),
+            None => self.stiffness_n_per_m,
+        }
+    }
+
+    /// x' = A x + B [u, 1] for the linear flow law.
+    fn linear_system(&self, k_sp: f64) -> ([[f64; 4]; 4], [[f64; 2]; 4]) {
+        let h = &self.hydraulic;
+        let s = &self.specimen;
+        let c = h.force_per_volume();
+        let tau = h.valve_time_constant_s;
+        let m = s.moving_mass_kg;
+        let a = [
+            [-1.0 / tau, 0.0, 0.0, 0.0],
+            [c * h.flow_gain(), -c * h.leakage_m3_per_s_pa / h.piston_area_m2, 0.0, -c * h.piston_area_m2],
+            [0.0, 0.0, 0.0, 1.0],
+            [0.0, 1.0 / m, -k_sp / m, -s.damping_n_s_per_m / m],
+        ];
+        let b = [[1.0 / tau, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, -s.gravity_m_per_s2]];
+        (a, b)
+    }
+
+    /// The nonlinear right-hand side (square-root flow law).
+    fn derivatives(&self, x: &[f64; 4], u: f64, k_sp: f64) -> [f64; 4] {
+        let h = &self.hydraulic;
+        let s = &self.specimen;
+        let p_l = x[FH] / h.piston_area_m2;
+        let ratio = 1.0 - x[XV].signum() * p_l / h.supply_pressure_pa;
+        let flow = h.flow_gain() * x[XV] * ratio.max(0.0).sqrt();
+        let net = flow - h.piston_area_m2 * x[ZD] - h.leakage_m3_per_s_pa * p_l;
+        [
+            (u - x[XV]) / h.valve_time_constant_s,
+            h.force_per_volume() * net,
+            x[ZD],
+            (x[FH] - s.damping_n_s_per_m * x[ZD] - k_sp * x[Z]) / s.moving_mass_kg - s.gravity_m_per_s2,
+        ]
+    }
+
+    fn numerical(time_s: f64, reason: &str) -> ModelError {
+        ModelError::Numerical {
+            time_s,
+            reason: reason.to_string(),
+        }
+    }
+}
+
+impl Model for HydraulicPlant {
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
+
+    fn variables() -> &'static [Variable<Self>] {
+        VARIABLES
+    }
+
+    fn new(_env: &ModelEnv) -> Self {
+        let specimen = SpecimenParams::default();
+        let mut plant = Self {
+            hydraulic: HydraulicParams::default(),
+            specimen,
+            u: 0.0,
+            state: [0.0; 4],
+            profile: None,
+            start_time_s: 0.0,
+            stiffness_n_per_m: 0.0,
+            crack_length_m: 0.0,
+            cache: None,
+        };
+        // Outputs are meaningful before initialization: the default equilibrium.
+        let _ = plant.initialize(0.0);
+        plant
+    }
+
+    fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
+        let profile = self.specimen.stiffness_profile()?;
+        self.start_time_s = start_time_s;
+        self.profile = Some(profile);
+        let k_sp = profile.stiffness_n_per_m(0.0);
+        self.stiffness_n_per_m = k_sp;
+        self.crack_length_m = profile.crack_length_m(0.0);
+        let h = &self.hydraulic;
+        // At rest in equilibrium with the preload: K z0 = y0, F_H0 = y0 + M g.
+        let force0 = self.specimen.preload_n + self.specimen.weight_n();
+        let p_l0 = force0 / h.piston_area_m2;
+        if p_l0.abs() >= h.supply_pressure_pa {
+            return Err(ModelError::InvalidParameter {
+                name: "y_start".into(),
+                reason: format!(
+                    "holding {force0:.1} N needs a load pressure of {:.3} MPa, above the supply pressure P_s = {:.3} MPa",
+                    p_l0 / 1e6,
+                    h.supply_pressure_pa / 1e6
+                ),
+            });
+        }
+        let flow_factor = if h.square_root_flow {
+            (1.0 - p_l0.abs() / h.supply_pressure_pa).sqrt()
+        } else {
+            1.0
+        };
+        let spool0 = h.leakage_m3_per_s_pa * p_l0 / (h.flow_gain() * flow_factor);
+        self.state = [spool0, force0, self.specimen.preload_n / k_sp, 0.0];
+        self.cache = None;
+        Ok(())
+    }
+
+    fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
+        let k_mid = self.stiffness_at(time_s + 0.5 * step_s);
+        if self.hydraulic.square_root_flow {
+            let n = (step_s / self.hydraulic.max_substep_s).ceil().max(1.0) as usize;
+            let dt = step_s / n as f64;
+            let u = self.u;
+            let mut x = self.state;
+            for _ in 0..n {
+                x = rk4(&x, dt, |x| self.derivatives(x, u, k_mid));
+            }
+            self.state = x;
+        } else {
+            let fresh = match self.cache {
+                Some((k, h, _)) => k != k_mid || h != step_s,
+                None => true,
+            };
+            if fresh {
+                let (a, b) = self.linear_system(k_mid);
+                let d = Discrete::zoh::<6>(&a, &b, step_s)
+                    .ok_or_else(|| Self::numerical(time_s, "the step's matrix exponential failed"))?;
+                self.cache = Some((k_mid, step_s, d));
+            }
+            if let Some((_, _, d)) = &self.cache {
+                self.state = d.step(&self.state, &[self.u, 1.0]);
+            }
+        }
+        let end = time_s + step_s;
+        self.stiffness_n_per_m = self.stiffness_at(end);
+        if let Some(p) = &self.profile {
+            self.crack_length_m = p.crack_length_m(self.cycles_at(end));
+        }
+        if self.state.iter().any(|x| !x.is_finite()) {
+            return Err(Self::numerical(end, "the plant state is no longer finite"));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plant() -> HydraulicPlant {
+        let mut p = HydraulicPlant::new(&ModelEnv::default());
+        p.specimen.profile = crate::mechanics::PROFILE_CONSTANT;
+        p.initialize(0.0).unwrap();
+        p
+    }
+
+    #[test]
+    fn starts_at_rest_in_equilibrium_with_the_preload() {
+        let mut p = plant();
+        assert!((p.force_n() - 5000.0).abs() < 1e-9);
+        for n in 0..1000 {
+            p.do_step(f64::from(n) * 1e-3, 1e-3).unwrap();
+        }
+        assert!((p.force_n() - 5000.0).abs() < 1e-6, "{}", p.force_n());
+    }
+
+    #[test]
+    fn small_signal_response_reduces_to_eq_9() {
+        // Step response of u: Eq. 9 gives y(t) - y0 = K K_sp_eff u (t - tau (1 - e^(-t/tau))),
+        // with K_sp_eff = K_sp k_oil / (K_sp + k_oil) for the finite oil stiffness.
+        let mut p = plant();
+        let k_sp = p.stiffness_n_per_m();
+        let k_oil = p.hydraulic.oil_stiffness_n_per_m();
+        let u = 0.5;
+        p.u = u;
+        let h = 1e-3;
+        let tau = 0.01;
+        let mut worst: f64 = 0.0;
+        for n in 0..200 {
+            p.do_step(f64::from(n) * h, h).unwrap();
+            let t = f64::from(n + 1) * h;
+            if t < 0.05 {
+                continue;
+            }
+            let eq9 = 2e-4 * k_sp * k_oil / (k_sp + k_oil) * u * (t - tau * (1.0 - (-t / tau).exp()));
+            worst = worst.max(((p.force_n() - 5000.0) - eq9).abs() / eq9.abs());
+        }
+        assert!(worst < 0.02, "relative deviation from Eq. 9: {worst}");
+    }
+
+    #[test]
+    fn rk4_substeps_agree_with_the_exact_step_for_the_linear_law() {
+        let mut exact = plant();
+        let mut rk = plant();
+        exact.u = 1.0;
+        rk.u = 1.0;
+        for n in 0..100 {
+            let t = f64::from(n) * 1e-3;
+            exact.do_step(t, 1e-3).unwrap();
+            let k = rk.stiffness_at(t);
+            let mut x = rk.state;
+            for _ in 0..100 {
+                x = rk4(&x, 1e-5, |x| {
+                    let (a, b) = rk.linear_system(k);
+                    let mut d = crate::linalg::mul_vec(&a, x);
+                    for i in 0..4 {
+                        d[i] += b[i][0] + b[i][1];
+                    }
+                    d
+                });
+            }
+            rk.state = x;
+        }
+        assert!((exact.force_n() - rk.force_n()).abs() < 1e-6 * exact.force_n().abs());
+    }
+
+    #[test]
+    fn square_root_law_lowers_the_flow_under_load() {
+        let mut lin = plant();
+        let mut sq = plant();
+        sq.hydraulic.square_root_flow = true;
+        sq.initialize(0.0).unwrap();
+        lin.u = 1.0;
+        sq.u = 1.0;
+        for n in 0..100 {
+            lin.do_step(f64::from(n) * 1e-3, 1e-3).unwrap();
+            sq.do_step(f64::from(n) * 1e-3, 1e-3).unwrap();
+        }
+        let rise_lin = lin.force_n() - 5000.0;
+        let rise_sq = sq.force_n() - 5000.0;
+        // Extending against a load pressure of about 4.3 MPa: sqrt(1 - 4.3/21) = 0.89.
+        let ratio = rise_sq / rise_lin;
+        assert!(ratio > 0.85 && ratio < 0.92, "{ratio}");
+    }
+
+    #[test]
+    fn stiffness_follows_the_paper_profile() {
+        let mut p = HydraulicPlant::new(&ModelEnv::default());
+        p.initialize(0.0).unwrap();
+        assert!((p.stiffness_n_per_m() - 3.5e7).abs() < 1.0);
+        let h = 1e-3;
+        for n in 0..200_000 {
+            p.do_step(f64::from(n) * h, h).unwrap();
+        }
+        assert!((p.stiffness_n_per_m() / 3.5e6 - 1.0).abs() < 1e-9);
+        assert!((p.crack_length_m - 0.87 * 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_unholdable_preload_is_refused_by_name() {
+        let mut p = plant();
+        p.specimen.preload_n = 30_000.0;
+        let e = p.initialize(0.0).unwrap_err();
+        assert!(e.to_string().contains("y_start"), "{e}");
+    }
+}
