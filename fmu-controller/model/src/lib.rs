@@ -1,0 +1,448 @@
+//! The fatigue-test force controller: reference generator (Eq. 8 with a smooth start), PD +
+//! feedforward law (Eq. 13) whose gain uses the on-line estimate of the specimen stiffness, and
+//! the estimator (Eq. 14-28 with the errata of SYSTEM.md section 4). Pure Rust; the FMU
+//! `fatigue_controller` exports it.
+//!
+//! Sampled-data behaviour: at each communication point t_n the output u_n follows from the
+//! inputs y_n, mu_n (direct feedthrough) and is held over the step; `do_step` then updates the
+//! estimator and filters with the inputs of t_n.
+
+pub mod estimator;
+pub mod reference;
+
+use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Variable};
+use serde::{Deserialize, Serialize};
+
+use estimator::{Estimator, EstimatorSettings, Regression};
+use reference::Reference;
+
+/// Values of the `actuator` parameter.
+pub const ACTUATOR_HYDRAULIC: i32 = 1;
+pub const ACTUATOR_DC_MOTOR: i32 = 2;
+pub const ACTUATOR_LINEAR_MOTOR: i32 = 3;
+
+/// Values of the `estimator_model` parameter.
+pub const MODEL_ACTUATOR_FORCE: i32 = 1;
+pub const MODEL_COMMAND_TO_FORCE: i32 = 2;
+
+/// Every parameter of the controller, SI units.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControllerParams {
+    pub frequency_hz: f64,
+    pub amplitude_n: f64,
+    pub mean_n: f64,
+    pub ramp_cycles: f64,
+    pub velocity_gain_m_per_s_v: f64,
+    pub tau_s: f64,
+    pub kappa_p_per_s: f64,
+    pub kappa_d: f64,
+    pub derivative_filter_s: f64,
+    pub u_max_v: f64,
+    pub actuator: i32,
+    pub moving_mass_kg: f64,
+    pub damping_n_s_per_m: f64,
+    pub gravity_m_per_s2: f64,
+    pub gear_ratio_rad_per_m: f64,
+    pub motor_inertia_kg_m2: f64,
+    pub motor_damping_n_m_s_per_rad: f64,
+    pub estimator_on: bool,
+    pub estimator_model: i32,
+    pub stiffness_nominal_n_per_m: f64,
+    pub stiffness_min_n_per_m: f64,
+    pub stiffness_max_n_per_m: f64,
+    pub lambda_rad_s: f64,
+    pub kappa: f64,
+    pub p0: f64,
+    pub reset_period_cycles: f64,
+    pub p_floor: f64,
+    pub forgetting_per_s: f64,
+    pub p_max: f64,
+}
+
+impl Default for ControllerParams {
+    fn default() -> Self {
+        Self {
+            frequency_hz: 1.0,
+            amplitude_n: 3000.0,
+            mean_n: 5000.0,
+            ramp_cycles: 3.0,
+            velocity_gain_m_per_s_v: 1.0 / 5000.0,
+            tau_s: 0.01,
+            kappa_p_per_s: 50.0,
+            kappa_d: 0.0,
+            derivative_filter_s: 2e-3,
+            u_max_v: 1000.0,
+            actuator: ACTUATOR_HYDRAULIC,
+            moving_mass_kg: 15.0,
+            damping_n_s_per_m: 2.0e3,
+            gravity_m_per_s2: 9.81,
+            gear_ratio_rad_per_m: 2.0 * std::f64::consts::PI / 5e-3 * 10.0,
+            motor_inertia_kg_m2: 1e-4,
+            motor_damping_n_m_s_per_rad: 1e-3,
+            estimator_on: true,
+            estimator_model: MODEL_ACTUATOR_FORCE,
+            stiffness_nominal_n_per_m: 0.9 * 3.5e7,
+            stiffness_min_n_per_m: 1e5,
+            stiffness_max_n_per_m: 1e9,
+            lambda_rad_s: 20.0,
+            kappa: 0.1,
+            p0: 1e14,
+            reset_period_cycles: 1.0,
+            p_floor: 0.0,
+            forgetting_per_s: 0.0,
+            p_max: 1e14,
+        }
+    }
+}
+
+impl ControllerParams {
+    /// The paper's mapping between theta and K_sp (Eq. 15-17, 26-28): K_sp = scale * theta.
+    /// For the DC motor J and B are exact (J = M/N^2 + J_m, B = B_sp/N^2 + B_m).
+    fn actuator_terms(&self) -> Result<(f64, f64), ModelError> {
+        let n = self.gear_ratio_rad_per_m;
+        match self.actuator {
+            ACTUATOR_HYDRAULIC | ACTUATOR_LINEAR_MOTOR => Ok((self.moving_mass_kg, self.damping_n_s_per_m / self.moving_mass_kg)),
+            ACTUATOR_DC_MOTOR => {
+                let j = self.moving_mass_kg / (n * n) + self.motor_inertia_kg_m2;
+                let b = self.damping_n_s_per_m / (n * n) + self.motor_damping_n_m_s_per_rad;
+                Ok((j * n * n, b / j))
+            }
+            other => Err(ModelError::InvalidParameter {
+                name: "actuator".into(),
+                reason: format!("{other} is not an actuator (1 = hydraulic, 2 = DC motor, 3 = linear motor)"),
+            }),
+        }
+    }
+
+    /// K_sp per unit of theta for the selected regression.
+    fn stiffness_per_theta(&self) -> Result<f64, ModelError> {
+        match self.estimator_model {
+            MODEL_ACTUATOR_FORCE => Ok(self.actuator_terms()?.0),
+            MODEL_COMMAND_TO_FORCE => Ok(1.0 / self.velocity_gain_m_per_s_v),
+            other => Err(ModelError::InvalidParameter {
+                name: "estimator_model".into(),
+                reason: format!("{other} is not a model (1 = actuator force, Eq. 14-21; 2 = command to force, Eq. 9)"),
+            }),
+        }
+    }
+
+    fn estimator_settings(&self) -> Result<(EstimatorSettings, f64), ModelError> {
+        let scale = self.stiffness_per_theta()?;
+        let regression = match self.estimator_model {
+            MODEL_COMMAND_TO_FORCE => Regression::CommandToForce { tau_s: self.tau_s },
+            _ => Regression::ActuatorForce {
+                a1_per_s: self.actuator_terms()?.1,
+            },
+        };
+        Ok((
+            EstimatorSettings {
+                regression,
+                lambda_rad_s: self.lambda_rad_s,
+                kappa: self.kappa,
+                p0: self.p0,
+                theta_min: self.stiffness_min_n_per_m / scale,
+                theta_max: self.stiffness_max_n_per_m / scale,
+                reset_period_s: self.reset_period_cycles / self.frequency_hz,
+                p_floor: self.p_floor,
+                forgetting_per_s: self.forgetting_per_s,
+                p_max: self.p_max,
+            },
+            scale,
+        ))
+    }
+
+    fn reference(&self) -> Reference {
+        Reference {
+            frequency_hz: self.frequency_hz,
+            amplitude_n: self.amplitude_n,
+            mean_n: self.mean_n,
+            ramp_cycles: self.ramp_cycles,
+        }
+    }
+
+    fn validate(&self) -> Result<(), ModelError> {
+        let refuse = |name: &str, reason: String| {
+            Err(ModelError::InvalidParameter {
+                name: name.into(),
+                reason,
+            })
+        };
+        if self.stiffness_max_n_per_m <= self.stiffness_min_n_per_m {
+            return refuse(
+                "K_sp_max",
+                format!(
+                    "{} must be greater than K_sp_min = {}",
+                    self.stiffness_max_n_per_m, self.stiffness_min_n_per_m
+                ),
+            );
+        }
+        if !(self.stiffness_min_n_per_m..=self.stiffness_max_n_per_m).contains(&self.stiffness_nominal_n_per_m) {
+            return refuse(
+                "K_sp_nom",
+                format!(
+                    "{} lies outside the projection bounds [K_sp_min, K_sp_max] = [{}, {}]",
+                    self.stiffness_nominal_n_per_m, self.stiffness_min_n_per_m, self.stiffness_max_n_per_m
+                ),
+            );
+        }
+        self.estimator_settings().map(|_| ())
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Controller {
+    pub params: ControllerParams,
+    /// Inputs: measured specimen force y (N) and actuator force/torque mu (N or N.m).
+    pub y: f64,
+    pub mu: f64,
+    estimator: Estimator,
+    stiffness_per_theta: f64,
+    start_time_s: f64,
+    time_s: f64,
+    /// Filtered backward difference of y: the rate estimate and the sample it was taken at.
+    rate_estimate_n_per_s: f64,
+    previous_force: Option<(f64, f64)>,
+    // Outputs at the current communication point.
+    u: f64,
+    y_ref: f64,
+    e0: f64,
+}
+
+static INFO: ModelInfo = ModelInfo {
+    model_identifier: "fatigue_controller",
+    model_name: "Fatigue test force controller",
+    description: "Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness",
+    version: env!("CARGO_PKG_VERSION"),
+    default_experiment: DefaultExperiment {
+        start_time_s: 0.0,
+        stop_time_s: 200.0,
+        step_size_s: 1e-3,
+    },
+    resources: &[],
+};
+
+type V = Variable<Controller>;
+
+static VARIABLES: &[V] = &[
+    V::input("y", "N", 5000.0, |m| m.y, |m, v| m.y = v).describe("Measured specimen force (load cell)"),
+    V::input("mu", "N", 5000.0, |m| m.mu, |m, v| m.mu = v)
+        .describe("Measured actuator force F_H or F_L in N, or motor torque tau_m in N.m for the DC motor"),
+    V::output("u", "V", |m| m.u)
+        .depends_on(&["y", "mu"])
+        .describe("Control input of the actuator's drive (Eq. 13)"),
+    V::output("y_ref", "N", |m| m.y_ref).describe("Desired force (Eq. 8 with the start ramp)"),
+    V::output("e0", "N", |m| m.e0)
+        .depends_on(&["y"])
+        .describe("Tracking error y_ref - y"),
+    V::output("K_sp_hat", "N/m", |m| m.stiffness_estimate()).describe("Estimated specimen stiffness used by the law (K_sp_nom when the estimator is off)"),
+    V::output("theta", "1", |m| m.estimator.theta()).describe("Estimator parameter: a0 in 1/s2 (actuator-force model) or K_m in N/(s.V) (command model)"),
+    V::output("P", "1", |m| m.estimator.covariance()).describe("Estimator covariance P (units of theta^2 per regressor^2)"),
+    V::output("eps", "1", |m| m.estimator.last_regression().1).describe("Last prediction error theta phi - z"),
+    V::output("phi", "1", |m| m.estimator.last_regression().0).describe("Last regressor phi"),
+    V::integer_output("cycle", |m| m.cycle_index()).describe("Index of the current load cycle, from 0"),
+    V::integer_output("covariance_resets", |m| m.estimator.resets() as i32).describe("Number of covariance resets so far"),
+    V::parameter("f", "Hz", 1.0, |m| m.params.frequency_hz, |m, v| m.params.frequency_hz = v)
+        .positive()
+        .describe("Test frequency"),
+    V::parameter("A_d", "N", 3000.0, |m| m.params.amplitude_n, |m, v| m.params.amplitude_n = v)
+        .min(0.0)
+        .describe("Desired force amplitude"),
+    V::parameter("B_d", "N", 5000.0, |m| m.params.mean_n, |m, v| m.params.mean_n = v).describe("Desired mean force (the preload)"),
+    V::parameter("ramp_cycles", "1", 3.0, |m| m.params.ramp_cycles, |m, v| m.params.ramp_cycles = v)
+        .min(0.0)
+        .describe("Cycles over which the amplitude rises smoothly from 0 (ISO 12108 smooth start)"),
+    V::parameter("K", "m/(s.V)", 1.0 / 5000.0, |m| m.params.velocity_gain_m_per_s_v, |m, v| m.params.velocity_gain_m_per_s_v = v)
+        .positive()
+        .describe("Gain of the actuator's inner loop, Eq. 9: K_m = K K_sp"),
+    V::parameter("tau", "s", 0.01, |m| m.params.tau_s, |m, v| m.params.tau_s = v)
+        .positive()
+        .describe("Time constant of the actuator's inner loop, Eq. 9"),
+    V::parameter("kappa_p", "1/s", 50.0, |m| m.params.kappa_p_per_s, |m, v| m.params.kappa_p_per_s = v)
+        .positive()
+        .describe("Proportional gain of the error equation tau e'' + (1 + kappa_d) e' + kappa_p e = 0"),
+    V::parameter("kappa_d", "1", 0.0, |m| m.params.kappa_d, |m, v| m.params.kappa_d = v)
+        .min(0.0)
+        .describe("Derivative gain of the error equation"),
+    V::parameter("T_f", "s", 2e-3, |m| m.params.derivative_filter_s, |m, v| m.params.derivative_filter_s = v)
+        .positive()
+        .describe("Time constant of the filtered derivative of y used for e0'"),
+    V::parameter("u_max", "V", 1000.0, |m| m.params.u_max_v, |m, v| m.params.u_max_v = v)
+        .positive()
+        .describe("Saturation of the control input"),
+    V::integer_parameter("actuator", 1, |m| m.params.actuator, |m, v| m.params.actuator = v)
+        .range(1.0, 3.0)
+        .describe("Machine type, selects v and K_sp_hat of Eq. 15-17 and 26-28: 1 = hydraulic, 2 = DC motor, 3 = linear motor"),
+    V::parameter("M_sp", "kg", 15.0, |m| m.params.moving_mass_kg, |m, v| m.params.moving_mass_kg = v)
+        .positive()
+        .describe("Moving mass (as in the plant)"),
+    V::parameter("B_sp", "N.s/m", 2.0e3, |m| m.params.damping_n_s_per_m, |m, v| m.params.damping_n_s_per_m = v)
+        .min(0.0)
+        .describe("Viscous damping of the moving parts (as in the plant)"),
+    V::parameter("g", "m/s2", 9.81, |m| m.params.gravity_m_per_s2, |m, v| m.params.gravity_m_per_s2 = v)
+        .min(0.0)
+        .describe("Gravitational acceleration"),
+    V::parameter("N_gear", "1/m", 2.0 * std::f64::consts::PI / 5e-3 * 10.0, |m| m.params.gear_ratio_rad_per_m, |m, v| m.params.gear_ratio_rad_per_m = v)
+        .positive()
+        .describe("DC motor: transmission ratio N = theta_motor / z in rad/m (gearbox times screw)"),
+    V::parameter("J_m", "kg.m2", 1e-4, |m| m.params.motor_inertia_kg_m2, |m, v| m.params.motor_inertia_kg_m2 = v)
+        .positive()
+        .describe("DC motor: rotor inertia"),
+    V::parameter("B_m", "N.m.s/rad", 1e-3, |m| m.params.motor_damping_n_m_s_per_rad, |m, v| m.params.motor_damping_n_m_s_per_rad = v)
+        .min(0.0)
+        .describe("DC motor: viscous friction"),
+    V::boolean_parameter("estimator_on", true, |m| m.params.estimator_on, |m, v| m.params.estimator_on = v)
+        .describe("Use the on-line stiffness estimate; false = fixed K_sp_nom"),
+    V::integer_parameter("estimator_model", 1, |m| m.params.estimator_model, |m, v| m.params.estimator_model = v)
+        .range(1.0, 2.0)
+        .describe("1 = the paper's actuator-force model (Eq. 14-21, needs mu); 2 = command-to-force model (Eq. 9)"),
+    V::parameter("K_sp_nom", "N/m", 0.9 * 3.5e7, |m| m.params.stiffness_nominal_n_per_m, |m, v| m.params.stiffness_nominal_n_per_m = v)
+        .positive()
+        .describe("Nominal specimen stiffness: the estimator's start value, the fixed value when it is off"),
+    V::parameter("K_sp_min", "N/m", 1e5, |m| m.params.stiffness_min_n_per_m, |m, v| m.params.stiffness_min_n_per_m = v)
+        .positive()
+        .describe("Lower projection bound of K_sp_hat (keeps the law's division safe, assumption A0)"),
+    V::parameter("K_sp_max", "N/m", 1e9, |m| m.params.stiffness_max_n_per_m, |m, v| m.params.stiffness_max_n_per_m = v)
+        .positive()
+        .describe("Upper projection bound of K_sp_hat"),
+    V::parameter("lambda", "rad/s", 20.0, |m| m.params.lambda_rad_s, |m, v| m.params.lambda_rad_s = v)
+        .positive()
+        .describe("Pole of the estimator filter Lambda(s) = (s + lambda)^2"),
+    V::parameter("kappa", "1", 0.1, |m| m.params.kappa, |m, v| m.params.kappa = v)
+        .positive()
+        .describe("Normalization m^2 = 1 + kappa phi^2 P (Eq. 25); with a large P the adaptation time constant is about kappa seconds"),
+    V::parameter("P0", "1", 1e14, |m| m.params.p0, |m, v| m.params.p0 = v)
+        .positive()
+        .describe("Initial and reset covariance"),
+    V::parameter("reset_period_cycles", "1", 1.0, |m| m.params.reset_period_cycles, |m, v| m.params.reset_period_cycles = v)
+        .min(0.0)
+        .describe("Covariance reset period in load cycles (0 = never)"),
+    V::parameter("P_floor", "1", 0.0, |m| m.params.p_floor, |m, v| m.params.p_floor = v)
+        .min(0.0)
+        .describe("Reset the covariance when P falls below this (0 = never)"),
+    V::parameter("forgetting", "1/s", 0.0, |m| m.params.forgetting_per_s, |m, v| m.params.forgetting_per_s = v)
+        .min(0.0)
+        .describe("Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 (0 = none)"),
+    V::parameter("P_max", "1", 1e14, |m| m.params.p_max, |m, v| m.params.p_max = v)
+        .positive()
+        .describe("Upper bound on P with forgetting"),
+];
+
+impl Controller {
+    pub fn stiffness_estimate(&self) -> f64 {
+        if self.params.estimator_on {
+            self.estimator.theta() * self.stiffness_per_theta
+        } else {
+            self.params.stiffness_nominal_n_per_m
+        }
+    }
+
+    pub fn control(&self) -> f64 {
+        self.u
+    }
+
+    pub fn reference_force(&self) -> f64 {
+        self.y_ref
+    }
+
+    fn elapsed_s(&self) -> f64 {
+        self.time_s - self.start_time_s
+    }
+
+    pub fn cycle_index(&self) -> i32 {
+        (self.elapsed_s() * self.params.frequency_hz).floor() as i32
+    }
+
+    /// The actuator signal v of Eq. 15-17 from the measured mu.
+    fn actuator_signal(&self) -> f64 {
+        let p = &self.params;
+        let weight = p.moving_mass_kg * p.gravity_m_per_s2;
+        match p.actuator {
+            ACTUATOR_DC_MOTOR => p.gear_ratio_rad_per_m * self.mu - weight,
+            _ => self.mu - weight,
+        }
+    }
+
+    /// y' from the backward difference since the last sample, low-passed with T_f (exact in
+    /// magnitude for a ramp, unlike a filtered derivative fed with held samples).
+    fn force_rate_estimate(&self) -> f64 {
+        match self.previous_force {
+            Some((y0, h)) => {
+                let a = (-h / self.params.derivative_filter_s).exp();
+                a * self.rate_estimate_n_per_s + (1.0 - a) * (self.y - y0) / h
+            }
+            None => 0.0,
+        }
+    }
+}
+
+impl Model for Controller {
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
+
+    fn variables() -> &'static [Variable<Self>] {
+        VARIABLES
+    }
+
+    fn new(_env: &ModelEnv) -> Self {
+        let params = ControllerParams::default();
+        // The defaults are valid; initialize() re-derives everything from the parameters.
+        let (settings, scale) = params.estimator_settings().unwrap_or_default();
+        let mut c = Self {
+            estimator: Estimator::new(settings, params.stiffness_nominal_n_per_m / scale),
+            stiffness_per_theta: scale,
+            params,
+            y: 5000.0,
+            mu: 5000.0,
+            start_time_s: 0.0,
+            time_s: 0.0,
+            rate_estimate_n_per_s: 0.0,
+            previous_force: None,
+            u: 0.0,
+            y_ref: 0.0,
+            e0: 0.0,
+        };
+        c.update_outputs();
+        c
+    }
+
+    fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
+        self.params.validate()?;
+        let (settings, scale) = self.params.estimator_settings()?;
+        self.stiffness_per_theta = scale;
+        self.estimator = Estimator::new(settings, self.params.stiffness_nominal_n_per_m / scale);
+        self.start_time_s = start_time_s;
+        self.time_s = start_time_s;
+        self.rate_estimate_n_per_s = 0.0;
+        self.previous_force = None;
+        self.update_outputs();
+        Ok(())
+    }
+
+    fn update_outputs(&mut self) {
+        let p = &self.params;
+        let r = p.reference().at(self.elapsed_s());
+        let e0 = r.force_n - self.y;
+        let e0_rate = r.rate_n_per_s - self.force_rate_estimate();
+        let k_m = p.velocity_gain_m_per_s_v * self.stiffness_estimate();
+        let u = (p.kappa_p_per_s * e0 + p.kappa_d * e0_rate + p.tau_s * r.accel_n_per_s2 + r.rate_n_per_s) / k_m;
+        self.u = u.clamp(-p.u_max_v, p.u_max_v);
+        self.y_ref = r.force_n;
+        self.e0 = e0;
+    }
+
+    fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
+        if self.params.estimator_on {
+            let v = self.actuator_signal();
+            self.estimator.update(self.y, v, self.u, step_s);
+        }
+        self.rate_estimate_n_per_s = self.force_rate_estimate();
+        self.previous_force = Some((self.y, step_s));
+        // The FMI layer's clock is drift-free; accumulating h here would not be.
+        self.time_s = time_s + step_s;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests;

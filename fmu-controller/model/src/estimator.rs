@@ -1,0 +1,539 @@
+//! On-line normalized least squares (Eq. 23-25) on a filtered linear parametric model z = theta
+//! phi, with the paper's errata fixed (SYSTEM.md section 4):
+//!
+//! 1. consistent sign: eps = theta phi - z, theta' = -P phi eps / m^2;
+//! 2. a Hurwitz filter Lambda(s) = (s + lambda)^2 instead of the marginal H(s) = 1/(s^2 + a1 s),
+//!    so offsets (preload, gravity) and initial conditions decay;
+//! 3. covariance resetting (a period and/or a floor), optional forgetting with an upper bound on
+//!    P, and projection of theta onto [theta_min, theta_max].
+//!
+//! Two parametric models share the machinery:
+//! * [`Regression::ActuatorForce`] (the paper's): z = s(s + a1)/Lambda [y], phi = 1/Lambda [v - y],
+//!   theta = a0;
+//! * [`Regression::CommandToForce`]: z = (tau s^2 + s)/Lambda [y], phi = 1/Lambda [u],
+//!   theta = K_m = K K_sp, better conditioned where v - y is tiny.
+//!
+//! Over one communication step h the update is integrated exactly for frozen phi and z, which
+//! keeps it stable for any gain (the explicit Euler form is not).
+
+use serde::{Deserialize, Serialize};
+
+/// Which parametric model the estimator identifies.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Regression {
+    /// Eq. 14-21: v -> y through a0 / (s^2 + a1 s + a0).
+    ActuatorForce { a1_per_s: f64 },
+    /// Eq. 9: u -> y through K_m / (tau s^2 + s).
+    CommandToForce { tau_s: f64 },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EstimatorSettings {
+    pub regression: Regression,
+    /// Pole of Lambda(s) = (s + lambda)^2, rad/s.
+    pub lambda_rad_s: f64,
+    /// Normalization m^2 = 1 + kappa phi^2 P.
+    pub kappa: f64,
+    pub p0: f64,
+    pub theta_min: f64,
+    pub theta_max: f64,
+    /// Reset P to P0 every this many seconds (0 = never).
+    pub reset_period_s: f64,
+    /// Reset P to P0 when it falls below this (0 = never).
+    pub p_floor: f64,
+    /// Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2, 1/s (0 = none).
+    pub forgetting_per_s: f64,
+    /// Upper bound on P (applies with forgetting).
+    pub p_max: f64,
+}
+
+impl Default for EstimatorSettings {
+    fn default() -> Self {
+        Self {
+            regression: Regression::CommandToForce { tau_s: 0.01 },
+            lambda_rad_s: 20.0,
+            kappa: 0.1,
+            p0: 1e14,
+            theta_min: f64::MIN_POSITIVE,
+            theta_max: f64::MAX,
+            reset_period_s: 0.0,
+            p_floor: 0.0,
+            forgetting_per_s: 0.0,
+            p_max: 1e14,
+        }
+    }
+}
+
+/// The second-order filter 1/Lambda(s) in state form: xi1 = 1/Lambda [x], xi2 = s/Lambda [x].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+struct Filter {
+    xi: [f64; 2],
+}
+
+/// The exact step of 1/Lambda(s) for one step size with the input linear between the two
+/// samples (first-order hold): x1 = Ad x0 + G0 w0 + G1 w1. Measured signals are smooth, and a
+/// zero-order hold of them would shift the filtered signals by h/2 against the current sample
+/// that z uses, biasing the estimate; a held signal (the command u) passes w1 = w0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct FilterStep {
+    step_s: f64,
+    ad: [[f64; 2]; 2],
+    g0: [f64; 2],
+    g1: [f64; 2],
+}
+
+/// I_k = integral from 0 to h of t^k e^(-lambda t) dt, k = 0, 1, 2 (series for small lambda h,
+/// where the closed forms cancel).
+fn exponential_moments(lambda: f64, h: f64) -> [f64; 3] {
+    let x = lambda * h;
+    if x < 1.0 {
+        let mut out = [0.0; 3];
+        for (k, slot) in out.iter_mut().enumerate() {
+            let mut term = 1.0; // (-x)^j / j!
+            let mut sum = 0.0;
+            for j in 0..40 {
+                sum += term / (k + j + 1) as f64;
+                term *= -x / (j + 1) as f64;
+            }
+            *slot = h.powi(k as i32 + 1) * sum;
+        }
+        out
+    } else {
+        let e = (-x).exp();
+        [
+            (1.0 - e) / lambda,
+            (1.0 - e * (1.0 + x)) / lambda.powi(2),
+            (2.0 - e * (2.0 + 2.0 * x + x * x)) / lambda.powi(3),
+        ]
+    }
+}
+
+impl FilterStep {
+    /// A double real pole at -lambda: e^(A t) B = e^(-lambda t) [t, 1 - lambda t] for B = [0, 1].
+    fn new(lambda: f64, h: f64) -> Self {
+        let e = (-lambda * h).exp();
+        let ad = [
+            [e * (1.0 + lambda * h), e * h],
+            [-lambda * lambda * h * e, e * (1.0 - lambda * h)],
+        ];
+        let [i0, i1, i2] = exponential_moments(lambda, h);
+        // Bd = int e^(A t) B dt; M1 = int t e^(A t) B dt; G0 = M1 / h, G1 = Bd - M1 / h.
+        let bd = [i1, i0 - lambda * i1];
+        let m1 = [i2, i1 - lambda * i2];
+        let g0 = [m1[0] / h, m1[1] / h];
+        let g1 = [bd[0] - g0[0], bd[1] - g0[1]];
+        Self { step_s: h, ad, g0, g1 }
+    }
+}
+
+impl Filter {
+    /// At rest for a constant input x: xi1 = x / lambda^2, xi2 = 0.
+    fn settle(&mut self, x: f64, lambda: f64) {
+        self.xi = [x / (lambda * lambda), 0.0];
+    }
+
+    /// Advance over one step with the input going linearly from `w0` to `w1`.
+    fn step(&mut self, d: &FilterStep, w0: f64, w1: f64) {
+        let [a, b] = self.xi;
+        self.xi = [
+            d.ad[0][0] * a + d.ad[0][1] * b + d.g0[0] * w0 + d.g1[0] * w1,
+            d.ad[1][0] * a + d.ad[1][1] * b + d.g0[1] * w0 + d.g1[1] * w1,
+        ];
+    }
+
+    /// s^2/Lambda [x] for the current input value x.
+    fn second_derivative(&self, x: f64, lambda: f64) -> f64 {
+        x - lambda * lambda * self.xi[0] - 2.0 * lambda * self.xi[1]
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Estimator {
+    pub settings: EstimatorSettings,
+    theta: f64,
+    p: f64,
+    y_filter: Filter,
+    input_filter: Filter,
+    step: Option<FilterStep>,
+    /// The previous samples (y, regression input) and the step since them.
+    previous: Option<(f64, f64, f64)>,
+    since_reset_s: f64,
+    resets: u32,
+    last_phi: f64,
+    last_eps: f64,
+}
+
+impl Estimator {
+    pub fn new(settings: EstimatorSettings, theta0: f64) -> Self {
+        Self {
+            settings,
+            theta: theta0.clamp(settings.theta_min, settings.theta_max),
+            p: settings.p0,
+            y_filter: Filter::default(),
+            input_filter: Filter::default(),
+            step: None,
+            previous: None,
+            since_reset_s: 0.0,
+            resets: 0,
+            last_phi: 0.0,
+            last_eps: 0.0,
+        }
+    }
+
+    pub fn theta(&self) -> f64 {
+        self.theta
+    }
+
+    pub fn covariance(&self) -> f64 {
+        self.p
+    }
+
+    pub fn resets(&self) -> u32 {
+        self.resets
+    }
+
+    /// The regressor phi and the prediction error eps of the last update.
+    pub fn last_regression(&self) -> (f64, f64) {
+        (self.last_phi, self.last_eps)
+    }
+
+    /// The model's input signal: v - y for the actuator-force model, u for the command model.
+    fn regression_input(&self, y: f64, v: f64, u: f64) -> f64 {
+        match self.settings.regression {
+            Regression::ActuatorForce { .. } => v - y,
+            Regression::CommandToForce { .. } => u,
+        }
+    }
+
+    /// z and phi at the current instant from the filter states and the current y.
+    fn regressors(&self, y: f64) -> (f64, f64) {
+        let l = self.settings.lambda_rad_s;
+        let s2 = self.y_filter.second_derivative(y, l);
+        let s1 = self.y_filter.xi[1];
+        let z = match self.settings.regression {
+            Regression::ActuatorForce { a1_per_s } => s2 + a1_per_s * s1,
+            Regression::CommandToForce { tau_s } => tau_s * s2 + s1,
+        };
+        (z, self.input_filter.xi[0])
+    }
+
+    /// Take the samples of one communication point: the measured force `y`, the actuator
+    /// signal `v` and the command `u` (held over the coming step of `h_s`).
+    ///
+    /// The filters are first brought from the previous sample to this one (measured signals
+    /// linear in between, the command held), then theta and P are updated with the regressors
+    /// of this instant, integrated over `h_s`.
+    pub fn update(&mut self, y: f64, v: f64, u: f64, h_s: f64) {
+        let s = self.settings;
+        let x = self.regression_input(y, v, u);
+        match self.previous {
+            None => {
+                // Start the filters at rest on the first samples, so the preload does not
+                // appear as a step.
+                self.y_filter.settle(y, s.lambda_rad_s);
+                self.input_filter.settle(x, s.lambda_rad_s);
+            }
+            Some((y0, x0, h0)) => {
+                let step = match self.step {
+                    Some(d) if d.step_s == h0 => d,
+                    _ => {
+                        let d = FilterStep::new(s.lambda_rad_s, h0);
+                        self.step = Some(d);
+                        d
+                    }
+                };
+                self.y_filter.step(&step, y0, y);
+                let x_end = match s.regression {
+                    Regression::ActuatorForce { .. } => x,
+                    Regression::CommandToForce { .. } => x0,
+                };
+                self.input_filter.step(&step, x0, x_end);
+            }
+        }
+        self.previous = Some((y, x, h_s));
+
+        let (z, phi) = self.regressors(y);
+        let eps = self.theta * phi - z;
+        let m2 = 1.0 + s.kappa * phi * phi * self.p;
+        let g = phi * phi / m2;
+        // q = 1/P obeys q' = -beta q + g: exact for frozen g.
+        let q = 1.0 / self.p;
+        let q_new = if s.forgetting_per_s > 0.0 {
+            let decay = (-s.forgetting_per_s * h_s).exp();
+            q * decay + g / s.forgetting_per_s * (1.0 - decay)
+        } else {
+            q + g * h_s
+        };
+        let mut p_new = 1.0 / q_new;
+        if s.forgetting_per_s > 0.0 {
+            p_new = p_new.min(s.p_max);
+        }
+        // theta' = -P phi eps / m^2, with P at the step's end: unconditionally stable.
+        self.theta = (self.theta - h_s * p_new * phi * eps / m2).clamp(s.theta_min, s.theta_max);
+        self.p = p_new;
+        self.last_phi = phi;
+        self.last_eps = eps;
+
+        self.since_reset_s += h_s;
+        let periodic = s.reset_period_s > 0.0 && self.since_reset_s >= s.reset_period_s * (1.0 - 1e-9);
+        let floor = s.p_floor > 0.0 && self.p < s.p_floor;
+        if periodic || floor {
+            self.p = s.p0;
+            self.since_reset_s = 0.0;
+            self.resets += 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Exact samples of y'' + a1 y' + a0 y = a0 v for v = preload + gravity offset + sine, from
+    /// the analytic steady-state solution (so the estimator sees an exact plant).
+    struct Synthetic {
+        a0: f64,
+        a1: f64,
+        offset: f64,
+        amp: f64,
+        w: f64,
+    }
+
+    impl Synthetic {
+        fn at(&self, t: f64) -> (f64, f64) {
+            let v = self.offset + self.amp * (self.w * t).sin();
+            // G(jw) = a0 / (a0 - w^2 + j a1 w)
+            let re = self.a0 - self.w * self.w;
+            let im = self.a1 * self.w;
+            let mag = self.a0 / (re * re + im * im).sqrt();
+            let phase = -im.atan2(re);
+            let y = self.offset + self.amp * mag * (self.w * t + phase).sin();
+            (y, v)
+        }
+    }
+
+    fn settings(a1: f64) -> EstimatorSettings {
+        EstimatorSettings {
+            regression: Regression::ActuatorForce { a1_per_s: a1 },
+            lambda_rad_s: 20.0,
+            kappa: 0.1,
+            p0: 1e14,
+            theta_min: 1.0,
+            theta_max: 1e9,
+            reset_period_s: 0.0,
+            p_floor: 0.0,
+            forgetting_per_s: 0.0,
+            p_max: 1e14,
+        }
+    }
+
+    #[test]
+    fn converges_from_half_the_truth_with_dc_offset_and_preload() {
+        // Hydraulic numbers: a0 = K_sp / M = 3.5e7 / 15, a1 = B / M; v = F_H - M g with a
+        // 5 kN preload, a 3 kN sine at 1 Hz.
+        let (a0, a1) = (3.5e7 / 15.0, 2000.0 / 15.0);
+        let plant = Synthetic {
+            a0,
+            a1,
+            offset: 5000.0,
+            amp: 3000.0,
+            w: 2.0 * std::f64::consts::PI,
+        };
+        let mut est = Estimator::new(settings(a1), 0.5 * a0);
+        let h = 1e-3;
+        let mut converged_at = None;
+        for n in 0..5000 {
+            let t = f64::from(n) * h;
+            let (y, v) = plant.at(t);
+            est.update(y, v, 0.0, h);
+            let err = (est.theta() / a0 - 1.0).abs();
+            if err < 0.01 && converged_at.is_none() {
+                converged_at = Some(t);
+            }
+            if err >= 0.01 {
+                converged_at = None;
+            }
+        }
+        // Within 1 % of the truth in under 2 s, and it stays there.
+        let t = converged_at.expect("estimate did not converge to 1 %");
+        assert!(t < 2.0, "converged only at {t} s");
+        assert!((est.theta() / a0 - 1.0).abs() < 1e-3, "{}", est.theta() / a0);
+    }
+
+    #[test]
+    fn an_estimate_below_the_truth_moves_up() {
+        // The sign check of erratum 1: with eps = theta phi - z and theta' = -P phi eps / m^2,
+        // theta' = -P phi^2 (theta - theta*) / m^2 always points at the truth.
+        let (a0, a1) = (1000.0, 10.0);
+        let plant = Synthetic {
+            a0,
+            a1,
+            offset: 0.0,
+            amp: 1.0,
+            w: 3.0,
+        };
+        let mut est = Estimator::new(EstimatorSettings { kappa: 1.0, p0: 1e6, ..settings(a1) }, 500.0);
+        for n in 0..2000 {
+            let (y, v) = plant.at(f64::from(n) * 1e-3);
+            est.update(y, v, 0.0, 1e-3);
+        }
+        assert!(est.theta() > 500.0);
+    }
+
+    #[test]
+    fn tracks_a_ramping_parameter_with_covariance_resetting() {
+        // a0 falls linearly by half over 20 s; without resetting P winds down and the estimate
+        // lags; with a reset every second it stays within 2 %.
+        let a1 = 50.0;
+        let h = 1e-3;
+        let run = |reset_period_s: f64| {
+            let mut est = Estimator::new(
+                EstimatorSettings {
+                    reset_period_s,
+                    kappa: 0.1,
+                    p0: 1e12,
+                    ..settings(a1)
+                },
+                2e5,
+            );
+            // Simulate the plant with a time-varying a0 and a continuous v (RK4, fine substeps).
+            let v = |t: f64| 1000.0 + 500.0 * (2.0 * std::f64::consts::PI * t).sin();
+            let a0 = |t: f64| 2e5 * (1.0 - 0.5 * t / 20.0);
+            let mut x = [1000.0, 0.0];
+            let mut worst_late: f64 = 0.0;
+            for n in 0..20_000 {
+                let t = f64::from(n) * h;
+                est.update(x[0], v(t), 0.0, h);
+                for k in 0..10 {
+                    let dt = h / 10.0;
+                    let ts = t + f64::from(k) * dt;
+                    let f = |x: [f64; 2], t: f64| [x[1], a0(t) * (v(t) - x[0]) - a1 * x[1]];
+                    let k1 = f(x, ts);
+                    let k2 = f([x[0] + dt / 2.0 * k1[0], x[1] + dt / 2.0 * k1[1]], ts + dt / 2.0);
+                    let k3 = f([x[0] + dt / 2.0 * k2[0], x[1] + dt / 2.0 * k2[1]], ts + dt / 2.0);
+                    let k4 = f([x[0] + dt * k3[0], x[1] + dt * k3[1]], ts + dt);
+                    x[0] += dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]);
+                    x[1] += dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]);
+                }
+                if t > 5.0 {
+                    worst_late = worst_late.max((est.theta() / a0(t) - 1.0).abs());
+                }
+            }
+            (worst_late, est.resets())
+        };
+        let (with_reset, resets) = run(1.0);
+        let (without, _) = run(0.0);
+        assert!(resets >= 19, "{resets}");
+        assert!(with_reset < 0.02, "with resetting: {with_reset}");
+        assert!(without > 2.0 * with_reset, "without resetting {without}, with {with_reset}");
+    }
+
+    #[test]
+    fn projection_keeps_theta_in_bounds() {
+        let plant = Synthetic {
+            a0: 1000.0,
+            a1: 10.0,
+            offset: 0.0,
+            amp: 1.0,
+            w: 3.0,
+        };
+        let mut est = Estimator::new(
+            EstimatorSettings {
+                theta_min: 800.0,
+                theta_max: 900.0,
+                ..settings(10.0)
+            },
+            850.0,
+        );
+        for n in 0..3000 {
+            let (y, v) = plant.at(f64::from(n) * 1e-3);
+            est.update(y, v, 0.0, 1e-3);
+            assert!((800.0..=900.0).contains(&est.theta()));
+        }
+        assert_eq!(est.theta(), 900.0);
+    }
+
+    #[test]
+    fn command_model_identifies_k_m() {
+        // tau y'' + y' = K_m u with u = sine: steady state y = K_m u / (tau s^2 + s).
+        let (tau, km, w) = (0.01, 7000.0, 2.0 * std::f64::consts::PI);
+        let mut est = Estimator::new(
+            EstimatorSettings {
+                regression: Regression::CommandToForce { tau_s: tau },
+                ..settings(0.0)
+            },
+            0.5 * km,
+        );
+        let h = 1e-3;
+        // Exact ZOH response of the plant to the held command (state: y, y').
+        let mut x = [5000.0, 0.0];
+        for n in 0..5000 {
+            let t = f64::from(n) * h;
+            let u = (w * t).sin();
+            est.update(x[0], 0.0, u, h);
+            for _ in 0..20 {
+                let dt = h / 20.0;
+                let f = |x: [f64; 2]| [x[1], (km * u - x[1]) / tau];
+                let k1 = f(x);
+                let k2 = f([x[0] + dt / 2.0 * k1[0], x[1] + dt / 2.0 * k1[1]]);
+                let k3 = f([x[0] + dt / 2.0 * k2[0], x[1] + dt / 2.0 * k2[1]]);
+                let k4 = f([x[0] + dt * k3[0], x[1] + dt * k3[1]]);
+                x[0] += dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]);
+                x[1] += dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]);
+            }
+        }
+        assert!((est.theta() / km - 1.0).abs() < 1e-3, "{}", est.theta() / km);
+    }
+
+    #[test]
+    fn exponential_moments_match_quadrature_on_both_branches() {
+        for &(l, h) in &[(20.0, 1e-3), (20.0, 0.049), (20.0, 0.051), (300.0, 0.01)] {
+            let m = exponential_moments(l, h);
+            let n = 20_000;
+            for (k, &mk) in m.iter().enumerate() {
+                // Simpson's rule.
+                let f = |t: f64| t.powi(k as i32) * (-l * t).exp();
+                let dt = h / f64::from(n);
+                let mut sum = f(0.0) + f(h);
+                for i in 1..n {
+                    sum += f(f64::from(i) * dt) * if i % 2 == 1 { 4.0 } else { 2.0 };
+                }
+                let q = sum * dt / 3.0;
+                assert!((mk / q - 1.0).abs() < 1e-9, "lambda {l}, h {h}, k {k}: {mk} vs {q}");
+            }
+        }
+    }
+
+    #[test]
+    fn filter_step_matches_the_matrix_exponential_series() {
+        let (l, h) = (20.0, 1e-3);
+        let d = FilterStep::new(l, h);
+        // A constant input through G0 + G1 is the zero-order hold: Bd = [I1, h e^(-l h)].
+        let e = (-l * h).exp();
+        assert!((d.g0[1] + d.g1[1] - h * e).abs() < 1e-15);
+        assert!((d.g0[0] + d.g1[0] - (1.0 - e * (1.0 + l * h)) / (l * l)).abs() < 1e-15);
+        // Taylor series of e^(A h), A = [[0, 1], [-l^2, -2 l]].
+        let a = [[0.0, h], [-l * l * h, -2.0 * l * h]];
+        let mut term = [[1.0, 0.0], [0.0, 1.0]];
+        let mut sum = term;
+        for k in 1..30 {
+            let mut next = [[0.0; 2]; 2];
+            for i in 0..2 {
+                for j in 0..2 {
+                    next[i][j] = (term[i][0] * a[0][j] + term[i][1] * a[1][j]) / f64::from(k);
+                }
+            }
+            term = next;
+            for i in 0..2 {
+                for j in 0..2 {
+                    sum[i][j] += term[i][j];
+                }
+            }
+        }
+        for i in 0..2 {
+            for j in 0..2 {
+                assert!((sum[i][j] - d.ad[i][j]).abs() < 1e-12);
+            }
+        }
+    }
+}

@@ -1,0 +1,170 @@
+//! The control law against the error equation of SYSTEM.md section 3, on an exact Eq. 9 plant.
+
+use super::*;
+
+/// tau y'' + y' = K_m u, stepped exactly with u held (state y, y').
+struct Eq9Plant {
+    tau: f64,
+    k_m: f64,
+    y: f64,
+    rate: f64,
+}
+
+impl Eq9Plant {
+    fn step(&mut self, u: f64, h: f64) {
+        let e = (-h / self.tau).exp();
+        let steady_rate = self.k_m * u;
+        let y = self.y + steady_rate * h + (self.rate - steady_rate) * self.tau * (1.0 - e);
+        self.rate = steady_rate + (self.rate - steady_rate) * e;
+        self.y = y;
+    }
+}
+
+fn controller(params: ControllerParams) -> Controller {
+    let mut c = Controller::new(&ModelEnv::default());
+    c.params = params;
+    c.initialize(0.0).unwrap();
+    c
+}
+
+/// Run the loop and return the error samples of the last full cycle.
+fn last_cycle_error(c: &mut Controller, plant: &mut Eq9Plant, seconds: f64) -> Vec<(f64, f64)> {
+    let h = 1e-3;
+    let n = (seconds / h).round() as u64;
+    let mut out = Vec::new();
+    for k in 0..n {
+        let t = k as f64 * h;
+        c.y = plant.y;
+        c.mu = plant.y + c.params.moving_mass_kg * c.params.gravity_m_per_s2;
+        c.update_outputs();
+        if t >= seconds - 1.0 {
+            out.push((t, c.e0));
+        }
+        let u = c.control();
+        c.do_step(t, h).unwrap();
+        plant.step(u, h);
+    }
+    out
+}
+
+/// Amplitude and phase of the fundamental at 1 Hz of samples over one cycle.
+fn fundamental(samples: &[(f64, f64)]) -> (f64, f64) {
+    let w = 2.0 * std::f64::consts::PI;
+    let n = samples.len() as f64;
+    let (mut a, mut b) = (0.0, 0.0);
+    for &(t, e) in samples {
+        a += e * (w * t).sin();
+        b += e * (w * t).cos();
+    }
+    let (a, b) = (2.0 * a / n, 2.0 * b / n);
+    ((a * a + b * b).sqrt(), b.atan2(a))
+}
+
+/// |E / Y_ref| at 1 Hz from the error equation with r = K_m / K_m_hat.
+fn analytic_error_gain(r: f64, p: &ControllerParams) -> f64 {
+    let w = 2.0 * std::f64::consts::PI * p.frequency_hz;
+    let tau = p.tau_s;
+    // numerator (1 - r)(tau s^2 + s), denominator tau s^2 + (1 + r kappa_d) s + r kappa_p
+    let num = ((1.0 - r) * -tau * w * w, (1.0 - r) * w);
+    let den = (r * p.kappa_p_per_s - tau * w * w, (1.0 + r * p.kappa_d) * w);
+    ((num.0 * num.0 + num.1 * num.1) / (den.0 * den.0 + den.1 * den.1)).sqrt()
+}
+
+#[test]
+fn exact_stiffness_gives_a_vanishing_error() {
+    let p = ControllerParams {
+        estimator_on: false,
+        stiffness_nominal_n_per_m: 3.5e7,
+        ..ControllerParams::default()
+    };
+    let mut plant = Eq9Plant {
+        tau: p.tau_s,
+        k_m: p.velocity_gain_m_per_s_v * 3.5e7,
+        y: 5000.0,
+        rate: 0.0,
+    };
+    let mut c = controller(p);
+    let samples = last_cycle_error(&mut c, &mut plant, 6.0);
+    let worst = samples.iter().map(|s| s.1.abs()).fold(0.0, f64::max);
+    // Only the zero-order hold of the 1 ms sampling remains: |e| < 5 N of a 3 kN amplitude.
+    assert!(worst < 5.0, "{worst}");
+}
+
+#[test]
+fn a_wrong_stiffness_follows_the_error_equation() {
+    for (r, kappa_d) in [(0.5, 0.0), (0.25, 0.0), (2.0, 0.0), (0.5, 0.5)] {
+        let p = ControllerParams {
+            estimator_on: false,
+            stiffness_nominal_n_per_m: 3.5e7 / r,
+            kappa_d,
+            ..ControllerParams::default()
+        };
+        let expected = analytic_error_gain(r, &p) * p.amplitude_n;
+        let mut plant = Eq9Plant {
+            tau: p.tau_s,
+            k_m: p.velocity_gain_m_per_s_v * 3.5e7,
+            y: 5000.0,
+            rate: 0.0,
+        };
+        let mut c = controller(p);
+        let samples = last_cycle_error(&mut c, &mut plant, 8.0);
+        let (amp, _) = fundamental(&samples);
+        assert!(
+            (amp / expected - 1.0).abs() < 0.03,
+            "r = {r}, kappa_d = {kappa_d}: error amplitude {amp} N, error equation {expected} N"
+        );
+    }
+}
+
+#[test]
+fn the_estimator_removes_the_error_of_a_wrong_nominal_stiffness() {
+    // The command-to-force model sees the Eq. 9 plant exactly.
+    let p = ControllerParams {
+        estimator_model: MODEL_COMMAND_TO_FORCE,
+        stiffness_nominal_n_per_m: 0.5 * 3.5e7,
+        ..ControllerParams::default()
+    };
+    let mut plant = Eq9Plant {
+        tau: p.tau_s,
+        k_m: p.velocity_gain_m_per_s_v * 3.5e7,
+        y: 5000.0,
+        rate: 0.0,
+    };
+    let mut c = controller(p);
+    let samples = last_cycle_error(&mut c, &mut plant, 10.0);
+    let worst = samples.iter().map(|s| s.1.abs()).fold(0.0, f64::max);
+    assert!((c.stiffness_estimate() / 3.5e7 - 1.0).abs() < 0.01, "{}", c.stiffness_estimate());
+    assert!(worst < 10.0, "{worst}");
+}
+
+#[test]
+fn bad_parameters_are_refused_naming_them() {
+    let mut c = Controller::new(&ModelEnv::default());
+    c.params.actuator = 7;
+    assert!(c.initialize(0.0).unwrap_err().to_string().contains("parameter actuator"));
+    let mut c = Controller::new(&ModelEnv::default());
+    c.params.stiffness_nominal_n_per_m = 1e10;
+    assert!(c.initialize(0.0).unwrap_err().to_string().contains("parameter K_sp_nom"));
+    let mut c = Controller::new(&ModelEnv::default());
+    c.params.stiffness_min_n_per_m = 2e9;
+    assert!(c.initialize(0.0).unwrap_err().to_string().contains("parameter K_sp_max"));
+}
+
+#[test]
+fn start_values_in_the_table_are_the_model_defaults() {
+    let c = Controller::new(&ModelEnv::default());
+    for v in Controller::variables() {
+        match v.access {
+            model_api::Access::Real { get, start, .. } if v.has_start() => {
+                assert_eq!(get(&c), start, "{}", v.name)
+            }
+            model_api::Access::Integer { get, start, .. } if v.has_start() => {
+                assert_eq!(get(&c), start, "{}", v.name)
+            }
+            model_api::Access::Boolean { get, start, .. } if v.has_start() => {
+                assert_eq!(get(&c), start, "{}", v.name)
+            }
+            _ => {}
+        }
+    }
+}
