@@ -25,12 +25,16 @@ fn main() {
     let mut worst_range: f64 = 0.0;
     let mut worst_peak: f64 = 0.0;
     let mut worst_k: f64 = 0.0;
+    let mut worst_any: f64 = 0.0;
     for k in 0..n {
         let t = k as f64 * h;
         c.y = p.force_n();
         c.mu = p.hydraulic_force_n();
         c.update_outputs();
         p.u = c.control();
+        if k > 3000 {
+            worst_any = worst_any.max((c.stiffness_estimate() / p.stiffness_n_per_m() - 1.0).abs() * 100.0);
+        }
         pk = pk.max(c.y);
         vl = vl.min(c.y);
         if (k + 1) % 1000 == 0 {
@@ -43,7 +47,7 @@ fn main() {
                 worst_peak = worst_peak.max(peak_err.abs());
                 worst_k = worst_k.max(kerr.abs());
             }
-            if cyc % 20 == 0 || cyc <= 5 {
+            if std::env::var_os("VERBOSE").is_some() && (cyc % 20 == 0 || cyc <= 5) {
                 println!("cycle {cyc}: range {range_err:.3}% peak {peak_err:.3}% K {:.3e} Khat {:.3e} ({kerr:.2}%) u {:.2}", p.stiffness_n_per_m(), c.stiffness_estimate(), c.control());
             }
             pk = f64::MIN;
@@ -52,5 +56,5 @@ fn main() {
         c.do_step(t, h).unwrap();
         p.do_step(t, h).unwrap();
     }
-    println!("worst range {worst_range:.3}% peak {worst_peak:.3}% K {worst_k:.2}%");
+    println!("worst range {worst_range:.4}% peak {worst_peak:.4}% K at cycle ends {worst_k:.2}% K any sample {worst_any:.2}%");
 }

@@ -1,0 +1,16 @@
+//! The co-simulation master of the fatigue-testing FMUs.
+//!
+//! Data flows one way: scenario file -> [`system::System`] of [`slave::Slave`]s (FMUs connected
+//! by variable name) -> the fixed-step algorithm -> observers ([`observe`]) -> files. The
+//! harness knows the FMUs only through their modelDescription and the FMI API.
+
+pub mod error;
+pub mod observe;
+pub mod package;
+pub mod plot;
+pub mod run;
+pub mod scenario;
+pub mod slave;
+pub mod system;
+
+pub use error::{HarnessError, Result};

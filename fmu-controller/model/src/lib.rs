@@ -86,11 +86,11 @@ impl Default for ControllerParams {
             stiffness_max_n_per_m: 1e9,
             lambda_rad_s: 20.0,
             kappa: 0.1,
-            p0: 1e14,
+            p0: 1e11,
             reset_period_cycles: 1.0,
             p_floor: 0.0,
             forgetting_per_s: 0.0,
-            p_max: 1e14,
+            p_max: 1e11,
         }
     }
 }
@@ -225,7 +225,7 @@ type V = Variable<Controller>;
 
 static VARIABLES: &[V] = &[
     V::input("y", "N", 5000.0, |m| m.y, |m, v| m.y = v).describe("Measured specimen force (load cell)"),
-    V::input("mu", "N", 5000.0, |m| m.mu, |m, v| m.mu = v)
+    V::input("mu", "N", 5147.15, |m| m.mu, |m, v| m.mu = v)
         .describe("Measured actuator force F_H or F_L in N, or motor torque tau_m in N.m for the DC motor"),
     V::output("u", "V", |m| m.u)
         .depends_on(&["y", "mu"])
@@ -310,7 +310,7 @@ static VARIABLES: &[V] = &[
     V::parameter("kappa", "1", 0.1, |m| m.params.kappa, |m, v| m.params.kappa = v)
         .positive()
         .describe("Normalization m^2 = 1 + kappa phi^2 P (Eq. 25); with a large P the adaptation time constant is about kappa seconds"),
-    V::parameter("P0", "1", 1e14, |m| m.params.p0, |m, v| m.params.p0 = v)
+    V::parameter("P0", "1", 1e11, |m| m.params.p0, |m, v| m.params.p0 = v)
         .positive()
         .describe("Initial and reset covariance"),
     V::parameter("reset_period_cycles", "1", 1.0, |m| m.params.reset_period_cycles, |m, v| m.params.reset_period_cycles = v)
@@ -322,7 +322,7 @@ static VARIABLES: &[V] = &[
     V::parameter("forgetting", "1/s", 0.0, |m| m.params.forgetting_per_s, |m, v| m.params.forgetting_per_s = v)
         .min(0.0)
         .describe("Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 (0 = none)"),
-    V::parameter("P_max", "1", 1e14, |m| m.params.p_max, |m, v| m.params.p_max = v)
+    V::parameter("P_max", "1", 1e11, |m| m.params.p_max, |m, v| m.params.p_max = v)
         .positive()
         .describe("Upper bound on P with forgetting"),
 ];
@@ -393,7 +393,7 @@ impl Model for Controller {
             stiffness_per_theta: scale,
             params,
             y: 5000.0,
-            mu: 5000.0,
+            mu: 5147.15,
             start_time_s: 0.0,
             time_s: 0.0,
             rate_estimate_n_per_s: 0.0,

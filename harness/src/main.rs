@@ -1,0 +1,210 @@
+//! `harness`: package the FMUs, run scenarios through them, and reproduce the paper's claim.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use harness::package;
+use harness::run::{RunOptions, RunReport, run};
+use harness::scenario::{Algorithm, Duration, PlantKind, Scenario, Value, paper};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "harness",
+    version,
+    about = "Co-simulation master for force control of fatigue testing machines (FMI 2.0 Co-Simulation)",
+    long_about = "Loads the controller and plant FMUs, connects them by variable name, steps them with a \
+fixed communication step and evaluates every load cycle against ISO 12108 (peak and range within +-2 %)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Build the FMU libraries in release mode and write target/fmu/<modelIdentifier>.fmu.
+    Package {
+        /// Folder for the .fmu files.
+        #[arg(long, default_value_os_t = package::workspace_root().join("target/fmu"))]
+        out: PathBuf,
+        /// Package the libraries already in target/release without running cargo build.
+        #[arg(long)]
+        no_build: bool,
+    },
+    /// Run a scenario (the paper's Fig. 3 when no scenario file is given).
+    Run(RunArgs),
+    /// Run a scenario with and without the estimator and print both verdicts side by side.
+    Paper(RunArgs),
+}
+
+#[derive(clap::Args, Debug, Clone)]
+struct RunArgs {
+    /// Scenario file (TOML); without it, the paper's Fig. 3 scenario.
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Plant: hydraulic, dc-motor or linear-motor (overrides the scenario).
+    #[arg(long)]
+    plant: Option<String>,
+    /// Fixed K_sp_nom instead of the on-line estimate (sets controller.estimator_on = false).
+    #[arg(long)]
+    no_estimator: bool,
+    /// Output folder [default: out/<scenario>-<plant>[-no-estimator]; for `paper`, out/paper-<plant>].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Folder with the .fmu files.
+    #[arg(long, default_value_os_t = package::workspace_root().join("target/fmu"))]
+    fmu_dir: PathBuf,
+    /// Set an FMU parameter: controller.NAME=VALUE or plant.NAME=VALUE (repeatable).
+    #[arg(long = "set", value_name = "INSTANCE.NAME=VALUE")]
+    set: Vec<String>,
+    /// Stop time in s (overrides the scenario's duration).
+    #[arg(long, conflicts_with = "cycles")]
+    stop_time: Option<f64>,
+    /// Number of load cycles (overrides the scenario's duration).
+    #[arg(long)]
+    cycles: Option<f64>,
+    /// Communication step in s (overrides the scenario).
+    #[arg(long)]
+    step: Option<f64>,
+    /// Use the Jacobi algorithm (one step of delay on feedthrough paths) instead of Gauss-Seidel.
+    #[arg(long)]
+    jacobi: bool,
+    /// Do not draw figure.png.
+    #[arg(long)]
+    no_figure: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl RunArgs {
+    fn scenario(&self) -> harness::Result<Scenario> {
+        let mut s = match &self.scenario {
+            Some(path) => Scenario::load(path)?,
+            None => paper(),
+        };
+        if let Some(p) = &self.plant {
+            s.plant = PlantKind::parse(p).ok_or_else(|| {
+                harness::HarnessError::Invalid(format!(
+                    "--plant {p:?}: expected hydraulic, dc-motor or linear-motor"
+                ))
+            })?;
+        }
+        for assignment in &self.set {
+            s.apply_override(assignment)?;
+        }
+        if self.no_estimator {
+            s.controller.insert("estimator_on".into(), Value::Bool(false));
+        }
+        if let Some(t) = self.stop_time {
+            s.duration = Duration::Seconds(t);
+        }
+        if let Some(c) = self.cycles {
+            s.duration = Duration::Cycles(c);
+        }
+        if let Some(h) = self.step {
+            s.step_s = h;
+        }
+        if self.jacobi {
+            s.algorithm = Algorithm::Jacobi;
+        }
+        s.check()?;
+        Ok(s)
+    }
+
+    fn options(&self, out_dir: PathBuf) -> RunOptions {
+        RunOptions {
+            out_dir,
+            fmu_dir: self.fmu_dir.clone(),
+            progress: !self.quiet,
+            figure: !self.no_figure,
+        }
+    }
+}
+
+fn default_out(s: &Scenario, suffix: &str) -> PathBuf {
+    PathBuf::from("out").join(format!("{}-{}{suffix}", s.name, s.plant.name()))
+}
+
+fn verdict_line(label: &str, r: &RunReport) -> String {
+    let s = &r.summary;
+    format!(
+        "{label:<22} ISO 12108 {:<4}  cycles evaluated {:>6}  failed {:>6}  max peak error {:>8.4} %  max range error {:>8.4} %  final K_sp {:.4e}  K_sp_hat {:.4e}  -> {}",
+        if s.iso12108_pass { "PASS" } else { "FAIL" },
+        s.cycles_evaluated,
+        s.cycles_failed,
+        s.max_peak_error_pct,
+        s.max_range_error_pct,
+        s.final_k_sp,
+        s.final_k_sp_hat,
+        r.out_dir.display()
+    )
+}
+
+fn execute(cli: Cli) -> harness::Result<()> {
+    match cli.command {
+        Command::Package { out, no_build } => {
+            let root = package::workspace_root();
+            let lib_dir = if no_build {
+                std::env::var_os("CARGO_TARGET_DIR")
+                    .map(PathBuf::from)
+                    .unwrap_or_else(|| root.join("target"))
+                    .join("release")
+            } else {
+                package::build_libraries(&root)?
+            };
+            for path in package::package_all(&root, &lib_dir, &out)? {
+                println!("{}", path.display());
+            }
+            Ok(())
+        }
+        Command::Run(args) => {
+            let s = args.scenario()?;
+            let out = args
+                .out
+                .clone()
+                .unwrap_or_else(|| default_out(&s, if args.no_estimator { "-no-estimator" } else { "" }));
+            let report = run(&s, &args.options(out))?;
+            println!("{}", verdict_line(&s.name, &report));
+            Ok(())
+        }
+        Command::Paper(args) => {
+            if args.no_estimator {
+                return Err(harness::HarnessError::Invalid(
+                    "paper runs with and without the estimator itself; drop --no-estimator".into(),
+                ));
+            }
+            let with = args.scenario()?;
+            let mut without = with.clone();
+            without.controller.insert("estimator_on".into(), Value::Bool(false));
+            let base = args
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("out").join(format!("paper-{}", with.plant.name())));
+            let a = run(&with, &args.options(base.join("with-estimator")))?;
+            let b = run(&without, &args.options(base.join("without-estimator")))?;
+            println!("{}: {}", with.name, with.description);
+            println!("{}", verdict_line("with estimator", &a));
+            println!("{}", verdict_line("without estimator", &b));
+            let claim = a.summary.iso12108_pass && !b.summary.iso12108_pass;
+            println!(
+                "paper's claim (estimator keeps every cycle within +-2 %, fixed K_sp_nom does not): {}",
+                if claim { "reproduced" } else { "NOT reproduced" }
+            );
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match execute(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

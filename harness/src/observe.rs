@@ -1,0 +1,355 @@
+//! Observers outside the stepping loop: the decimated time series, the per-cycle ISO 12108
+//! monitor, and the bounded envelope the figure is drawn from.
+//!
+//! Files are written in whole rows and flushed as the run goes, so a run stopped at any moment
+//! leaves CSV files that are valid up to their last row.
+
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::error::{HarnessError, Result};
+
+/// Bytes of whole rows collected before one write.
+const FLUSH_BYTES: usize = 64 * 1024;
+
+/// A CSV file written in whole rows.
+#[derive(Debug)]
+pub struct CsvWriter {
+    path: PathBuf,
+    file: File,
+    buffer: Vec<u8>,
+}
+
+impl CsvWriter {
+    pub fn create(path: &Path, header: &[&str]) -> Result<Self> {
+        let file = File::create(path).map_err(|e| HarnessError::io(path, e))?;
+        let mut w = Self {
+            path: path.to_path_buf(),
+            file,
+            buffer: Vec::with_capacity(2 * FLUSH_BYTES),
+        };
+        let names: Vec<String> = header.iter().map(|h| format!("\"{h}\"")).collect();
+        w.buffer.extend_from_slice(names.join(",").as_bytes());
+        w.buffer.push(b'\n');
+        w.flush()?;
+        Ok(w)
+    }
+
+    /// Append one row; `write!` into a Vec does not allocate once the buffer has grown.
+    pub fn row(&mut self, values: impl IntoIterator<Item = Cell>) -> Result<()> {
+        for (i, v) in values.into_iter().enumerate() {
+            if i > 0 {
+                self.buffer.push(b',');
+            }
+            let r = match v {
+                Cell::Real(x) => write!(self.buffer, "{x:.12e}"),
+                Cell::Fixed(x, digits) => write!(self.buffer, "{x:.digits$}"),
+                Cell::Int(i) => write!(self.buffer, "{i}"),
+                Cell::Bool(b) => write!(self.buffer, "{}", i32::from(b)),
+            };
+            r.map_err(|e| HarnessError::io(&self.path, e))?;
+        }
+        self.buffer.push(b'\n');
+        if self.buffer.len() >= FLUSH_BYTES {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Write the whole rows collected so far.
+    pub fn flush(&mut self) -> Result<()> {
+        self.file.write_all(&self.buffer).map_err(|e| HarnessError::io(&self.path, e))?;
+        self.buffer.clear();
+        Ok(())
+    }
+}
+
+/// One CSV cell.
+#[derive(Debug, Clone, Copy)]
+pub enum Cell {
+    Real(f64),
+    Fixed(f64, usize),
+    Int(i64),
+    Bool(bool),
+}
+
+/// What ISO 12108 asks of each cycle: peak and range within a tolerance of the desired ones.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CycleSpec {
+    pub frequency_hz: f64,
+    pub desired_peak_n: f64,
+    pub desired_range_n: f64,
+    /// Cycles with an index below this are the start ramp: reported, not evaluated.
+    pub ramp_cycles: u64,
+    pub tolerance_pct: f64,
+}
+
+/// The measured force over one load cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CycleRecord {
+    pub index: u64,
+    pub peak_n: f64,
+    pub valley_n: f64,
+    pub range_n: f64,
+    pub mean_n: f64,
+    pub peak_error_pct: f64,
+    pub range_error_pct: f64,
+    pub ramp: bool,
+    pub pass: bool,
+}
+
+/// Running statistics of the evaluated cycles.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct CycleStats {
+    pub cycles_evaluated: u64,
+    pub cycles_failed: u64,
+    pub max_peak_error_pct: f64,
+    pub max_range_error_pct: f64,
+    pub first_failed_cycle: Option<u64>,
+}
+
+/// Splits the force signal into load cycles of 1/f and checks each.
+#[derive(Debug)]
+pub struct CycleMonitor {
+    spec: CycleSpec,
+    start_s: f64,
+    current: Option<u64>,
+    peak: f64,
+    valley: f64,
+    sum: f64,
+    samples: u64,
+    pub stats: CycleStats,
+    pub last: Option<CycleRecord>,
+    writer: Option<CsvWriter>,
+}
+
+pub const CYCLES_HEADER: [&str; 9] = [
+    "cycle",
+    "peak_N",
+    "valley_N",
+    "range_N",
+    "mean_N",
+    "peak_error_pct",
+    "range_error_pct",
+    "ramp",
+    "pass",
+];
+
+impl CycleMonitor {
+    pub fn new(spec: CycleSpec, start_s: f64, writer: Option<CsvWriter>) -> Self {
+        Self {
+            spec,
+            start_s,
+            current: None,
+            peak: f64::NEG_INFINITY,
+            valley: f64::INFINITY,
+            sum: 0.0,
+            samples: 0,
+            stats: CycleStats::default(),
+            last: None,
+            writer,
+        }
+    }
+
+    pub fn spec(&self) -> &CycleSpec {
+        &self.spec
+    }
+
+    /// Take the force sample at time `t_s`. A cycle is complete when the first sample of the
+    /// next one arrives; a cycle cut short by the end of the run is not evaluated.
+    pub fn sample(&mut self, t_s: f64, force_n: f64) -> Result<Option<CycleRecord>> {
+        // The small offset puts a sample that lands on a boundary into the new cycle.
+        let position = (t_s - self.start_s) * self.spec.frequency_hz + 1e-9;
+        let index = position.floor().max(0.0) as u64;
+        let mut finished = None;
+        if self.current != Some(index) {
+            if let Some(done) = self.current
+                && self.samples > 0
+            {
+                finished = Some(self.finish_cycle(done)?);
+            }
+            self.current = Some(index);
+            self.peak = f64::NEG_INFINITY;
+            self.valley = f64::INFINITY;
+            self.sum = 0.0;
+            self.samples = 0;
+        }
+        self.peak = self.peak.max(force_n);
+        self.valley = self.valley.min(force_n);
+        self.sum += force_n;
+        self.samples += 1;
+        Ok(finished)
+    }
+
+    fn finish_cycle(&mut self, index: u64) -> Result<CycleRecord> {
+        let s = &self.spec;
+        let range = self.peak - self.valley;
+        let peak_error_pct = (self.peak - s.desired_peak_n) / s.desired_peak_n.abs() * 100.0;
+        let range_error_pct = (range - s.desired_range_n) / s.desired_range_n.abs() * 100.0;
+        let ramp = index < s.ramp_cycles;
+        let pass = peak_error_pct.abs() <= s.tolerance_pct && range_error_pct.abs() <= s.tolerance_pct;
+        let record = CycleRecord {
+            index,
+            peak_n: self.peak,
+            valley_n: self.valley,
+            range_n: range,
+            mean_n: self.sum / self.samples as f64,
+            peak_error_pct,
+            range_error_pct,
+            ramp,
+            pass,
+        };
+        if !ramp {
+            let st = &mut self.stats;
+            st.cycles_evaluated += 1;
+            st.max_peak_error_pct = st.max_peak_error_pct.max(peak_error_pct.abs());
+            st.max_range_error_pct = st.max_range_error_pct.max(range_error_pct.abs());
+            if !pass {
+                st.cycles_failed += 1;
+                st.first_failed_cycle.get_or_insert(index);
+            }
+        }
+        if let Some(w) = &mut self.writer {
+            w.row([
+                Cell::Int(index as i64),
+                Cell::Fixed(record.peak_n, 4),
+                Cell::Fixed(record.valley_n, 4),
+                Cell::Fixed(record.range_n, 4),
+                Cell::Fixed(record.mean_n, 4),
+                Cell::Fixed(peak_error_pct, 6),
+                Cell::Fixed(range_error_pct, 6),
+                Cell::Bool(ramp),
+                Cell::Bool(pass),
+            ])?;
+        }
+        self.last = Some(record);
+        Ok(record)
+    }
+
+    pub fn flush(&mut self) -> Result<()> {
+        match &mut self.writer {
+            Some(w) => w.flush(),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Min, max and mean of each signal over a fixed number of time buckets: what the figure
+/// draws, in memory that does not grow with the run's length.
+#[derive(Debug, Clone)]
+pub struct Envelope {
+    pub start_s: f64,
+    pub bucket_s: f64,
+    pub signals: usize,
+    /// Per bucket and signal: (min, max, sum, count).
+    pub buckets: Vec<(f64, f64, f64, u32)>,
+}
+
+impl Envelope {
+    pub fn new(start_s: f64, stop_s: f64, buckets: usize, signals: usize) -> Self {
+        Self {
+            start_s,
+            bucket_s: (stop_s - start_s) / buckets as f64,
+            signals,
+            buckets: vec![(f64::INFINITY, f64::NEG_INFINITY, 0.0, 0); buckets * signals],
+        }
+    }
+
+    pub fn bucket_count(&self) -> usize {
+        self.buckets.len() / self.signals.max(1)
+    }
+
+    pub fn add(&mut self, t_s: f64, values: &[f64]) {
+        let n = self.bucket_count();
+        if n == 0 {
+            return;
+        }
+        let b = (((t_s - self.start_s) / self.bucket_s) as usize).min(n - 1);
+        for (k, &v) in values.iter().take(self.signals).enumerate() {
+            let slot = &mut self.buckets[b * self.signals + k];
+            slot.0 = slot.0.min(v);
+            slot.1 = slot.1.max(v);
+            slot.2 += v;
+            slot.3 += 1;
+        }
+    }
+
+    /// (time at the bucket's middle, min, max, mean) of one signal, for the filled buckets.
+    pub fn series(&self, signal: usize) -> Vec<(f64, f64, f64, f64)> {
+        (0..self.bucket_count())
+            .filter_map(|b| {
+                let (lo, hi, sum, n) = self.buckets[b * self.signals + signal];
+                (n > 0).then(|| (self.start_s + (b as f64 + 0.5) * self.bucket_s, lo, hi, sum / f64::from(n)))
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> CycleSpec {
+        CycleSpec {
+            frequency_hz: 1.0,
+            desired_peak_n: 8000.0,
+            desired_range_n: 6000.0,
+            ramp_cycles: 1,
+            tolerance_pct: 2.0,
+        }
+    }
+
+    #[test]
+    fn cycles_of_a_sine_are_measured_against_iso_12108() {
+        let mut m = CycleMonitor::new(spec(), 0.0, None);
+        let w = 2.0 * std::f64::consts::PI;
+        let mut records = Vec::new();
+        for n in 0..=4000 {
+            let t = f64::from(n) * 1e-3;
+            // Cycle 2 is 3 % short in amplitude: its range and peak fail.
+            let amp = if (2.0..3.0).contains(&t) { 0.97 * 3000.0 } else { 3000.0 };
+            let y = 5000.0 + amp * (w * t).sin();
+            if let Some(r) = m.sample(t, y).unwrap() {
+                records.push(r);
+            }
+        }
+        assert_eq!(records.len(), 4);
+        assert!(records[0].ramp);
+        assert!((records[1].range_n - 6000.0).abs() < 0.1);
+        assert!(records[1].pass);
+        assert!(!records[2].pass);
+        assert!((records[2].range_error_pct + 3.0).abs() < 0.01);
+        assert_eq!(m.stats.cycles_evaluated, 3);
+        assert_eq!(m.stats.cycles_failed, 1);
+        assert_eq!(m.stats.first_failed_cycle, Some(2));
+        assert!((m.stats.max_range_error_pct - 3.0).abs() < 0.01);
+    }
+
+    #[test]
+    fn envelope_keeps_extremes_in_fixed_memory() {
+        let mut e = Envelope::new(0.0, 10.0, 5, 2);
+        for n in 0..10_000 {
+            let t = f64::from(n) * 1e-3;
+            e.add(t, &[t, -t]);
+        }
+        let s = e.series(0);
+        assert_eq!(s.len(), 5);
+        assert!((s[0].2 - 1.999).abs() < 1e-9);
+        assert_eq!(e.series(1)[4].1, -9.999);
+        assert_eq!(e.buckets.len(), 10);
+    }
+
+    #[test]
+    fn csv_rows_are_whole_and_quoted_header() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.csv");
+        let mut w = CsvWriter::create(&path, &["time", "y"]).unwrap();
+        w.row([Cell::Real(0.5), Cell::Int(3)]).unwrap();
+        w.flush().unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text, "\"time\",\"y\"\n5.000000000000e-1,3\n");
+    }
+}

@@ -1,0 +1,97 @@
+//! Packaging: build the FMU shared libraries in release mode and write each `.fmu` zip with
+//! `modelDescription.xml` (the committed file under `modelDescription/`),
+//! `binaries/linux64/<modelIdentifier>.so` and `resources/` where a model has any.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use model_description::ModelDescription;
+
+use crate::error::{HarnessError, Result};
+
+/// The FMUs of the project: (cargo package, modelIdentifier).
+pub const FMUS: &[(&str, &str)] = &[("fmu-controller", "fatigue_controller"), ("fmu-plant-hydraulic", "plant_hydraulic")];
+
+/// The workspace root (the harness crate's parent folder).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+/// Build the shared libraries with cargo in release mode.
+pub fn build_libraries(root: &Path) -> Result<PathBuf> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut cmd = Command::new(&cargo);
+    cmd.current_dir(root).args(["build", "--release"]);
+    for (package, _) in FMUS {
+        cmd.args(["-p", package]);
+    }
+    let status = cmd
+        .status()
+        .map_err(|e| HarnessError::Invalid(format!("cannot run {cargo}: {e}")))?;
+    if !status.success() {
+        return Err(HarnessError::Invalid(format!("cargo build of the FMU libraries failed ({status})")));
+    }
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target"));
+    Ok(target.join("release"))
+}
+
+/// Write `<out>/<id>.fmu` for every FMU from the built libraries in `lib_dir`.
+pub fn package_all(root: &Path, lib_dir: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(out).map_err(|e| HarnessError::io(out, e))?;
+    FMUS.iter()
+        .map(|(_, id)| {
+            let xml_path = root.join("modelDescription").join(format!("{id}.xml"));
+            let lib = lib_dir.join(format!("lib{id}.so"));
+            write_fmu(&xml_path, &lib, &root.join("resources").join(id), &out.join(format!("{id}.fmu")))
+        })
+        .collect()
+}
+
+/// Zip one FMU. The archive is written next to its destination and renamed into place.
+pub fn write_fmu(xml_path: &Path, library: &Path, resources: &Path, dest: &Path) -> Result<PathBuf> {
+    let xml = std::fs::read_to_string(xml_path).map_err(|e| HarnessError::io(xml_path, e))?;
+    let md = ModelDescription::parse(&xml).map_err(|e| HarnessError::Fmu {
+        path: xml_path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let id = md.model_identifier().ok_or_else(|| HarnessError::Fmu {
+        path: xml_path.to_path_buf(),
+        message: "no CoSimulation modelIdentifier".into(),
+    })?;
+    let binary = std::fs::read(library).map_err(|e| HarnessError::io(library, e))?;
+    let tmp = dest.with_extension("fmu.tmp");
+    let file = std::fs::File::create(&tmp).map_err(|e| HarnessError::io(&tmp, e))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let zerr = |e: zip::result::ZipError| HarnessError::Invalid(format!("{}: {e}", tmp.display()));
+    let ioerr = |e: std::io::Error| HarnessError::io(&tmp, e);
+    zip.start_file("modelDescription.xml", options).map_err(zerr)?;
+    zip.write_all(xml.as_bytes()).map_err(ioerr)?;
+    zip.start_file(format!("binaries/linux64/{id}.so"), options).map_err(zerr)?;
+    zip.write_all(&binary).map_err(ioerr)?;
+    if resources.is_dir() {
+        let mut entries: Vec<_> = std::fs::read_dir(resources)
+            .map_err(|e| HarnessError::io(resources, e))?
+            .filter_map(|e| e.ok())
+            .collect();
+        entries.sort_by_key(|e| e.file_name());
+        for entry in entries {
+            let path = entry.path();
+            if path.is_file() {
+                let data = std::fs::read(&path).map_err(|e| HarnessError::io(&path, e))?;
+                zip.start_file(format!("resources/{}", entry.file_name().to_string_lossy()), options)
+                    .map_err(zerr)?;
+                zip.write_all(&data).map_err(ioerr)?;
+            }
+        }
+    }
+    zip.finish().map_err(zerr)?;
+    std::fs::rename(&tmp, dest).map_err(|e| HarnessError::io(dest, e))?;
+    Ok(dest.to_path_buf())
+}

@@ -1,0 +1,368 @@
+//! One run of a scenario: load and check the FMUs, set parameters, initialize, step, observe,
+//! and write `results.csv`, `cycles.csv`, `summary.json` and `figure.png`.
+//!
+//! Everything that can be wrong with the input (scenario, FMUs, variable names, parameter
+//! values refused at initialization) is found before the output folder is touched.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::error::{HarnessError, Result};
+use crate::observe::{CYCLES_HEADER, Cell, CsvWriter, CycleMonitor, CycleSpec, CycleStats, Envelope};
+use crate::plot::{FigureSignals, write_figure};
+use crate::scenario::{Algorithm, Duration, Scenario, Value};
+use crate::slave::FmuArchive;
+use crate::system::{Port, System, set_parameter};
+
+/// The signals of `results.csv`, in column order after time.
+pub const RECORDED: [(&str, &str); 7] = [
+    ("controller", "y_ref"),
+    ("plant", "y"),
+    ("controller", "u"),
+    ("controller", "e0"),
+    ("plant", "K_sp"),
+    ("controller", "K_sp_hat"),
+    ("plant", "mu"),
+];
+
+/// Buckets of the figure's envelope.
+const FIGURE_BUCKETS: usize = 2000;
+
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub out_dir: PathBuf,
+    /// Folder holding `<modelIdentifier>.fmu` files (used where the scenario names none).
+    pub fmu_dir: PathBuf,
+    pub progress: bool,
+    pub figure: bool,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub plant: String,
+    pub estimator: bool,
+    pub algorithm: String,
+    pub status: String,
+    pub error: Option<String>,
+    pub cycles_evaluated: u64,
+    pub cycles_failed: u64,
+    pub first_failed_cycle: Option<u64>,
+    pub max_peak_error_pct: f64,
+    pub max_range_error_pct: f64,
+    pub iso12108_pass: bool,
+    pub tolerance_pct: f64,
+    pub ramp_cycles: u64,
+    #[serde(rename = "final_K_sp")]
+    pub final_k_sp: f64,
+    #[serde(rename = "final_K_sp_hat")]
+    pub final_k_sp_hat: f64,
+    pub steps: u64,
+    pub step_s: f64,
+    pub stop_time_s: f64,
+    pub wall_s: f64,
+    pub fmus: Vec<FmuInfo>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct FmuInfo {
+    pub instance: String,
+    pub path: String,
+    pub guid: String,
+}
+
+/// Where the FMU for `identifier` is, following the scenario or the FMU folder.
+fn fmu_path(explicit: &Option<PathBuf>, dir: &Path, identifier: &str) -> PathBuf {
+    explicit.clone().unwrap_or_else(|| dir.join(format!("{identifier}.fmu")))
+}
+
+/// A real parameter's start value from the modelDescription (the FMU's default).
+fn start_value(archive: &FmuArchive, name: &str) -> Option<f64> {
+    match archive.description.variable(name)?.1.kind {
+        model_description::VariableKind::Real(ref r) => r.start,
+        _ => None,
+    }
+}
+
+fn value_as_f64(v: &Value) -> Option<f64> {
+    match v {
+        Value::Float(x) => Some(*x),
+        Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+/// The number of communication steps of the run.
+fn step_count(scenario: &Scenario, frequency_hz: f64) -> Result<(u64, f64)> {
+    let stop = match scenario.duration {
+        Duration::Seconds(t) => t,
+        Duration::Cycles(c) => c / frequency_hz,
+    };
+    let steps = (stop / scenario.step_s).round();
+    if steps < 1.0 || ((steps * scenario.step_s - stop).abs() > 1e-6 * scenario.step_s.max(stop * 1e-9)) {
+        return Err(HarnessError::Scenario {
+            path: scenario.source.clone(),
+            message: format!("the stop time {stop} s is not a whole number of steps of {} s", scenario.step_s),
+        });
+    }
+    Ok((steps as u64, steps * scenario.step_s))
+}
+
+/// The result of [`run`]: the summary and where the files are.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    pub summary: Summary,
+    pub out_dir: PathBuf,
+}
+
+/// Run one scenario.
+pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
+    let started = Instant::now();
+    let controller_path = fmu_path(&scenario.controller_fmu, &options.fmu_dir, "fatigue_controller");
+    let plant_path = fmu_path(&scenario.plant_fmu, &options.fmu_dir, scenario.plant.model_identifier());
+    let controller_fmu = FmuArchive::open(&controller_path)?;
+    let plant_fmu = FmuArchive::open(&plant_path)?;
+
+    let frequency_hz = scenario
+        .controller
+        .get("f")
+        .and_then(value_as_f64)
+        .or_else(|| start_value(&controller_fmu, "f"))
+        .unwrap_or(1.0);
+    if !(frequency_hz.is_finite() && frequency_hz > 0.0) {
+        return Err(HarnessError::InvalidValue {
+            instance: "controller".into(),
+            name: "f".into(),
+            message: format!("{frequency_hz} Hz must be positive"),
+        });
+    }
+    let (steps, stop_s) = step_count(scenario, frequency_hz)?;
+    let h = scenario.step_s;
+
+    let controller = controller_fmu.instantiate("controller")?;
+    let plant = plant_fmu.instantiate("plant")?;
+    let mut system = System::new(vec![Box::new(controller), Box::new(plant)], scenario.algorithm)?;
+    let (ci, pi) = (0, 1);
+
+    for s in &mut system.slaves {
+        s.setup_experiment(0.0, Some(stop_s))?;
+    }
+    // The controller's actuator follows the plant unless the scenario says otherwise.
+    if !scenario.controller.contains_key("actuator") {
+        set_parameter(
+            system.slaves[ci].as_mut(),
+            "actuator",
+            &Value::Integer(i64::from(scenario.plant.actuator_code())),
+        )?;
+    }
+    for (name, value) in &scenario.controller {
+        set_parameter(system.slaves[ci].as_mut(), name, value)?;
+    }
+    for (name, value) in &scenario.plant_parameters {
+        set_parameter(system.slaves[pi].as_mut(), name, value)?;
+    }
+    for s in &mut system.slaves {
+        s.enter_initialization_mode()?;
+    }
+    system.propagate()?;
+    for s in &mut system.slaves {
+        s.exit_initialization_mode()?;
+    }
+
+    let ports: Vec<Port> = RECORDED
+        .iter()
+        .map(|(instance, name)| system.real_port(instance, name))
+        .collect::<Result<_>>()?;
+    let read_param = |system: &mut System, name: &str| -> Result<f64> {
+        let port = system.real_port("controller", name)?;
+        system.get(port)
+    };
+    let amplitude = read_param(&mut system, "A_d")?;
+    let mean = read_param(&mut system, "B_d")?;
+    let ramp = read_param(&mut system, "ramp_cycles")?;
+    let estimator_on = {
+        let md = system.slaves[ci].description();
+        let (_, v) = crate::system::lookup(md, "controller", "estimator_on")?;
+        let vr = v.value_reference;
+        let mut b = [true];
+        system.slaves[ci].get_boolean(&[vr], &mut b)?;
+        b[0]
+    };
+    let spec = CycleSpec {
+        frequency_hz,
+        desired_peak_n: mean + amplitude,
+        desired_range_n: 2.0 * amplitude,
+        ramp_cycles: ramp.ceil().max(0.0) as u64,
+        tolerance_pct: 2.0,
+    };
+    if spec.desired_range_n <= 0.0 {
+        return Err(HarnessError::InvalidValue {
+            instance: "controller".into(),
+            name: "A_d".into(),
+            message: "the force amplitude must be positive for ISO 12108 evaluation".into(),
+        });
+    }
+
+    // Input is good: from here on the output folder is written.
+    std::fs::create_dir_all(&options.out_dir).map_err(|e| HarnessError::io(&options.out_dir, e))?;
+    let mut header = vec!["time"];
+    header.extend(RECORDED.iter().map(|(_, n)| *n));
+    let mut results = CsvWriter::create(&options.out_dir.join("results.csv"), &header)?;
+    let cycles = CsvWriter::create(&options.out_dir.join("cycles.csv"), &CYCLES_HEADER)?;
+    let mut monitor = CycleMonitor::new(spec, 0.0, Some(cycles));
+    let mut envelope = Envelope::new(0.0, stop_s, FIGURE_BUCKETS, RECORDED.len());
+    let interval = scenario
+        .output_interval_s
+        .unwrap_or_else(|| h.max(stop_s / 100_000.0));
+    let decimation = ((interval / h).round() as u64).max(1);
+
+    let progress = if options.progress {
+        let pb = indicatif::ProgressBar::with_draw_target(Some(steps), indicatif::ProgressDrawTarget::hidden());
+        pb.set_style(
+            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% {elapsed} (eta {eta})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        pb.set_message(format!("{} on {}", scenario.name, scenario.plant.name()));
+        Some(pb)
+    } else {
+        None
+    };
+    let mut shown = false;
+
+    // Split the ports per slave for one get per slave and step.
+    let mut per_slave: Vec<(usize, Vec<u32>, Vec<usize>, Vec<f64>)> = Vec::new();
+    for (k, p) in ports.iter().enumerate() {
+        match per_slave.iter_mut().find(|e| e.0 == p.slave) {
+            Some(e) => {
+                e.1.push(p.value_reference);
+                e.2.push(k);
+                e.3.push(0.0);
+            }
+            None => per_slave.push((p.slave, vec![p.value_reference], vec![k], vec![0.0])),
+        }
+    }
+    let mut values = vec![0.0; RECORDED.len()];
+    let force_index = 1;
+
+    let mut outcome: Result<()> = Ok(());
+    let mut completed_steps = 0;
+    for n in 0..=steps {
+        let t = n as f64 * h;
+        let step_result = (|| -> Result<()> {
+            system.propagate()?;
+            for (slave, vrs, idx, buf) in per_slave.iter_mut() {
+                system.slaves[*slave].get_real(vrs, buf)?;
+                for (&k, &v) in idx.iter().zip(buf.iter()) {
+                    values[k] = v;
+                }
+            }
+            monitor.sample(t, values[force_index])?;
+            envelope.add(t, &values);
+            if n % decimation == 0 || n == steps {
+                results.row(std::iter::once(Cell::Real(t)).chain(values.iter().map(|&v| Cell::Real(v))))?;
+            }
+            if n < steps {
+                system.step(t, h)?;
+            }
+            Ok(())
+        })();
+        if let Err(e) = step_result {
+            outcome = Err(e);
+            break;
+        }
+        completed_steps = n;
+        if let Some(pb) = &progress
+            && n % 1000 == 0
+        {
+            if !shown && started.elapsed().as_secs_f64() > 1.0 {
+                pb.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                shown = true;
+            }
+            pb.set_position(n);
+        }
+    }
+    if let Some(pb) = &progress {
+        pb.finish_and_clear();
+    }
+    results.flush()?;
+    monitor.flush()?;
+    for s in &mut system.slaves {
+        let _ = s.terminate();
+    }
+
+    let stats: CycleStats = monitor.stats.clone();
+    let error = outcome.as_ref().err().map(|e| e.to_string());
+    let summary = Summary {
+        scenario: scenario.name.clone(),
+        plant: scenario.plant.name().to_string(),
+        estimator: estimator_on,
+        algorithm: match system.algorithm() {
+            Algorithm::GaussSeidel => "gauss-seidel".into(),
+            Algorithm::Jacobi => "jacobi".into(),
+        },
+        status: if error.is_some() { "failed".into() } else { "completed".into() },
+        error,
+        cycles_evaluated: stats.cycles_evaluated,
+        cycles_failed: stats.cycles_failed,
+        first_failed_cycle: stats.first_failed_cycle,
+        max_peak_error_pct: stats.max_peak_error_pct,
+        max_range_error_pct: stats.max_range_error_pct,
+        iso12108_pass: stats.cycles_evaluated > 0 && stats.cycles_failed == 0 && outcome.is_ok(),
+        tolerance_pct: spec.tolerance_pct,
+        ramp_cycles: spec.ramp_cycles,
+        final_k_sp: values[4],
+        final_k_sp_hat: values[5],
+        steps: completed_steps,
+        step_s: h,
+        stop_time_s: stop_s,
+        wall_s: started.elapsed().as_secs_f64(),
+        fmus: [("controller", &controller_fmu), ("plant", &plant_fmu)]
+            .iter()
+            .map(|(i, a)| FmuInfo {
+                instance: i.to_string(),
+                path: a.path.display().to_string(),
+                guid: a.description.guid.clone(),
+            })
+            .collect(),
+    };
+    write_json(&options.out_dir.join("summary.json"), &summary)?;
+    if options.figure {
+        let title = format!(
+            "{} on {} machine, estimator {} - max range error {:.3} %, ISO 12108 {}",
+            scenario.name,
+            scenario.plant.name(),
+            if estimator_on { "on" } else { "off" },
+            summary.max_range_error_pct,
+            if summary.iso12108_pass { "pass" } else { "FAIL" }
+        );
+        write_figure(
+            &options.out_dir.join("figure.png"),
+            &title,
+            &envelope,
+            FigureSignals {
+                force: 1,
+                control: 2,
+                stiffness: 4,
+                stiffness_estimate: 5,
+                error: 3,
+            },
+            (spec.desired_peak_n, spec.desired_peak_n - spec.desired_range_n),
+        )?;
+    }
+    outcome?;
+    Ok(RunReport {
+        summary,
+        out_dir: options.out_dir.clone(),
+    })
+}
+
+/// Write JSON through a temporary file and a rename, so a reader never sees half a file.
+pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| HarnessError::Invalid(e.to_string()))?;
+    let tmp = path.with_extension("json.tmp");
+    std::fs::write(&tmp, text + "\n").map_err(|e| HarnessError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| HarnessError::io(path, e))
+}

@@ -1,0 +1,358 @@
+//! Scenario files (TOML): which plant, how long, which step, and any FMU parameter by name.
+//!
+//! ```toml
+//! name = "paper-fig3"
+//!
+//! [run]
+//! plant = "hydraulic"      # hydraulic | dc-motor | linear-motor
+//! cycles = 200             # or stop_time = 200.0 (s)
+//! step = 1e-3              # communication step, s
+//! algorithm = "gauss-seidel"  # or "jacobi"
+//! output_interval = 2e-3   # s between rows of results.csv
+//!
+//! [fmus]                   # optional: explicit .fmu paths
+//! controller = "target/fmu/fatigue_controller.fmu"
+//!
+//! [controller]             # fatigue_controller parameters
+//! estimator_on = true
+//!
+//! [plant]                  # plant parameters
+//! K_sp_profile = 1
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::error::{HarnessError, Result};
+
+/// The three machines of the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlantKind {
+    Hydraulic,
+    DcMotor,
+    LinearMotor,
+}
+
+impl PlantKind {
+    pub fn parse(text: &str) -> Option<Self> {
+        match text {
+            "hydraulic" => Some(Self::Hydraulic),
+            "dc-motor" => Some(Self::DcMotor),
+            "linear-motor" => Some(Self::LinearMotor),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Hydraulic => "hydraulic",
+            Self::DcMotor => "dc-motor",
+            Self::LinearMotor => "linear-motor",
+        }
+    }
+
+    /// The plant FMU's modelIdentifier.
+    pub fn model_identifier(self) -> &'static str {
+        match self {
+            Self::Hydraulic => "plant_hydraulic",
+            Self::DcMotor => "plant_dc_motor",
+            Self::LinearMotor => "plant_linear_motor",
+        }
+    }
+
+    /// The controller's `actuator` parameter for this plant (Eq. 15-17).
+    pub fn actuator_code(self) -> i32 {
+        match self {
+            Self::Hydraulic => 1,
+            Self::DcMotor => 2,
+            Self::LinearMotor => 3,
+        }
+    }
+}
+
+/// Master algorithm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// Outputs are propagated in the order of the declared direct dependencies: no delay.
+    #[default]
+    GaussSeidel,
+    /// All outputs are read before any input is set: feedthrough paths see a one-step delay.
+    Jacobi,
+}
+
+/// A parameter value as written in the file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum Value {
+    Bool(bool),
+    Integer(i64),
+    Float(f64),
+    Text(String),
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Bool(b) => write!(f, "{b}"),
+            Value::Integer(i) => write!(f, "{i}"),
+            Value::Float(x) => write!(f, "{x}"),
+            Value::Text(s) => write!(f, "{s:?}"),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RunSection {
+    plant: Option<PlantKind>,
+    cycles: Option<f64>,
+    stop_time: Option<f64>,
+    step: Option<f64>,
+    algorithm: Option<Algorithm>,
+    output_interval: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FmuSection {
+    controller: Option<PathBuf>,
+    plant: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    name: Option<String>,
+    description: Option<String>,
+    #[serde(default)]
+    run: RunSection,
+    #[serde(default)]
+    fmus: FmuSection,
+    #[serde(default)]
+    controller: BTreeMap<String, Value>,
+    #[serde(default)]
+    plant: BTreeMap<String, Value>,
+}
+
+/// How long a run lasts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Duration {
+    Seconds(f64),
+    /// Whole load cycles at the controller's frequency f.
+    Cycles(f64),
+}
+
+/// A scenario, read and checked.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub name: String,
+    pub description: String,
+    pub plant: PlantKind,
+    pub duration: Duration,
+    pub step_s: f64,
+    pub algorithm: Algorithm,
+    pub output_interval_s: Option<f64>,
+    pub controller_fmu: Option<PathBuf>,
+    pub plant_fmu: Option<PathBuf>,
+    pub controller: BTreeMap<String, Value>,
+    pub plant_parameters: BTreeMap<String, Value>,
+    /// Where the scenario came from (for error messages).
+    pub source: PathBuf,
+}
+
+/// The built-in scenario: the paper's Fig. 3 (SYSTEM.md section 8). The FMUs' defaults are the
+/// paper's values, so no parameter needs setting.
+pub fn paper() -> Scenario {
+    Scenario {
+        name: "paper-fig3".into(),
+        description: "Fig. 3 of the paper: f = 1 Hz, A_d = 3 kN, B_d = 5 kN, K_sp 3.5e7 -> 3.5e6 N/m over 200 cycles".into(),
+        plant: PlantKind::Hydraulic,
+        duration: Duration::Cycles(200.0),
+        step_s: 1e-3,
+        algorithm: Algorithm::GaussSeidel,
+        output_interval_s: None,
+        controller_fmu: None,
+        plant_fmu: None,
+        controller: BTreeMap::new(),
+        plant_parameters: BTreeMap::new(),
+        source: PathBuf::from("<built-in paper scenario>"),
+    }
+}
+
+fn scenario_error(path: &Path, message: impl Into<String>) -> HarnessError {
+    HarnessError::Scenario {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+impl Scenario {
+    /// Read a scenario file; relative FMU paths are taken from the file's folder.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => scenario_error(path, "scenario file not found"),
+            _ => scenario_error(path, format!("cannot read: {e}")),
+        })?;
+        Self::parse(&text, path)
+    }
+
+    pub fn parse(text: &str, path: &Path) -> Result<Self> {
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| {
+            let message = e.message().to_string();
+            let location = e
+                .span()
+                .map(|s| {
+                    let line = text[..s.start.min(text.len())].lines().count().max(1);
+                    format!(" (line {line})")
+                })
+                .unwrap_or_default();
+            scenario_error(path, format!("{message}{location}"))
+        })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let resolve = |p: Option<PathBuf>| p.map(|p| if p.is_absolute() { p } else { base.join(p) });
+        let run = file.run;
+        let duration = match (run.cycles, run.stop_time) {
+            (Some(_), Some(_)) => return Err(scenario_error(path, "[run] sets both cycles and stop_time; give one")),
+            (Some(c), None) => Duration::Cycles(c),
+            (None, Some(t)) => Duration::Seconds(t),
+            (None, None) => Duration::Cycles(200.0),
+        };
+        let scenario = Scenario {
+            name: file.name.unwrap_or_else(|| {
+                path.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "scenario".into())
+            }),
+            description: file.description.unwrap_or_default(),
+            plant: run.plant.unwrap_or(PlantKind::Hydraulic),
+            duration,
+            step_s: run.step.unwrap_or(1e-3),
+            algorithm: run.algorithm.unwrap_or_default(),
+            output_interval_s: run.output_interval,
+            controller_fmu: resolve(file.fmus.controller),
+            plant_fmu: resolve(file.fmus.plant),
+            controller: file.controller,
+            plant_parameters: file.plant,
+            source: path.to_path_buf(),
+        };
+        scenario.check()?;
+        Ok(scenario)
+    }
+
+    /// Check the numbers that do not need the FMUs.
+    pub fn check(&self) -> Result<()> {
+        let bad = |m: String| Err(scenario_error(&self.source, m));
+        if !(self.step_s.is_finite() && self.step_s > 0.0) {
+            return bad(format!("step = {} s must be a positive number", self.step_s));
+        }
+        match self.duration {
+            Duration::Seconds(t) if !(t.is_finite() && t > 0.0) => {
+                return bad(format!("stop_time = {t} s must be a positive number"));
+            }
+            Duration::Cycles(c) if !(c.is_finite() && c > 0.0) => {
+                return bad(format!("cycles = {c} must be a positive number"));
+            }
+            _ => {}
+        }
+        if let Some(i) = self.output_interval_s
+            && !(i.is_finite() && i > 0.0)
+        {
+            return bad(format!("output_interval = {i} s must be a positive number"));
+        }
+        Ok(())
+    }
+
+    /// Set a controller or plant parameter from a `--set instance.name=value` override.
+    pub fn apply_override(&mut self, assignment: &str) -> Result<()> {
+        let bad = || {
+            HarnessError::Invalid(format!(
+                "--set {assignment:?}: expected controller.NAME=VALUE or plant.NAME=VALUE"
+            ))
+        };
+        let (key, value) = assignment.split_once('=').ok_or_else(bad)?;
+        let (instance, name) = key.trim().split_once('.').ok_or_else(bad)?;
+        let value = value.trim();
+        let parsed = if let Ok(b) = value.parse::<bool>() {
+            Value::Bool(b)
+        } else if let Ok(i) = value.parse::<i64>() {
+            Value::Integer(i)
+        } else if let Ok(x) = value.parse::<f64>() {
+            Value::Float(x)
+        } else {
+            Value::Text(value.trim_matches('"').to_string())
+        };
+        let table = match instance {
+            "controller" => &mut self.controller,
+            "plant" => &mut self.plant_parameters,
+            _ => return Err(bad()),
+        };
+        table.insert(name.to_string(), parsed);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Scenario> {
+        Scenario::parse(text, Path::new("/tmp/s.toml"))
+    }
+
+    #[test]
+    fn a_full_file_is_read() {
+        let s = parse(
+            r#"
+name = "x"
+[run]
+plant = "dc-motor"
+stop_time = 10.0
+step = 0.002
+algorithm = "jacobi"
+[fmus]
+plant = "p.fmu"
+[controller]
+estimator_on = false
+kappa_p = 60
+[plant]
+K_sp_profile = 0
+"#,
+        )
+        .unwrap();
+        assert_eq!(s.plant, PlantKind::DcMotor);
+        assert_eq!(s.duration, Duration::Seconds(10.0));
+        assert_eq!(s.algorithm, Algorithm::Jacobi);
+        assert_eq!(s.plant_fmu, Some(PathBuf::from("/tmp/p.fmu")));
+        assert_eq!(s.controller["estimator_on"], Value::Bool(false));
+        assert_eq!(s.controller["kappa_p"], Value::Integer(60));
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_values_are_named() {
+        let e = parse("[run]\nstoptime = 3\n").unwrap_err().to_string();
+        assert!(e.contains("/tmp/s.toml") && e.contains("stoptime") && e.contains("line 2"), "{e}");
+        let e = parse("[runs]\n").unwrap_err().to_string();
+        assert!(e.contains("runs"), "{e}");
+        let e = parse("[run]\nstep = -1.0\n").unwrap_err().to_string();
+        assert!(e.contains("step = -1"), "{e}");
+        let e = parse("[run]\nplant = \"steam\"\n").unwrap_err().to_string();
+        assert!(e.contains("steam") || e.contains("unknown variant"), "{e}");
+        let e = parse("[run]\ncycles = 3\nstop_time = 3.0\n").unwrap_err().to_string();
+        assert!(e.contains("both"), "{e}");
+    }
+
+    #[test]
+    fn overrides_parse_types() {
+        let mut s = paper();
+        s.apply_override("controller.kappa_p=60.5").unwrap();
+        s.apply_override("plant.sqrt_flow=true").unwrap();
+        assert_eq!(s.controller["kappa_p"], Value::Float(60.5));
+        assert_eq!(s.plant_parameters["sqrt_flow"], Value::Bool(true));
+        assert!(s.apply_override("kappa_p=1").is_err());
+        assert!(s.apply_override("other.x=1").is_err());
+    }
+}

@@ -1,0 +1,390 @@
+//! A system of slaves connected by variable name, and the fixed-step master algorithm.
+//!
+//! Every input of one FMU is fed by the output of the same name of another (the names are the
+//! contract, SYSTEM.md section 2). At each communication point the outputs are propagated:
+//! Gauss-Seidel reads each output after the inputs it depends on directly (ModelStructure) are
+//! set, so a feedthrough path such as y -> controller -> u sees no delay; Jacobi reads every
+//! output first, which delays feedthrough paths by one step. Then every slave steps from t_n to
+//! t_n + h with its inputs held. Time is kept as integer ticks, t_n = t_0 + n h.
+
+use model_description::ModelDescription;
+
+use crate::error::{HarnessError, Result};
+use crate::scenario::{Algorithm, Value};
+use crate::slave::Slave;
+
+/// A variable of one slave.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Port {
+    pub slave: usize,
+    pub value_reference: u32,
+}
+
+#[derive(Debug, Clone)]
+pub struct Connection {
+    pub name: String,
+    pub from: Port,
+    pub to: Port,
+}
+
+/// One get from a slave and the sets it feeds, with buffers allocated once.
+#[derive(Debug, Clone)]
+struct Transfer {
+    from_slave: usize,
+    output_vrs: Vec<u32>,
+    values: Vec<f64>,
+    /// (target slave, input value references, index into `values` per input)
+    targets: Vec<(usize, Vec<u32>, Vec<usize>)>,
+    scratch: Vec<f64>,
+}
+
+pub struct System<'a> {
+    pub slaves: Vec<Box<dyn Slave + 'a>>,
+    pub connections: Vec<Connection>,
+    algorithm: Algorithm,
+    schedule: Vec<Transfer>,
+}
+
+impl std::fmt::Debug for System<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("System")
+            .field("slaves", &self.slaves.iter().map(|s| s.instance_name().to_string()).collect::<Vec<_>>())
+            .field("connections", &self.connections)
+            .finish()
+    }
+}
+
+/// The 0-based indices of the inputs an output depends on directly, or all inputs where the
+/// description leaves the dependencies out.
+fn direct_dependencies(md: &ModelDescription, output_index: usize) -> Vec<usize> {
+    let inputs = || {
+        md.model_variables
+            .variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality() == "input")
+            .map(|(i, _)| i)
+            .collect::<Vec<_>>()
+    };
+    let Some(outputs) = &md.model_structure.outputs else {
+        return inputs();
+    };
+    match outputs.unknowns.iter().find(|u| u.index as usize == output_index + 1) {
+        Some(u) => match u.dependency_indices() {
+            Some(Ok(deps)) => deps.into_iter().map(|d| d as usize - 1).collect(),
+            _ => inputs(),
+        },
+        None => inputs(),
+    }
+}
+
+/// Find a variable by name, with a hint of the closest names on failure.
+pub fn lookup<'m>(md: &'m ModelDescription, instance: &str, name: &str) -> Result<(usize, &'m model_description::ScalarVariable)> {
+    md.variable(name).ok_or_else(|| {
+        let mut close: Vec<&str> = md
+            .model_variables
+            .variables
+            .iter()
+            .map(|v| v.name.as_str())
+            .filter(|n| n.eq_ignore_ascii_case(name) || n.to_lowercase().contains(&name.to_lowercase()) || name.to_lowercase().contains(&n.to_lowercase()))
+            .collect();
+        close.truncate(5);
+        HarnessError::UnknownVariable {
+            instance: instance.to_string(),
+            name: name.to_string(),
+            hint: if close.is_empty() {
+                String::new()
+            } else {
+                format!(" (did you mean {}?)", close.join(", "))
+            },
+        }
+    })
+}
+
+impl<'a> System<'a> {
+    /// Connect every input to the output of the same name of another slave, and derive the
+    /// propagation order.
+    pub fn new(slaves: Vec<Box<dyn Slave + 'a>>, algorithm: Algorithm) -> Result<Self> {
+        let mut connections = Vec::new();
+        for (to, slave) in slaves.iter().enumerate() {
+            for input in slave.description().model_variables.variables.iter().filter(|v| v.causality() == "input") {
+                let sources: Vec<(usize, u32)> = slaves
+                    .iter()
+                    .enumerate()
+                    .filter(|(from, _)| *from != to)
+                    .filter_map(|(from, s)| {
+                        s.description()
+                            .variable(&input.name)
+                            .filter(|(_, v)| v.causality() == "output")
+                            .map(|(_, v)| (from, v.value_reference))
+                    })
+                    .collect();
+                match sources.as_slice() {
+                    [] => {}
+                    [(from, vr)] => connections.push(Connection {
+                        name: input.name.clone(),
+                        from: Port {
+                            slave: *from,
+                            value_reference: *vr,
+                        },
+                        to: Port {
+                            slave: to,
+                            value_reference: input.value_reference,
+                        },
+                    }),
+                    _ => {
+                        return Err(HarnessError::Invalid(format!(
+                            "input {}.{} could be fed by {} outputs of that name; the connection is ambiguous",
+                            slave.instance_name(),
+                            input.name,
+                            sources.len()
+                        )));
+                    }
+                }
+            }
+        }
+        let schedule = Self::schedule(&slaves, &connections, algorithm)?;
+        Ok(Self {
+            slaves,
+            connections,
+            algorithm,
+            schedule,
+        })
+    }
+
+    /// Order the connected outputs so that each is read after the inputs it depends on are set.
+    fn schedule(slaves: &[Box<dyn Slave + 'a>], connections: &[Connection], algorithm: Algorithm) -> Result<Vec<Transfer>> {
+        // Distinct source outputs, in order of first appearance.
+        let mut outputs: Vec<Port> = Vec::new();
+        for c in connections {
+            if !outputs.contains(&c.from) {
+                outputs.push(c.from);
+            }
+        }
+        let order: Vec<Port> = match algorithm {
+            Algorithm::Jacobi => outputs.clone(),
+            Algorithm::GaussSeidel => {
+                // An output depends on the outputs that feed its direct-dependency inputs.
+                let preds = |o: &Port| -> Vec<Port> {
+                    let md = slaves[o.slave].description();
+                    let index = md
+                        .model_variables
+                        .variables
+                        .iter()
+                        .position(|v| v.value_reference == o.value_reference && v.causality() == "output")
+                        .unwrap_or(usize::MAX);
+                    let deps = if index == usize::MAX { Vec::new() } else { direct_dependencies(md, index) };
+                    deps.iter()
+                        .filter_map(|&d| md.model_variables.variables.get(d))
+                        .filter_map(|input| {
+                            connections
+                                .iter()
+                                .find(|c| c.to.slave == o.slave && c.to.value_reference == input.value_reference)
+                                .map(|c| c.from)
+                        })
+                        .collect()
+                };
+                let mut done: Vec<Port> = Vec::new();
+                let mut remaining = outputs.clone();
+                while !remaining.is_empty() {
+                    let ready = remaining.iter().position(|o| preds(o).iter().all(|p| done.contains(p)));
+                    match ready {
+                        Some(i) => done.push(remaining.remove(i)),
+                        None => {
+                            let names: Vec<String> = remaining
+                                .iter()
+                                .filter_map(|o| {
+                                    connections
+                                        .iter()
+                                        .find(|c| c.from == *o)
+                                        .map(|c| format!("{}.{}", slaves[o.slave].instance_name(), c.name))
+                                })
+                                .collect();
+                            return Err(HarnessError::Invalid(format!(
+                                "algebraic loop through the direct dependencies of {}; use the Jacobi algorithm",
+                                names.join(", ")
+                            )));
+                        }
+                    }
+                }
+                done
+            }
+        };
+        // Group consecutive outputs of one slave into one transfer.
+        let mut schedule: Vec<Transfer> = Vec::new();
+        for o in order {
+            let extend = match algorithm {
+                Algorithm::Jacobi => schedule.iter().position(|t| t.from_slave == o.slave),
+                Algorithm::GaussSeidel => schedule.last().filter(|t| t.from_slave == o.slave).map(|_| schedule.len() - 1),
+            };
+            let t = match extend {
+                Some(i) => &mut schedule[i],
+                None => {
+                    schedule.push(Transfer {
+                        from_slave: o.slave,
+                        output_vrs: Vec::new(),
+                        values: Vec::new(),
+                        targets: Vec::new(),
+                        scratch: Vec::new(),
+                    });
+                    let last = schedule.len() - 1;
+                    &mut schedule[last]
+                }
+            };
+            let value_index = t.output_vrs.len();
+            t.output_vrs.push(o.value_reference);
+            t.values.push(0.0);
+            for c in connections.iter().filter(|c| c.from == o) {
+                match t.targets.iter_mut().find(|(s, _, _)| *s == c.to.slave) {
+                    Some((_, vrs, idx)) => {
+                        vrs.push(c.to.value_reference);
+                        idx.push(value_index);
+                    }
+                    None => t.targets.push((c.to.slave, vec![c.to.value_reference], vec![value_index])),
+                }
+            }
+        }
+        for t in &mut schedule {
+            let n = t.targets.iter().map(|(_, v, _)| v.len()).max().unwrap_or(0);
+            t.scratch = vec![0.0; n];
+        }
+        Ok(schedule)
+    }
+
+    pub fn algorithm(&self) -> Algorithm {
+        self.algorithm
+    }
+
+    /// Bring every connected input up to date with the outputs at the current point.
+    pub fn propagate(&mut self) -> Result<()> {
+        match self.algorithm {
+            Algorithm::GaussSeidel => {
+                for t in &mut self.schedule {
+                    self.slaves[t.from_slave].get_real(&t.output_vrs, &mut t.values)?;
+                    Self::deliver(&mut self.slaves, t)?;
+                }
+            }
+            Algorithm::Jacobi => {
+                for t in &mut self.schedule {
+                    self.slaves[t.from_slave].get_real(&t.output_vrs, &mut t.values)?;
+                }
+                for t in &mut self.schedule {
+                    Self::deliver(&mut self.slaves, t)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn deliver(slaves: &mut [Box<dyn Slave + 'a>], t: &mut Transfer) -> Result<()> {
+        for (target, vrs, idx) in &t.targets {
+            for (k, &i) in idx.iter().enumerate() {
+                t.scratch[k] = t.values[i];
+            }
+            slaves[*target].set_real(vrs, &t.scratch[..vrs.len()])?;
+        }
+        Ok(())
+    }
+
+    /// Step every slave from `time_s` over `step_s`.
+    pub fn step(&mut self, time_s: f64, step_s: f64) -> Result<()> {
+        for s in &mut self.slaves {
+            s.do_step(time_s, step_s)?;
+        }
+        Ok(())
+    }
+
+    pub fn index_of(&self, instance: &str) -> Option<usize> {
+        self.slaves.iter().position(|s| s.instance_name() == instance)
+    }
+
+    /// Resolve `instance.name` to a real variable's port.
+    pub fn real_port(&self, instance: &str, name: &str) -> Result<Port> {
+        let slave = self
+            .index_of(instance)
+            .ok_or_else(|| HarnessError::Invalid(format!("no FMU instance named {instance:?}")))?;
+        let md = self.slaves[slave].description();
+        let (_, v) = lookup(md, instance, name)?;
+        if !matches!(v.kind, model_description::VariableKind::Real(_)) {
+            return Err(HarnessError::InvalidValue {
+                instance: instance.to_string(),
+                name: name.to_string(),
+                message: "is not a Real variable".into(),
+            });
+        }
+        Ok(Port {
+            slave,
+            value_reference: v.value_reference,
+        })
+    }
+
+    /// Read one real value by port.
+    pub fn get(&mut self, port: Port) -> Result<f64> {
+        let mut v = [0.0];
+        self.slaves[port.slave].get_real(&[port.value_reference], &mut v)?;
+        Ok(v[0])
+    }
+}
+
+/// Set a parameter of a slave by name, converting the file's value to the variable's type.
+pub fn set_parameter(slave: &mut dyn Slave, name: &str, value: &Value) -> Result<()> {
+    let instance = slave.instance_name().to_string();
+    let md = slave.description();
+    let (_, v) = lookup(md, &instance, name)?;
+    let invalid = |message: String| HarnessError::InvalidValue {
+        instance: instance.clone(),
+        name: name.to_string(),
+        message,
+    };
+    if !matches!(v.causality(), "parameter" | "input") {
+        return Err(invalid(format!("is an {} and cannot be set", v.causality())));
+    }
+    if v.variability() == "constant" {
+        return Err(invalid("is a constant and cannot be set".into()));
+    }
+    let vr = [v.value_reference];
+    use model_description::VariableKind as K;
+    let wrong_type = |kind: &str| invalid(format!("{value} is not a valid {kind} value"));
+    match &v.kind {
+        K::Real(r) => {
+            let x = match value {
+                Value::Float(x) => *x,
+                Value::Integer(i) => *i as f64,
+                _ => return Err(wrong_type("Real")),
+            };
+            if let Some(min) = r.min
+                && x < min
+            {
+                return Err(invalid(format!("{x} is below the minimum {min}")));
+            }
+            if let Some(max) = r.max
+                && x > max
+            {
+                return Err(invalid(format!("{x} is above the maximum {max}")));
+            }
+            slave.set_real(&vr, &[x])
+        }
+        K::Integer(r) => {
+            let Value::Integer(i) = value else {
+                return Err(wrong_type("Integer"));
+            };
+            let i = i32::try_from(*i).map_err(|_| invalid(format!("{i} does not fit an FMI Integer")))?;
+            if r.min.is_some_and(|m| i < m) || r.max.is_some_and(|m| i > m) {
+                return Err(invalid(format!(
+                    "{i} is outside [{}, {}]",
+                    r.min.map_or("-inf".into(), |m| m.to_string()),
+                    r.max.map_or("inf".into(), |m| m.to_string())
+                )));
+            }
+            slave.set_integer(&vr, &[i])
+        }
+        K::Boolean(_) => match value {
+            Value::Bool(b) => slave.set_boolean(&vr, &[*b]),
+            _ => Err(wrong_type("Boolean")),
+        },
+        K::String(_) => match value {
+            Value::Text(s) => slave.set_string(&vr, &[s.as_str()]),
+            _ => Err(wrong_type("String")),
+        },
+    }
+}

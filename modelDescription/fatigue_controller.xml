@@ -1,0 +1,210 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{2d8bf255-0719-bea9-f2f3-00de7aeb1430}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="fatigue_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="V">
+      <BaseUnit kg="1" m="2" s="-3" A="-1"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="m/(s.V)">
+      <BaseUnit kg="-1" m="-1" s="2" A="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="1/m">
+      <BaseUnit m="-1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Events: initialization, resets, estimator covariance resets"/>
+    <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
+    <Category name="logStatusError" description="Calls that returned fmi2Error, with the reason"/>
+    <Category name="logStatusFatal" description="Calls that returned fmi2Fatal, with the reason"/>
+    <Category name="logCalls" description="Every FMI call"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="200" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="y" valueReference="0" description="Measured specimen force (load cell)" causality="input" variability="continuous">
+      <Real unit="N" start="5000"/>
+    </ScalarVariable>
+    <ScalarVariable name="mu" valueReference="1" description="Measured actuator force F_H or F_L in N, or motor torque tau_m in N.m for the DC motor" causality="input" variability="continuous">
+      <Real unit="N" start="5147.15"/>
+    </ScalarVariable>
+    <ScalarVariable name="u" valueReference="2" description="Control input of the actuator's drive (Eq. 13)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="V"/>
+    </ScalarVariable>
+    <ScalarVariable name="y_ref" valueReference="3" description="Desired force (Eq. 8 with the start ramp)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="e0" valueReference="4" description="Tracking error y_ref - y" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_hat" valueReference="5" description="Estimated specimen stiffness used by the law (K_sp_nom when the estimator is off)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N/m"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta" valueReference="6" description="Estimator parameter: a0 in 1/s2 (actuator-force model) or K_m in N/(s.V) (command model)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="P" valueReference="7" description="Estimator covariance P (units of theta^2 per regressor^2)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="eps" valueReference="8" description="Last prediction error theta phi - z" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="phi" valueReference="9" description="Last regressor phi" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="cycle" valueReference="10" description="Index of the current load cycle, from 0" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="covariance_resets" valueReference="11" description="Number of covariance resets so far" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="f" valueReference="12" description="Test frequency" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Hz" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="A_d" valueReference="13" description="Desired force amplitude" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0" start="3000"/>
+    </ScalarVariable>
+    <ScalarVariable name="B_d" valueReference="14" description="Desired mean force (the preload)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" start="5000"/>
+    </ScalarVariable>
+    <ScalarVariable name="ramp_cycles" valueReference="15" description="Cycles over which the amplitude rises smoothly from 0 (ISO 12108 smooth start)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="K" valueReference="16" description="Gain of the actuator's inner loop, Eq. 9: K_m = K K_sp" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/(s.V)" min="0" start="0.0002"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau" valueReference="17" description="Time constant of the actuator's inner loop, Eq. 9" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="kappa_p" valueReference="18" description="Proportional gain of the error equation tau e'' + (1 + kappa_d) e' + kappa_p e = 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0" start="50"/>
+    </ScalarVariable>
+    <ScalarVariable name="kappa_d" valueReference="19" description="Derivative gain of the error equation" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="T_f" valueReference="20" description="Time constant of the filtered derivative of y used for e0'" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" start="0.002"/>
+    </ScalarVariable>
+    <ScalarVariable name="u_max" valueReference="21" description="Saturation of the control input" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V" min="0" start="1000"/>
+    </ScalarVariable>
+    <ScalarVariable name="actuator" valueReference="22" description="Machine type, selects v and K_sp_hat of Eq. 15-17 and 26-28: 1 = hydraulic, 2 = DC motor, 3 = linear motor" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="3" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="M_sp" valueReference="23" description="Moving mass (as in the plant)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="15"/>
+    </ScalarVariable>
+    <ScalarVariable name="B_sp" valueReference="24" description="Viscous damping of the moving parts (as in the plant)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" min="0" start="2000"/>
+    </ScalarVariable>
+    <ScalarVariable name="g" valueReference="25" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" min="0" start="9.81"/>
+    </ScalarVariable>
+    <ScalarVariable name="N_gear" valueReference="26" description="DC motor: transmission ratio N = theta_motor / z in rad/m (gearbox times screw)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/m" min="0" start="12566.370614359173"/>
+    </ScalarVariable>
+    <ScalarVariable name="J_m" valueReference="27" description="DC motor: rotor inertia" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0" start="0.0001"/>
+    </ScalarVariable>
+    <ScalarVariable name="B_m" valueReference="28" description="DC motor: viscous friction" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m.s/rad" min="0" start="0.001"/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator_on" valueReference="29" description="Use the on-line stiffness estimate; false = fixed K_sp_nom" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator_model" valueReference="30" description="1 = the paper's actuator-force model (Eq. 14-21, needs mu); 2 = command-to-force model (Eq. 9)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_nom" valueReference="31" description="Nominal specimen stiffness: the estimator's start value, the fixed value when it is off" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="31500000"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_min" valueReference="32" description="Lower projection bound of K_sp_hat (keeps the law's division safe, assumption A0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="100000"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_max" valueReference="33" description="Upper projection bound of K_sp_hat" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="1000000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="lambda" valueReference="34" description="Pole of the estimator filter Lambda(s) = (s + lambda)^2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0" start="20"/>
+    </ScalarVariable>
+    <ScalarVariable name="kappa" valueReference="35" description="Normalization m^2 = 1 + kappa phi^2 P (Eq. 25); with a large P the adaptation time constant is about kappa seconds" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="P0" valueReference="36" description="Initial and reset covariance" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="100000000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="reset_period_cycles" valueReference="37" description="Covariance reset period in load cycles (0 = never)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="P_floor" valueReference="38" description="Reset the covariance when P falls below this (0 = never)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="forgetting" valueReference="39" description="Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 (0 = none)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="P_max" valueReference="40" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="100000000000"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="3" dependencies="1 2"/>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies="1"/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,55 @@
+//! The committed `modelDescription/<modelIdentifier>.xml` files are what the code generates:
+//! the variable tables are the one source of truth. Regenerate after a change with
+//! `UPDATE_MODEL_DESCRIPTIONS=1 cargo test --test model_descriptions`.
+
+use controller_model::Controller;
+use model_api::{Access, Model, ModelEnv};
+use model_description::{ModelDescription, generate_xml};
+use plant_physics::HydraulicPlant;
+
+fn check<M: Model>() {
+    let id = M::info().model_identifier;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("modelDescription").join(format!("{id}.xml"));
+    let generated = generate_xml::<M>().expect("the variable table generates a description");
+    if std::env::var_os("UPDATE_MODEL_DESCRIPTIONS").is_some() {
+        std::fs::write(&path, &generated).expect("write the description");
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        committed == generated,
+        "{} differs from what the code generates; run UPDATE_MODEL_DESCRIPTIONS=1 cargo test --test model_descriptions",
+        path.display()
+    );
+    // The parse of the committed file names the same variables, in value-reference order.
+    let md = ModelDescription::parse(&committed).expect("the committed file parses");
+    assert_eq!(md.model_identifier(), Some(id));
+    for (i, (v, sv)) in M::variables().iter().zip(&md.model_variables.variables).enumerate() {
+        assert_eq!(v.name, sv.name);
+        assert_eq!(sv.value_reference as usize, i);
+    }
+}
+
+/// Every start value written in the table is what a new model holds.
+fn starts_match_defaults<M: Model>() {
+    let m = M::new(&ModelEnv::default());
+    for v in M::variables().iter().filter(|v| v.has_start()) {
+        match &v.access {
+            Access::Real { get, start, .. } => assert_eq!(get(&m), *start, "{}", v.name),
+            Access::Integer { get, start, .. } => assert_eq!(get(&m), *start, "{}", v.name),
+            Access::Boolean { get, start, .. } => assert_eq!(get(&m), *start, "{}", v.name),
+            Access::String { get, start, .. } => assert_eq!(get(&m), *start, "{}", v.name),
+        }
+    }
+}
+
+#[test]
+fn controller_description_is_current() {
+    check::<Controller>();
+    starts_match_defaults::<Controller>();
+}
+
+#[test]
+fn hydraulic_description_is_current() {
+    check::<HydraulicPlant>();
+    starts_match_defaults::<HydraulicPlant>();
+}
