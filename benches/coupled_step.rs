@@ -1,1 +1,93 @@
-fn main() {}
+//! Coupled steps of the paper scenario (200 s at 1 ms, K_sp falling every step): through the
+//! FMUs (the harness's master and the `fmi` importer) against the same models stepped
+//! in-process without FMI, in one run. A second group steps past the stiffness ramp, where the
+//! plant's step is cheapest, to show the FMI call overhead alone.
+//!
+//! Needs the packaged FMUs: `cargo run --release -p harness -- package` first.
+
+use std::path::PathBuf;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use fatigue_fmi::in_process::PaperLoop;
+use harness::scenario::Algorithm;
+use harness::slave::{FmuArchive, Slave};
+use harness::system::System;
+
+const H: f64 = 1e-3;
+const PAPER_STEPS: u64 = 200_000;
+const SHORT_STEPS: u64 = 1000;
+
+fn fmu(name: &str) -> FmuArchive {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu").join(name);
+    FmuArchive::open(&path).expect("run `cargo run --release -p harness -- package` first")
+}
+
+fn system<'a>(controller: &'a FmuArchive, plant: &'a FmuArchive) -> System<'a> {
+    let slaves: Vec<Box<dyn Slave + 'a>> = vec![
+        Box::new(controller.instantiate("controller").expect("instantiate")),
+        Box::new(plant.instantiate("plant").expect("instantiate")),
+    ];
+    let mut system = System::new(slaves, Algorithm::GaussSeidel).expect("connect");
+    system.initialize(0.0, None, |_| Ok(())).expect("initialize");
+    system
+}
+
+fn fmi_steps(system: &mut System, first: u64, count: u64) {
+    for n in first..first + count {
+        system.propagate().expect("propagate");
+        system.step(n as f64 * H, H).expect("step");
+    }
+}
+
+fn paper_scenario(c: &mut Criterion) {
+    let controller = fmu("fatigue_controller.fmu");
+    let plant = fmu("plant_hydraulic.fmu");
+    let mut group = c.benchmark_group("paper_scenario_200s");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(PAPER_STEPS));
+    group.bench_function("in_process", |b| {
+        b.iter(|| {
+            let mut l = PaperLoop::new(H).expect("default parameters are valid");
+            for _ in 0..PAPER_STEPS {
+                l.step().expect("step");
+            }
+            l.plant.force_n()
+        })
+    });
+    group.bench_function("fmi", |b| {
+        b.iter(|| {
+            let mut s = system(&controller, &plant);
+            fmi_steps(&mut s, 0, PAPER_STEPS);
+        })
+    });
+    group.finish();
+
+    // Past the ramp K_sp is constant, the plant reuses its discretization, and what is left
+    // of a coupled step is mostly the FMI calls.
+    let mut group = c.benchmark_group("constant_stiffness_1000_steps");
+    group.throughput(Throughput::Elements(SHORT_STEPS));
+    let mut l = PaperLoop::new(H).expect("default parameters are valid");
+    for _ in 0..PAPER_STEPS {
+        l.step().expect("step");
+    }
+    group.bench_function("in_process", |b| {
+        b.iter(|| {
+            for _ in 0..SHORT_STEPS {
+                l.step().expect("step");
+            }
+        })
+    });
+    let mut s = system(&controller, &plant);
+    fmi_steps(&mut s, 0, PAPER_STEPS);
+    let mut n = PAPER_STEPS;
+    group.bench_function("fmi", |b| {
+        b.iter(|| {
+            fmi_steps(&mut s, n, SHORT_STEPS);
+            n += SHORT_STEPS;
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, paper_scenario);
+criterion_main!(benches);

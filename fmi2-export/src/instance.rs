@@ -160,6 +160,8 @@ pub struct Instance<M: Model> {
     /// Strings handed out by the last fmi2GetString; valid until the next call.
     string_buffer: Vec<CString>,
     pub(crate) guid: String,
+    /// Positions of the real inputs in the table, checked for finite values at each step.
+    real_inputs: Vec<usize>,
 }
 
 impl<M: Model> std::fmt::Debug for Instance<M> {
@@ -201,6 +203,12 @@ impl<M: Model> Instance<M> {
             outputs_stale: true,
             string_buffer: Vec::new(),
             guid,
+            real_inputs: M::variables()
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.causality == Causality::Input && v.access.base_type() == BaseType::Real)
+                .map(|(i, _)| i)
+                .collect(),
         }
     }
 
@@ -509,10 +517,8 @@ impl<M: Model> Instance<M> {
                 "a step of {step_s} s from {now} s would pass the stop time {stop} s"
             )));
         }
-        for v in M::variables() {
-            if v.causality != Causality::Input {
-                continue;
-            }
+        let variables = M::variables();
+        for v in self.real_inputs.iter().filter_map(|&i| variables.get(i)) {
             if let Access::Real { get, .. } = v.access {
                 let x = get(&self.model);
                 if !x.is_finite() {

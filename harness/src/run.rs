@@ -147,30 +147,23 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
     let mut system = System::new(vec![Box::new(controller), Box::new(plant)], scenario.algorithm)?;
     let (ci, pi) = (0, 1);
 
-    for s in &mut system.slaves {
-        s.setup_experiment(0.0, Some(stop_s))?;
-    }
-    // The controller's actuator follows the plant unless the scenario says otherwise.
-    if !scenario.controller.contains_key("actuator") {
-        set_parameter(
-            system.slaves[ci].as_mut(),
-            "actuator",
-            &Value::Integer(i64::from(scenario.plant.actuator_code())),
-        )?;
-    }
-    for (name, value) in &scenario.controller {
-        set_parameter(system.slaves[ci].as_mut(), name, value)?;
-    }
-    for (name, value) in &scenario.plant_parameters {
-        set_parameter(system.slaves[pi].as_mut(), name, value)?;
-    }
-    for s in &mut system.slaves {
-        s.enter_initialization_mode()?;
-    }
-    system.propagate()?;
-    for s in &mut system.slaves {
-        s.exit_initialization_mode()?;
-    }
+    system.initialize(0.0, Some(stop_s), |system| {
+        // The controller's actuator follows the plant unless the scenario says otherwise.
+        if !scenario.controller.contains_key("actuator") {
+            set_parameter(
+                system.slaves[ci].as_mut(),
+                "actuator",
+                &Value::Integer(i64::from(scenario.plant.actuator_code())),
+            )?;
+        }
+        for (name, value) in &scenario.controller {
+            set_parameter(system.slaves[ci].as_mut(), name, value)?;
+        }
+        for (name, value) in &scenario.plant_parameters {
+            set_parameter(system.slaves[pi].as_mut(), name, value)?;
+        }
+        Ok(())
+    })?;
 
     let ports: Vec<Port> = RECORDED
         .iter()

@@ -251,6 +251,23 @@ impl<'a> System<'a> {
         Ok(schedule)
     }
 
+    /// FMI initialization of every slave: setupExperiment, `configure` (parameter sets, in the
+    /// instantiated state), initialization mode with one propagation of the initial outputs.
+    pub fn initialize(&mut self, start_s: f64, stop_s: Option<f64>, configure: impl FnOnce(&mut Self) -> Result<()>) -> Result<()> {
+        for s in &mut self.slaves {
+            s.setup_experiment(start_s, stop_s)?;
+        }
+        configure(self)?;
+        for s in &mut self.slaves {
+            s.enter_initialization_mode()?;
+        }
+        self.propagate()?;
+        for s in &mut self.slaves {
+            s.exit_initialization_mode()?;
+        }
+        Ok(())
+    }
+
     pub fn algorithm(&self) -> Algorithm {
         self.algorithm
     }

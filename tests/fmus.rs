@@ -1,0 +1,162 @@
+//! The packaged FMUs through the FMI API, as another tool would load them, and the paper's
+//! claim reproduced through them. Needs `cargo run --release -p harness -- package` first.
+
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+use harness::run::{RunOptions, run};
+use harness::scenario::{Value, paper};
+use harness::slave::{FmuArchive, Slave};
+use harness::system::lookup;
+
+fn fmu_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu")
+}
+
+fn open(id: &str) -> FmuArchive {
+    FmuArchive::open(&fmu_dir().join(format!("{id}.fmu"))).expect("run `cargo run --release -p harness -- package` before the tests")
+}
+
+fn real(slave: &mut dyn Slave, name: &str) -> f64 {
+    let (_, v) = lookup(slave.description(), slave.instance_name(), name).unwrap();
+    let mut x = [f64::NAN];
+    slave.get_real(&[v.value_reference], &mut x).unwrap();
+    x[0]
+}
+
+fn set_real(slave: &mut dyn Slave, name: &str, value: f64) -> harness::Result<()> {
+    let (_, v) = lookup(slave.description(), slave.instance_name(), name)?;
+    let vr = v.value_reference;
+    slave.set_real(&[vr], &[value])
+}
+
+#[test]
+fn every_packaged_fmu_loads_initializes_and_steps() {
+    for id in ["fatigue_controller", "plant_hydraulic"] {
+        let archive = open(id);
+        let committed = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("modelDescription/{id}.xml"))).unwrap();
+        let mut zipped = String::new();
+        zip::ZipArchive::new(std::fs::File::open(&archive.path).unwrap())
+            .unwrap()
+            .by_name("modelDescription.xml")
+            .unwrap()
+            .read_to_string(&mut zipped)
+            .unwrap();
+        assert_eq!(zipped, committed, "{id}.fmu carries a stale modelDescription.xml");
+        let mut s = archive.instantiate(id).unwrap();
+        s.setup_experiment(0.0, Some(1.0)).unwrap();
+        s.enter_initialization_mode().unwrap();
+        s.exit_initialization_mode().unwrap();
+        for n in 0..100 {
+            s.do_step(f64::from(n) * 1e-3, 1e-3).unwrap();
+        }
+        let out = if id == "plant_hydraulic" { "y" } else { "u" };
+        assert!(real(&mut s, out).is_finite());
+    }
+}
+
+#[test]
+fn the_plant_rests_at_the_preload_with_zero_command() {
+    let archive = open("plant_hydraulic");
+    let mut s = archive.instantiate("plant").unwrap();
+    s.setup_experiment(0.0, None).unwrap();
+    set_real(&mut s, "K_sp_const", 2e7).unwrap();
+    let (_, profile) = lookup(s.description(), "plant", "K_sp_profile").unwrap();
+    let vr = profile.value_reference;
+    s.set_integer(&[vr], &[0]).unwrap();
+    s.enter_initialization_mode().unwrap();
+    s.exit_initialization_mode().unwrap();
+    for n in 0..500 {
+        s.do_step(f64::from(n) * 1e-3, 1e-3).unwrap();
+    }
+    assert!((real(&mut s, "y") - 5000.0).abs() < 1e-6);
+    // F_H holds the preload and the weight of the moving mass: 5000 + 15 * 9.81.
+    assert!((real(&mut s, "mu") - 5147.15).abs() < 1e-6);
+    assert_eq!(real(&mut s, "K_sp"), 2e7);
+}
+
+#[test]
+fn a_bad_parameter_is_refused_at_initialization_naming_it() {
+    let archive = open("plant_hydraulic");
+    let mut s = archive.instantiate("plant").unwrap();
+    s.setup_experiment(0.0, None).unwrap();
+    set_real(&mut s, "M_sp", -3.0).unwrap();
+    s.enter_initialization_mode().unwrap();
+    let e = s.exit_initialization_mode().unwrap_err().to_string();
+    assert!(e.contains("parameter M_sp") && e.contains("must be greater than 0"), "{e}");
+}
+
+#[test]
+fn an_fmu_with_a_foreign_guid_is_refused_at_instantiation() {
+    let archive = open("plant_hydraulic");
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("plant_hydraulic.fmu");
+    let mut zin = zip::ZipArchive::new(std::fs::File::open(&archive.path).unwrap()).unwrap();
+    let mut zout = zip::ZipWriter::new(std::fs::File::create(&bad).unwrap());
+    for i in 0..zin.len() {
+        let mut f = zin.by_index(i).unwrap();
+        let mut data = Vec::new();
+        f.read_to_end(&mut data).unwrap();
+        if f.name() == "modelDescription.xml" {
+            let text = String::from_utf8(data).unwrap();
+            let start = text.find("guid=\"").unwrap() + 6;
+            let end = start + text[start..].find('"').unwrap();
+            data = format!("{}{{00000000-0000-0000-0000-000000000000}}{}", &text[..start], &text[end..]).into_bytes();
+        }
+        zout.start_file(f.name(), zip::write::SimpleFileOptions::default()).unwrap();
+        zout.write_all(&data).unwrap();
+    }
+    zout.finish().unwrap();
+    let foreign = FmuArchive::open(&bad).unwrap();
+    let e = foreign.instantiate("plant").unwrap_err().to_string();
+    assert!(e.contains("does not match this binary's GUID"), "{e}");
+}
+
+#[test]
+fn the_papers_claim_through_the_fmus() {
+    let out = tempfile::tempdir().unwrap();
+    let options = |sub: &str| RunOptions {
+        out_dir: out.path().join(sub),
+        fmu_dir: fmu_dir(),
+        progress: false,
+        figure: false,
+    };
+    let with = run(&paper(), &options("with")).unwrap().summary;
+    let mut without_scenario = paper();
+    without_scenario.controller.insert("estimator_on".into(), Value::Bool(false));
+    let without = run(&without_scenario, &options("without")).unwrap().summary;
+
+    // With the estimator every cycle after the ramp passes ISO 12108, by a wide margin.
+    assert_eq!(with.cycles_evaluated, 197);
+    assert!(with.iso12108_pass);
+    assert!(with.max_range_error_pct < 0.5, "{}", with.max_range_error_pct);
+    assert!(with.max_peak_error_pct < 0.5, "{}", with.max_peak_error_pct);
+    assert!((with.final_k_sp_hat / with.final_k_sp - 1.0).abs() < 0.02);
+    // Without it the force error breaks the 2 % limit as K_sp falls.
+    assert!(!without.iso12108_pass);
+    assert!(without.max_range_error_pct > 2.0);
+    assert_eq!(without.final_k_sp_hat, 0.9 * 3.5e7);
+
+    // The files: a header and one row per cycle; the summary as written.
+    let cycles = std::fs::read_to_string(out.path().join("with/cycles.csv")).unwrap();
+    assert_eq!(cycles.lines().count(), 1 + 200);
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.path().join("with/summary.json")).unwrap()).unwrap();
+    for key in [
+        "scenario",
+        "plant",
+        "estimator",
+        "cycles_evaluated",
+        "cycles_failed",
+        "max_peak_error_pct",
+        "max_range_error_pct",
+        "iso12108_pass",
+        "final_K_sp",
+        "final_K_sp_hat",
+        "steps",
+        "wall_s",
+    ] {
+        assert!(json.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(json["estimator"], true);
+    assert_eq!(json["steps"], 200_000);
+}
