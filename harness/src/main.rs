@@ -40,6 +40,7 @@ enum Command {
 }
 
 #[derive(clap::Args, Debug, Clone)]
+#[command(allow_negative_numbers = true)]
 struct RunArgs {
     /// Scenario file (TOML); without it, the paper's Fig. 3 scenario.
     #[arg(long)]
@@ -68,6 +69,9 @@ struct RunArgs {
     /// Communication step in s (overrides the scenario).
     #[arg(long)]
     step: Option<f64>,
+    /// Seconds between rows of results.csv [default: the step, or stop_time / 100000 if larger].
+    #[arg(long)]
+    output_interval: Option<f64>,
     /// Use the Jacobi algorithm (one step of delay on feedthrough paths) instead of Gauss-Seidel.
     #[arg(long)]
     jacobi: bool,
@@ -106,6 +110,9 @@ impl RunArgs {
         }
         if let Some(h) = self.step {
             s.step_s = h;
+        }
+        if let Some(i) = self.output_interval {
+            s.output_interval_s = Some(i);
         }
         if self.jacobi {
             s.algorithm = Algorithm::Jacobi;

@@ -206,7 +206,7 @@ impl Scenario {
             let location = e
                 .span()
                 .map(|s| {
-                    let line = text[..s.start.min(text.len())].lines().count().max(1);
+                    let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
                     format!(" (line {line})")
                 })
                 .unwrap_or_default();
