@@ -5,6 +5,9 @@
 //!
 //! Needs the packaged FMUs: `cargo run --release -p harness -- package` first.
 
+// Test code: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::path::PathBuf;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -18,7 +21,9 @@ const PAPER_STEPS: u64 = 200_000;
 const SHORT_STEPS: u64 = 1000;
 
 fn fmu(name: &str) -> FmuArchive {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu").join(name);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("target/fmu")
+        .join(name);
     FmuArchive::open(&path).expect("run `cargo run --release -p harness -- package` first")
 }
 
@@ -28,7 +33,9 @@ fn system<'a>(controller: &'a FmuArchive, plant: &'a FmuArchive) -> System<'a> {
         Box::new(plant.instantiate("plant").expect("instantiate")),
     ];
     let mut system = System::new(slaves, Algorithm::GaussSeidel).expect("connect");
-    system.initialize(0.0, None, |_| Ok(())).expect("initialize");
+    system
+        .initialize(0.0, None, |_| Ok(()))
+        .expect("initialize");
     system
 }
 

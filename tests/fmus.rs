@@ -1,6 +1,9 @@
 //! The packaged FMUs through the FMI API, as another tool would load them, and the paper's
 //! claim reproduced through them. Needs `cargo run --release -p harness -- package` first.
 
+// Test code: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
@@ -14,7 +17,8 @@ fn fmu_dir() -> PathBuf {
 }
 
 fn open(id: &str) -> FmuArchive {
-    FmuArchive::open(&fmu_dir().join(format!("{id}.fmu"))).expect("run `cargo run --release -p harness -- package` before the tests")
+    FmuArchive::open(&fmu_dir().join(format!("{id}.fmu")))
+        .expect("run `cargo run --release -p harness -- package` before the tests")
 }
 
 fn real(slave: &mut dyn Slave, name: &str) -> f64 {
@@ -34,7 +38,10 @@ fn set_real(slave: &mut dyn Slave, name: &str, value: f64) -> harness::Result<()
 fn every_packaged_fmu_loads_initializes_and_steps() {
     for id in ["fatigue_controller", "plant_hydraulic"] {
         let archive = open(id);
-        let committed = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("modelDescription/{id}.xml"))).unwrap();
+        let committed = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("modelDescription/{id}.xml")),
+        )
+        .unwrap();
         let mut zipped = String::new();
         zip::ZipArchive::new(std::fs::File::open(&archive.path).unwrap())
             .unwrap()
@@ -42,7 +49,10 @@ fn every_packaged_fmu_loads_initializes_and_steps() {
             .unwrap()
             .read_to_string(&mut zipped)
             .unwrap();
-        assert_eq!(zipped, committed, "{id}.fmu carries a stale modelDescription.xml");
+        assert_eq!(
+            zipped, committed,
+            "{id}.fmu carries a stale modelDescription.xml"
+        );
         let mut s = archive.instantiate(id).unwrap();
         s.setup_experiment(0.0, Some(1.0)).unwrap();
         s.enter_initialization_mode().unwrap();
@@ -83,7 +93,10 @@ fn a_bad_parameter_is_refused_at_initialization_naming_it() {
     set_real(&mut s, "M_sp", -3.0).unwrap();
     s.enter_initialization_mode().unwrap();
     let e = s.exit_initialization_mode().unwrap_err().to_string();
-    assert!(e.contains("parameter M_sp") && e.contains("must be greater than 0"), "{e}");
+    assert!(
+        e.contains("parameter M_sp") && e.contains("must be greater than 0"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -101,9 +114,15 @@ fn an_fmu_with_a_foreign_guid_is_refused_at_instantiation() {
             let text = String::from_utf8(data).unwrap();
             let start = text.find("guid=\"").unwrap() + 6;
             let end = start + text[start..].find('"').unwrap();
-            data = format!("{}{{00000000-0000-0000-0000-000000000000}}{}", &text[..start], &text[end..]).into_bytes();
+            data = format!(
+                "{}{{00000000-0000-0000-0000-000000000000}}{}",
+                &text[..start],
+                &text[end..]
+            )
+            .into_bytes();
         }
-        zout.start_file(f.name(), zip::write::SimpleFileOptions::default()).unwrap();
+        zout.start_file(f.name(), zip::write::SimpleFileOptions::default())
+            .unwrap();
         zout.write_all(&data).unwrap();
     }
     zout.finish().unwrap();
@@ -123,13 +142,19 @@ fn the_papers_claim_through_the_fmus() {
     };
     let with = run(&paper(), &options("with")).unwrap().summary;
     let mut without_scenario = paper();
-    without_scenario.controller.insert("estimator_on".into(), Value::Bool(false));
+    without_scenario
+        .controller
+        .insert("estimator_on".into(), Value::Bool(false));
     let without = run(&without_scenario, &options("without")).unwrap().summary;
 
     // With the estimator every cycle after the ramp passes ISO 12108, by a wide margin.
     assert_eq!(with.cycles_evaluated, 197);
     assert!(with.iso12108_pass);
-    assert!(with.max_range_error_pct < 0.5, "{}", with.max_range_error_pct);
+    assert!(
+        with.max_range_error_pct < 0.5,
+        "{}",
+        with.max_range_error_pct
+    );
     assert!(with.max_peak_error_pct < 0.5, "{}", with.max_peak_error_pct);
     assert!((with.final_k_sp_hat / with.final_k_sp - 1.0).abs() < 0.02);
     // Without it the force error breaks the 2 % limit as K_sp falls.
@@ -140,7 +165,10 @@ fn the_papers_claim_through_the_fmus() {
     // The files: a header and one row per cycle; the summary as written.
     let cycles = std::fs::read_to_string(out.path().join("with/cycles.csv")).unwrap();
     assert_eq!(cycles.lines().count(), 1 + 200);
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.path().join("with/summary.json")).unwrap()).unwrap();
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.path().join("with/summary.json")).unwrap(),
+    )
+    .unwrap();
     for key in [
         "scenario",
         "plant",

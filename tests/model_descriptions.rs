@@ -2,6 +2,9 @@
 //! the variable tables are the one source of truth. Regenerate after a change with
 //! `UPDATE_MODEL_DESCRIPTIONS=1 cargo test --test model_descriptions`.
 
+// Test code: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use controller_model::Controller;
 use model_api::{Access, Model, ModelEnv};
 use model_description::{ModelDescription, generate_xml};
@@ -9,7 +12,9 @@ use plant_physics::HydraulicPlant;
 
 fn check<M: Model>() {
     let id = M::info().model_identifier;
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("modelDescription").join(format!("{id}.xml"));
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("modelDescription")
+        .join(format!("{id}.xml"));
     let generated = generate_xml::<M>().expect("the variable table generates a description");
     if std::env::var_os("UPDATE_MODEL_DESCRIPTIONS").is_some() {
         std::fs::write(&path, &generated).expect("write the description");
@@ -23,7 +28,11 @@ fn check<M: Model>() {
     // The parse of the committed file names the same variables, in value-reference order.
     let md = ModelDescription::parse(&committed).expect("the committed file parses");
     assert_eq!(md.model_identifier(), Some(id));
-    for (i, (v, sv)) in M::variables().iter().zip(&md.model_variables.variables).enumerate() {
+    for (i, (v, sv)) in M::variables()
+        .iter()
+        .zip(&md.model_variables.variables)
+        .enumerate()
+    {
         assert_eq!(v.name, sv.name);
         assert_eq!(sv.value_reference as usize, i);
     }

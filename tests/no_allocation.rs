@@ -3,6 +3,9 @@
 //! (Allocations made inside the FMU shared libraries use their own copy of the Rust runtime
 //! and are not seen here; the models they run are the ones counted in-process.)
 
+// Test code: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
 use std::cell::Cell;
 
@@ -59,8 +62,10 @@ fn in_process_models_do_not_allocate_per_step() {
 #[test]
 fn the_master_loop_through_fmi_does_not_allocate_per_step() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu");
-    let controller = FmuArchive::open(&dir.join("fatigue_controller.fmu")).expect("run `harness package` before the tests");
-    let plant = FmuArchive::open(&dir.join("plant_hydraulic.fmu")).expect("run `harness package` before the tests");
+    let controller = FmuArchive::open(&dir.join("fatigue_controller.fmu"))
+        .expect("run `harness package` before the tests");
+    let plant = FmuArchive::open(&dir.join("plant_hydraulic.fmu"))
+        .expect("run `harness package` before the tests");
     let slaves: Vec<Box<dyn Slave>> = vec![
         Box::new(controller.instantiate("controller").unwrap()),
         Box::new(plant.instantiate("plant").unwrap()),

@@ -56,7 +56,11 @@ unsafe fn call<M: Model>(
     match result {
         Ok(Ok(())) => OK,
         Ok(Err(Refusal { status, message })) => {
-            instance.log(status, Category::for_status(status), &format!("{function}: {message}"));
+            instance.log(
+                status,
+                Category::for_status(status),
+                &format!("{function}: {message}"),
+            );
             status
         }
         Err(payload) => {
@@ -64,7 +68,10 @@ unsafe fn call<M: Model>(
             instance.log(
                 FATAL,
                 Category::StatusFatal,
-                &format!("{function}: internal error (panic): {}", panic_message(&*payload)),
+                &format!(
+                    "{function}: internal error (panic): {}",
+                    panic_message(&*payload)
+                ),
             );
             FATAL
         }
@@ -80,10 +87,14 @@ unsafe fn slice<'a, T>(ptr: *const T, n: usize, what: &str) -> CallResult<&'a [T
         return Ok(&[]);
     }
     if n > MAX_NVR {
-        return Err(Refusal::error(format!("nvr = {n} is not a plausible number of values")));
+        return Err(Refusal::error(format!(
+            "nvr = {n} is not a plausible number of values"
+        )));
     }
     if ptr.is_null() {
-        return Err(Refusal::error(format!("{what} is a null pointer but nvr = {n}")));
+        return Err(Refusal::error(format!(
+            "{what} is a null pointer but nvr = {n}"
+        )));
     }
     // SAFETY: non-null, the caller's contract gives n elements.
     Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
@@ -96,10 +107,14 @@ unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize, what: &str) -> CallResult<&'a 
         return Ok(&mut []);
     }
     if n > MAX_NVR {
-        return Err(Refusal::error(format!("nvr = {n} is not a plausible number of values")));
+        return Err(Refusal::error(format!(
+            "nvr = {n} is not a plausible number of values"
+        )));
     }
     if ptr.is_null() {
-        return Err(Refusal::error(format!("{what} is a null pointer but nvr = {n}")));
+        return Err(Refusal::error(format!(
+            "{what} is a null pointer but nvr = {n}"
+        )));
     }
     // SAFETY: non-null, the caller's contract gives n writable elements.
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
@@ -184,7 +199,11 @@ pub unsafe fn instantiate<M: Model>(
             logging_on != FMI2_FALSE,
         );
         let refuse = |message: String| {
-            logger.log(ERROR, Category::StatusError, &format!("fmi2Instantiate: {message}"));
+            logger.log(
+                ERROR,
+                Category::StatusError,
+                &format!("fmi2Instantiate: {message}"),
+            );
             std::ptr::null_mut()
         };
         if let Err(e) = name {
@@ -234,7 +253,12 @@ pub unsafe fn free_instance<M: Model>(c: Component) {
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn set_debug_logging<M: Model>(c: Component, on: Boolean, n: usize, categories: *const FmiString) -> Status {
+pub unsafe fn set_debug_logging<M: Model>(
+    c: Component,
+    on: Boolean,
+    n: usize,
+    categories: *const FmiString,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2SetDebugLogging", inst::ANY_BUT_FATAL, |i| {
             let pointers = slice(categories, n, "categories")?;
@@ -259,7 +283,10 @@ pub unsafe fn setup_experiment<M: Model>(
 ) -> Status {
     unsafe {
         call::<M>(c, "fmi2SetupExperiment", inst::SETUP, |i| {
-            i.setup_experiment(start_time, (stop_time_defined != FMI2_FALSE).then_some(stop_time))
+            i.setup_experiment(
+                start_time,
+                (stop_time_defined != FMI2_FALSE).then_some(stop_time),
+            )
         })
     }
 }
@@ -267,13 +294,21 @@ pub unsafe fn setup_experiment<M: Model>(
 /// # Safety
 /// See the module docs.
 pub unsafe fn enter_initialization_mode<M: Model>(c: Component) -> Status {
-    unsafe { call::<M>(c, "fmi2EnterInitializationMode", inst::SETUP, |i| i.enter_initialization_mode()) }
+    unsafe {
+        call::<M>(c, "fmi2EnterInitializationMode", inst::SETUP, |i| {
+            i.enter_initialization_mode()
+        })
+    }
 }
 
 /// # Safety
 /// See the module docs.
 pub unsafe fn exit_initialization_mode<M: Model>(c: Component) -> Status {
-    unsafe { call::<M>(c, "fmi2ExitInitializationMode", inst::EXIT_INIT, |i| i.exit_initialization_mode()) }
+    unsafe {
+        call::<M>(c, "fmi2ExitInitializationMode", inst::EXIT_INIT, |i| {
+            i.exit_initialization_mode()
+        })
+    }
 }
 
 /// # Safety
@@ -290,7 +325,12 @@ pub unsafe fn reset<M: Model>(c: Component) -> Status {
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn get_real<M: Model>(c: Component, vr: *const ValueReference, nvr: usize, value: *mut Real) -> Status {
+pub unsafe fn get_real<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *mut Real,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2GetReal", inst::GET, |i| {
             i.get_real(slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?)
@@ -300,7 +340,12 @@ pub unsafe fn get_real<M: Model>(c: Component, vr: *const ValueReference, nvr: u
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn get_integer<M: Model>(c: Component, vr: *const ValueReference, nvr: usize, value: *mut Integer) -> Status {
+pub unsafe fn get_integer<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *mut Integer,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2GetInteger", inst::GET, |i| {
             i.get_integer(slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?)
@@ -310,7 +355,12 @@ pub unsafe fn get_integer<M: Model>(c: Component, vr: *const ValueReference, nvr
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn get_boolean<M: Model>(c: Component, vr: *const ValueReference, nvr: usize, value: *mut Boolean) -> Status {
+pub unsafe fn get_boolean<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *mut Boolean,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2GetBoolean", inst::GET, |i| {
             i.get_boolean(slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?)
@@ -320,7 +370,12 @@ pub unsafe fn get_boolean<M: Model>(c: Component, vr: *const ValueReference, nvr
 
 /// # Safety
 /// See the module docs. The returned strings stay valid until the next call on `c`.
-pub unsafe fn get_string<M: Model>(c: Component, vr: *const ValueReference, nvr: usize, value: *mut FmiString) -> Status {
+pub unsafe fn get_string<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *mut FmiString,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2GetString", inst::GET, |i| {
             let vrs = slice(vr, nvr, "vr")?;
@@ -336,7 +391,12 @@ pub unsafe fn get_string<M: Model>(c: Component, vr: *const ValueReference, nvr:
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn set_real<M: Model>(c: Component, vr: *const ValueReference, nvr: usize, value: *const Real) -> Status {
+pub unsafe fn set_real<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *const Real,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2SetReal", inst::SET, |i| {
             i.set_real(slice(vr, nvr, "vr")?, slice(value, nvr, "value")?)
@@ -346,7 +406,12 @@ pub unsafe fn set_real<M: Model>(c: Component, vr: *const ValueReference, nvr: u
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn set_integer<M: Model>(c: Component, vr: *const ValueReference, nvr: usize, value: *const Integer) -> Status {
+pub unsafe fn set_integer<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *const Integer,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2SetInteger", inst::SET, |i| {
             i.set_integer(slice(vr, nvr, "vr")?, slice(value, nvr, "value")?)
@@ -356,7 +421,12 @@ pub unsafe fn set_integer<M: Model>(c: Component, vr: *const ValueReference, nvr
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn set_boolean<M: Model>(c: Component, vr: *const ValueReference, nvr: usize, value: *const Boolean) -> Status {
+pub unsafe fn set_boolean<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *const Boolean,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2SetBoolean", inst::SET, |i| {
             i.set_boolean(slice(vr, nvr, "vr")?, slice(value, nvr, "value")?)
@@ -366,7 +436,12 @@ pub unsafe fn set_boolean<M: Model>(c: Component, vr: *const ValueReference, nvr
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn set_string<M: Model>(c: Component, vr: *const ValueReference, nvr: usize, value: *const FmiString) -> Status {
+pub unsafe fn set_string<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *const FmiString,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2SetString", inst::SET, |i| {
             let vrs = slice(vr, nvr, "vr")?;
@@ -429,7 +504,11 @@ pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> St
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn serialized_fmu_state_size<M: Model>(c: Component, state: FmuState, size: *mut usize) -> Status {
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: Component,
+    state: FmuState,
+    size: *mut usize,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2SerializedFMUstateSize", inst::ANY_BUT_FATAL, |i| {
             if size.is_null() {
@@ -444,7 +523,12 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(c: Component, state: FmuState,
 
 /// # Safety
 /// See the module docs; `bytes` has room for `size` bytes.
-pub unsafe fn serialize_fmu_state<M: Model>(c: Component, state: FmuState, bytes: *mut Byte, size: usize) -> Status {
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: Component,
+    state: FmuState,
+    bytes: *mut Byte,
+    size: usize,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2SerializeFMUstate", inst::ANY_BUT_FATAL, |i| {
             let data = state::serialize(&i.guid, state::from_raw_mut::<M>(state)?)?;
@@ -463,7 +547,12 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: Component, state: FmuState, bytes
 
 /// # Safety
 /// See the module docs; `bytes` holds `size` bytes.
-pub unsafe fn deserialize_fmu_state<M: Model>(c: Component, bytes: *const Byte, size: usize, state: *mut FmuState) -> Status {
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: Component,
+    bytes: *const Byte,
+    size: usize,
+    state: *mut FmuState,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2DeSerializeFMUstate", inst::ANY_BUT_FATAL, |i| {
             if state.is_null() {
@@ -490,7 +579,9 @@ pub unsafe fn deserialize_fmu_state<M: Model>(c: Component, bytes: *const Byte, 
 pub unsafe fn get_directional_derivative<M: Model>(c: Component) -> Status {
     unsafe {
         call::<M>(c, "fmi2GetDirectionalDerivative", inst::GET, |_| {
-            Err(Refusal::error("not provided (providesDirectionalDerivative = false)"))
+            Err(Refusal::error(
+                "not provided (providesDirectionalDerivative = false)",
+            ))
         })
     }
 }
@@ -499,9 +590,16 @@ pub unsafe fn get_directional_derivative<M: Model>(c: Component) -> Status {
 /// See the module docs.
 pub unsafe fn set_real_input_derivatives<M: Model>(c: Component) -> Status {
     unsafe {
-        call::<M>(c, "fmi2SetRealInputDerivatives", inst::DERIVATIVES_IN, |_| {
-            Err(Refusal::error("not supported (canInterpolateInputs = false)"))
-        })
+        call::<M>(
+            c,
+            "fmi2SetRealInputDerivatives",
+            inst::DERIVATIVES_IN,
+            |_| {
+                Err(Refusal::error(
+                    "not supported (canInterpolateInputs = false)",
+                ))
+            },
+        )
     }
 }
 
@@ -509,15 +607,27 @@ pub unsafe fn set_real_input_derivatives<M: Model>(c: Component) -> Status {
 /// See the module docs.
 pub unsafe fn get_real_output_derivatives<M: Model>(c: Component) -> Status {
     unsafe {
-        call::<M>(c, "fmi2GetRealOutputDerivatives", inst::DERIVATIVES_OUT, |_| {
-            Err(Refusal::error("not supported (maxOutputDerivativeOrder = 0)"))
-        })
+        call::<M>(
+            c,
+            "fmi2GetRealOutputDerivatives",
+            inst::DERIVATIVES_OUT,
+            |_| {
+                Err(Refusal::error(
+                    "not supported (maxOutputDerivativeOrder = 0)",
+                ))
+            },
+        )
     }
 }
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn do_step<M: Model>(c: Component, current: Real, step: Real, _no_set_prior: Boolean) -> Status {
+pub unsafe fn do_step<M: Model>(
+    c: Component,
+    current: Real,
+    step: Real,
+    _no_set_prior: Boolean,
+) -> Status {
     unsafe { call::<M>(c, "fmi2DoStep", inst::DO_STEP, |i| i.do_step(current, step)) }
 }
 
@@ -526,7 +636,9 @@ pub unsafe fn do_step<M: Model>(c: Component, current: Real, step: Real, _no_set
 pub unsafe fn cancel_step<M: Model>(c: Component) -> Status {
     unsafe {
         call::<M>(c, "fmi2CancelStep", inst::ANY_BUT_FATAL, |_| {
-            Err(Refusal::error("no step is in progress: doStep is synchronous in this FMU"))
+            Err(Refusal::error(
+                "no step is in progress: doStep is synchronous in this FMU",
+            ))
         })
     }
 }
@@ -545,11 +657,17 @@ pub unsafe fn get_status<M: Model>(c: Component, kind: StatusKind, _value: *mut 
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn get_real_status<M: Model>(c: Component, kind: StatusKind, value: *mut Real) -> Status {
+pub unsafe fn get_real_status<M: Model>(
+    c: Component,
+    kind: StatusKind,
+    value: *mut Real,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2GetRealStatus", inst::STATUS, |i| {
             if kind != LAST_SUCCESSFUL_TIME {
-                return Err(Refusal::error(format!("status kind {kind} has no real value")));
+                return Err(Refusal::error(format!(
+                    "status kind {kind} has no real value"
+                )));
             }
             if value.is_null() {
                 return Err(Refusal::error("value is a null pointer"));
@@ -562,21 +680,33 @@ pub unsafe fn get_real_status<M: Model>(c: Component, kind: StatusKind, value: *
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn get_integer_status<M: Model>(c: Component, kind: StatusKind, _value: *mut Integer) -> Status {
+pub unsafe fn get_integer_status<M: Model>(
+    c: Component,
+    kind: StatusKind,
+    _value: *mut Integer,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2GetIntegerStatus", inst::STATUS, |_| {
-            Err(Refusal::error(format!("status kind {kind} has no integer value")))
+            Err(Refusal::error(format!(
+                "status kind {kind} has no integer value"
+            )))
         })
     }
 }
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn get_boolean_status<M: Model>(c: Component, kind: StatusKind, value: *mut Boolean) -> Status {
+pub unsafe fn get_boolean_status<M: Model>(
+    c: Component,
+    kind: StatusKind,
+    value: *mut Boolean,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2GetBooleanStatus", inst::STATUS, |_| {
             if kind != TERMINATED {
-                return Err(Refusal::error(format!("status kind {kind} has no boolean value")));
+                return Err(Refusal::error(format!(
+                    "status kind {kind} has no boolean value"
+                )));
             }
             if value.is_null() {
                 return Err(Refusal::error("value is a null pointer"));
@@ -589,7 +719,11 @@ pub unsafe fn get_boolean_status<M: Model>(c: Component, kind: StatusKind, value
 
 /// # Safety
 /// See the module docs.
-pub unsafe fn get_string_status<M: Model>(c: Component, kind: StatusKind, _value: *mut FmiString) -> Status {
+pub unsafe fn get_string_status<M: Model>(
+    c: Component,
+    kind: StatusKind,
+    _value: *mut FmiString,
+) -> Status {
     unsafe {
         call::<M>(c, "fmi2GetStringStatus", inst::STATUS, |_| {
             Err(Refusal::error(format!(
@@ -606,9 +740,18 @@ mod tests {
 
     #[test]
     fn file_uris() {
-        assert_eq!(path_from_file_uri("file:///tmp/a%20b/resources"), Some(PathBuf::from("/tmp/a b/resources")));
-        assert_eq!(path_from_file_uri("file:/tmp/x"), Some(PathBuf::from("/tmp/x")));
-        assert_eq!(path_from_file_uri("file://localhost/tmp/x"), Some(PathBuf::from("/tmp/x")));
+        assert_eq!(
+            path_from_file_uri("file:///tmp/a%20b/resources"),
+            Some(PathBuf::from("/tmp/a b/resources"))
+        );
+        assert_eq!(
+            path_from_file_uri("file:/tmp/x"),
+            Some(PathBuf::from("/tmp/x"))
+        );
+        assert_eq!(
+            path_from_file_uri("file://localhost/tmp/x"),
+            Some(PathBuf::from("/tmp/x"))
+        );
         assert_eq!(path_from_file_uri("file://server/share"), None);
         assert_eq!(path_from_file_uri("http://x/y"), None);
         assert_eq!(path_from_file_uri("file:///bad%zz"), None);

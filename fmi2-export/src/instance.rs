@@ -73,12 +73,20 @@ pub const ANY_BUT_FATAL: Allowed = set(&[
 pub const SETUP: Allowed = set(&[Instantiated]);
 pub const EXIT_INIT: Allowed = set(&[InitializationMode]);
 pub const TERMINATE: Allowed = set(&[StepComplete, StepFailed]);
-pub const GET: Allowed = set(&[InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+pub const GET: Allowed = set(&[
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+]);
 pub const SET: Allowed = set(&[Instantiated, InitializationMode, StepComplete]);
 pub const DO_STEP: Allowed = set(&[StepComplete]);
 pub const STATUS: Allowed = set(&[StepComplete, StepFailed, StepCanceled, Terminated]);
 pub const DERIVATIVES_IN: Allowed = set(&[Instantiated, InitializationMode, StepComplete]);
-pub const DERIVATIVES_OUT: Allowed = set(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+pub const DERIVATIVES_OUT: Allowed =
+    set(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
 
 /// Why a call was refused: the status to return and the reason to log.
 #[derive(Debug, Clone, PartialEq)]
@@ -206,7 +214,9 @@ impl<M: Model> Instance<M> {
             real_inputs: M::variables()
                 .iter()
                 .enumerate()
-                .filter(|(_, v)| v.causality == Causality::Input && v.access.base_type() == BaseType::Real)
+                .filter(|(_, v)| {
+                    v.causality == Causality::Input && v.access.base_type() == BaseType::Real
+                })
                 .map(|(i, _)| i)
                 .collect(),
         }
@@ -266,7 +276,8 @@ impl<M: Model> Instance<M> {
     pub fn enter_initialization_mode(&mut self) -> CallResult {
         self.phase = Phase::InitializationMode;
         self.outputs_stale = true;
-        self.logger.log(types::OK, Category::Events, "entered initialization mode");
+        self.logger
+            .log(types::OK, Category::Events, "entered initialization mode");
         Ok(())
     }
 
@@ -330,7 +341,13 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn read<T>(&mut self, vrs: &[u32], values: &mut [T], base: BaseType, get: impl Fn(&Variable<M>, &M) -> Option<T>) -> CallResult {
+    fn read<T>(
+        &mut self,
+        vrs: &[u32],
+        values: &mut [T],
+        base: BaseType,
+        get: impl Fn(&Variable<M>, &M) -> Option<T>,
+    ) -> CallResult {
         for &vr in vrs {
             check_type(variable::<M>(vr)?, vr, base)?;
         }
@@ -396,7 +413,8 @@ impl<M: Model> Instance<M> {
             Phase::Instantiated | Phase::InitializationMode => v.has_start(),
             Phase::StepComplete => {
                 v.causality == Causality::Input
-                    || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
+                    || (v.causality == Causality::Parameter
+                        && v.variability == Variability::Tunable)
             }
             _ => false,
         };

@@ -208,7 +208,10 @@ macro_rules! export_fmi2 {
             }
 
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuState) -> Status {
+            pub unsafe extern "C" fn fmi2FreeFMUstate(
+                c: Component,
+                state: *mut FmuState,
+            ) -> Status {
                 unsafe { $crate::ffi::free_fmu_state::<$model>(c, state) }
             }
 
@@ -228,7 +231,9 @@ macro_rules! export_fmi2 {
                 serialized_state: *mut Byte,
                 size: usize,
             ) -> Status {
-                unsafe { $crate::ffi::serialize_fmu_state::<$model>(c, state, serialized_state, size) }
+                unsafe {
+                    $crate::ffi::serialize_fmu_state::<$model>(c, state, serialized_state, size)
+                }
             }
 
             #[unsafe(no_mangle)]
@@ -238,7 +243,9 @@ macro_rules! export_fmi2 {
                 size: usize,
                 state: *mut FmuState,
             ) -> Status {
-                unsafe { $crate::ffi::deserialize_fmu_state::<$model>(c, serialized_state, size, state) }
+                unsafe {
+                    $crate::ffi::deserialize_fmu_state::<$model>(c, serialized_state, size, state)
+                }
             }
 
             #[unsafe(no_mangle)]
@@ -299,12 +306,20 @@ macro_rules! export_fmi2 {
             }
 
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStatus(c: Component, s: StatusKind, value: *mut Status) -> Status {
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: Component,
+                s: StatusKind,
+                value: *mut Status,
+            ) -> Status {
                 unsafe { $crate::ffi::get_status::<$model>(c, s, value) }
             }
 
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, s: StatusKind, value: *mut Real) -> Status {
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: Component,
+                s: StatusKind,
+                value: *mut Real,
+            ) -> Status {
                 unsafe { $crate::ffi::get_real_status::<$model>(c, s, value) }
             }
 

@@ -72,7 +72,12 @@ pub struct Logger {
 }
 
 impl Logger {
-    pub fn new(callback: CallbackLogger, environment: ComponentEnvironment, instance_name: &str, debug_on: bool) -> Self {
+    pub fn new(
+        callback: CallbackLogger,
+        environment: ComponentEnvironment,
+        instance_name: &str,
+        debug_on: bool,
+    ) -> Self {
         Self {
             callback,
             environment,
@@ -102,14 +107,20 @@ impl Logger {
             }
         }
         self.debug_on = on;
-        self.enabled = if categories.is_empty() { u8::MAX } else { enabled };
+        self.enabled = if categories.is_empty() {
+            u8::MAX
+        } else {
+            enabled
+        };
         Ok(())
     }
 
     fn wants(&self, category: Category) -> bool {
         match category {
             Category::StatusError | Category::StatusFatal | Category::StatusWarning => true,
-            Category::Events | Category::Calls => self.debug_on && self.enabled & category.bit() != 0,
+            Category::Events | Category::Calls => {
+                self.debug_on && self.enabled & category.bit() != 0
+            }
         }
     }
 

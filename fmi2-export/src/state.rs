@@ -29,7 +29,11 @@ fn tag<M: Model>() -> u64 {
 }
 
 pub fn into_raw<M: Model>(snapshot: Snapshot<M>) -> FmuState {
-    Box::into_raw(Box::new(StateBox { tag: tag::<M>(), snapshot })).cast()
+    Box::into_raw(Box::new(StateBox {
+        tag: tag::<M>(),
+        snapshot,
+    }))
+    .cast()
 }
 
 /// # Safety
@@ -72,13 +76,17 @@ pub fn serialize<M: Model>(guid: &str, snapshot: &Snapshot<M>) -> CallResult<Vec
 
 pub fn deserialize<M: Model>(guid: &str, data: &[u8]) -> CallResult<Snapshot<M>> {
     let bad = |what: &str| Refusal::error(format!("serialized state rejected: {what}"));
-    let header = data.get(..16).ok_or_else(|| bad("shorter than its header"))?;
+    let header = data
+        .get(..16)
+        .ok_or_else(|| bad("shorter than its header"))?;
     if &header[..8] != MAGIC {
         return Err(bad("not an FMU state of this project (wrong magic bytes)"));
     }
     let version = u32::from_le_bytes([header[8], header[9], header[10], header[11]]);
     if version != LAYOUT_VERSION {
-        return Err(bad(&format!("layout version {version}, this FMU reads {LAYOUT_VERSION}")));
+        return Err(bad(&format!(
+            "layout version {version}, this FMU reads {LAYOUT_VERSION}"
+        )));
     }
     let guid_len = u32::from_le_bytes([header[12], header[13], header[14], header[15]]) as usize;
     let stored = data

@@ -36,7 +36,14 @@ static INFO: ModelInfo = ModelInfo {
 
 type V = Variable<Lag>;
 static VARS: [V; 8] = [
-    V::parameter("T", "s", 0.1, |m| m.time_constant_s, |m, v| m.time_constant_s = v).positive(),
+    V::parameter(
+        "T",
+        "s",
+        0.1,
+        |m| m.time_constant_s,
+        |m, v| m.time_constant_s = v,
+    )
+    .positive(),
     V::parameter("k", "1", 2.0, |m| m.gain, |m, v| m.gain = v).tunable(),
     V::input("u", "1", 0.0, |m| m.u, |m, v| m.u = v),
     V::output("y", "1", |m| m.x),
@@ -141,7 +148,9 @@ mod signatures {
         Boolean,
         Boolean,
     ) -> Component = fmi2Instantiate;
-    const _: () = assert!(std::mem::size_of::<CallbackFunctions>() == std::mem::size_of::<b::fmi2CallbackFunctions>());
+    const _: () = assert!(
+        std::mem::size_of::<CallbackFunctions>() == std::mem::size_of::<b::fmi2CallbackFunctions>()
+    );
     const _: () = assert!(
         std::mem::offset_of!(CallbackFunctions, component_environment)
             == std::mem::offset_of!(b::fmi2CallbackFunctions, componentEnvironment)
@@ -176,9 +185,28 @@ unsafe extern "C" fn record_fixed(
 }
 
 fn record() -> CallbackLogger {
-    type Fixed = unsafe extern "C" fn(ComponentEnvironment, FmiString, Status, FmiString, FmiString, *const c_char);
+    type Fixed = unsafe extern "C" fn(
+        ComponentEnvironment,
+        FmiString,
+        Status,
+        FmiString,
+        FmiString,
+        *const c_char,
+    );
     // SAFETY: see record_fixed.
-    Some(unsafe { std::mem::transmute::<Fixed, unsafe extern "C" fn(ComponentEnvironment, FmiString, Status, FmiString, FmiString, ...)>(record_fixed) })
+    Some(unsafe {
+        std::mem::transmute::<
+            Fixed,
+            unsafe extern "C" fn(
+                ComponentEnvironment,
+                FmiString,
+                Status,
+                FmiString,
+                FmiString,
+                ...
+            ),
+        >(record_fixed)
+    })
 }
 
 struct Fixture {
@@ -228,12 +256,22 @@ impl Fixture {
     }
 
     fn last_message(&self) -> String {
-        self.log.lock().unwrap().last().map(|m| m.2.clone()).unwrap_or_default()
+        self.log
+            .lock()
+            .unwrap()
+            .last()
+            .map(|m| m.2.clone())
+            .unwrap_or_default()
     }
 
     fn real(&self, vr: u32) -> f64 {
         let mut v = f64::NAN;
-        assert_eq!(unsafe { fmi2GetReal(self.c, &vr, 1, &mut v) }, OK, "{}", self.last_message());
+        assert_eq!(
+            unsafe { fmi2GetReal(self.c, &vr, 1, &mut v) },
+            OK,
+            "{}",
+            self.last_message()
+        );
         v
     }
 
@@ -289,18 +327,56 @@ fn instantiate_refuses_wrong_guid_type_and_missing_logger() {
     };
     let guid = CString::new(model_description::guid::<Lag>().unwrap()).unwrap();
     unsafe {
-        let c = fmi2Instantiate(c"x".as_ptr(), CO_SIMULATION, c"{wrong}".as_ptr(), std::ptr::null(), &functions, 0, 0);
+        let c = fmi2Instantiate(
+            c"x".as_ptr(),
+            CO_SIMULATION,
+            c"{wrong}".as_ptr(),
+            std::ptr::null(),
+            &functions,
+            0,
+            0,
+        );
         assert!(c.is_null());
         assert!(log.lock().unwrap()[0].2.contains("does not match"));
-        let c = fmi2Instantiate(c"x".as_ptr(), MODEL_EXCHANGE, guid.as_ptr(), std::ptr::null(), &functions, 0, 0);
+        let c = fmi2Instantiate(
+            c"x".as_ptr(),
+            MODEL_EXCHANGE,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &functions,
+            0,
+            0,
+        );
         assert!(c.is_null());
         assert!(log.lock().unwrap()[1].2.contains("Co-Simulation"));
         let no_logger = CallbackFunctions {
             logger: None,
             ..functions
         };
-        assert!(fmi2Instantiate(c"x".as_ptr(), CO_SIMULATION, guid.as_ptr(), std::ptr::null(), &no_logger, 0, 0).is_null());
-        assert!(fmi2Instantiate(c"x".as_ptr(), CO_SIMULATION, guid.as_ptr(), std::ptr::null(), std::ptr::null(), 0, 0).is_null());
+        assert!(
+            fmi2Instantiate(
+                c"x".as_ptr(),
+                CO_SIMULATION,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &no_logger,
+                0,
+                0
+            )
+            .is_null()
+        );
+        assert!(
+            fmi2Instantiate(
+                c"x".as_ptr(),
+                CO_SIMULATION,
+                guid.as_ptr(),
+                std::ptr::null(),
+                std::ptr::null(),
+                0,
+                0
+            )
+            .is_null()
+        );
     }
 }
 
@@ -309,7 +385,10 @@ fn wrong_state_calls_are_refused_with_a_reason_and_change_nothing() {
     let f = Fixture::new();
     unsafe {
         assert_eq!(fmi2DoStep(f.c, 0.0, 0.01, 1), ERROR);
-        assert!(f.last_message().contains("fmi2DoStep: may not be called in state instantiated"));
+        assert!(
+            f.last_message()
+                .contains("fmi2DoStep: may not be called in state instantiated")
+        );
         assert_eq!(fmi2ExitInitializationMode(f.c), ERROR);
         let mut v = 0.0;
         assert_eq!(fmi2GetReal(f.c, &Y, 1, &mut v), ERROR);
@@ -331,7 +410,10 @@ fn null_pointers_and_unknown_references_are_refused() {
         assert_eq!(fmi2GetReal(f.c, std::ptr::null(), 1, &mut v), ERROR);
         assert!(f.last_message().contains("vr is a null pointer"));
         assert_eq!(fmi2GetReal(f.c, &Y, 1, std::ptr::null_mut()), ERROR);
-        assert_eq!(fmi2GetReal(f.c, std::ptr::null(), 0, std::ptr::null_mut()), OK);
+        assert_eq!(
+            fmi2GetReal(f.c, std::ptr::null(), 0, std::ptr::null_mut()),
+            OK
+        );
         assert_eq!(fmi2GetReal(f.c, &99, 1, &mut v), ERROR);
         assert!(f.last_message().contains("unknown value reference 99"));
         assert_eq!(fmi2GetReal(f.c, &Y, usize::MAX, &mut v), ERROR);
@@ -346,7 +428,11 @@ fn parameters_follow_the_standards_set_rules() {
     let f = Fixture::initialized();
     // Fixed parameter after initialization: refused. Tunable: allowed, and checked.
     assert_eq!(f.set_real(T, 0.2), ERROR);
-    assert!(f.last_message().contains("fixed parameter"), "{}", f.last_message());
+    assert!(
+        f.last_message().contains("fixed parameter"),
+        "{}",
+        f.last_message()
+    );
     assert_eq!(f.set_real(K, 4.0), OK);
     assert_eq!(f.set_real(K, f64::NAN), ERROR);
     assert_eq!(f.real(K), 4.0);
@@ -355,7 +441,10 @@ fn parameters_follow_the_standards_set_rules() {
     // An atomic set: one bad element, nothing applied.
     let vrs = [U, T];
     let values = [5.0, 1.0];
-    assert_eq!(unsafe { fmi2SetReal(f.c, vrs.as_ptr(), 2, values.as_ptr()) }, ERROR);
+    assert_eq!(
+        unsafe { fmi2SetReal(f.c, vrs.as_ptr(), 2, values.as_ptr()) },
+        ERROR
+    );
     assert_eq!(f.real(crate::tests::U), 0.0);
 }
 
@@ -366,7 +455,11 @@ fn invalid_parameters_are_refused_at_initialization_naming_them() {
     unsafe {
         assert_eq!(fmi2EnterInitializationMode(f.c), OK);
         assert_eq!(fmi2ExitInitializationMode(f.c), ERROR);
-        assert!(f.last_message().contains("parameter T"), "{}", f.last_message());
+        assert!(
+            f.last_message().contains("parameter T"),
+            "{}",
+            f.last_message()
+        );
         // Fix it and go on: the refusal lost nothing.
         assert_eq!(f.set_real(T, 0.5), OK);
         assert_eq!(fmi2ExitInitializationMode(f.c), OK);
@@ -450,8 +543,14 @@ fn fmu_state_round_trip_continues_bit_identically() {
         let mut size = 0;
         assert_eq!(fmi2SerializedFMUstateSize(f.c, state, &mut size), OK);
         let mut bytes = vec![0 as c_char; size];
-        assert_eq!(fmi2SerializeFMUstate(f.c, state, bytes.as_mut_ptr(), size), OK);
-        assert_eq!(fmi2SerializeFMUstate(f.c, state, bytes.as_mut_ptr(), size - 1), ERROR);
+        assert_eq!(
+            fmi2SerializeFMUstate(f.c, state, bytes.as_mut_ptr(), size),
+            OK
+        );
+        assert_eq!(
+            fmi2SerializeFMUstate(f.c, state, bytes.as_mut_ptr(), size - 1),
+            ERROR
+        );
         let mut reference = Vec::new();
         for n in 10..20 {
             assert_eq!(fmi2DoStep(f.c, n as f64 * 0.01, 0.01, 0), OK);
@@ -466,7 +565,10 @@ fn fmu_state_round_trip_continues_bit_identically() {
         // Through the bytes, into a second instance.
         let g = Fixture::initialized();
         let mut restored: FmuState = std::ptr::null_mut();
-        assert_eq!(fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), size, &mut restored), OK);
+        assert_eq!(
+            fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), size, &mut restored),
+            OK
+        );
         assert_eq!(fmi2SetFMUstate(g.c, restored), OK);
         for (i, n) in (10..20).enumerate() {
             assert_eq!(fmi2DoStep(g.c, n as f64 * 0.01, 0.01, 0), OK);
@@ -475,9 +577,15 @@ fn fmu_state_round_trip_continues_bit_identically() {
         // Corrupt bytes are refused with a reason.
         bytes[0] = b'X' as c_char;
         let mut other: FmuState = std::ptr::null_mut();
-        assert_eq!(fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), size, &mut other), ERROR);
+        assert_eq!(
+            fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), size, &mut other),
+            ERROR
+        );
         assert!(g.last_message().contains("magic"));
-        assert_eq!(fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), 3, &mut other), ERROR);
+        assert_eq!(
+            fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), 3, &mut other),
+            ERROR
+        );
         assert!(other.is_null());
         assert_eq!(fmi2FreeFMUstate(g.c, &mut restored), OK);
         assert!(restored.is_null());
@@ -517,6 +625,9 @@ fn instances_are_independent() {
 fn platform_and_version() {
     unsafe {
         assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_str().unwrap(), "2.0");
-        assert_eq!(CStr::from_ptr(fmi2GetTypesPlatform()).to_str().unwrap(), "default");
+        assert_eq!(
+            CStr::from_ptr(fmi2GetTypesPlatform()).to_str().unwrap(),
+            "default"
+        );
     }
 }

@@ -48,9 +48,11 @@ pub type CallbackLogger = Option<
     ),
 >;
 
-pub type CallbackAllocateMemory = Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;
+pub type CallbackAllocateMemory =
+    Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;
 pub type CallbackFreeMemory = Option<unsafe extern "C" fn(obj: *mut c_void)>;
-pub type StepFinished = Option<unsafe extern "C" fn(component_environment: ComponentEnvironment, status: Status)>;
+pub type StepFinished =
+    Option<unsafe extern "C" fn(component_environment: ComponentEnvironment, status: Status)>;
 
 /// `fmi2CallbackFunctions`.
 #[repr(C)]

@@ -100,7 +100,8 @@ impl RunArgs {
             s.apply_override(assignment)?;
         }
         if self.no_estimator {
-            s.controller.insert("estimator_on".into(), Value::Bool(false));
+            s.controller
+                .insert("estimator_on".into(), Value::Bool(false));
         }
         if let Some(t) = self.stop_time {
             s.duration = Duration::Seconds(t);
@@ -169,10 +170,16 @@ fn execute(cli: Cli) -> harness::Result<()> {
         }
         Command::Run(args) => {
             let s = args.scenario()?;
-            let out = args
-                .out
-                .clone()
-                .unwrap_or_else(|| default_out(&s, if args.no_estimator { "-no-estimator" } else { "" }));
+            let out = args.out.clone().unwrap_or_else(|| {
+                default_out(
+                    &s,
+                    if args.no_estimator {
+                        "-no-estimator"
+                    } else {
+                        ""
+                    },
+                )
+            });
             let report = run(&s, &args.options(out))?;
             println!("{}", verdict_line(&s.name, &report));
             Ok(())
@@ -185,11 +192,12 @@ fn execute(cli: Cli) -> harness::Result<()> {
             }
             let with = args.scenario()?;
             let mut without = with.clone();
-            without.controller.insert("estimator_on".into(), Value::Bool(false));
-            let base = args
-                .out
-                .clone()
-                .unwrap_or_else(|| PathBuf::from("out").join(format!("paper-{}", with.plant.name())));
+            without
+                .controller
+                .insert("estimator_on".into(), Value::Bool(false));
+            let base = args.out.clone().unwrap_or_else(|| {
+                PathBuf::from("out").join(format!("paper-{}", with.plant.name()))
+            });
             let a = run(&with, &args.options(base.join("with-estimator")))?;
             let b = run(&without, &args.options(base.join("without-estimator")))?;
             println!("{}: {}", with.name, with.description);
@@ -198,7 +206,11 @@ fn execute(cli: Cli) -> harness::Result<()> {
             let claim = a.summary.iso12108_pass && !b.summary.iso12108_pass;
             println!(
                 "paper's claim (estimator keeps every cycle within +-2 %, fixed K_sp_nom does not): {}",
-                if claim { "reproduced" } else { "NOT reproduced" }
+                if claim {
+                    "reproduced"
+                } else {
+                    "NOT reproduced"
+                }
             );
             Ok(())
         }

@@ -61,7 +61,9 @@ impl CsvWriter {
 
     /// Write the whole rows collected so far.
     pub fn flush(&mut self) -> Result<()> {
-        self.file.write_all(&self.buffer).map_err(|e| HarnessError::io(&self.path, e))?;
+        self.file
+            .write_all(&self.buffer)
+            .map_err(|e| HarnessError::io(&self.path, e))?;
         self.buffer.clear();
         Ok(())
     }
@@ -190,7 +192,8 @@ impl CycleMonitor {
         let peak_error_pct = (self.peak - s.desired_peak_n) / s.desired_peak_n.abs() * 100.0;
         let range_error_pct = (range - s.desired_range_n) / s.desired_range_n.abs() * 100.0;
         let ramp = index < s.ramp_cycles;
-        let pass = peak_error_pct.abs() <= s.tolerance_pct && range_error_pct.abs() <= s.tolerance_pct;
+        let pass =
+            peak_error_pct.abs() <= s.tolerance_pct && range_error_pct.abs() <= s.tolerance_pct;
         let record = CycleRecord {
             index,
             peak_n: self.peak,
@@ -282,7 +285,14 @@ impl Envelope {
         (0..self.bucket_count())
             .filter_map(|b| {
                 let (lo, hi, sum, n) = self.buckets[b * self.signals + signal];
-                (n > 0).then(|| (self.start_s + (b as f64 + 0.5) * self.bucket_s, lo, hi, sum / f64::from(n)))
+                (n > 0).then(|| {
+                    (
+                        self.start_s + (b as f64 + 0.5) * self.bucket_s,
+                        lo,
+                        hi,
+                        sum / f64::from(n),
+                    )
+                })
             })
             .collect()
     }
@@ -310,7 +320,11 @@ mod tests {
         for n in 0..=4000 {
             let t = f64::from(n) * 1e-3;
             // Cycle 2 is 3 % short in amplitude: its range and peak fail.
-            let amp = if (2.0..3.0).contains(&t) { 0.97 * 3000.0 } else { 3000.0 };
+            let amp = if (2.0..3.0).contains(&t) {
+                0.97 * 3000.0
+            } else {
+                3000.0
+            };
             let y = 5000.0 + amp * (w * t).sin();
             if let Some(r) = m.sample(t, y).unwrap() {
                 records.push(r);

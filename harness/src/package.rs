@@ -11,7 +11,10 @@ use model_description::ModelDescription;
 use crate::error::{HarnessError, Result};
 
 /// The FMUs of the project: (cargo package, modelIdentifier).
-pub const FMUS: &[(&str, &str)] = &[("fmu-controller", "fatigue_controller"), ("fmu-plant-hydraulic", "plant_hydraulic")];
+pub const FMUS: &[(&str, &str)] = &[
+    ("fmu-controller", "fatigue_controller"),
+    ("fmu-plant-hydraulic", "plant_hydraulic"),
+];
 
 /// The workspace root (the harness crate's parent folder).
 pub fn workspace_root() -> PathBuf {
@@ -33,7 +36,9 @@ pub fn build_libraries(root: &Path) -> Result<PathBuf> {
         .status()
         .map_err(|e| HarnessError::Invalid(format!("cannot run {cargo}: {e}")))?;
     if !status.success() {
-        return Err(HarnessError::Invalid(format!("cargo build of the FMU libraries failed ({status})")));
+        return Err(HarnessError::Invalid(format!(
+            "cargo build of the FMU libraries failed ({status})"
+        )));
     }
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
@@ -48,13 +53,23 @@ pub fn package_all(root: &Path, lib_dir: &Path, out: &Path) -> Result<Vec<PathBu
         .map(|(_, id)| {
             let xml_path = root.join("modelDescription").join(format!("{id}.xml"));
             let lib = lib_dir.join(format!("lib{id}.so"));
-            write_fmu(&xml_path, &lib, &root.join("resources").join(id), &out.join(format!("{id}.fmu")))
+            write_fmu(
+                &xml_path,
+                &lib,
+                &root.join("resources").join(id),
+                &out.join(format!("{id}.fmu")),
+            )
         })
         .collect()
 }
 
 /// Zip one FMU. The archive is written next to its destination and renamed into place.
-pub fn write_fmu(xml_path: &Path, library: &Path, resources: &Path, dest: &Path) -> Result<PathBuf> {
+pub fn write_fmu(
+    xml_path: &Path,
+    library: &Path,
+    resources: &Path,
+    dest: &Path,
+) -> Result<PathBuf> {
     let xml = std::fs::read_to_string(xml_path).map_err(|e| HarnessError::io(xml_path, e))?;
     let md = ModelDescription::parse(&xml).map_err(|e| HarnessError::Fmu {
         path: xml_path.to_path_buf(),
@@ -68,12 +83,15 @@ pub fn write_fmu(xml_path: &Path, library: &Path, resources: &Path, dest: &Path)
     let tmp = dest.with_extension("fmu.tmp");
     let file = std::fs::File::create(&tmp).map_err(|e| HarnessError::io(&tmp, e))?;
     let mut zip = zip::ZipWriter::new(file);
-    let options = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
     let zerr = |e: zip::result::ZipError| HarnessError::Invalid(format!("{}: {e}", tmp.display()));
     let ioerr = |e: std::io::Error| HarnessError::io(&tmp, e);
-    zip.start_file("modelDescription.xml", options).map_err(zerr)?;
+    zip.start_file("modelDescription.xml", options)
+        .map_err(zerr)?;
     zip.write_all(xml.as_bytes()).map_err(ioerr)?;
-    zip.start_file(format!("binaries/linux64/{id}.so"), options).map_err(zerr)?;
+    zip.start_file(format!("binaries/linux64/{id}.so"), options)
+        .map_err(zerr)?;
     zip.write_all(&binary).map_err(ioerr)?;
     if resources.is_dir() {
         let mut entries: Vec<_> = std::fs::read_dir(resources)
@@ -85,8 +103,11 @@ pub fn write_fmu(xml_path: &Path, library: &Path, resources: &Path, dest: &Path)
             let path = entry.path();
             if path.is_file() {
                 let data = std::fs::read(&path).map_err(|e| HarnessError::io(&path, e))?;
-                zip.start_file(format!("resources/{}", entry.file_name().to_string_lossy()), options)
-                    .map_err(zerr)?;
+                zip.start_file(
+                    format!("resources/{}", entry.file_name().to_string_lossy()),
+                    options,
+                )
+                .map_err(zerr)?;
                 zip.write_all(&data).map_err(ioerr)?;
             }
         }

@@ -25,7 +25,11 @@ static FONT: Once = Once::new();
 fn register_font() {
     FONT.call_once(|| {
         // The font is compiled in, so figures look the same on every machine.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
     });
 }
 
@@ -43,7 +47,9 @@ fn range_of(series: &[&[(f64, f64, f64, f64)]]) -> (f64, f64) {
     if !lo.is_finite() || !hi.is_finite() {
         return (-1.0, 1.0);
     }
-    let pad = ((hi - lo) * 0.05).max(hi.abs().max(lo.abs()) * 1e-6).max(1e-12);
+    let pad = ((hi - lo) * 0.05)
+        .max(hi.abs().max(lo.abs()) * 1e-6)
+        .max(1e-12);
     (lo - pad, hi + pad)
 }
 
@@ -52,15 +58,19 @@ fn draw_error<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> HarnessError + '
 }
 
 /// Write the figure as a PNG.
-pub fn write_figure(path: &Path, title: &str, envelope: &Envelope, s: FigureSignals, desired: (f64, f64)) -> Result<()> {
+pub fn write_figure(
+    path: &Path,
+    title: &str,
+    envelope: &Envelope,
+    s: FigureSignals,
+    desired: (f64, f64),
+) -> Result<()> {
     register_font();
     let err = draw_error(path);
     let root = BitMapBackend::new(path, (1600, 1200)).into_drawing_area();
     root.fill(&WHITE).map_err(&err)?;
     let (title_area, body) = root.split_vertically(50);
-    title_area
-        .titled(title, ("sans-serif", 26))
-        .map_err(&err)?;
+    title_area.titled(title, ("sans-serif", 26)).map_err(&err)?;
     let panels = body.split_evenly((2, 2));
     let t_end = envelope.start_s + envelope.bucket_s * envelope.bucket_count() as f64;
     let x_range = envelope.start_s..t_end.max(envelope.start_s + 1e-9);
@@ -98,7 +108,9 @@ pub fn write_figure(path: &Path, title: &str, envelope: &Envelope, s: FigureSign
             .draw()
             .map_err(&err)?;
         chart
-            .draw_series(data.iter().map(|&(t, lo, hi, _)| PathElement::new(vec![(t, lo), (t, hi)], color.stroke_width(2))))
+            .draw_series(data.iter().map(|&(t, lo, hi, _)| {
+                PathElement::new(vec![(t, lo), (t, hi)], color.stroke_width(2))
+            }))
             .map_err(&err)?;
         for (value, label) in guides {
             chart
@@ -122,7 +134,14 @@ pub fn write_figure(path: &Path, title: &str, envelope: &Envelope, s: FigureSign
         RGBColor(31, 119, 180),
         &[(peak, "desired peak"), (valley, "desired valley")],
     )?;
-    band(&panels[1], "(b) control effort u [V]", "V", &control, RGBColor(214, 39, 40), &[])?;
+    band(
+        &panels[1],
+        "(b) control effort u [V]",
+        "V",
+        &control,
+        RGBColor(214, 39, 40),
+        &[],
+    )?;
 
     // (c) K_sp_hat against K_sp: bucket means as lines.
     let (lo, hi) = range_of(&[&stiffness, &estimate]);
@@ -142,15 +161,26 @@ pub fn write_figure(path: &Path, title: &str, envelope: &Envelope, s: FigureSign
         .draw()
         .map_err(&err)?;
     chart
-        .draw_series(LineSeries::new(stiffness.iter().map(|p| (p.0, p.3)), BLACK.stroke_width(3)))
+        .draw_series(LineSeries::new(
+            stiffness.iter().map(|p| (p.0, p.3)),
+            BLACK.stroke_width(3),
+        ))
         .map_err(&err)?
         .label("K_sp (true)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
     chart
-        .draw_series(LineSeries::new(estimate.iter().map(|p| (p.0, p.3)), RGBColor(44, 160, 44).stroke_width(2)))
+        .draw_series(LineSeries::new(
+            estimate.iter().map(|p| (p.0, p.3)),
+            RGBColor(44, 160, 44).stroke_width(2),
+        ))
         .map_err(&err)?
         .label("K_sp_hat (used by the law)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(44, 160, 44).stroke_width(2)));
+        .legend(|(x, y)| {
+            PathElement::new(
+                vec![(x, y), (x + 20, y)],
+                RGBColor(44, 160, 44).stroke_width(2),
+            )
+        });
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.8))

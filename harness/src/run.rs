@@ -10,7 +10,9 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::error::{HarnessError, Result};
-use crate::observe::{CYCLES_HEADER, Cell, CsvWriter, CycleMonitor, CycleSpec, CycleStats, Envelope};
+use crate::observe::{
+    CYCLES_HEADER, Cell, CsvWriter, CycleMonitor, CycleSpec, CycleStats, Envelope,
+};
 use crate::plot::{FigureSignals, write_figure};
 use crate::scenario::{Algorithm, Duration, Scenario, Value};
 use crate::slave::FmuArchive;
@@ -76,7 +78,9 @@ pub struct FmuInfo {
 
 /// Where the FMU for `identifier` is, following the scenario or the FMU folder.
 fn fmu_path(explicit: &Option<PathBuf>, dir: &Path, identifier: &str) -> PathBuf {
-    explicit.clone().unwrap_or_else(|| dir.join(format!("{identifier}.fmu")))
+    explicit
+        .clone()
+        .unwrap_or_else(|| dir.join(format!("{identifier}.fmu")))
 }
 
 /// A real parameter's start value from the modelDescription (the FMU's default).
@@ -102,13 +106,27 @@ fn step_count(scenario: &Scenario, frequency_hz: f64) -> Result<(u64, f64)> {
         Duration::Cycles(c) => c / frequency_hz,
     };
     let steps = (stop / scenario.step_s).round();
-    if steps < 1.0 || ((steps * scenario.step_s - stop).abs() > 1e-6 * scenario.step_s.max(stop * 1e-9)) {
+    if steps < 1.0
+        || ((steps * scenario.step_s - stop).abs() > 1e-6 * scenario.step_s.max(stop * 1e-9))
+    {
         return Err(HarnessError::Scenario {
             path: scenario.source.clone(),
-            message: format!("the stop time {stop} s is not a whole number of steps of {} s", scenario.step_s),
+            message: format!(
+                "the stop time {stop} s is not a whole number of steps of {} s",
+                scenario.step_s
+            ),
         });
     }
     Ok((steps as u64, steps * scenario.step_s))
+}
+
+/// The recorded signals of one slave, read with one call per step.
+struct ProbeGroup {
+    slave: usize,
+    vrs: Vec<u32>,
+    /// Column of each value in the recorded row.
+    columns: Vec<usize>,
+    buffer: Vec<f64>,
 }
 
 /// The result of [`run`]: the summary and where the files are.
@@ -121,8 +139,16 @@ pub struct RunReport {
 /// Run one scenario.
 pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
     let started = Instant::now();
-    let controller_path = fmu_path(&scenario.controller_fmu, &options.fmu_dir, "fatigue_controller");
-    let plant_path = fmu_path(&scenario.plant_fmu, &options.fmu_dir, scenario.plant.model_identifier());
+    let controller_path = fmu_path(
+        &scenario.controller_fmu,
+        &options.fmu_dir,
+        "fatigue_controller",
+    );
+    let plant_path = fmu_path(
+        &scenario.plant_fmu,
+        &options.fmu_dir,
+        scenario.plant.model_identifier(),
+    );
     let controller_fmu = FmuArchive::open(&controller_path)?;
     let plant_fmu = FmuArchive::open(&plant_path)?;
 
@@ -144,7 +170,10 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
 
     let controller = controller_fmu.instantiate("controller")?;
     let plant = plant_fmu.instantiate("plant")?;
-    let mut system = System::new(vec![Box::new(controller), Box::new(plant)], scenario.algorithm)?;
+    let mut system = System::new(
+        vec![Box::new(controller), Box::new(plant)],
+        scenario.algorithm,
+    )?;
     let (ci, pi) = (0, 1);
 
     system.initialize(0.0, Some(stop_s), |system| {
@@ -213,10 +242,15 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
     let decimation = ((interval / h).round() as u64).max(1);
 
     let progress = if options.progress {
-        let pb = indicatif::ProgressBar::with_draw_target(Some(steps), indicatif::ProgressDrawTarget::hidden());
+        let pb = indicatif::ProgressBar::with_draw_target(
+            Some(steps),
+            indicatif::ProgressDrawTarget::hidden(),
+        );
         pb.set_style(
-            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% {elapsed} (eta {eta})")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(
+                "{msg} [{bar:40}] {percent}% {elapsed} (eta {eta})",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         pb.set_message(format!("{} on {}", scenario.name, scenario.plant.name()));
         Some(pb)
@@ -226,16 +260,24 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
     let mut shown = false;
 
     // Split the ports per slave for one get per slave and step.
-    let mut per_slave: Vec<(usize, Vec<u32>, Vec<usize>, Vec<f64>)> = Vec::new();
+    let mut per_slave: Vec<ProbeGroup> = Vec::new();
     for (k, p) in ports.iter().enumerate() {
-        match per_slave.iter_mut().find(|e| e.0 == p.slave) {
-            Some(e) => {
-                e.1.push(p.value_reference);
-                e.2.push(k);
-                e.3.push(0.0);
+        let group = match per_slave.iter().position(|g| g.slave == p.slave) {
+            Some(i) => &mut per_slave[i],
+            None => {
+                per_slave.push(ProbeGroup {
+                    slave: p.slave,
+                    vrs: Vec::new(),
+                    columns: Vec::new(),
+                    buffer: Vec::new(),
+                });
+                let last = per_slave.len() - 1;
+                &mut per_slave[last]
             }
-            None => per_slave.push((p.slave, vec![p.value_reference], vec![k], vec![0.0])),
-        }
+        };
+        group.vrs.push(p.value_reference);
+        group.columns.push(k);
+        group.buffer.push(0.0);
     }
     let mut values = vec![0.0; RECORDED.len()];
     let force_index = 1;
@@ -246,16 +288,18 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
         let t = n as f64 * h;
         let step_result = (|| -> Result<()> {
             system.propagate()?;
-            for (slave, vrs, idx, buf) in per_slave.iter_mut() {
-                system.slaves[*slave].get_real(vrs, buf)?;
-                for (&k, &v) in idx.iter().zip(buf.iter()) {
+            for g in per_slave.iter_mut() {
+                system.slaves[g.slave].get_real(&g.vrs, &mut g.buffer)?;
+                for (&k, &v) in g.columns.iter().zip(g.buffer.iter()) {
                     values[k] = v;
                 }
             }
             monitor.sample(t, values[force_index])?;
             envelope.add(t, &values);
             if n % decimation == 0 || n == steps {
-                results.row(std::iter::once(Cell::Real(t)).chain(values.iter().map(|&v| Cell::Real(v))))?;
+                results.row(
+                    std::iter::once(Cell::Real(t)).chain(values.iter().map(|&v| Cell::Real(v))),
+                )?;
             }
             if n < steps {
                 system.step(t, h)?;
@@ -296,7 +340,11 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
             Algorithm::GaussSeidel => "gauss-seidel".into(),
             Algorithm::Jacobi => "jacobi".into(),
         },
-        status: if error.is_some() { "failed".into() } else { "completed".into() },
+        status: if error.is_some() {
+            "failed".into()
+        } else {
+            "completed".into()
+        },
         error,
         cycles_evaluated: stats.cycles_evaluated,
         cycles_failed: stats.cycles_failed,
@@ -329,7 +377,11 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
             scenario.plant.name(),
             if estimator_on { "on" } else { "off" },
             summary.max_range_error_pct,
-            if summary.iso12108_pass { "pass" } else { "FAIL" }
+            if summary.iso12108_pass {
+                "pass"
+            } else {
+                "FAIL"
+            }
         );
         write_figure(
             &options.out_dir.join("figure.png"),
@@ -342,7 +394,10 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
                 stiffness_estimate: 5,
                 error: 3,
             },
-            (spec.desired_peak_n, spec.desired_peak_n - spec.desired_range_n),
+            (
+                spec.desired_peak_n,
+                spec.desired_peak_n - spec.desired_range_n,
+            ),
         )?;
     }
     outcome?;
@@ -354,7 +409,8 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
 
 /// Write JSON through a temporary file and a rename, so a reader never sees half a file.
 pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| HarnessError::Invalid(e.to_string()))?;
+    let text =
+        serde_json::to_string_pretty(value).map_err(|e| HarnessError::Invalid(e.to_string()))?;
     let tmp = path.with_extension("json.tmp");
     std::fs::write(&tmp, text + "\n").map_err(|e| HarnessError::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| HarnessError::io(path, e))

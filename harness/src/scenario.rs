@@ -213,10 +213,16 @@ impl Scenario {
             scenario_error(path, format!("{message}{location}"))
         })?;
         let base = path.parent().unwrap_or(Path::new("."));
-        let resolve = |p: Option<PathBuf>| p.map(|p| if p.is_absolute() { p } else { base.join(p) });
+        let resolve =
+            |p: Option<PathBuf>| p.map(|p| if p.is_absolute() { p } else { base.join(p) });
         let run = file.run;
         let duration = match (run.cycles, run.stop_time) {
-            (Some(_), Some(_)) => return Err(scenario_error(path, "[run] sets both cycles and stop_time; give one")),
+            (Some(_), Some(_)) => {
+                return Err(scenario_error(
+                    path,
+                    "[run] sets both cycles and stop_time; give one",
+                ));
+            }
             (Some(c), None) => Duration::Cycles(c),
             (None, Some(t)) => Duration::Seconds(t),
             (None, None) => Duration::Cycles(200.0),
@@ -247,7 +253,10 @@ impl Scenario {
     pub fn check(&self) -> Result<()> {
         let bad = |m: String| Err(scenario_error(&self.source, m));
         if !(self.step_s.is_finite() && self.step_s > 0.0) {
-            return bad(format!("step = {} s must be a positive number", self.step_s));
+            return bad(format!(
+                "step = {} s must be a positive number",
+                self.step_s
+            ));
         }
         match self.duration {
             Duration::Seconds(t) if !(t.is_finite() && t > 0.0) => {
@@ -334,14 +343,19 @@ K_sp_profile = 0
     #[test]
     fn unknown_keys_and_bad_values_are_named() {
         let e = parse("[run]\nstoptime = 3\n").unwrap_err().to_string();
-        assert!(e.contains("/tmp/s.toml") && e.contains("stoptime") && e.contains("line 2"), "{e}");
+        assert!(
+            e.contains("/tmp/s.toml") && e.contains("stoptime") && e.contains("line 2"),
+            "{e}"
+        );
         let e = parse("[runs]\n").unwrap_err().to_string();
         assert!(e.contains("runs"), "{e}");
         let e = parse("[run]\nstep = -1.0\n").unwrap_err().to_string();
         assert!(e.contains("step = -1"), "{e}");
         let e = parse("[run]\nplant = \"steam\"\n").unwrap_err().to_string();
         assert!(e.contains("steam") || e.contains("unknown variant"), "{e}");
-        let e = parse("[run]\ncycles = 3\nstop_time = 3.0\n").unwrap_err().to_string();
+        let e = parse("[run]\ncycles = 3\nstop_time = 3.0\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("both"), "{e}");
     }
 

@@ -91,7 +91,9 @@ pub struct FmuArchive {
 
 impl std::fmt::Debug for FmuArchive {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("FmuArchive").field("path", &self.path).finish()
+        f.debug_struct("FmuArchive")
+            .field("path", &self.path)
+            .finish()
     }
 }
 
@@ -108,28 +110,49 @@ impl FmuArchive {
     pub fn open(path: &Path) -> Result<Self> {
         use std::io::Read;
         let file = std::fs::File::open(path).map_err(|e| match e.kind() {
-            std::io::ErrorKind::NotFound => fmu_error(path, "FMU file not found (run `harness package` to build the FMUs)"),
+            std::io::ErrorKind::NotFound => fmu_error(
+                path,
+                "FMU file not found (run `harness package` to build the FMUs)",
+            ),
             _ => fmu_error(path, format!("cannot open the FMU: {e}")),
         })?;
-        let mut zip = zip::ZipArchive::new(file).map_err(|e| fmu_error(path, format!("not an FMU: the file is not a zip archive ({e})")))?;
+        let mut zip = zip::ZipArchive::new(file).map_err(|e| {
+            fmu_error(
+                path,
+                format!("not an FMU: the file is not a zip archive ({e})"),
+            )
+        })?;
         let mut xml = String::new();
         zip.by_name("modelDescription.xml")
             .map_err(|_| fmu_error(path, "not an FMU: the archive has no modelDescription.xml"))?
             .read_to_string(&mut xml)
             .map_err(|e| fmu_error(path, format!("modelDescription.xml cannot be read: {e}")))?;
-        let description = ModelDescription::parse(&xml).map_err(|e| fmu_error(path, e.to_string()))?;
+        let description =
+            ModelDescription::parse(&xml).map_err(|e| fmu_error(path, e.to_string()))?;
         if description.fmi_version != "2.0" {
-            return Err(fmu_error(path, format!("fmiVersion {} is not 2.0", description.fmi_version)));
+            return Err(fmu_error(
+                path,
+                format!("fmiVersion {} is not 2.0", description.fmi_version),
+            ));
         }
         let identifier = description
             .model_identifier()
-            .ok_or_else(|| fmu_error(path, "the FMU does not support Co-Simulation (no <CoSimulation> element)"))?
+            .ok_or_else(|| {
+                fmu_error(
+                    path,
+                    "the FMU does not support Co-Simulation (no <CoSimulation> element)",
+                )
+            })?
             .to_string();
         let binary = format!("binaries/linux64/{identifier}.so");
         if zip.by_name(&binary).is_err() {
-            return Err(fmu_error(path, format!("the archive has no binary {binary} for this platform")));
+            return Err(fmu_error(
+                path,
+                format!("the archive has no binary {binary} for this platform"),
+            ));
         }
-        let import: Fmi2Import = fmi::import::from_path(path).map_err(|e| fmu_error(path, format!("cannot import: {e}")))?;
+        let import: Fmi2Import = fmi::import::from_path(path)
+            .map_err(|e| fmu_error(path, format!("cannot import: {e}")))?;
         Ok(Self {
             path: path.to_path_buf(),
             description,
@@ -140,17 +163,20 @@ impl FmuArchive {
     /// Instantiate for Co-Simulation under a unique instance name.
     pub fn instantiate(&self, instance_name: &str) -> Result<FmiSlave<'_>> {
         install_log_capture();
-        let instance = self.import.instantiate_cs(instance_name, false, false).map_err(|e| {
-            let log = take_messages(instance_name);
-            fmu_error(
-                &self.path,
-                if log.is_empty() {
-                    format!("fmi2Instantiate failed: {e}")
-                } else {
-                    format!("fmi2Instantiate failed: {}", log.join("; "))
-                },
-            )
-        })?;
+        let instance = self
+            .import
+            .instantiate_cs(instance_name, false, false)
+            .map_err(|e| {
+                let log = take_messages(instance_name);
+                fmu_error(
+                    &self.path,
+                    if log.is_empty() {
+                        format!("fmi2Instantiate failed: {e}")
+                    } else {
+                        format!("fmi2Instantiate failed: {}", log.join("; "))
+                    },
+                )
+            })?;
         Ok(FmiSlave {
             name: instance_name.to_string(),
             archive: self,
@@ -172,12 +198,19 @@ pub struct FmiSlave<'a> {
 
 impl std::fmt::Debug for FmiSlave<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("FmiSlave").field("name", &self.name).field("time_s", &self.time_s).finish()
+        f.debug_struct("FmiSlave")
+            .field("name", &self.name)
+            .field("time_s", &self.time_s)
+            .finish()
     }
 }
 
 impl FmiSlave<'_> {
-    fn check<T>(&self, function: &'static str, result: std::result::Result<T, fmi::fmi2::Fmi2Error>) -> Result<()> {
+    fn check<T>(
+        &self,
+        function: &'static str,
+        result: std::result::Result<T, fmi::fmi2::Fmi2Error>,
+    ) -> Result<()> {
         match result {
             Ok(_) => Ok(()),
             Err(e) => Err(HarnessError::Call {
@@ -273,7 +306,14 @@ impl Slave for FmiSlave<'_> {
         self.lengths("fmi2SetString", vrs.len(), values.len())?;
         let strings = values
             .iter()
-            .map(|s| CString::new(*s).map_err(|_| HarnessError::Invalid(format!("{}: a string value contains a NUL byte", self.name))))
+            .map(|s| {
+                CString::new(*s).map_err(|_| {
+                    HarnessError::Invalid(format!(
+                        "{}: a string value contains a NUL byte",
+                        self.name
+                    ))
+                })
+            })
             .collect::<Result<Vec<_>>>()?;
         let r = self.instance.set_string(vrs, &strings);
         self.check("fmi2SetString", r)
@@ -324,13 +364,16 @@ impl Slave for FmiSlave<'_> {
     }
 
     fn restore_state(&mut self, bytes: &[u8]) -> Result<()> {
-        let state = self.instance.deserialize_fmu_state(bytes).map_err(|e| HarnessError::Call {
-            instance: self.name.clone(),
-            function: "fmi2DeSerializeFMUstate",
-            time_s: self.time_s,
-            status: format!("{e:?}"),
-            log: take_messages(&self.name),
-        })?;
+        let state = self
+            .instance
+            .deserialize_fmu_state(bytes)
+            .map_err(|e| HarnessError::Call {
+                instance: self.name.clone(),
+                function: "fmi2DeSerializeFMUstate",
+                time_s: self.time_s,
+                status: format!("{e:?}"),
+                log: take_messages(&self.name),
+            })?;
         let status = self.instance.set_fmu_state(&state);
         self.check("fmi2SetFMUstate", status.ok())
     }

@@ -48,7 +48,14 @@ pub struct System<'a> {
 impl std::fmt::Debug for System<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("System")
-            .field("slaves", &self.slaves.iter().map(|s| s.instance_name().to_string()).collect::<Vec<_>>())
+            .field(
+                "slaves",
+                &self
+                    .slaves
+                    .iter()
+                    .map(|s| s.instance_name().to_string())
+                    .collect::<Vec<_>>(),
+            )
             .field("connections", &self.connections)
             .finish()
     }
@@ -69,7 +76,11 @@ fn direct_dependencies(md: &ModelDescription, output_index: usize) -> Vec<usize>
     let Some(outputs) = &md.model_structure.outputs else {
         return inputs();
     };
-    match outputs.unknowns.iter().find(|u| u.index as usize == output_index + 1) {
+    match outputs
+        .unknowns
+        .iter()
+        .find(|u| u.index as usize == output_index + 1)
+    {
         Some(u) => match u.dependency_indices() {
             Some(Ok(deps)) => deps.into_iter().map(|d| d as usize - 1).collect(),
             _ => inputs(),
@@ -79,14 +90,22 @@ fn direct_dependencies(md: &ModelDescription, output_index: usize) -> Vec<usize>
 }
 
 /// Find a variable by name, with a hint of the closest names on failure.
-pub fn lookup<'m>(md: &'m ModelDescription, instance: &str, name: &str) -> Result<(usize, &'m model_description::ScalarVariable)> {
+pub fn lookup<'m>(
+    md: &'m ModelDescription,
+    instance: &str,
+    name: &str,
+) -> Result<(usize, &'m model_description::ScalarVariable)> {
     md.variable(name).ok_or_else(|| {
         let mut close: Vec<&str> = md
             .model_variables
             .variables
             .iter()
             .map(|v| v.name.as_str())
-            .filter(|n| n.eq_ignore_ascii_case(name) || n.to_lowercase().contains(&name.to_lowercase()) || name.to_lowercase().contains(&n.to_lowercase()))
+            .filter(|n| {
+                n.eq_ignore_ascii_case(name)
+                    || n.to_lowercase().contains(&name.to_lowercase())
+                    || name.to_lowercase().contains(&n.to_lowercase())
+            })
             .collect();
         close.truncate(5);
         HarnessError::UnknownVariable {
@@ -107,7 +126,13 @@ impl<'a> System<'a> {
     pub fn new(slaves: Vec<Box<dyn Slave + 'a>>, algorithm: Algorithm) -> Result<Self> {
         let mut connections = Vec::new();
         for (to, slave) in slaves.iter().enumerate() {
-            for input in slave.description().model_variables.variables.iter().filter(|v| v.causality() == "input") {
+            for input in slave
+                .description()
+                .model_variables
+                .variables
+                .iter()
+                .filter(|v| v.causality() == "input")
+            {
                 let sources: Vec<(usize, u32)> = slaves
                     .iter()
                     .enumerate()
@@ -153,7 +178,11 @@ impl<'a> System<'a> {
     }
 
     /// Order the connected outputs so that each is read after the inputs it depends on are set.
-    fn schedule(slaves: &[Box<dyn Slave + 'a>], connections: &[Connection], algorithm: Algorithm) -> Result<Vec<Transfer>> {
+    fn schedule(
+        slaves: &[Box<dyn Slave + 'a>],
+        connections: &[Connection],
+        algorithm: Algorithm,
+    ) -> Result<Vec<Transfer>> {
         // Distinct source outputs, in order of first appearance.
         let mut outputs: Vec<Port> = Vec::new();
         for c in connections {
@@ -171,15 +200,24 @@ impl<'a> System<'a> {
                         .model_variables
                         .variables
                         .iter()
-                        .position(|v| v.value_reference == o.value_reference && v.causality() == "output")
+                        .position(|v| {
+                            v.value_reference == o.value_reference && v.causality() == "output"
+                        })
                         .unwrap_or(usize::MAX);
-                    let deps = if index == usize::MAX { Vec::new() } else { direct_dependencies(md, index) };
+                    let deps = if index == usize::MAX {
+                        Vec::new()
+                    } else {
+                        direct_dependencies(md, index)
+                    };
                     deps.iter()
                         .filter_map(|&d| md.model_variables.variables.get(d))
                         .filter_map(|input| {
                             connections
                                 .iter()
-                                .find(|c| c.to.slave == o.slave && c.to.value_reference == input.value_reference)
+                                .find(|c| {
+                                    c.to.slave == o.slave
+                                        && c.to.value_reference == input.value_reference
+                                })
                                 .map(|c| c.from)
                         })
                         .collect()
@@ -187,17 +225,18 @@ impl<'a> System<'a> {
                 let mut done: Vec<Port> = Vec::new();
                 let mut remaining = outputs.clone();
                 while !remaining.is_empty() {
-                    let ready = remaining.iter().position(|o| preds(o).iter().all(|p| done.contains(p)));
+                    let ready = remaining
+                        .iter()
+                        .position(|o| preds(o).iter().all(|p| done.contains(p)));
                     match ready {
                         Some(i) => done.push(remaining.remove(i)),
                         None => {
                             let names: Vec<String> = remaining
                                 .iter()
                                 .filter_map(|o| {
-                                    connections
-                                        .iter()
-                                        .find(|c| c.from == *o)
-                                        .map(|c| format!("{}.{}", slaves[o.slave].instance_name(), c.name))
+                                    connections.iter().find(|c| c.from == *o).map(|c| {
+                                        format!("{}.{}", slaves[o.slave].instance_name(), c.name)
+                                    })
                                 })
                                 .collect();
                             return Err(HarnessError::Invalid(format!(
@@ -215,7 +254,10 @@ impl<'a> System<'a> {
         for o in order {
             let extend = match algorithm {
                 Algorithm::Jacobi => schedule.iter().position(|t| t.from_slave == o.slave),
-                Algorithm::GaussSeidel => schedule.last().filter(|t| t.from_slave == o.slave).map(|_| schedule.len() - 1),
+                Algorithm::GaussSeidel => schedule
+                    .last()
+                    .filter(|t| t.from_slave == o.slave)
+                    .map(|_| schedule.len() - 1),
             };
             let t = match extend {
                 Some(i) => &mut schedule[i],
@@ -240,7 +282,10 @@ impl<'a> System<'a> {
                         vrs.push(c.to.value_reference);
                         idx.push(value_index);
                     }
-                    None => t.targets.push((c.to.slave, vec![c.to.value_reference], vec![value_index])),
+                    None => {
+                        t.targets
+                            .push((c.to.slave, vec![c.to.value_reference], vec![value_index]))
+                    }
                 }
             }
         }
@@ -253,7 +298,12 @@ impl<'a> System<'a> {
 
     /// FMI initialization of every slave: setupExperiment, `configure` (parameter sets, in the
     /// instantiated state), initialization mode with one propagation of the initial outputs.
-    pub fn initialize(&mut self, start_s: f64, stop_s: Option<f64>, configure: impl FnOnce(&mut Self) -> Result<()>) -> Result<()> {
+    pub fn initialize(
+        &mut self,
+        start_s: f64,
+        stop_s: Option<f64>,
+        configure: impl FnOnce(&mut Self) -> Result<()>,
+    ) -> Result<()> {
         for s in &mut self.slaves {
             s.setup_experiment(start_s, stop_s)?;
         }
@@ -312,7 +362,9 @@ impl<'a> System<'a> {
     }
 
     pub fn index_of(&self, instance: &str) -> Option<usize> {
-        self.slaves.iter().position(|s| s.instance_name() == instance)
+        self.slaves
+            .iter()
+            .position(|s| s.instance_name() == instance)
     }
 
     /// Resolve `instance.name` to a real variable's port.
@@ -354,7 +406,10 @@ pub fn set_parameter(slave: &mut dyn Slave, name: &str, value: &Value) -> Result
         message,
     };
     if !matches!(v.causality(), "parameter" | "input") {
-        return Err(invalid(format!("is an {} and cannot be set", v.causality())));
+        return Err(invalid(format!(
+            "is an {} and cannot be set",
+            v.causality()
+        )));
     }
     if v.variability() == "constant" {
         return Err(invalid("is a constant and cannot be set".into()));
@@ -385,7 +440,8 @@ pub fn set_parameter(slave: &mut dyn Slave, name: &str, value: &Value) -> Result
             let Value::Integer(i) = value else {
                 return Err(wrong_type("Integer"));
             };
-            let i = i32::try_from(*i).map_err(|_| invalid(format!("{i} does not fit an FMI Integer")))?;
+            let i = i32::try_from(*i)
+                .map_err(|_| invalid(format!("{i} does not fit an FMI Integer")))?;
             if r.min.is_some_and(|m| i < m) || r.max.is_some_and(|m| i > m) {
                 return Err(invalid(format!(
                     "{i} is outside [{}, {}]",

@@ -1,11 +1,17 @@
 //! The command line with bad input: one clear line naming the file and the problem, exit code
 //! 2, and no output written. Runs against the packaged FMUs in target/fmu.
 
+// Test code: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 /// Run `harness run` with `args` and an output folder; return (exit code, stderr, out exists).
@@ -35,7 +41,11 @@ fn scenario(text: &str) -> (tempfile::TempDir, PathBuf) {
 fn assert_refused(args: &[&str], expected: &[&str]) {
     let (code, stderr, out) = run(args);
     assert_eq!(code, 2, "{stderr}");
-    assert_eq!(stderr.trim().lines().count(), 1, "one line expected: {stderr}");
+    assert_eq!(
+        stderr.trim().lines().count(),
+        1,
+        "one line expected: {stderr}"
+    );
     for e in expected {
         assert!(stderr.contains(e), "{e:?} not in {stderr:?}");
     }
@@ -48,14 +58,20 @@ fn fmu_dir() -> String {
 
 #[test]
 fn a_missing_scenario_file() {
-    assert_refused(&["--scenario", "/nonexistent/s.toml"], &["/nonexistent/s.toml", "not found"]);
+    assert_refused(
+        &["--scenario", "/nonexistent/s.toml"],
+        &["/nonexistent/s.toml", "not found"],
+    );
 }
 
 #[test]
 fn an_unknown_key_in_a_scenario() {
     let (_d, path) = scenario("[run]\nstoptime = 3.0\n");
     let p = path.display().to_string();
-    assert_refused(&["--scenario", &p, "--fmu-dir", &fmu_dir()], &[&p, "stoptime", "line 2"]);
+    assert_refused(
+        &["--scenario", &p, "--fmu-dir", &fmu_dir()],
+        &[&p, "stoptime", "line 2"],
+    );
 }
 
 #[test]
@@ -66,23 +82,44 @@ fn an_unknown_variable() {
     );
     let (_d, path) = scenario("[plant]\nno_such_parameter = 1.0\n");
     let p = path.display().to_string();
-    assert_refused(&["--scenario", &p, "--fmu-dir", &fmu_dir()], &["plant", "no_such_parameter"]);
+    assert_refused(
+        &["--scenario", &p, "--fmu-dir", &fmu_dir()],
+        &["plant", "no_such_parameter"],
+    );
 }
 
 #[test]
 fn an_invalid_value() {
-    assert_refused(&["--fmu-dir", &fmu_dir(), "--set", "controller.tau=-1"], &["controller.tau", "below the minimum"]);
-    assert_refused(&["--fmu-dir", &fmu_dir(), "--set", "plant.sqrt_flow=3"], &["plant.sqrt_flow", "not a valid Boolean"]);
+    assert_refused(
+        &["--fmu-dir", &fmu_dir(), "--set", "controller.tau=-1"],
+        &["controller.tau", "below the minimum"],
+    );
+    assert_refused(
+        &["--fmu-dir", &fmu_dir(), "--set", "plant.sqrt_flow=3"],
+        &["plant.sqrt_flow", "not a valid Boolean"],
+    );
     assert_refused(&["--fmu-dir", &fmu_dir(), "--step", "0"], &["step = 0"]);
-    assert_refused(&["--fmu-dir", &fmu_dir(), "--stop-time", "-5"], &["stop_time = -5"]);
+    assert_refused(
+        &["--fmu-dir", &fmu_dir(), "--stop-time", "-5"],
+        &["stop_time = -5"],
+    );
     // Refused by the FMU itself at initialization, with its reason.
-    assert_refused(&["--fmu-dir", &fmu_dir(), "--set", "plant.y_start=40000"], &["plant", "parameter y_start", "supply pressure"]);
+    assert_refused(
+        &["--fmu-dir", &fmu_dir(), "--set", "plant.y_start=40000"],
+        &["plant", "parameter y_start", "supply pressure"],
+    );
 }
 
 #[test]
 fn a_missing_fmu() {
-    assert_refused(&["--fmu-dir", "/nonexistent"], &["/nonexistent/fatigue_controller.fmu", "not found"]);
-    assert_refused(&["--fmu-dir", &fmu_dir(), "--plant", "steam"], &["--plant", "steam"]);
+    assert_refused(
+        &["--fmu-dir", "/nonexistent"],
+        &["/nonexistent/fatigue_controller.fmu", "not found"],
+    );
+    assert_refused(
+        &["--fmu-dir", &fmu_dir(), "--plant", "steam"],
+        &["--plant", "steam"],
+    );
 }
 
 #[test]
@@ -98,7 +135,15 @@ fn a_short_run_writes_all_outputs() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
     let status = Command::new(env!("CARGO_BIN_EXE_harness"))
-        .args(["run", "--quiet", "--cycles", "6", "--fmu-dir", &fmu_dir(), "--out"])
+        .args([
+            "run",
+            "--quiet",
+            "--cycles",
+            "6",
+            "--fmu-dir",
+            &fmu_dir(),
+            "--out",
+        ])
         .arg(&out)
         .status()
         .unwrap();
@@ -107,14 +152,31 @@ fn a_short_run_writes_all_outputs() {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let header = std::fs::read_to_string(out.join("results.csv")).unwrap();
-    assert!(header.starts_with("\"time\",\"y_ref\",\"y\",\"u\",\"e0\",\"K_sp\",\"K_sp_hat\",\"mu\"\n"));
+    assert!(
+        header.starts_with("\"time\",\"y_ref\",\"y\",\"u\",\"e0\",\"K_sp\",\"K_sp_hat\",\"mu\"\n")
+    );
 }
 
 #[test]
 fn help_explains_every_option() {
-    let output = Command::new(env!("CARGO_BIN_EXE_harness")).args(["run", "--help"]).output().unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["run", "--help"])
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&output.stdout);
-    for option in ["--scenario", "--plant", "--no-estimator", "--out", "--fmu-dir", "--set", "--stop-time", "--cycles", "--step", "--output-interval", "--jacobi"] {
+    for option in [
+        "--scenario",
+        "--plant",
+        "--no-estimator",
+        "--out",
+        "--fmu-dir",
+        "--set",
+        "--stop-time",
+        "--cycles",
+        "--step",
+        "--output-interval",
+        "--jacobi",
+    ] {
         assert!(text.contains(option), "{option} not in --help");
     }
 }

@@ -399,10 +399,19 @@ pub struct ModelInfo {
 
 /// Log categories every FMU of this project offers.
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
-    ("logEvents", "Events: initialization, resets, estimator covariance resets"),
+    (
+        "logEvents",
+        "Events: initialization, resets, estimator covariance resets",
+    ),
     ("logStatusWarning", "Calls that returned fmi2Warning"),
-    ("logStatusError", "Calls that returned fmi2Error, with the reason"),
-    ("logStatusFatal", "Calls that returned fmi2Fatal, with the reason"),
+    (
+        "logStatusError",
+        "Calls that returned fmi2Error, with the reason",
+    ),
+    (
+        "logStatusFatal",
+        "Calls that returned fmi2Fatal, with the reason",
+    ),
     ("logCalls", "Every FMI call"),
 ];
 

@@ -90,11 +90,17 @@ mod tests {
         let n = lookup("N").unwrap();
         let v = lookup("V").unwrap();
         let a = lookup("A").unwrap();
-        assert_eq!((v.kg + a.kg, v.m + a.m, v.s + a.s, v.a + a.a), (n.kg, n.m + 1, n.s - 1, 0));
+        assert_eq!(
+            (v.kg + a.kg, v.m + a.m, v.s + a.s, v.a + a.a),
+            (n.kg, n.m + 1, n.s - 1, 0)
+        );
         // K = (m/s)/V times K_sp (N/m) gives N/(s.V).
         let k = lookup("m/(s.V)").unwrap();
         let ksp = lookup("N/m").unwrap();
         let prod = lookup("N/(s.V)").unwrap();
-        assert_eq!((k.kg + ksp.kg, k.m + ksp.m, k.s + ksp.s, k.a + ksp.a), (prod.kg, prod.m, prod.s, prod.a));
+        assert_eq!(
+            (k.kg + ksp.kg, k.m + ksp.m, k.s + ksp.s, k.a + ksp.a),
+            (prod.kg, prod.m, prod.s, prod.a)
+        );
     }
 }

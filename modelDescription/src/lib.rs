@@ -8,7 +8,8 @@ use model_api::{Access, BaseType, Causality, Initial, Model, Variability, units}
 use serde::{Deserialize, Serialize};
 
 /// The tool name written into every generated description.
-pub const GENERATION_TOOL: &str = concat!("fatigue-fmi model-description ", env!("CARGO_PKG_VERSION"));
+pub const GENERATION_TOOL: &str =
+    concat!("fatigue-fmi model-description ", env!("CARGO_PKG_VERSION"));
 
 #[derive(Debug, thiserror::Error)]
 pub enum DescriptionError {
@@ -33,23 +34,55 @@ pub struct ModelDescription {
     pub model_name: String,
     #[serde(rename = "@guid")]
     pub guid: String,
-    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub description: Option<String>,
     #[serde(rename = "@version", default, skip_serializing_if = "Option::is_none")]
     pub version: Option<String>,
-    #[serde(rename = "@generationTool", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@generationTool",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub generation_tool: Option<String>,
-    #[serde(rename = "@variableNamingConvention", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@variableNamingConvention",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub variable_naming_convention: Option<String>,
-    #[serde(rename = "@numberOfEventIndicators", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@numberOfEventIndicators",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub number_of_event_indicators: Option<u32>,
-    #[serde(rename = "CoSimulation", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "CoSimulation",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub co_simulation: Option<CoSimulation>,
-    #[serde(rename = "UnitDefinitions", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "UnitDefinitions",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub unit_definitions: Option<UnitDefinitions>,
-    #[serde(rename = "LogCategories", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "LogCategories",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub log_categories: Option<LogCategories>,
-    #[serde(rename = "DefaultExperiment", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "DefaultExperiment",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub default_experiment: Option<DefaultExperiment>,
     #[serde(rename = "ModelVariables")]
     pub model_variables: ModelVariables,
@@ -127,17 +160,29 @@ pub struct LogCategories {
 pub struct Category {
     #[serde(rename = "@name")]
     pub name: String,
-    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub description: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DefaultExperiment {
-    #[serde(rename = "@startTime", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@startTime",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub start_time: Option<f64>,
     #[serde(rename = "@stopTime", default, skip_serializing_if = "Option::is_none")]
     pub stop_time: Option<f64>,
-    #[serde(rename = "@tolerance", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@tolerance",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub tolerance: Option<f64>,
     #[serde(rename = "@stepSize", default, skip_serializing_if = "Option::is_none")]
     pub step_size: Option<f64>,
@@ -155,11 +200,23 @@ pub struct ScalarVariable {
     pub name: String,
     #[serde(rename = "@valueReference")]
     pub value_reference: u32,
-    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub description: Option<String>,
-    #[serde(rename = "@causality", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@causality",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub causality: Option<String>,
-    #[serde(rename = "@variability", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@variability",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub variability: Option<String>,
     #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
     pub initial: Option<String>,
@@ -236,7 +293,11 @@ pub struct StringAttributes {
 pub struct ModelStructure {
     #[serde(rename = "Outputs", default, skip_serializing_if = "Option::is_none")]
     pub outputs: Option<Unknowns>,
-    #[serde(rename = "InitialUnknowns", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "InitialUnknowns",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub initial_unknowns: Option<Unknowns>,
 }
 
@@ -252,7 +313,11 @@ pub struct Unknown {
     #[serde(rename = "@index")]
     pub index: u32,
     /// Space-separated 1-based indices; absent means "depends on all knowns".
-    #[serde(rename = "@dependencies", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@dependencies",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub dependencies: Option<String>,
 }
 
@@ -284,7 +349,9 @@ impl ModelDescription {
         ser.indent(' ', 2);
         self.serialize(ser)
             .map_err(|e| DescriptionError::Write(e.to_string()))?;
-        Ok(format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"))
+        Ok(format!(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"
+        ))
     }
 
     /// The variable with this name and its 0-based position.
@@ -297,7 +364,9 @@ impl ModelDescription {
     }
 
     pub fn model_identifier(&self) -> Option<&str> {
-        self.co_simulation.as_ref().map(|cs| cs.model_identifier.as_str())
+        self.co_simulation
+            .as_ref()
+            .map(|cs| cs.model_identifier.as_str())
     }
 }
 
@@ -394,7 +463,8 @@ fn generate_without_guid<M: Model>() -> Result<ModelDescription, DescriptionErro
         };
         variables.push(ScalarVariable {
             name: v.name.to_string(),
-            value_reference: u32::try_from(i).map_err(|_| DescriptionError::Write("too many variables".into()))?,
+            value_reference: u32::try_from(i)
+                .map_err(|_| DescriptionError::Write("too many variables".into()))?,
             description: (!v.description.is_empty()).then(|| v.description.to_string()),
             causality: Some(causality_str(v.causality).to_string()),
             variability: Some(variability_str(v.variability).to_string()),
@@ -412,7 +482,9 @@ fn generate_without_guid<M: Model>() -> Result<ModelDescription, DescriptionErro
             let mut deps = Vec::new();
             for input in v.depends_on {
                 match index_of(input) {
-                    Some(j) if vars[j].causality == Causality::Input => deps.push((j + 1).to_string()),
+                    Some(j) if vars[j].causality == Causality::Input => {
+                        deps.push((j + 1).to_string())
+                    }
                     _ => {
                         return Err(DescriptionError::UnknownDependency {
                             variable: v.name.to_string(),
@@ -513,7 +585,14 @@ pub fn guid_of(text: &str) -> String {
         hash = hash.wrapping_mul(PRIME);
     }
     let h = format!("{hash:032x}");
-    format!("{{{}-{}-{}-{}-{}}}", &h[0..8], &h[8..12], &h[12..16], &h[16..20], &h[20..32])
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &h[0..8],
+        &h[8..12],
+        &h[12..16],
+        &h[16..20],
+        &h[20..32]
+    )
 }
 
 #[cfg(test)]
@@ -546,7 +625,9 @@ mod tests {
     static VARS: [V; 4] = [
         V::parameter("k", "N/m", 2.0, |m| m.k, |m, v| m.k = v).positive(),
         V::input("u", "m", 0.0, |m| m.u, |m, v| m.u = v),
-        V::output("y", "N", |m| m.y).depends_on(&["u"]).describe("force"),
+        V::output("y", "N", |m| m.y)
+            .depends_on(&["u"])
+            .describe("force"),
         V::boolean_parameter("on", true, |m| m.on, |m, v| m.on = v),
     ];
 
@@ -558,7 +639,12 @@ mod tests {
             &VARS
         }
         fn new(_env: &ModelEnv) -> Self {
-            Gain { k: 2.0, u: 0.0, y: 0.0, on: true }
+            Gain {
+                k: 2.0,
+                u: 0.0,
+                y: 0.0,
+                on: true,
+            }
         }
         fn initialize(&mut self, _t: f64) -> Result<(), ModelError> {
             Ok(())
@@ -574,8 +660,14 @@ mod tests {
         let xml = md.to_xml().unwrap();
         let back = ModelDescription::parse(&xml).unwrap();
         assert_eq!(back, md);
-        assert!(xml.contains(r#"<Unknown index="3" dependencies="2"/>"#), "{xml}");
-        assert!(xml.contains(r#"<Real unit="N/m" min="0" start="2"/>"#), "{xml}");
+        assert!(
+            xml.contains(r#"<Unknown index="3" dependencies="2"/>"#),
+            "{xml}"
+        );
+        assert!(
+            xml.contains(r#"<Real unit="N/m" min="0" start="2"/>"#),
+            "{xml}"
+        );
         assert!(xml.contains(r#"<Boolean start="true"/>"#), "{xml}");
     }
 

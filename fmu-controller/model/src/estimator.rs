@@ -122,7 +122,12 @@ impl FilterStep {
         let m1 = [i2, i1 - lambda * i2];
         let g0 = [m1[0] / h, m1[1] / h];
         let g1 = [bd[0] - g0[0], bd[1] - g0[1]];
-        Self { step_s: h, ad, g0, g1 }
+        Self {
+            step_s: h,
+            ad,
+            g0,
+            g1,
+        }
     }
 }
 
@@ -275,7 +280,8 @@ impl Estimator {
         self.last_eps = eps;
 
         self.since_reset_s += h_s;
-        let periodic = s.reset_period_s > 0.0 && self.since_reset_s >= s.reset_period_s * (1.0 - 1e-9);
+        let periodic =
+            s.reset_period_s > 0.0 && self.since_reset_s >= s.reset_period_s * (1.0 - 1e-9);
         let floor = s.p_floor > 0.0 && self.p < s.p_floor;
         if periodic || floor {
             self.p = s.p0;
@@ -286,6 +292,7 @@ impl Estimator {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
 
@@ -357,7 +364,11 @@ mod tests {
         // Within 1 % of the truth in under 2 s, and it stays there.
         let t = converged_at.expect("estimate did not converge to 1 %");
         assert!(t < 2.0, "converged only at {t} s");
-        assert!((est.theta() / a0 - 1.0).abs() < 1e-3, "{}", est.theta() / a0);
+        assert!(
+            (est.theta() / a0 - 1.0).abs() < 1e-3,
+            "{}",
+            est.theta() / a0
+        );
     }
 
     #[test]
@@ -372,7 +383,14 @@ mod tests {
             amp: 1.0,
             w: 3.0,
         };
-        let mut est = Estimator::new(EstimatorSettings { kappa: 1.0, p0: 1e6, ..settings(a1) }, 500.0);
+        let mut est = Estimator::new(
+            EstimatorSettings {
+                kappa: 1.0,
+                p0: 1e6,
+                ..settings(a1)
+            },
+            500.0,
+        );
         for n in 0..2000 {
             let (y, v) = plant.at(f64::from(n) * 1e-3);
             est.update(y, v, 0.0, 1e-3);
@@ -409,8 +427,14 @@ mod tests {
                     let ts = t + f64::from(k) * dt;
                     let f = |x: [f64; 2], t: f64| [x[1], a0(t) * (v(t) - x[0]) - a1 * x[1]];
                     let k1 = f(x, ts);
-                    let k2 = f([x[0] + dt / 2.0 * k1[0], x[1] + dt / 2.0 * k1[1]], ts + dt / 2.0);
-                    let k3 = f([x[0] + dt / 2.0 * k2[0], x[1] + dt / 2.0 * k2[1]], ts + dt / 2.0);
+                    let k2 = f(
+                        [x[0] + dt / 2.0 * k1[0], x[1] + dt / 2.0 * k1[1]],
+                        ts + dt / 2.0,
+                    );
+                    let k3 = f(
+                        [x[0] + dt / 2.0 * k2[0], x[1] + dt / 2.0 * k2[1]],
+                        ts + dt / 2.0,
+                    );
                     let k4 = f([x[0] + dt * k3[0], x[1] + dt * k3[1]], ts + dt);
                     x[0] += dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]);
                     x[1] += dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]);
@@ -425,7 +449,10 @@ mod tests {
         let (without, _) = run(0.0);
         assert!(resets >= 19, "{resets}");
         assert!(with_reset < 0.02, "with resetting: {with_reset}");
-        assert!(without > 2.0 * with_reset, "without resetting {without}, with {with_reset}");
+        assert!(
+            without > 2.0 * with_reset,
+            "without resetting {without}, with {with_reset}"
+        );
     }
 
     #[test]
@@ -482,7 +509,11 @@ mod tests {
                 x[1] += dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]);
             }
         }
-        assert!((est.theta() / km - 1.0).abs() < 1e-3, "{}", est.theta() / km);
+        assert!(
+            (est.theta() / km - 1.0).abs() < 1e-3,
+            "{}",
+            est.theta() / km
+        );
     }
 
     #[test]
@@ -499,7 +530,10 @@ mod tests {
                     sum += f(f64::from(i) * dt) * if i % 2 == 1 { 4.0 } else { 2.0 };
                 }
                 let q = sum * dt / 3.0;
-                assert!((mk / q - 1.0).abs() < 1e-9, "lambda {l}, h {h}, k {k}: {mk} vs {q}");
+                assert!(
+                    (mk / q - 1.0).abs() < 1e-9,
+                    "lambda {l}, h {h}, k {k}: {mk} vs {q}"
+                );
             }
         }
     }

@@ -101,7 +101,10 @@ impl ControllerParams {
     fn actuator_terms(&self) -> Result<(f64, f64), ModelError> {
         let n = self.gear_ratio_rad_per_m;
         match self.actuator {
-            ACTUATOR_HYDRAULIC | ACTUATOR_LINEAR_MOTOR => Ok((self.moving_mass_kg, self.damping_n_s_per_m / self.moving_mass_kg)),
+            ACTUATOR_HYDRAULIC | ACTUATOR_LINEAR_MOTOR => Ok((
+                self.moving_mass_kg,
+                self.damping_n_s_per_m / self.moving_mass_kg,
+            )),
             ACTUATOR_DC_MOTOR => {
                 let j = self.moving_mass_kg / (n * n) + self.motor_inertia_kg_m2;
                 let b = self.damping_n_s_per_m / (n * n) + self.motor_damping_n_m_s_per_rad;
@@ -109,7 +112,9 @@ impl ControllerParams {
             }
             other => Err(ModelError::InvalidParameter {
                 name: "actuator".into(),
-                reason: format!("{other} is not an actuator (1 = hydraulic, 2 = DC motor, 3 = linear motor)"),
+                reason: format!(
+                    "{other} is not an actuator (1 = hydraulic, 2 = DC motor, 3 = linear motor)"
+                ),
             }),
         }
     }
@@ -121,7 +126,9 @@ impl ControllerParams {
             MODEL_COMMAND_TO_FORCE => Ok(1.0 / self.velocity_gain_m_per_s_v),
             other => Err(ModelError::InvalidParameter {
                 name: "estimator_model".into(),
-                reason: format!("{other} is not a model (1 = actuator force, Eq. 14-21; 2 = command to force, Eq. 9)"),
+                reason: format!(
+                    "{other} is not a model (1 = actuator force, Eq. 14-21; 2 = command to force, Eq. 9)"
+                ),
             }),
         }
     }
@@ -176,12 +183,16 @@ impl ControllerParams {
                 ),
             );
         }
-        if !(self.stiffness_min_n_per_m..=self.stiffness_max_n_per_m).contains(&self.stiffness_nominal_n_per_m) {
+        if !(self.stiffness_min_n_per_m..=self.stiffness_max_n_per_m)
+            .contains(&self.stiffness_nominal_n_per_m)
+        {
             return refuse(
                 "K_sp_nom",
                 format!(
                     "{} lies outside the projection bounds [K_sp_min, K_sp_max] = [{}, {}]",
-                    self.stiffness_nominal_n_per_m, self.stiffness_min_n_per_m, self.stiffness_max_n_per_m
+                    self.stiffness_nominal_n_per_m,
+                    self.stiffness_min_n_per_m,
+                    self.stiffness_max_n_per_m
                 ),
             );
         }
@@ -425,7 +436,11 @@ impl Model for Controller {
         let e0 = r.force_n - self.y;
         let e0_rate = r.rate_n_per_s - self.force_rate_estimate();
         let k_m = p.velocity_gain_m_per_s_v * self.stiffness_estimate();
-        let u = (p.kappa_p_per_s * e0 + p.kappa_d * e0_rate + p.tau_s * r.accel_n_per_s2 + r.rate_n_per_s) / k_m;
+        let u = (p.kappa_p_per_s * e0
+            + p.kappa_d * e0_rate
+            + p.tau_s * r.accel_n_per_s2
+            + r.rate_n_per_s)
+            / k_m;
         self.u = u.clamp(-p.u_max_v, p.u_max_v);
         self.y_ref = r.force_n;
         self.e0 = e0;

@@ -83,14 +83,25 @@ mod tests {
             let (a, b, c) = (r.at(t - d), r.at(t), r.at(t + d));
             let rate = (c.force_n - a.force_n) / (2.0 * d);
             let accel = (c.force_n - 2.0 * b.force_n + a.force_n) / (d * d);
-            assert!((rate - b.rate_n_per_s).abs() < 1e-3, "t = {t}: {rate} vs {}", b.rate_n_per_s);
-            assert!((accel - b.accel_n_per_s2).abs() < 5.0, "t = {t}: {accel} vs {}", b.accel_n_per_s2);
+            assert!(
+                (rate - b.rate_n_per_s).abs() < 1e-3,
+                "t = {t}: {rate} vs {}",
+                b.rate_n_per_s
+            );
+            assert!(
+                (accel - b.accel_n_per_s2).abs() < 5.0,
+                "t = {t}: {accel} vs {}",
+                b.accel_n_per_s2
+            );
         }
     }
 
     #[test]
     fn no_ramp_means_full_amplitude_from_the_start() {
-        let r = Reference { ramp_cycles: 0.0, ..paper() };
+        let r = Reference {
+            ramp_cycles: 0.0,
+            ..paper()
+        };
         assert!((r.at(0.25).force_n - 8000.0).abs() < 1e-9);
         assert!(!r.is_ramp_cycle(0));
         assert!(paper().is_ramp_cycle(2));

@@ -133,7 +133,11 @@ fn the_estimator_removes_the_error_of_a_wrong_nominal_stiffness() {
     let mut c = controller(p);
     let samples = last_cycle_error(&mut c, &mut plant, 10.0);
     let worst = samples.iter().map(|s| s.1.abs()).fold(0.0, f64::max);
-    assert!((c.stiffness_estimate() / 3.5e7 - 1.0).abs() < 0.01, "{}", c.stiffness_estimate());
+    assert!(
+        (c.stiffness_estimate() / 3.5e7 - 1.0).abs() < 0.01,
+        "{}",
+        c.stiffness_estimate()
+    );
     assert!(worst < 10.0, "{worst}");
 }
 
@@ -141,13 +145,28 @@ fn the_estimator_removes_the_error_of_a_wrong_nominal_stiffness() {
 fn bad_parameters_are_refused_naming_them() {
     let mut c = Controller::new(&ModelEnv::default());
     c.params.actuator = 7;
-    assert!(c.initialize(0.0).unwrap_err().to_string().contains("parameter actuator"));
+    assert!(
+        c.initialize(0.0)
+            .unwrap_err()
+            .to_string()
+            .contains("parameter actuator")
+    );
     let mut c = Controller::new(&ModelEnv::default());
     c.params.stiffness_nominal_n_per_m = 1e10;
-    assert!(c.initialize(0.0).unwrap_err().to_string().contains("parameter K_sp_nom"));
+    assert!(
+        c.initialize(0.0)
+            .unwrap_err()
+            .to_string()
+            .contains("parameter K_sp_nom")
+    );
     let mut c = Controller::new(&ModelEnv::default());
     c.params.stiffness_min_n_per_m = 2e9;
-    assert!(c.initialize(0.0).unwrap_err().to_string().contains("parameter K_sp_max"));
+    assert!(
+        c.initialize(0.0)
+            .unwrap_err()
+            .to_string()
+            .contains("parameter K_sp_max")
+    );
 }
 
 #[test]

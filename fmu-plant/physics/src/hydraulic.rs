@@ -174,11 +174,21 @@ impl HydraulicPlant {
         let m = s.moving_mass_kg;
         let a = [
             [-1.0 / tau, 0.0, 0.0, 0.0],
-            [c * h.flow_gain(), -c * h.leakage_m3_per_s_pa / h.piston_area_m2, 0.0, -c * h.piston_area_m2],
+            [
+                c * h.flow_gain(),
+                -c * h.leakage_m3_per_s_pa / h.piston_area_m2,
+                0.0,
+                -c * h.piston_area_m2,
+            ],
             [0.0, 0.0, 0.0, 1.0],
             [0.0, 1.0 / m, -k_sp / m, -s.damping_n_s_per_m / m],
         ];
-        let b = [[1.0 / tau, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, -s.gravity_m_per_s2]];
+        let b = [
+            [1.0 / tau, 0.0],
+            [0.0, 0.0],
+            [0.0, 0.0],
+            [0.0, -s.gravity_m_per_s2],
+        ];
         (a, b)
     }
 
@@ -194,7 +204,8 @@ impl HydraulicPlant {
             (u - x[XV]) / h.valve_time_constant_s,
             h.force_per_volume() * net,
             x[ZD],
-            (x[FH] - s.damping_n_s_per_m * x[ZD] - k_sp * x[Z]) / s.moving_mass_kg - s.gravity_m_per_s2,
+            (x[FH] - s.damping_n_s_per_m * x[ZD] - k_sp * x[Z]) / s.moving_mass_kg
+                - s.gravity_m_per_s2,
         ]
     }
 
@@ -283,8 +294,9 @@ impl Model for HydraulicPlant {
             };
             if fresh {
                 let (a, b) = self.linear_system(k_mid);
-                let d = Discrete::zoh::<6>(&a, &b, step_s)
-                    .ok_or_else(|| Self::numerical(time_s, "the step's matrix exponential failed"))?;
+                let d = Discrete::zoh::<6>(&a, &b, step_s).ok_or_else(|| {
+                    Self::numerical(time_s, "the step's matrix exponential failed")
+                })?;
                 self.cache = Some((k_mid, step_s, d));
             }
             if let Some((_, _, d)) = &self.cache {
@@ -342,7 +354,8 @@ mod tests {
             if t < 0.05 {
                 continue;
             }
-            let eq9 = 2e-4 * k_sp * k_oil / (k_sp + k_oil) * u * (t - tau * (1.0 - (-t / tau).exp()));
+            let eq9 =
+                2e-4 * k_sp * k_oil / (k_sp + k_oil) * u * (t - tau * (1.0 - (-t / tau).exp()));
             worst = worst.max(((p.force_n() - 5000.0) - eq9).abs() / eq9.abs());
         }
         assert!(worst < 0.02, "relative deviation from Eq. 9: {worst}");

@@ -1,6 +1,9 @@
 //! Small dense linear algebra on fixed-size arrays (no allocation): the matrix exponential and
 //! the exact zero-order-hold discretization of x' = A x + B w that the plants step with.
 
+// Index loops mirror the matrix notation of the formulas; iterator chains would hide it.
+#![allow(clippy::needless_range_loop)]
+
 /// An N x N matrix, row-major.
 pub type Mat<const N: usize> = [[f64; N]; N];
 
@@ -127,7 +130,11 @@ pub fn expm<const N: usize>(a: &Mat<N>) -> Option<Mat<N>> {
     }
     let d = balance(&mut a);
     let norm = norm_inf(&a);
-    let squarings = if norm > 0.5 { (norm / 0.5).log2().ceil() as i32 } else { 0 };
+    let squarings = if norm > 0.5 {
+        (norm / 0.5).log2().ceil() as i32
+    } else {
+        0
+    };
     let scale = 0.5f64.powi(squarings);
     for row in a.iter_mut() {
         for x in row.iter_mut() {
@@ -228,7 +235,10 @@ mod serde_mat {
     use serde::ser::SerializeSeq;
     use serde::{Deserializer, Serializer};
 
-    pub fn serialize<S: Serializer, const R: usize, const C: usize>(m: &[[f64; C]; R], s: S) -> Result<S::Ok, S::Error> {
+    pub fn serialize<S: Serializer, const R: usize, const C: usize>(
+        m: &[[f64; C]; R],
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
         let mut seq = s.serialize_seq(Some(R * C))?;
         for row in m {
             for x in row {
@@ -238,7 +248,9 @@ mod serde_mat {
         seq.end()
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>, const R: usize, const C: usize>(d: D) -> Result<[[f64; C]; R], D::Error> {
+    pub fn deserialize<'de, D: Deserializer<'de>, const R: usize, const C: usize>(
+        d: D,
+    ) -> Result<[[f64; C]; R], D::Error> {
         struct V<const R: usize, const C: usize>;
         impl<'de, const R: usize, const C: usize> Visitor<'de> for V<R, C> {
             type Value = [[f64; C]; R];
@@ -248,7 +260,9 @@ mod serde_mat {
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
                 let mut m = [[0.0; C]; R];
                 for (k, slot) in m.iter_mut().flatten().enumerate() {
-                    *slot = seq.next_element()?.ok_or_else(|| A::Error::invalid_length(k, &self))?;
+                    *slot = seq
+                        .next_element()?
+                        .ok_or_else(|| A::Error::invalid_length(k, &self))?;
                 }
                 Ok(m)
             }
@@ -303,7 +317,12 @@ mod tests {
         let decay = (-zeta * wn * h).exp();
         let x_of_x0 = decay * ((wd * h).cos() + zeta * wn / wd * (wd * h).sin());
         let v_of_x0 = -decay * wn * wn / wd * (wd * h).sin();
-        assert!((e[0][0] - x_of_x0).abs() < 1e-12, "{} vs {}", e[0][0], x_of_x0);
+        assert!(
+            (e[0][0] - x_of_x0).abs() < 1e-12,
+            "{} vs {}",
+            e[0][0],
+            x_of_x0
+        );
         assert!((e[1][0] - v_of_x0).abs() / v_of_x0.abs() < 1e-12);
     }
 

@@ -100,7 +100,9 @@ impl SpecimenParams {
             }
             other => Err(ModelError::InvalidParameter {
                 name: "K_sp_profile".into(),
-                reason: format!("{other} is not a profile (0 = constant, 1 = C(T) compliance ramp)"),
+                reason: format!(
+                    "{other} is not a profile (0 = constant, 1 = C(T) compliance ramp)"
+                ),
             }),
         }
     }

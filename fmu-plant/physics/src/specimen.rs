@@ -21,7 +21,8 @@ impl CtSpecimen {
     /// E' B v / P as a function of w = a/W (load-line compliance, normalized).
     pub fn normalized_compliance(w: f64) -> f64 {
         let lead = ((1.0 + w) / (1.0 - w)).powi(2);
-        let poly = 2.1630 + 12.219 * w - 20.065 * w.powi(2) - 0.9925 * w.powi(3) + 20.609 * w.powi(4)
+        let poly = 2.1630 + 12.219 * w - 20.065 * w.powi(2) - 0.9925 * w.powi(3)
+            + 20.609 * w.powi(4)
             - 9.9314 * w.powi(5);
         lead * poly
     }
@@ -50,9 +51,18 @@ impl CtSpecimen {
 
     /// Check the geometry; errors name the parameter.
     pub fn validate(&self, names: [&str; 4]) -> Result<(), ModelError> {
-        let values = [self.youngs_modulus_pa, self.poisson_ratio, self.thickness_m, self.width_m];
+        let values = [
+            self.youngs_modulus_pa,
+            self.poisson_ratio,
+            self.thickness_m,
+            self.width_m,
+        ];
         for (i, (name, value)) in names.iter().zip(values).enumerate() {
-            let ok = if i == 1 { (0.0..0.5).contains(&value) } else { value > 0.0 && value.is_finite() };
+            let ok = if i == 1 {
+                (0.0..0.5).contains(&value)
+            } else {
+                value > 0.0 && value.is_finite()
+            };
             if !ok {
                 return Err(ModelError::InvalidParameter {
                     name: name.to_string(),
@@ -76,7 +86,9 @@ pub fn check_a_over_w(name: &str, a_over_w: f64) -> Result<(), ModelError> {
     } else {
         Err(ModelError::InvalidParameter {
             name: name.to_string(),
-            reason: format!("a/W = {a_over_w} is outside the C(T) compliance formula's range [{lo}, {hi}]"),
+            reason: format!(
+                "a/W = {a_over_w} is outside the C(T) compliance formula's range [{lo}, {hi}]"
+            ),
         })
     }
 }
@@ -104,7 +116,10 @@ impl ComplianceRamp {
     pub fn stiffness_n_per_m(&self, cycles: f64) -> f64 {
         let c = |w| CtSpecimen::normalized_compliance(w);
         let (c0, c1) = (c(self.a_over_w_start), c(self.a_over_w_end));
-        let (lo, hi) = (1.0 / self.stiffness_start_n_per_m, 1.0 / self.stiffness_end_n_per_m);
+        let (lo, hi) = (
+            1.0 / self.stiffness_start_n_per_m,
+            1.0 / self.stiffness_end_n_per_m,
+        );
         let s = (c(self.a_over_w(cycles)) - c0) / (c1 - c0);
         1.0 / (lo + s * (hi - lo))
     }

@@ -1,0 +1,114 @@
+"""The FMUs in fmpy, a tool we did not write: validation, simulation of each FMU alone, and a
+closed loop stepped by fmpy that must reproduce the Rust master's trajectory."""
+
+import csv
+import subprocess
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+
+from conftest import FMUS, fmu_path
+
+
+@pytest.mark.parametrize("identifier", FMUS)
+def test_fmpy_validate_finds_no_problems(identifier):
+    problems = validate_fmu(str(fmu_path(identifier)))
+    assert problems == [], "\n".join(problems)
+
+
+@pytest.mark.parametrize("identifier", FMUS)
+def test_each_fmu_simulates_alone_in_fmpy(identifier):
+    result = simulate_fmu(str(fmu_path(identifier)), stop_time=2.0, output_interval=1e-3)
+    assert len(result) == 2001
+    for name in result.dtype.names:
+        assert np.all(np.isfinite(result[name])), name
+    if identifier == "plant_hydraulic":
+        # Zero command, closed valve: the trapped oil (stiffness 4 beta A^2 / V_t) and the
+        # specimen are springs in series, so as K_sp falls the force follows quasi-statically
+        # y = K (y0 + k_oil z0) / (K + k_oil), z0 = y0 / K0.
+        k_oil = 4 * 1.4e9 * 1.2e-3**2 / 2e-5
+        y0, k0, k = result["y"][0], result["K_sp"][0], result["K_sp"][-1]
+        expected = k * (y0 + k_oil * y0 / k0) / (k + k_oil)
+        assert abs(result["y"][-1] - expected) < 0.5, (result["y"][-1], expected)
+        assert expected < y0 - 5.0  # the check sees a real change
+
+
+class Instance:
+    """One FMU2Slave with value references looked up by name."""
+
+    def __init__(self, identifier, name, tmp_path):
+        path = fmu_path(identifier)
+        self.md = read_model_description(str(path))
+        unzipped = extract(str(path), unzipdir=str(tmp_path / name))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=unzipped,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        self.fmu.instantiate()
+
+    def get(self, *names):
+        return self.fmu.getReal([self.vr[n] for n in names])
+
+    def set(self, names, values):
+        self.fmu.setReal([self.vr[n] for n in names], list(values))
+
+
+def test_fmpy_loop_matches_the_rust_master(tmp_path, harness_binary):
+    """Gauss-Seidel in the order of the declared dependencies: plant outputs (no feedthrough)
+    -> controller inputs, controller u (feedthrough of y, mu) -> plant, then both step."""
+    h = 1e-3
+    steps = 200_000
+    out = tmp_path / "rust"
+    subprocess.run(
+        [str(harness_binary), "run", "--quiet", "--no-figure", "--output-interval", str(h), "--out", str(out)],
+        check=True,
+    )
+    with open(out / "results.csv") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        rows = np.array([[float(x) for x in r] for r in reader])
+    rust_y = rows[:, header.index("y")]
+    rust_u = rows[:, header.index("u")]
+    assert len(rust_y) == steps + 1
+
+    controller = Instance("fatigue_controller", "controller", tmp_path)
+    plant = Instance("plant_hydraulic", "plant", tmp_path)
+    for inst in (controller, plant):
+        inst.fmu.setupExperiment(startTime=0.0, stopTime=steps * h)
+    for inst in (controller, plant):
+        inst.fmu.enterInitializationMode()
+
+    def propagate():
+        y, mu = plant.get("y", "mu")
+        controller.set(["y", "mu"], [y, mu])
+        (u,) = controller.get("u")
+        plant.set(["u"], [u])
+        return y, u
+
+    propagate()
+    for inst in (controller, plant):
+        inst.fmu.exitInitializationMode()
+
+    y_py = np.empty(steps + 1)
+    u_py = np.empty(steps + 1)
+    for n in range(steps + 1):
+        t = n * h
+        y_py[n], u_py[n] = propagate()
+        if n < steps:
+            controller.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+    for inst in (controller, plant):
+        inst.fmu.terminate()
+        inst.fmu.freeInstance()
+
+    dy = np.max(np.abs(y_py - rust_y))
+    du = np.max(np.abs(u_py - rust_u))
+    print(f"max |delta y| = {dy:.3e} N, max |delta u| = {du:.3e} V over {steps} steps")
+    assert dy < 1e-6
+    assert du < 1e-9 * max(1.0, np.max(np.abs(rust_u)))
