@@ -62,3 +62,15 @@ fn hydraulic_description_is_current() {
     check::<HydraulicPlant>();
     starts_match_defaults::<HydraulicPlant>();
 }
+
+#[test]
+fn the_readme_lists_every_variable() {
+    let readme = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let names = Controller::variables()
+        .iter()
+        .map(|v| v.name)
+        .chain(HydraulicPlant::variables().iter().map(|v| v.name));
+    for name in names {
+        assert!(readme.contains(&format!("| `{name}` |")), "README.md has no row for {name}");
+    }
+}
