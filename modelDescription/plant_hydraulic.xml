@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{52de3621-a77f-8907-a9b7-a5fed64f61b6}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{9e3a3561-3654-b5b8-e3da-dbd4dd9d8a0a}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_hydraulic" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -10,9 +10,6 @@
     </Unit>
     <Unit name="m">
       <BaseUnit m="1"/>
-    </Unit>
-    <Unit name="N/m">
-      <BaseUnit kg="1" s="-2"/>
     </Unit>
     <Unit name="Pa">
       <BaseUnit kg="1" m="-1" s="-2"/>
@@ -34,6 +31,9 @@
     </Unit>
     <Unit name="m3/(s.Pa)">
       <BaseUnit kg="-1" m="4" s="1"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
     </Unit>
     <Unit name="kg">
       <BaseUnit kg="1"/>
@@ -72,95 +72,116 @@
     <ScalarVariable name="z" valueReference="3" description="Actuator displacement (LVDT)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp" valueReference="4" description="True specimen stiffness, for evaluation only" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N/m"/>
-    </ScalarVariable>
-    <ScalarVariable name="crack_length" valueReference="5" description="Crack length a of the stiffness profile (0 for a constant K_sp)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
-    </ScalarVariable>
-    <ScalarVariable name="P_L" valueReference="6" description="Load pressure P_a - P_b" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="P_L" valueReference="4" description="Load pressure P_a - P_b" causality="output" variability="continuous" initial="calculated">
       <Real unit="Pa"/>
     </ScalarVariable>
-    <ScalarVariable name="x_v" valueReference="7" description="Servo-valve spool position in command units" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x_v" valueReference="5" description="Servo-valve spool position in command units" causality="output" variability="continuous" initial="calculated">
       <Real unit="V"/>
     </ScalarVariable>
-    <ScalarVariable name="z_dot" valueReference="8" description="Actuator velocity" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="z_dot" valueReference="6" description="Actuator velocity" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="tau_v" valueReference="9" description="Servo-valve time constant; equals the tau of Eq. 9" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tau_v" valueReference="7" description="Servo-valve time constant; equals the tau of Eq. 9" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="K" valueReference="10" description="Velocity gain K = K_q / A of valve and cylinder (Eq. 9)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K" valueReference="8" description="Velocity gain K = K_q / A of valve and cylinder (Eq. 9)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/(s.V)" min="0" start="0.0002"/>
     </ScalarVariable>
-    <ScalarVariable name="A" valueReference="11" description="Effective piston area" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A" valueReference="9" description="Effective piston area" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m2" min="0" start="0.0012"/>
     </ScalarVariable>
-    <ScalarVariable name="P_s" valueReference="12" description="Supply pressure (square-root flow law and the preload check)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="P_s" valueReference="10" description="Supply pressure (square-root flow law and the preload check)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa" min="0" start="21000000"/>
     </ScalarVariable>
-    <ScalarVariable name="V_t" valueReference="13" description="Total compressed oil volume of both chambers" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="V_t" valueReference="11" description="Total compressed oil volume of both chambers" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0" start="0.00002"/>
     </ScalarVariable>
-    <ScalarVariable name="beta" valueReference="14" description="Effective bulk modulus of the oil" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta" valueReference="12" description="Effective bulk modulus of the oil" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa" min="0" start="1400000000"/>
     </ScalarVariable>
-    <ScalarVariable name="C_tl" valueReference="15" description="Total leakage coefficient across the piston" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="C_tl" valueReference="13" description="Total leakage coefficient across the piston" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3/(s.Pa)" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="sqrt_flow" valueReference="16" description="Use the square-root flow law Q_L = K_q x_v sqrt(1 - sign(x_v) P_L/P_s) instead of Q_L = K_q x_v" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="sqrt_flow" valueReference="14" description="Use the square-root flow law Q_L = K_q x_v sqrt(1 - sign(x_v) P_L/P_s) instead of Q_L = K_q x_v" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="max_substep" valueReference="17" description="Largest RK4 substep for the square-root flow law (the linear law is stepped exactly)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="max_substep" valueReference="15" description="Largest RK4 substep for the square-root flow law (the linear law is stepped exactly)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="0.00002"/>
     </ScalarVariable>
-    <ScalarVariable name="M_sp" valueReference="18" description="Moving mass of the load train (piston or carriage, grips, specimen half)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp" valueReference="16" description="True specimen stiffness, for evaluation only (the controller never reads it)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N/m"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack_length" valueReference="17" description="Crack length a (0 for the constant and cycle-table profiles)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="specimen_failed" valueReference="18" description="The specimen has failed: a/W reached aW_fail, or K_sp fell to K_sp_fail" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="M_sp" valueReference="19" description="Moving mass of the load train (piston or carriage, grips, specimen half)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" start="15"/>
     </ScalarVariable>
-    <ScalarVariable name="B_sp" valueReference="19" description="Viscous damping of the moving parts" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_sp" valueReference="20" description="Viscous damping of the moving parts" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" min="0" start="2000"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="20" description="Gravitational acceleration acting on the moving mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="g" valueReference="21" description="Gravitational acceleration acting on the moving mass" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0" start="9.81"/>
     </ScalarVariable>
-    <ScalarVariable name="y_start" valueReference="21" description="Specimen force at the start (preload, the plant starts at rest in equilibrium)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="y_start" valueReference="22" description="Specimen force at the start (preload; the plant starts at rest in equilibrium)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="5000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_profile" valueReference="22" description="Specimen stiffness over the run: 0 = constant K_sp_const, 1 = a/W ramp on the C(T) compliance curve" causality="parameter" variability="fixed" initial="exact">
-      <Integer min="0" max="1" start="1"/>
+    <ScalarVariable name="K_sp_profile" valueReference="23" description="Specimen stiffness over the run: 0 = constant K_sp_const, 1 = a/W ramp on the C(T) compliance curve, 2 = table of cycles -&gt; K_sp, 3 = Paris-law crack growth" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="3" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_const" valueReference="23" description="Specimen stiffness of profile 0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_const" valueReference="24" description="Specimen stiffness of profile 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="35000000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_start" valueReference="24" description="Profile 1: stiffness at aW_start (the compliance curve is mapped affinely onto it)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_start" valueReference="25" description="Profiles 1, 3: stiffness at aW_start (the compliance curve is mapped affinely onto K_sp_start, K_sp_end)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="35000000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_end" valueReference="25" description="Profile 1: stiffness at aW_end" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_end" valueReference="26" description="Profiles 1, 3: stiffness at aW_end" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="3500000"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_start" valueReference="26" description="Profile 1: crack length over specimen width at the start" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_start" valueReference="27" description="Profiles 1, 3: crack length over specimen width at the start" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.62"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_end" valueReference="27" description="Profile 1: crack length over specimen width at the end of the ramp" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_end" valueReference="28" description="Profiles 1, 3: a/W where the stiffness is K_sp_end (profile 1: the end of the ramp)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.87"/>
     </ScalarVariable>
-    <ScalarVariable name="profile_cycles" valueReference="28" description="Profile 1: load cycles over which a/W rises linearly from aW_start to aW_end" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="profile_cycles" valueReference="29" description="Profile 1: load cycles over which a/W rises linearly from aW_start to aW_end" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="200"/>
     </ScalarVariable>
-    <ScalarVariable name="f_cycle" valueReference="29" description="Loading frequency used to count cycles (cycles = f_cycle * t)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="f_cycle" valueReference="30" description="Loading frequency used to count cycles (cycles = f_cycle t)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Hz" min="0" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="E" valueReference="30" description="Young's modulus of the specimen material" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="E" valueReference="31" description="Young's modulus of the specimen material" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa" min="0" start="205000000000"/>
     </ScalarVariable>
-    <ScalarVariable name="nu" valueReference="31" description="Poisson's ratio for E' = E/(1-nu^2); 0 = plane stress, E' = E" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="nu" valueReference="32" description="Poisson's ratio for E' = E/(1-nu^2); 0 = plane stress, E' = E" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="0.499" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="B_specimen" valueReference="32" description="C(T) specimen thickness B" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_specimen" valueReference="33" description="C(T) specimen thickness B" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.0125"/>
     </ScalarVariable>
-    <ScalarVariable name="W_specimen" valueReference="33" description="C(T) specimen width W" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="W_specimen" valueReference="34" description="C(T) specimen width W" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_table" valueReference="35" description="CSV table (header, two columns): 'cycles,K_sp' for profile 2, 'crack_length,K_sp' for profile 3 (empty: C(T) compliance); absolute, or relative to the FMU's resources folder" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
+    </ScalarVariable>
+    <ScalarVariable name="C_paris" valueReference="36" description="Profile 3: Paris coefficient C in m/cycle for dK in MPa sqrt(m) (ferritic-pearlitic steel in air, Barsom)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="0.0000000000069"/>
+    </ScalarVariable>
+    <ScalarVariable name="m_paris" valueReference="37" description="Profile 3: Paris exponent m" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="acceleration" valueReference="38" description="Profile 3: factor on the crack growth rate, to shorten a test" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="aW_fail" valueReference="39" description="Profile 3: a/W at which the specimen has failed (the crack stops there)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2" max="0.975" start="0.95"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_fail" valueReference="40" description="Failure when K_sp falls to this value (0 = off)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -171,8 +192,9 @@
       <Unknown index="5" dependencies=""/>
       <Unknown index="6" dependencies=""/>
       <Unknown index="7" dependencies=""/>
-      <Unknown index="8" dependencies=""/>
-      <Unknown index="9" dependencies=""/>
+      <Unknown index="17" dependencies=""/>
+      <Unknown index="18" dependencies=""/>
+      <Unknown index="19" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -181,8 +203,9 @@
       <Unknown index="5"/>
       <Unknown index="6"/>
       <Unknown index="7"/>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -8,7 +8,7 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use harness::run::{RunOptions, run};
-use harness::scenario::{Value, paper};
+use harness::scenario::{PlantKind, Scenario, Value, paper};
 use harness::slave::{FmuArchive, Slave};
 use harness::system::lookup;
 
@@ -36,7 +36,12 @@ fn set_real(slave: &mut dyn Slave, name: &str, value: f64) -> harness::Result<()
 
 #[test]
 fn every_packaged_fmu_loads_initializes_and_steps() {
-    for id in ["fatigue_controller", "plant_hydraulic"] {
+    for id in [
+        "fatigue_controller",
+        "plant_hydraulic",
+        "plant_dc_motor",
+        "plant_linear_motor",
+    ] {
         let archive = open(id);
         let committed = std::fs::read_to_string(
             Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("modelDescription/{id}.xml")),
@@ -60,7 +65,7 @@ fn every_packaged_fmu_loads_initializes_and_steps() {
         for n in 0..100 {
             s.do_step(f64::from(n) * 1e-3, 1e-3).unwrap();
         }
-        let out = if id == "plant_hydraulic" { "y" } else { "u" };
+        let out = if id.starts_with("plant") { "y" } else { "u" };
         assert!(real(&mut s, out).is_finite());
     }
 }
@@ -131,22 +136,26 @@ fn an_fmu_with_a_foreign_guid_is_refused_at_instantiation() {
     assert!(e.contains("does not match this binary's GUID"), "{e}");
 }
 
-#[test]
-fn the_papers_claim_through_the_fmus() {
-    let out = tempfile::tempdir().unwrap();
-    let options = |sub: &str| RunOptions {
-        out_dir: out.path().join(sub),
+fn options(dir: &Path, sub: &str) -> RunOptions {
+    RunOptions {
+        out_dir: dir.join(sub),
         fmu_dir: fmu_dir(),
         progress: false,
         figure: false,
-    };
-    let with = run(&paper(), &options("with")).unwrap().summary;
+    }
+}
+
+#[test]
+fn the_papers_claim_through_the_fmus() {
+    let out = tempfile::tempdir().unwrap();
+    let with = run(&paper(), &options(out.path(), "with")).unwrap().summary;
     let mut without_scenario = paper();
     without_scenario
         .controller
         .insert("estimator_on".into(), Value::Bool(false));
-    let without = run(&without_scenario, &options("without")).unwrap().summary;
-
+    let without = run(&without_scenario, &options(out.path(), "without"))
+        .unwrap()
+        .summary;
     // With the estimator every cycle after the ramp passes ISO 12108, by a wide margin.
     assert_eq!(with.cycles_evaluated, 197);
     assert!(with.iso12108_pass);
@@ -187,4 +196,78 @@ fn the_papers_claim_through_the_fmus() {
     }
     assert_eq!(json["estimator"], true);
     assert_eq!(json["steps"], 200_000);
+}
+
+#[test]
+fn the_papers_claim_on_the_electromechanical_machines() {
+    let out = tempfile::tempdir().unwrap();
+    for plant in [PlantKind::DcMotor, PlantKind::LinearMotor] {
+        let mut with = paper();
+        with.plant = plant;
+        let mut without = with.clone();
+        without
+            .controller
+            .insert("estimator_on".into(), Value::Bool(false));
+        let a = run(
+            &with,
+            &options(out.path(), &format!("{}-with", plant.name())),
+        )
+        .unwrap()
+        .summary;
+        let b = run(
+            &without,
+            &options(out.path(), &format!("{}-without", plant.name())),
+        )
+        .unwrap()
+        .summary;
+        assert!(a.iso12108_pass, "{plant:?}");
+        assert!(
+            a.max_range_error_pct < 0.5,
+            "{plant:?}: {}",
+            a.max_range_error_pct
+        );
+        assert!(
+            (a.final_k_sp_hat / a.final_k_sp - 1.0).abs() < 0.05,
+            "{plant:?}"
+        );
+        assert!(!b.iso12108_pass, "{plant:?}");
+        assert!(b.max_range_error_pct > 2.0);
+    }
+}
+
+#[test]
+fn the_accelerated_carbon_steel_test_passes_as_the_crack_grows() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/carbon-steel-accelerated.toml");
+    let out = tempfile::tempdir().unwrap();
+    let s = Scenario::load(&path).unwrap();
+    let summary = run(&s, &options(out.path(), "cs")).unwrap().summary;
+    assert!(summary.iso12108_pass);
+    assert!(
+        summary.max_range_error_pct < 0.5,
+        "{}",
+        summary.max_range_error_pct
+    );
+    // The crack reached aW_end = aW_fail: K_sp is the paper's final 3.5e6 N/m.
+    assert!(
+        (summary.final_k_sp / 3.5e6 - 1.0).abs() < 1e-9,
+        "{}",
+        summary.final_k_sp
+    );
+    assert!((summary.final_k_sp_hat / 3.5e6 - 1.0).abs() < 0.02);
+}
+
+#[test]
+fn a_table_profile_from_the_fmu_resources_reproduces_the_compliance_ramp() {
+    let out = tempfile::tempdir().unwrap();
+    let ramp = run(&paper(), &options(out.path(), "ramp")).unwrap().summary;
+    let mut s = paper();
+    s.plant_parameters
+        .insert("K_sp_profile".into(), Value::Integer(2));
+    s.plant_parameters
+        .insert("K_sp_table".into(), Value::Text("paper_fig2.csv".into()));
+    let table = run(&s, &options(out.path(), "table")).unwrap().summary;
+    assert!(table.iso12108_pass);
+    assert!((table.final_k_sp / ramp.final_k_sp - 1.0).abs() < 1e-6);
+    assert!((table.max_range_error_pct - ramp.max_range_error_pct).abs() < 0.01);
 }

@@ -8,7 +8,7 @@
 use controller_model::Controller;
 use model_api::{Access, Model, ModelEnv};
 use model_description::{ModelDescription, generate_xml};
-use plant_physics::HydraulicPlant;
+use plant_physics::{DcMotorPlant, HydraulicPlant, LinearMotorPlant};
 
 fn check<M: Model>() {
     let id = M::info().model_identifier;
@@ -64,13 +64,32 @@ fn hydraulic_description_is_current() {
 }
 
 #[test]
+fn dc_motor_description_is_current() {
+    check::<DcMotorPlant>();
+    starts_match_defaults::<DcMotorPlant>();
+}
+
+#[test]
+fn linear_motor_description_is_current() {
+    check::<LinearMotorPlant>();
+    starts_match_defaults::<LinearMotorPlant>();
+}
+
+#[test]
 fn the_readme_lists_every_variable() {
-    let readme = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let readme =
+        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md"))
+            .unwrap();
     let names = Controller::variables()
         .iter()
         .map(|v| v.name)
-        .chain(HydraulicPlant::variables().iter().map(|v| v.name));
+        .chain(HydraulicPlant::variables().iter().map(|v| v.name))
+        .chain(DcMotorPlant::variables().iter().map(|v| v.name))
+        .chain(LinearMotorPlant::variables().iter().map(|v| v.name));
     for name in names {
-        assert!(readme.contains(&format!("| `{name}` |")), "README.md has no row for {name}");
+        assert!(
+            readme.contains(&format!("| `{name}` |")),
+            "README.md has no row for {name}"
+        );
     }
 }

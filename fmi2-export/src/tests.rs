@@ -31,7 +31,6 @@ static INFO: ModelInfo = ModelInfo {
         stop_time_s: 1.0,
         step_size_s: 0.01,
     },
-    resources: &[],
 };
 
 type V = Variable<Lag>;

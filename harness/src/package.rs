@@ -10,10 +10,24 @@ use model_description::ModelDescription;
 
 use crate::error::{HarnessError, Result};
 
-/// The FMUs of the project: (cargo package, modelIdentifier).
-pub const FMUS: &[(&str, &str)] = &[
-    ("fmu-controller", "fatigue_controller"),
-    ("fmu-plant-hydraulic", "plant_hydraulic"),
+/// The FMUs of the project: (cargo package, modelIdentifier, folder copied into resources/).
+pub const FMUS: &[(&str, &str, Option<&str>)] = &[
+    ("fmu-controller", "fatigue_controller", None),
+    (
+        "fmu-plant-hydraulic",
+        "plant_hydraulic",
+        Some("resources/plants"),
+    ),
+    (
+        "fmu-plant-dc-motor",
+        "plant_dc_motor",
+        Some("resources/plants"),
+    ),
+    (
+        "fmu-plant-linear-motor",
+        "plant_linear_motor",
+        Some("resources/plants"),
+    ),
 ];
 
 /// The workspace root (the harness crate's parent folder).
@@ -29,7 +43,7 @@ pub fn build_libraries(root: &Path) -> Result<PathBuf> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut cmd = Command::new(&cargo);
     cmd.current_dir(root).args(["build", "--release"]);
-    for (package, _) in FMUS {
+    for (package, _, _) in FMUS {
         cmd.args(["-p", package]);
     }
     let status = cmd
@@ -50,13 +64,14 @@ pub fn build_libraries(root: &Path) -> Result<PathBuf> {
 pub fn package_all(root: &Path, lib_dir: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(out).map_err(|e| HarnessError::io(out, e))?;
     FMUS.iter()
-        .map(|(_, id)| {
+        .map(|(_, id, resources)| {
             let xml_path = root.join("modelDescription").join(format!("{id}.xml"));
             let lib = lib_dir.join(format!("lib{id}.so"));
+            let resources = resources.map(|r| root.join(r));
             write_fmu(
                 &xml_path,
                 &lib,
-                &root.join("resources").join(id),
+                resources.as_deref(),
                 &out.join(format!("{id}.fmu")),
             )
         })
@@ -67,7 +82,7 @@ pub fn package_all(root: &Path, lib_dir: &Path, out: &Path) -> Result<Vec<PathBu
 pub fn write_fmu(
     xml_path: &Path,
     library: &Path,
-    resources: &Path,
+    resources: Option<&Path>,
     dest: &Path,
 ) -> Result<PathBuf> {
     let xml = std::fs::read_to_string(xml_path).map_err(|e| HarnessError::io(xml_path, e))?;
@@ -93,7 +108,7 @@ pub fn write_fmu(
     zip.start_file(format!("binaries/linux64/{id}.so"), options)
         .map_err(zerr)?;
     zip.write_all(&binary).map_err(ioerr)?;
-    if resources.is_dir() {
+    if let Some(resources) = resources {
         let mut entries: Vec<_> = std::fs::read_dir(resources)
             .map_err(|e| HarnessError::io(resources, e))?
             .filter_map(|e| e.ok())

@@ -393,8 +393,6 @@ pub struct ModelInfo {
     pub description: &'static str,
     pub version: &'static str,
     pub default_experiment: DefaultExperiment,
-    /// Resource files the packager copies into `resources/` (paths relative to the workspace).
-    pub resources: &'static [&'static str],
 }
 
 /// Log categories every FMU of this project offers.

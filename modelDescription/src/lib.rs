@@ -618,7 +618,6 @@ mod tests {
             stop_time_s: 1.0,
             step_size_s: 0.01,
         },
-        resources: &[],
     };
 
     type V = Variable<Gain>;

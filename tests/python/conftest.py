@@ -7,7 +7,8 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "target" / "fmu"
 HARNESS = ROOT / "target" / "release" / "harness"
-FMUS = ["fatigue_controller", "plant_hydraulic"]
+FMUS = ["fatigue_controller", "plant_hydraulic", "plant_dc_motor", "plant_linear_motor"]
+PLANTS = {"hydraulic": "plant_hydraulic", "dc-motor": "plant_dc_motor", "linear-motor": "plant_linear_motor"}
 
 
 def fmu_path(identifier: str) -> pathlib.Path:

@@ -10,7 +10,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
-from conftest import FMUS, fmu_path
+from conftest import FMUS, PLANTS, fmu_path
 
 
 @pytest.mark.parametrize("identifier", FMUS)
@@ -36,6 +36,10 @@ def test_each_fmu_simulates_alone_in_fmpy(identifier):
         assert expected < y0 - 5.0  # the check sees a real change
 
 
+# The controller's `actuator` parameter per plant (selects v and K_sp_hat of Eq. 15-17).
+ACTUATOR = {"hydraulic": 1, "dc-motor": 2, "linear-motor": 3}
+
+
 class Instance:
     """One FMU2Slave with value references looked up by name."""
 
@@ -59,14 +63,15 @@ class Instance:
         self.fmu.setReal([self.vr[n] for n in names], list(values))
 
 
-def test_fmpy_loop_matches_the_rust_master(tmp_path, harness_binary):
+@pytest.mark.parametrize("plant_kind", sorted(PLANTS))
+def test_fmpy_loop_matches_the_rust_master(tmp_path, harness_binary, plant_kind):
     """Gauss-Seidel in the order of the declared dependencies: plant outputs (no feedthrough)
     -> controller inputs, controller u (feedthrough of y, mu) -> plant, then both step."""
     h = 1e-3
     steps = 200_000
     out = tmp_path / "rust"
     subprocess.run(
-        [str(harness_binary), "run", "--quiet", "--no-figure", "--output-interval", str(h), "--out", str(out)],
+        [str(harness_binary), "run", "--quiet", "--no-figure", "--plant", plant_kind, "--output-interval", str(h), "--out", str(out)],
         check=True,
     )
     with open(out / "results.csv") as f:
@@ -78,9 +83,11 @@ def test_fmpy_loop_matches_the_rust_master(tmp_path, harness_binary):
     assert len(rust_y) == steps + 1
 
     controller = Instance("fatigue_controller", "controller", tmp_path)
-    plant = Instance("plant_hydraulic", "plant", tmp_path)
+    plant = Instance(PLANTS[plant_kind], "plant", tmp_path)
     for inst in (controller, plant):
         inst.fmu.setupExperiment(startTime=0.0, stopTime=steps * h)
+    # As the harness does: the controller's actuator follows the plant (Eq. 15-17).
+    controller.fmu.setInteger([controller.vr["actuator"]], [ACTUATOR[plant_kind]])
     for inst in (controller, plant):
         inst.fmu.enterInitializationMode()
 
@@ -109,6 +116,6 @@ def test_fmpy_loop_matches_the_rust_master(tmp_path, harness_binary):
 
     dy = np.max(np.abs(y_py - rust_y))
     du = np.max(np.abs(u_py - rust_u))
-    print(f"max |delta y| = {dy:.3e} N, max |delta u| = {du:.3e} V over {steps} steps")
+    print(f"{plant_kind}: max |delta y| = {dy:.3e} N, max |delta u| = {du:.3e} V over {steps} steps")
     assert dy < 1e-6
     assert du < 1e-9 * max(1.0, np.max(np.abs(rust_u)))

@@ -229,7 +229,6 @@ static INFO: ModelInfo = ModelInfo {
         stop_time_s: 200.0,
         step_size_s: 1e-3,
     },
-    resources: &[],
 };
 
 type V = Variable<Controller>;

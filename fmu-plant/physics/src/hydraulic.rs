@@ -16,9 +16,8 @@
 use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Variable};
 use serde::{Deserialize, Serialize};
 
-use crate::linalg::{Discrete, rk4};
-use crate::mechanics::SpecimenParams;
-use crate::specimen::StiffnessProfile;
+use crate::linalg::{CachedZoh, rk4};
+use crate::mechanics::{Specimen, SpecimenParams};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HydraulicParams {
@@ -80,12 +79,10 @@ pub struct HydraulicPlant {
     /// Input: servo-valve command in V.
     pub u: f64,
     state: [f64; 4],
-    profile: Option<StiffnessProfile>,
-    start_time_s: f64,
-    stiffness_n_per_m: f64,
-    crack_length_m: f64,
-    /// The discretization in use and the (K_sp, h) it was built for.
-    cache: Option<(f64, f64, Discrete<4, 2>)>,
+    specimen_state: Specimen,
+    resource_dir: Option<std::path::PathBuf>,
+    /// The exact step of the linear law, for the current K_sp and h.
+    zoh: CachedZoh<4, 2>,
 }
 
 static INFO: ModelInfo = ModelInfo {
@@ -98,7 +95,6 @@ static INFO: ModelInfo = ModelInfo {
         stop_time_s: 200.0,
         step_size_s: 1e-3,
     },
-    resources: &[],
 };
 
 type V = Variable<HydraulicPlant>;
@@ -108,8 +104,6 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::output("y", "N", |m| m.force_n()).describe("Specimen force measured by the load cell, y = K_sp z"),
     V::output("mu", "N", |m| m.state[FH]).describe("Hydraulic force F_H = A P_L from the chamber pressures"),
     V::output("z", "m", |m| m.state[Z]).describe("Actuator displacement (LVDT)"),
-    V::output("K_sp", "N/m", |m| m.stiffness_n_per_m).describe("True specimen stiffness, for evaluation only"),
-    V::output("crack_length", "m", |m| m.crack_length_m).describe("Crack length a of the stiffness profile (0 for a constant K_sp)"),
     V::output("P_L", "Pa", |m| m.state[FH] / m.hydraulic.piston_area_m2).describe("Load pressure P_a - P_b"),
     V::output("x_v", "V", |m| m.state[XV]).describe("Servo-valve spool position in command units"),
     V::output("z_dot", "m/s", |m| m.state[ZD]).describe("Actuator velocity"),
@@ -143,26 +137,19 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
 
 impl HydraulicPlant {
     pub fn force_n(&self) -> f64 {
-        self.stiffness_n_per_m * self.state[Z]
+        self.specimen_state.stiffness_n_per_m() * self.state[Z]
     }
 
     pub fn stiffness_n_per_m(&self) -> f64 {
-        self.stiffness_n_per_m
+        self.specimen_state.stiffness_n_per_m()
+    }
+
+    pub fn specimen_state(&self) -> &Specimen {
+        &self.specimen_state
     }
 
     pub fn hydraulic_force_n(&self) -> f64 {
         self.state[FH]
-    }
-
-    fn cycles_at(&self, time_s: f64) -> f64 {
-        (time_s - self.start_time_s) * self.specimen.cycle_frequency_hz
-    }
-
-    fn stiffness_at(&self, time_s: f64) -> f64 {
-        match &self.profile {
-            Some(p) => p.stiffness_n_per_m(self.cycles_at(time_s)),
-            None => self.stiffness_n_per_m,
-        }
     }
 
     /// x' = A x + B [u, 1] for the linear flow law.
@@ -226,18 +213,18 @@ impl Model for HydraulicPlant {
         VARIABLES
     }
 
-    fn new(_env: &ModelEnv) -> Self {
+    fn new(env: &ModelEnv) -> Self {
         let specimen = SpecimenParams::default();
+        let specimen_state = Specimen::new(&specimen, None, 0.0)
+            .unwrap_or_else(|_| Specimen::constant(specimen.stiffness_constant_n_per_m));
         let mut plant = Self {
             hydraulic: HydraulicParams::default(),
             specimen,
             u: 0.0,
             state: [0.0; 4],
-            profile: None,
-            start_time_s: 0.0,
-            stiffness_n_per_m: 0.0,
-            crack_length_m: 0.0,
-            cache: None,
+            specimen_state,
+            resource_dir: env.resource_dir.clone(),
+            zoh: CachedZoh::default(),
         };
         // Outputs are meaningful before initialization: the default equilibrium.
         let _ = plant.initialize(0.0);
@@ -245,12 +232,9 @@ impl Model for HydraulicPlant {
     }
 
     fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
-        let profile = self.specimen.stiffness_profile()?;
-        self.start_time_s = start_time_s;
-        self.profile = Some(profile);
-        let k_sp = profile.stiffness_n_per_m(0.0);
-        self.stiffness_n_per_m = k_sp;
-        self.crack_length_m = profile.crack_length_m(0.0);
+        self.specimen_state =
+            Specimen::new(&self.specimen, self.resource_dir.as_deref(), start_time_s)?;
+        let k_sp = self.specimen_state.stiffness_n_per_m();
         let h = &self.hydraulic;
         // At rest in equilibrium with the preload: K z0 = y0, F_H0 = y0 + M g.
         let force0 = self.specimen.preload_n + self.specimen.weight_n();
@@ -272,12 +256,12 @@ impl Model for HydraulicPlant {
         };
         let spool0 = h.leakage_m3_per_s_pa * p_l0 / (h.flow_gain() * flow_factor);
         self.state = [spool0, force0, self.specimen.preload_n / k_sp, 0.0];
-        self.cache = None;
+        self.zoh.invalidate();
         Ok(())
     }
 
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
-        let k_mid = self.stiffness_at(time_s + 0.5 * step_s);
+        let k_mid = self.specimen_state.stiffness_for_step(time_s, step_s);
         if self.hydraulic.square_root_flow {
             let n = (step_s / self.hydraulic.max_substep_s).ceil().max(1.0) as usize;
             let dt = step_s / n as f64;
@@ -288,26 +272,16 @@ impl Model for HydraulicPlant {
             }
             self.state = x;
         } else {
-            let fresh = match self.cache {
-                Some((k, h, _)) => k != k_mid || h != step_s,
-                None => true,
-            };
-            if fresh {
-                let (a, b) = self.linear_system(k_mid);
-                let d = Discrete::zoh::<6>(&a, &b, step_s).ok_or_else(|| {
-                    Self::numerical(time_s, "the step's matrix exponential failed")
-                })?;
-                self.cache = Some((k_mid, step_s, d));
-            }
-            if let Some((_, _, d)) = &self.cache {
-                self.state = d.step(&self.state, &[self.u, 1.0]);
-            }
+            // The matrices are cheap to build; the exponential is redone only when K_sp or h changed.
+            let system = self.linear_system(k_mid);
+            self.state = self
+                .zoh
+                .step::<6>(k_mid, step_s, || system, &self.state, &[self.u, 1.0])
+                .ok_or_else(|| Self::numerical(time_s, "the step's matrix exponential failed"))?;
         }
         let end = time_s + step_s;
-        self.stiffness_n_per_m = self.stiffness_at(end);
-        if let Some(p) = &self.profile {
-            self.crack_length_m = p.crack_length_m(self.cycles_at(end));
-        }
+        let force = k_mid * self.state[Z];
+        self.specimen_state.end_step(end, step_s, force);
         if self.state.iter().any(|x| !x.is_finite()) {
             return Err(Self::numerical(end, "the plant state is no longer finite"));
         }
@@ -370,7 +344,7 @@ mod tests {
         for n in 0..100 {
             let t = f64::from(n) * 1e-3;
             exact.do_step(t, 1e-3).unwrap();
-            let k = rk.stiffness_at(t);
+            let k = rk.specimen_state.stiffness_for_step(t, 1e-3);
             let mut x = rk.state;
             for _ in 0..100 {
                 x = rk4(&x, 1e-5, |x| {
@@ -416,7 +390,7 @@ mod tests {
             p.do_step(f64::from(n) * h, h).unwrap();
         }
         assert!((p.stiffness_n_per_m() / 3.5e6 - 1.0).abs() < 1e-9);
-        assert!((p.crack_length_m - 0.87 * 0.05).abs() < 1e-12);
+        assert!((p.specimen_state().crack_length_m() - 0.87 * 0.05).abs() < 1e-12);
     }
 
     #[test]

@@ -2,9 +2,14 @@
 //! mechanics of the paper's Eq. 1-7, the C(T) specimen and K_sp(t), and the integrators.
 //! Pure Rust: the FMUs export these models through `fmi2-export`.
 
+pub mod dc_motor;
+pub mod electrical;
 pub mod hydraulic;
 pub mod linalg;
+pub mod linear_motor;
 pub mod mechanics;
 pub mod specimen;
 
+pub use dc_motor::DcMotorPlant;
 pub use hydraulic::HydraulicPlant;
+pub use linear_motor::LinearMotorPlant;

@@ -228,6 +228,47 @@ impl<const N: usize, const M: usize> Discrete<N, M> {
     }
 }
 
+/// A discretization kept for its key (the stiffness and step it was built for) and rebuilt
+/// only when the key changes. `T` = N + M.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CachedZoh<const N: usize, const M: usize> {
+    key: Option<(f64, f64)>,
+    discrete: Option<Discrete<N, M>>,
+}
+
+impl<const N: usize, const M: usize> Default for CachedZoh<N, M> {
+    fn default() -> Self {
+        Self {
+            key: None,
+            discrete: None,
+        }
+    }
+}
+
+impl<const N: usize, const M: usize> CachedZoh<N, M> {
+    /// Step x with the held inputs w over h, rebuilding the discretization with `system` when
+    /// (stiffness, h) differs from the cached key. `None` if the exponential fails.
+    pub fn step<const T: usize>(
+        &mut self,
+        stiffness: f64,
+        h: f64,
+        system: impl FnOnce() -> ([[f64; N]; N], [[f64; M]; N]),
+        x: &[f64; N],
+        w: &[f64; M],
+    ) -> Option<[f64; N]> {
+        if self.key != Some((stiffness, h)) || self.discrete.is_none() {
+            let (a, b) = system();
+            self.discrete = Some(Discrete::zoh::<T>(&a, &b, h)?);
+            self.key = Some((stiffness, h));
+        }
+        self.discrete.as_ref().map(|d| d.step(x, w))
+    }
+
+    pub fn invalidate(&mut self) {
+        self.key = None;
+    }
+}
+
 /// serde for fixed-size 2-D arrays (serde implements arrays only up to 32 elements per level,
 /// which is enough, but not for const-generic lengths).
 mod serde_mat {

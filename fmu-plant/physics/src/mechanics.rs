@@ -1,14 +1,21 @@
 //! What every plant shares: the moving mass on the specimen spring (Eq. 2, 6, 7), the preload,
-//! and the K_sp(t) selection, with their FMU parameters declared once (`specimen_variables!`).
+//! and the specimen stiffness K_sp(t) — constant, the paper's compliance ramp, a table, or a
+//! growing crack — with their FMU parameters declared once (`plant_variables!`).
+
+use std::path::{Path, PathBuf};
 
 use model_api::ModelError;
 use serde::{Deserialize, Serialize};
 
-use crate::specimen::{ComplianceRamp, CtSpecimen, StiffnessProfile, check_a_over_w};
+use crate::specimen::{
+    ComplianceMap, ComplianceRamp, CrackGrowth, CrackStiffness, CtSpecimen, Table, check_a_over_w,
+};
 
 /// Selector values of the `K_sp_profile` parameter.
 pub const PROFILE_CONSTANT: i32 = 0;
 pub const PROFILE_COMPLIANCE_RAMP: i32 = 1;
+pub const PROFILE_TABLE: i32 = 2;
+pub const PROFILE_CRACK_GROWTH: i32 = 3;
 
 /// Specimen and load-train parameters common to all plants (SI units, names as in the FMU).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -29,6 +36,12 @@ pub struct SpecimenParams {
     pub poisson_ratio: f64,
     pub thickness_m: f64,
     pub width_m: f64,
+    pub table_path: String,
+    pub paris_c: f64,
+    pub paris_m: f64,
+    pub acceleration: f64,
+    pub a_over_w_fail: f64,
+    pub stiffness_fail_n_per_m: f64,
 }
 
 impl Default for SpecimenParams {
@@ -50,60 +63,182 @@ impl Default for SpecimenParams {
             poisson_ratio: 0.0,
             thickness_m: 12.5e-3,
             width_m: 50e-3,
+            table_path: String::new(),
+            paris_c: 6.9e-12,
+            paris_m: 3.0,
+            acceleration: 1.0,
+            a_over_w_fail: 0.95,
+            stiffness_fail_n_per_m: 0.0,
         }
     }
 }
 
+fn invalid(name: &str, reason: String) -> ModelError {
+    ModelError::InvalidParameter {
+        name: name.to_string(),
+        reason,
+    }
+}
+
+/// How K_sp evolves during a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum StiffnessProfile {
+    Constant {
+        stiffness_n_per_m: f64,
+    },
+    Ramp(ComplianceRamp),
+    /// K_sp against load cycles.
+    CycleTable(Table),
+    CrackGrowth(CrackGrowth),
+}
+
 impl SpecimenParams {
-    /// The K_sp(t) the parameters select, checked; errors name the parameter.
-    pub fn stiffness_profile(&self) -> Result<StiffnessProfile, ModelError> {
+    fn ct_specimen(&self) -> Result<CtSpecimen, ModelError> {
+        let specimen = CtSpecimen {
+            youngs_modulus_pa: self.youngs_modulus_pa,
+            poisson_ratio: self.poisson_ratio,
+            thickness_m: self.thickness_m,
+            width_m: self.width_m,
+        };
+        specimen.validate(["E", "nu", "B_specimen", "W_specimen"])?;
+        Ok(specimen)
+    }
+
+    fn compliance_map(&self) -> Result<ComplianceMap, ModelError> {
+        check_a_over_w("aW_start", self.a_over_w_start)?;
+        check_a_over_w("aW_end", self.a_over_w_end)?;
+        if self.a_over_w_end <= self.a_over_w_start {
+            return Err(invalid(
+                "aW_end",
+                format!(
+                    "{} must be greater than aW_start = {}: the crack only grows",
+                    self.a_over_w_end, self.a_over_w_start
+                ),
+            ));
+        }
+        if self.stiffness_end_n_per_m > self.stiffness_start_n_per_m {
+            return Err(invalid(
+                "K_sp_end",
+                format!(
+                    "{} must not exceed K_sp_start = {}: a growing crack lowers the stiffness",
+                    self.stiffness_end_n_per_m, self.stiffness_start_n_per_m
+                ),
+            ));
+        }
+        Ok(ComplianceMap {
+            a_over_w_start: self.a_over_w_start,
+            a_over_w_end: self.a_over_w_end,
+            stiffness_start_n_per_m: self.stiffness_start_n_per_m,
+            stiffness_end_n_per_m: self.stiffness_end_n_per_m,
+        })
+    }
+
+    /// The table named by `K_sp_table`: an absolute path, or relative to the FMU's resources.
+    fn table(&self, resource_dir: Option<&Path>) -> Result<Table, ModelError> {
+        if self.table_path.trim().is_empty() {
+            return Err(invalid(
+                "K_sp_table",
+                "this profile needs a table file; the parameter is empty".into(),
+            ));
+        }
+        let given = PathBuf::from(self.table_path.trim());
+        let path = if given.is_absolute() {
+            given
+        } else {
+            match resource_dir {
+                Some(dir) => dir.join(given),
+                None => given,
+            }
+        };
+        let table = Table::load(&path)?;
+        if table.y.iter().any(|&k| k <= 0.0) {
+            return Err(ModelError::Resource {
+                path: path.display().to_string(),
+                reason: "every K_sp in the table must be positive".into(),
+            });
+        }
+        Ok(table)
+    }
+
+    /// The K_sp(t) the parameters select, checked; errors name the parameter or file.
+    pub fn stiffness_profile(
+        &self,
+        resource_dir: Option<&Path>,
+    ) -> Result<StiffnessProfile, ModelError> {
         match self.profile {
             PROFILE_CONSTANT => Ok(StiffnessProfile::Constant {
                 stiffness_n_per_m: self.stiffness_constant_n_per_m,
             }),
             PROFILE_COMPLIANCE_RAMP => {
-                let specimen = CtSpecimen {
-                    youngs_modulus_pa: self.youngs_modulus_pa,
-                    poisson_ratio: self.poisson_ratio,
-                    thickness_m: self.thickness_m,
-                    width_m: self.width_m,
-                };
-                specimen.validate(["E", "nu", "B_specimen", "W_specimen"])?;
-                check_a_over_w("aW_start", self.a_over_w_start)?;
-                check_a_over_w("aW_end", self.a_over_w_end)?;
-                if self.a_over_w_end <= self.a_over_w_start {
-                    return Err(ModelError::InvalidParameter {
-                        name: "aW_end".into(),
-                        reason: format!(
-                            "{} must be greater than aW_start = {}: the crack only grows",
-                            self.a_over_w_end, self.a_over_w_start
-                        ),
-                    });
-                }
-                if self.stiffness_end_n_per_m > self.stiffness_start_n_per_m {
-                    return Err(ModelError::InvalidParameter {
-                        name: "K_sp_end".into(),
-                        reason: format!(
-                            "{} must not exceed K_sp_start = {}: a growing crack lowers the stiffness",
-                            self.stiffness_end_n_per_m, self.stiffness_start_n_per_m
-                        ),
-                    });
-                }
+                self.ct_specimen()?;
                 Ok(StiffnessProfile::Ramp(ComplianceRamp {
-                    specimen,
-                    a_over_w_start: self.a_over_w_start,
-                    a_over_w_end: self.a_over_w_end,
+                    map: self.compliance_map()?,
                     cycles: self.profile_cycles,
-                    stiffness_start_n_per_m: self.stiffness_start_n_per_m,
-                    stiffness_end_n_per_m: self.stiffness_end_n_per_m,
                 }))
             }
-            other => Err(ModelError::InvalidParameter {
-                name: "K_sp_profile".into(),
-                reason: format!(
-                    "{other} is not a profile (0 = constant, 1 = C(T) compliance ramp)"
+            PROFILE_TABLE => {
+                let table = self.table(resource_dir)?;
+                if table.x_name != "cycles" {
+                    return Err(ModelError::Resource {
+                        path: self.table_path.clone(),
+                        reason: format!(
+                            "profile 2 needs a table of cycles -> K_sp; its first column is {:?}",
+                            table.x_name
+                        ),
+                    });
+                }
+                Ok(StiffnessProfile::CycleTable(table))
+            }
+            PROFILE_CRACK_GROWTH => {
+                let specimen = self.ct_specimen()?;
+                for (name, value) in [
+                    ("C_paris", self.paris_c),
+                    ("m_paris", self.paris_m),
+                    ("acceleration", self.acceleration),
+                ] {
+                    if !(value.is_finite() && value > 0.0) {
+                        return Err(invalid(name, format!("{value} must be positive")));
+                    }
+                }
+                check_a_over_w("aW_fail", self.a_over_w_fail)?;
+                if self.a_over_w_fail <= self.a_over_w_start {
+                    return Err(invalid(
+                        "aW_fail",
+                        format!(
+                            "{} must be greater than aW_start = {}",
+                            self.a_over_w_fail, self.a_over_w_start
+                        ),
+                    ));
+                }
+                let stiffness = if self.table_path.trim().is_empty() {
+                    CrackStiffness::Compliance(self.compliance_map()?)
+                } else {
+                    let table = self.table(resource_dir)?;
+                    if table.x_name != "crack_length" {
+                        return Err(ModelError::Resource {
+                            path: self.table_path.clone(),
+                            reason: format!(
+                                "profile 3 needs a table of crack_length (m) -> K_sp; its first column is {:?}",
+                                table.x_name
+                            ),
+                        });
+                    }
+                    CrackStiffness::Table(table)
+                };
+                Ok(StiffnessProfile::CrackGrowth(CrackGrowth {
+                    specimen,
+                    paris_c: self.paris_c,
+                    paris_m: self.paris_m,
+                    acceleration: self.acceleration,
+                    stiffness,
+                }))
+            }
+            other => Err(invalid(
+                "K_sp_profile",
+                format!(
+                    "{other} is not a profile (0 = constant, 1 = C(T) compliance ramp, 2 = table, 3 = crack growth)"
                 ),
-            }),
+            )),
         }
     }
 
@@ -113,13 +248,157 @@ impl SpecimenParams {
     }
 }
 
-/// A plant's variable table: its own rows followed by the rows of [`SpecimenParams`] (for a
-/// plant type whose field `specimen` holds them), as an array expression.
+/// The specimen during a run: its stiffness, crack and failure flag, and the force range of
+/// the last load cycle that drives the crack growth.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Specimen {
+    profile: StiffnessProfile,
+    cycle_frequency_hz: f64,
+    width_m: f64,
+    start_time_s: f64,
+    time_s: f64,
+    a_over_w: f64,
+    a_over_w_fail: f64,
+    stiffness_fail_n_per_m: f64,
+    stiffness_n_per_m: f64,
+    failed: bool,
+    cycle: i64,
+    peak_n: f64,
+    valley_n: f64,
+    last_range_n: f64,
+}
+
+impl Specimen {
+    pub fn new(
+        params: &SpecimenParams,
+        resource_dir: Option<&Path>,
+        start_time_s: f64,
+    ) -> Result<Self, ModelError> {
+        let profile = params.stiffness_profile(resource_dir)?;
+        let mut s = Self {
+            profile,
+            cycle_frequency_hz: params.cycle_frequency_hz,
+            width_m: params.width_m,
+            start_time_s,
+            time_s: start_time_s,
+            a_over_w: params.a_over_w_start,
+            a_over_w_fail: params.a_over_w_fail,
+            stiffness_fail_n_per_m: params.stiffness_fail_n_per_m,
+            stiffness_n_per_m: 0.0,
+            failed: false,
+            cycle: 0,
+            peak_n: f64::NEG_INFINITY,
+            valley_n: f64::INFINITY,
+            last_range_n: 0.0,
+        };
+        s.stiffness_n_per_m = s.stiffness_at(start_time_s);
+        Ok(s)
+    }
+
+    /// A specimen of constant stiffness (the fallback before parameters are known).
+    pub fn constant(stiffness_n_per_m: f64) -> Self {
+        Self {
+            profile: StiffnessProfile::Constant { stiffness_n_per_m },
+            cycle_frequency_hz: 1.0,
+            width_m: 1.0,
+            start_time_s: 0.0,
+            time_s: 0.0,
+            a_over_w: 0.0,
+            a_over_w_fail: 1.0,
+            stiffness_fail_n_per_m: 0.0,
+            stiffness_n_per_m,
+            failed: false,
+            cycle: 0,
+            peak_n: f64::NEG_INFINITY,
+            valley_n: f64::INFINITY,
+            last_range_n: 0.0,
+        }
+    }
+
+    fn cycles_at(&self, time_s: f64) -> f64 {
+        (time_s - self.start_time_s) * self.cycle_frequency_hz
+    }
+
+    /// K_sp at a time (for the crack model: at the current crack).
+    fn stiffness_at(&self, time_s: f64) -> f64 {
+        match &self.profile {
+            StiffnessProfile::Constant { stiffness_n_per_m } => *stiffness_n_per_m,
+            StiffnessProfile::Ramp(r) => r.stiffness_n_per_m(self.cycles_at(time_s)),
+            StiffnessProfile::CycleTable(t) => t.eval(self.cycles_at(time_s)),
+            StiffnessProfile::CrackGrowth(g) => g.stiffness_n_per_m(self.a_over_w),
+        }
+    }
+
+    /// The stiffness to hold over a step from `time_s` (its midpoint value).
+    pub fn stiffness_for_step(&self, time_s: f64, step_s: f64) -> f64 {
+        self.stiffness_at(time_s + 0.5 * step_s)
+    }
+
+    /// After a step: take the force at its end, grow the crack, update K_sp and the flag.
+    pub fn end_step(&mut self, end_time_s: f64, step_s: f64, force_n: f64) {
+        let cycle = self.cycles_at(end_time_s).floor() as i64;
+        if cycle != self.cycle {
+            if self.peak_n.is_finite() && self.valley_n.is_finite() {
+                self.last_range_n = self.peak_n - self.valley_n;
+            }
+            self.cycle = cycle;
+            self.peak_n = f64::NEG_INFINITY;
+            self.valley_n = f64::INFINITY;
+        }
+        self.peak_n = self.peak_n.max(force_n);
+        self.valley_n = self.valley_n.min(force_n);
+        if let StiffnessProfile::CrackGrowth(g) = &self.profile
+            && !self.failed
+        {
+            // Growth spread evenly over the cycle, at the rate the last cycle's range sets.
+            let per_cycle = g.growth_per_cycle_m(self.last_range_n, self.a_over_w) / self.width_m;
+            self.a_over_w = (self.a_over_w + per_cycle * self.cycle_frequency_hz * step_s)
+                .min(self.a_over_w_fail);
+            if self.a_over_w >= self.a_over_w_fail {
+                self.failed = true;
+            }
+        }
+        self.time_s = end_time_s;
+        self.stiffness_n_per_m = self.stiffness_at(end_time_s);
+        if self.stiffness_fail_n_per_m > 0.0
+            && self.stiffness_n_per_m <= self.stiffness_fail_n_per_m
+        {
+            self.failed = true;
+        }
+    }
+
+    pub fn stiffness_n_per_m(&self) -> f64 {
+        self.stiffness_n_per_m
+    }
+
+    /// The crack length in m where the profile knows one (0 for constant and table profiles).
+    pub fn crack_length_m(&self) -> f64 {
+        match &self.profile {
+            StiffnessProfile::Ramp(r) => r.a_over_w(self.cycles_at(self.time_s)) * self.width_m,
+            StiffnessProfile::CrackGrowth(_) => self.a_over_w * self.width_m,
+            _ => 0.0,
+        }
+    }
+
+    pub fn failed(&self) -> bool {
+        self.failed
+    }
+}
+
+/// A plant's variable table: its own rows followed by the rows of [`SpecimenParams`] and the
+/// specimen outputs, for a plant type with a field `specimen: SpecimenParams` and a method
+/// `specimen_state() -> &Specimen`, as an array expression.
 #[macro_export]
 macro_rules! plant_variables {
     ($V:ty; $($row:expr),* $(,)?) => {
         [
         $($row,)*
+        <$V>::output("K_sp", "N/m", |m| m.specimen_state().stiffness_n_per_m())
+            .describe("True specimen stiffness, for evaluation only (the controller never reads it)"),
+        <$V>::output("crack_length", "m", |m| m.specimen_state().crack_length_m())
+            .describe("Crack length a (0 for the constant and cycle-table profiles)"),
+        <$V>::boolean_output("specimen_failed", |m| m.specimen_state().failed())
+            .describe("The specimen has failed: a/W reached aW_fail, or K_sp fell to K_sp_fail"),
         <$V>::parameter("M_sp", "kg", 15.0, |m| m.specimen.moving_mass_kg, |m, v| m.specimen.moving_mass_kg = v)
             .positive()
             .describe("Moving mass of the load train (piston or carriage, grips, specimen half)"),
@@ -130,31 +409,31 @@ macro_rules! plant_variables {
             .min(0.0)
             .describe("Gravitational acceleration acting on the moving mass"),
         <$V>::parameter("y_start", "N", 5.0e3, |m| m.specimen.preload_n, |m, v| m.specimen.preload_n = v)
-            .describe("Specimen force at the start (preload, the plant starts at rest in equilibrium)"),
+            .describe("Specimen force at the start (preload; the plant starts at rest in equilibrium)"),
         <$V>::integer_parameter("K_sp_profile", 1, |m| m.specimen.profile, |m, v| m.specimen.profile = v)
-            .range(0.0, 1.0)
-            .describe("Specimen stiffness over the run: 0 = constant K_sp_const, 1 = a/W ramp on the C(T) compliance curve"),
+            .range(0.0, 3.0)
+            .describe("Specimen stiffness over the run: 0 = constant K_sp_const, 1 = a/W ramp on the C(T) compliance curve, 2 = table of cycles -> K_sp, 3 = Paris-law crack growth"),
         <$V>::parameter("K_sp_const", "N/m", 3.5e7, |m| m.specimen.stiffness_constant_n_per_m, |m, v| m.specimen.stiffness_constant_n_per_m = v)
             .positive()
             .describe("Specimen stiffness of profile 0"),
         <$V>::parameter("K_sp_start", "N/m", 3.5e7, |m| m.specimen.stiffness_start_n_per_m, |m, v| m.specimen.stiffness_start_n_per_m = v)
             .positive()
-            .describe("Profile 1: stiffness at aW_start (the compliance curve is mapped affinely onto it)"),
+            .describe("Profiles 1, 3: stiffness at aW_start (the compliance curve is mapped affinely onto K_sp_start, K_sp_end)"),
         <$V>::parameter("K_sp_end", "N/m", 3.5e6, |m| m.specimen.stiffness_end_n_per_m, |m, v| m.specimen.stiffness_end_n_per_m = v)
             .positive()
-            .describe("Profile 1: stiffness at aW_end"),
+            .describe("Profiles 1, 3: stiffness at aW_end"),
         <$V>::parameter("aW_start", "1", 0.62, |m| m.specimen.a_over_w_start, |m, v| m.specimen.a_over_w_start = v)
             .range(0.2, 0.975)
-            .describe("Profile 1: crack length over specimen width at the start"),
+            .describe("Profiles 1, 3: crack length over specimen width at the start"),
         <$V>::parameter("aW_end", "1", 0.87, |m| m.specimen.a_over_w_end, |m, v| m.specimen.a_over_w_end = v)
             .range(0.2, 0.975)
-            .describe("Profile 1: crack length over specimen width at the end of the ramp"),
+            .describe("Profiles 1, 3: a/W where the stiffness is K_sp_end (profile 1: the end of the ramp)"),
         <$V>::parameter("profile_cycles", "1", 200.0, |m| m.specimen.profile_cycles, |m, v| m.specimen.profile_cycles = v)
             .positive()
             .describe("Profile 1: load cycles over which a/W rises linearly from aW_start to aW_end"),
         <$V>::parameter("f_cycle", "Hz", 1.0, |m| m.specimen.cycle_frequency_hz, |m, v| m.specimen.cycle_frequency_hz = v)
             .positive()
-            .describe("Loading frequency used to count cycles (cycles = f_cycle * t)"),
+            .describe("Loading frequency used to count cycles (cycles = f_cycle t)"),
         <$V>::parameter("E", "Pa", 205e9, |m| m.specimen.youngs_modulus_pa, |m, v| m.specimen.youngs_modulus_pa = v)
             .positive()
             .describe("Young's modulus of the specimen material"),
@@ -167,6 +446,152 @@ macro_rules! plant_variables {
         <$V>::parameter("W_specimen", "m", 50e-3, |m| m.specimen.width_m, |m, v| m.specimen.width_m = v)
             .positive()
             .describe("C(T) specimen width W"),
+        <$V>::string_parameter("K_sp_table", "", |m| &m.specimen.table_path, |m, v| m.specimen.table_path = v.to_string())
+            .describe("CSV table (header, two columns): 'cycles,K_sp' for profile 2, 'crack_length,K_sp' for profile 3 (empty: C(T) compliance); absolute, or relative to the FMU's resources folder"),
+        <$V>::parameter("C_paris", "1", 6.9e-12, |m| m.specimen.paris_c, |m, v| m.specimen.paris_c = v)
+            .positive()
+            .describe("Profile 3: Paris coefficient C in m/cycle for dK in MPa sqrt(m) (ferritic-pearlitic steel in air, Barsom)"),
+        <$V>::parameter("m_paris", "1", 3.0, |m| m.specimen.paris_m, |m, v| m.specimen.paris_m = v)
+            .positive()
+            .describe("Profile 3: Paris exponent m"),
+        <$V>::parameter("acceleration", "1", 1.0, |m| m.specimen.acceleration, |m, v| m.specimen.acceleration = v)
+            .positive()
+            .describe("Profile 3: factor on the crack growth rate, to shorten a test"),
+        <$V>::parameter("aW_fail", "1", 0.95, |m| m.specimen.a_over_w_fail, |m, v| m.specimen.a_over_w_fail = v)
+            .range(0.2, 0.975)
+            .describe("Profile 3: a/W at which the specimen has failed (the crack stops there)"),
+        <$V>::parameter("K_sp_fail", "N/m", 0.0, |m| m.specimen.stiffness_fail_n_per_m, |m, v| m.specimen.stiffness_fail_n_per_m = v)
+            .min(0.0)
+            .describe("Failure when K_sp falls to this value (0 = off)"),
         ]
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crack_growth_is_driven_by_the_applied_force_range() {
+        let params = SpecimenParams {
+            profile: PROFILE_CRACK_GROWTH,
+            acceleration: 100.0,
+            ..SpecimenParams::default()
+        };
+        let run = |amplitude: f64| {
+            let mut s = Specimen::new(&params, None, 0.0).unwrap();
+            let h = 1e-3;
+            for n in 0..20_000 {
+                let t = f64::from(n + 1) * h;
+                s.end_step(
+                    t,
+                    h,
+                    5000.0 + amplitude * (2.0 * std::f64::consts::PI * t).sin(),
+                );
+            }
+            s.crack_length_m() - 0.62 * 0.05
+        };
+        let small = run(1500.0);
+        let large = run(3000.0);
+        assert!(small > 0.0);
+        // da/dN ~ dK^m with m = 3: twice the range, about eight times the growth.
+        assert!(
+            (large / small / 8.0 - 1.0).abs() < 0.05,
+            "{}",
+            large / small
+        );
+    }
+
+    #[test]
+    fn failure_is_flagged_at_the_crack_limit() {
+        let params = SpecimenParams {
+            profile: PROFILE_CRACK_GROWTH,
+            acceleration: 1e5,
+            a_over_w_fail: 0.7,
+            ..SpecimenParams::default()
+        };
+        let mut s = Specimen::new(&params, None, 0.0).unwrap();
+        let h = 1e-3;
+        let mut n = 0;
+        while !s.failed() && n < 2_000_000 {
+            n += 1;
+            let t = f64::from(n) * h;
+            s.end_step(
+                t,
+                h,
+                5000.0 + 3000.0 * (2.0 * std::f64::consts::PI * t).sin(),
+            );
+        }
+        assert!(s.failed());
+        assert!((s.crack_length_m() - 0.7 * 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn profile_parameters_are_checked_by_name() {
+        let bad = |p: SpecimenParams, expected: &str| {
+            let e = p.stiffness_profile(None).unwrap_err().to_string();
+            assert!(e.contains(expected), "{e}");
+        };
+        bad(
+            SpecimenParams {
+                profile: 9,
+                ..Default::default()
+            },
+            "K_sp_profile",
+        );
+        bad(
+            SpecimenParams {
+                profile: PROFILE_TABLE,
+                ..Default::default()
+            },
+            "K_sp_table",
+        );
+        bad(
+            SpecimenParams {
+                profile: PROFILE_TABLE,
+                table_path: "/nonexistent.csv".into(),
+                ..Default::default()
+            },
+            "/nonexistent.csv",
+        );
+        bad(
+            SpecimenParams {
+                profile: PROFILE_CRACK_GROWTH,
+                paris_c: 0.0,
+                ..Default::default()
+            },
+            "C_paris",
+        );
+        bad(
+            SpecimenParams {
+                profile: PROFILE_CRACK_GROWTH,
+                paris_m: -1.0,
+                ..Default::default()
+            },
+            "m_paris",
+        );
+        bad(
+            SpecimenParams {
+                profile: PROFILE_CRACK_GROWTH,
+                width_m: 0.0,
+                ..Default::default()
+            },
+            "W_specimen",
+        );
+        bad(
+            SpecimenParams {
+                profile: PROFILE_CRACK_GROWTH,
+                a_over_w_start: 0.1,
+                ..Default::default()
+            },
+            "aW_start",
+        );
+        bad(
+            SpecimenParams {
+                a_over_w_end: 0.5,
+                ..Default::default()
+            },
+            "aW_end",
+        );
+    }
 }

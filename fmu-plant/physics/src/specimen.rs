@@ -93,59 +93,186 @@ pub fn check_a_over_w(name: &str, a_over_w: f64) -> Result<(), ModelError> {
     }
 }
 
-/// K_sp along a crack ratio ramp: a/W rises linearly in cycles from `start` to `end`, the C(T)
-/// compliance curve gives the shape, and an affine map in compliance makes both end stiffness
-/// values exact (SYSTEM.md section 8: the paper's accelerated Fig. 2).
+/// The C(T) compliance curve mapped affinely in compliance so that a/W = `a_over_w_start` gives
+/// exactly `stiffness_start_n_per_m` and `a_over_w_end` gives `stiffness_end_n_per_m`: the shape
+/// comes from the specimen, the end values from the test (SYSTEM.md section 8).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ComplianceRamp {
-    pub specimen: CtSpecimen,
+pub struct ComplianceMap {
     pub a_over_w_start: f64,
     pub a_over_w_end: f64,
-    pub cycles: f64,
     pub stiffness_start_n_per_m: f64,
     pub stiffness_end_n_per_m: f64,
+}
+
+impl ComplianceMap {
+    pub fn stiffness_n_per_m(&self, a_over_w: f64) -> f64 {
+        let c = CtSpecimen::normalized_compliance;
+        let (c0, c1) = (c(self.a_over_w_start), c(self.a_over_w_end));
+        let (lo, hi) = (
+            1.0 / self.stiffness_start_n_per_m,
+            1.0 / self.stiffness_end_n_per_m,
+        );
+        let s = (c(a_over_w) - c0) / (c1 - c0);
+        1.0 / (lo + s * (hi - lo))
+    }
+}
+
+/// K_sp along a crack-ratio ramp: a/W rises linearly in cycles over `cycles` (the paper's
+/// accelerated Fig. 2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ComplianceRamp {
+    pub map: ComplianceMap,
+    pub cycles: f64,
 }
 
 impl ComplianceRamp {
     /// a/W after `cycles` load cycles.
     pub fn a_over_w(&self, cycles: f64) -> f64 {
         let s = (cycles / self.cycles).clamp(0.0, 1.0);
-        self.a_over_w_start + (self.a_over_w_end - self.a_over_w_start) * s
+        self.map.a_over_w_start + (self.map.a_over_w_end - self.map.a_over_w_start) * s
     }
 
     pub fn stiffness_n_per_m(&self, cycles: f64) -> f64 {
-        let c = |w| CtSpecimen::normalized_compliance(w);
-        let (c0, c1) = (c(self.a_over_w_start), c(self.a_over_w_end));
-        let (lo, hi) = (
-            1.0 / self.stiffness_start_n_per_m,
-            1.0 / self.stiffness_end_n_per_m,
-        );
-        let s = (c(self.a_over_w(cycles)) - c0) / (c1 - c0);
-        1.0 / (lo + s * (hi - lo))
+        self.map.stiffness_n_per_m(self.a_over_w(cycles))
     }
 }
 
-/// How K_sp evolves during a run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub enum StiffnessProfile {
-    Constant { stiffness_n_per_m: f64 },
-    Ramp(ComplianceRamp),
+/// A two-column table read from CSV (a header row naming the columns, then numbers), linear
+/// between its points and constant beyond its ends.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Table {
+    pub x_name: String,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
 }
 
-impl StiffnessProfile {
-    pub fn stiffness_n_per_m(&self, cycles: f64) -> f64 {
-        match self {
-            StiffnessProfile::Constant { stiffness_n_per_m } => *stiffness_n_per_m,
-            StiffnessProfile::Ramp(r) => r.stiffness_n_per_m(cycles),
+impl Table {
+    /// Parse CSV text; `source` names the file in errors.
+    pub fn parse(text: &str, source: &str) -> Result<Self, ModelError> {
+        let bad = |reason: String| ModelError::Resource {
+            path: source.to_string(),
+            reason,
+        };
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let (_, header) = lines
+            .next()
+            .ok_or_else(|| bad("the table is empty".into()))?;
+        let names: Vec<&str> = header
+            .split(',')
+            .map(|c| c.trim().trim_matches('"'))
+            .collect();
+        if names.len() != 2 {
+            return Err(bad(format!("the header {header:?} must name two columns")));
+        }
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        for (line, text) in lines {
+            let cells: Vec<&str> = text.split(',').map(str::trim).collect();
+            if cells.len() != 2 {
+                return Err(bad(format!(
+                    "line {line}: expected 2 values, found {}",
+                    cells.len()
+                )));
+            }
+            let number = |c: &str| {
+                c.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| bad(format!("line {line}: {c:?} is not a number")))
+            };
+            let (a, b) = (number(cells[0])?, number(cells[1])?);
+            if let Some(&last) = x.last()
+                && a <= last
+            {
+                return Err(bad(format!(
+                    "line {line}: {} = {a} does not increase (previous {last}); the table must be sorted",
+                    names[0]
+                )));
+            }
+            x.push(a);
+            y.push(b);
+        }
+        if x.is_empty() {
+            return Err(bad("the table has a header but no rows".into()));
+        }
+        Ok(Self {
+            x_name: names[0].to_string(),
+            x,
+            y,
+        })
+    }
+
+    pub fn load(path: &std::path::Path) -> Result<Self, ModelError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Resource {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    pub fn eval(&self, at: f64) -> f64 {
+        let n = self.x.len();
+        if at <= self.x[0] || n == 1 {
+            return self.y[0];
+        }
+        if at >= self.x[n - 1] {
+            return self.y[n - 1];
+        }
+        let i = self.x.partition_point(|&v| v <= at);
+        let (x0, x1, y0, y1) = (self.x[i - 1], self.x[i], self.y[i - 1], self.y[i]);
+        y0 + (y1 - y0) * (at - x0) / (x1 - x0)
+    }
+}
+
+/// Paris-law crack growth, da/dN = C dK^m times an acceleration factor, with dK from the force
+/// range the plant applied in the previous cycle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CrackGrowth {
+    pub specimen: CtSpecimen,
+    /// m per cycle for dK in MPa sqrt(m).
+    pub paris_c: f64,
+    pub paris_m: f64,
+    pub acceleration: f64,
+    /// K_sp from a/W: the mapped compliance curve, or a table of crack length (m) -> K_sp.
+    pub stiffness: CrackStiffness,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum CrackStiffness {
+    Compliance(ComplianceMap),
+    Table(Table),
+}
+
+impl CrackGrowth {
+    /// Crack growth per cycle in m for a force range.
+    pub fn growth_per_cycle_m(&self, force_range_n: f64, a_over_w: f64) -> f64 {
+        let dk = self
+            .specimen
+            .stress_intensity_range_mpa_sqrt_m(force_range_n.max(0.0), a_over_w);
+        self.acceleration * self.paris_c * dk.powf(self.paris_m)
+    }
+
+    pub fn stiffness_n_per_m(&self, a_over_w: f64) -> f64 {
+        match &self.stiffness {
+            CrackStiffness::Compliance(map) => map.stiffness_n_per_m(a_over_w),
+            CrackStiffness::Table(t) => t.eval(a_over_w * self.specimen.width_m),
         }
     }
 
-    /// The crack length in m, where the profile knows one.
-    pub fn crack_length_m(&self, cycles: f64) -> f64 {
-        match self {
-            StiffnessProfile::Constant { .. } => 0.0,
-            StiffnessProfile::Ramp(r) => r.a_over_w(cycles) * r.specimen.width_m,
-        }
+    /// Cycles for the crack to grow from `from` to `to` (a/W) under a constant force range:
+    /// the integral of da / (C dK^m), for calibrating a test's length.
+    pub fn cycles_between(&self, force_range_n: f64, from: f64, to: f64) -> f64 {
+        let n = 10_000;
+        let dw = (to - from) / f64::from(n);
+        (0..n)
+            .map(|i| {
+                let w = from + (f64::from(i) + 0.5) * dw;
+                dw * self.specimen.width_m / self.growth_per_cycle_m(force_range_n, w)
+            })
+            .sum()
     }
 }
 
@@ -197,12 +324,13 @@ mod tests {
     #[test]
     fn ramp_hits_both_end_values_exactly_and_falls_monotonically() {
         let r = ComplianceRamp {
-            specimen: paper_specimen(),
-            a_over_w_start: 0.62,
-            a_over_w_end: 0.87,
+            map: ComplianceMap {
+                a_over_w_start: 0.62,
+                a_over_w_end: 0.87,
+                stiffness_start_n_per_m: 3.5e7,
+                stiffness_end_n_per_m: 3.5e6,
+            },
             cycles: 200.0,
-            stiffness_start_n_per_m: 3.5e7,
-            stiffness_end_n_per_m: 3.5e6,
         };
         assert!((r.stiffness_n_per_m(0.0) / 3.5e7 - 1.0).abs() < 1e-12);
         assert!((r.stiffness_n_per_m(200.0) / 3.5e6 - 1.0).abs() < 1e-12);
@@ -213,6 +341,63 @@ mod tests {
             assert!(k < last);
             last = k;
         }
+    }
+
+    #[test]
+    fn tables_interpolate_and_refuse_bad_files_naming_them() {
+        let t = Table::parse(
+            "cycles,K_sp\n0,3.5e7\n100,2.5e7\n# note\n200,3.5e6\n",
+            "t.csv",
+        )
+        .unwrap();
+        assert_eq!(t.x_name, "cycles");
+        assert_eq!(t.eval(50.0), 3.0e7);
+        assert_eq!(t.eval(-1.0), 3.5e7);
+        assert_eq!(t.eval(1e9), 3.5e6);
+        for (text, expected) in [
+            ("", "empty"),
+            ("cycles,K_sp\n", "no rows"),
+            ("cycles,K_sp\n0,1\n0,2\n", "sorted"),
+            ("cycles,K_sp\n0,abc\n", "not a number"),
+            ("cycles\n0\n", "two columns"),
+            ("cycles,K_sp\n0,1,2\n", "expected 2 values"),
+        ] {
+            let e = Table::parse(text, "t.csv").unwrap_err().to_string();
+            assert!(e.contains("t.csv") && e.contains(expected), "{e}");
+        }
+        let e = Table::load(std::path::Path::new("/nonexistent/t.csv"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("/nonexistent/t.csv"), "{e}");
+    }
+
+    #[test]
+    fn paris_law_growth_follows_c_dk_to_the_m() {
+        let g = CrackGrowth {
+            specimen: paper_specimen(),
+            paris_c: 6.9e-12,
+            paris_m: 3.0,
+            acceleration: 2.0,
+            stiffness: CrackStiffness::Compliance(ComplianceMap {
+                a_over_w_start: 0.62,
+                a_over_w_end: 0.87,
+                stiffness_start_n_per_m: 3.5e7,
+                stiffness_end_n_per_m: 3.5e6,
+            }),
+        };
+        let dk = paper_specimen().stress_intensity_range_mpa_sqrt_m(6000.0, 0.62);
+        assert!((g.growth_per_cycle_m(6000.0, 0.62) - 2.0 * 6.9e-12 * dk.powi(3)).abs() < 1e-18);
+        // Doubling the force range multiplies the rate by 2^m = 8.
+        let r = g.growth_per_cycle_m(12_000.0, 0.7) / g.growth_per_cycle_m(6000.0, 0.7);
+        assert!((r - 8.0).abs() < 1e-9);
+        // The cycle count integral agrees with a direct cycle-by-cycle growth.
+        let expected = g.cycles_between(6000.0, 0.62, 0.63);
+        let (mut w, mut n) = (0.62, 0.0);
+        while w < 0.63 {
+            w += g.growth_per_cycle_m(6000.0, w) / 0.05;
+            n += 1.0;
+        }
+        assert!((n / expected - 1.0).abs() < 0.01, "{n} vs {expected}");
     }
 
     #[test]

@@ -1,0 +1,260 @@
+//! The electromechanical machine with a linear motor and its three-phase drive: a velocity PI
+//! with a reference filter producing the q-axis current reference, the dq current loop as its
+//! first-order equivalent (i_d held at 0, i_q following its reference with time constant
+//! tau_i — the choice keeps the plant linear and the loop's bandwidth a parameter), the phase
+//! currents from inverse Park and Clarke, and the Eq. 7 mechanics.
+//!
+//! ```text
+//! tau v_f' + v_f = K u
+//! i_q_ref = k_p (v_f - z') + k_i int (v_f - z'),   tau_i i_q' + i_q = i_q_ref
+//! (i_a, i_b, i_c) = inverse Clarke(inverse Park(0, i_q, theta_e)),  theta_e = pi z / tau_p
+//! mu = F_L = K_f Park(Clarke(i_a, i_b, i_c)).q
+//! M_sp z'' + B_sp z' + K_sp z = F_L - M_sp g
+//! ```
+//!
+//! The integral term is a position servo of stiffness K_f k_i >> K_sp, so u -> y follows Eq. 9
+//! with the filter's tau. Stepped exactly (matrix exponential over the step).
+
+use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Variable};
+use serde::{Deserialize, Serialize};
+
+use crate::electrical::{clarke, inverse_clarke, inverse_park, park};
+use crate::linalg::CachedZoh;
+use crate::mechanics::{Specimen, SpecimenParams};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinearMotorParams {
+    pub velocity_gain_m_per_s_v: f64,
+    pub reference_filter_s: f64,
+    pub kp_a_s_per_m: f64,
+    pub ki_a_per_m: f64,
+    pub current_loop_s: f64,
+    pub force_constant_n_per_a: f64,
+    pub pole_pitch_m: f64,
+}
+
+impl Default for LinearMotorParams {
+    fn default() -> Self {
+        Self {
+            velocity_gain_m_per_s_v: 1.0 / 5000.0,
+            reference_filter_s: 0.01,
+            kp_a_s_per_m: 2000.0,
+            ki_a_per_m: 1e7,
+            current_loop_s: 5e-5,
+            force_constant_n_per_a: 120.0,
+            pole_pitch_m: 0.03,
+        }
+    }
+}
+
+// State order: [v_f (reference filter), xi (PI integral), i_q, z, z'].
+const IQ: usize = 2;
+const Z: usize = 3;
+const ZD: usize = 4;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct LinearMotorPlant {
+    pub motor: LinearMotorParams,
+    pub specimen: SpecimenParams,
+    /// Input: drive command in V.
+    pub u: f64,
+    state: [f64; 5],
+    specimen_state: Specimen,
+    resource_dir: Option<std::path::PathBuf>,
+    zoh: CachedZoh<5, 2>,
+}
+
+static INFO: ModelInfo = ModelInfo {
+    model_identifier: "plant_linear_motor",
+    model_name: "Electromechanical fatigue testing machine, linear motor",
+    description: "Linear motor with velocity PI and dq current loop, phase currents by inverse Park/Clarke, specimen (Eq. 7); y = K_sp z, mu = F_L from the phase currents",
+    version: env!("CARGO_PKG_VERSION"),
+    default_experiment: DefaultExperiment {
+        start_time_s: 0.0,
+        stop_time_s: 200.0,
+        step_size_s: 1e-3,
+    },
+};
+
+type V = Variable<LinearMotorPlant>;
+
+static VARIABLES: &[V] = &crate::plant_variables!(V;
+    V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Drive command (velocity reference K u)"),
+    V::output("y", "N", |m| m.force_n()).describe("Specimen force measured by the load cell, y = K_sp z"),
+    V::output("mu", "N", |m| m.motor_force_n()).describe("Motor force F_L = K_f i_q, i_q from the phase currents by Clarke and Park"),
+    V::output("z", "m", |m| m.state[Z]).describe("Carriage displacement (linear encoder)"),
+    V::output("z_dot", "m/s", |m| m.state[ZD]).describe("Carriage velocity"),
+    V::output("i_a", "A", |m| m.phase_currents().0).describe("Phase current a"),
+    V::output("i_b", "A", |m| m.phase_currents().1).describe("Phase current b"),
+    V::output("i_c", "A", |m| m.phase_currents().2).describe("Phase current c"),
+    V::output("i_q", "A", |m| m.state[IQ]).describe("q-axis current of the drive"),
+    V::parameter("K", "m/(s.V)", 1.0 / 5000.0, |m| m.motor.velocity_gain_m_per_s_v, |m, v| m.motor.velocity_gain_m_per_s_v = v)
+        .positive()
+        .describe("Velocity gain of the drive (Eq. 9)"),
+    V::parameter("tau_ref", "s", 0.01, |m| m.motor.reference_filter_s, |m, v| m.motor.reference_filter_s = v)
+        .positive()
+        .describe("Time constant of the drive's velocity reference filter; the tau of Eq. 9"),
+    V::parameter("kp_speed", "A.s/m", 2000.0, |m| m.motor.kp_a_s_per_m, |m, v| m.motor.kp_a_s_per_m = v)
+        .min(0.0)
+        .describe("Proportional gain of the velocity PI (q-axis current per velocity error)"),
+    V::parameter("ki_speed", "A/m", 1e7, |m| m.motor.ki_a_per_m, |m, v| m.motor.ki_a_per_m = v)
+        .positive()
+        .describe("Integral gain of the velocity PI (the drive's position stiffness is K_f ki_speed)"),
+    V::parameter("tau_i", "s", 5e-5, |m| m.motor.current_loop_s, |m, v| m.motor.current_loop_s = v)
+        .positive()
+        .describe("Time constant of the closed dq current loop (first-order equivalent)"),
+    V::parameter("K_f", "N/A", 120.0, |m| m.motor.force_constant_n_per_a, |m, v| m.motor.force_constant_n_per_a = v)
+        .positive()
+        .describe("Force constant F_L = K_f i_q"),
+    V::parameter("tau_p", "m", 0.03, |m| m.motor.pole_pitch_m, |m, v| m.motor.pole_pitch_m = v)
+        .positive()
+        .describe("Pole pitch: the electrical angle is pi z / tau_p"),
+);
+
+impl LinearMotorPlant {
+    pub fn force_n(&self) -> f64 {
+        self.specimen_state.stiffness_n_per_m() * self.state[Z]
+    }
+
+    pub fn specimen_state(&self) -> &Specimen {
+        &self.specimen_state
+    }
+
+    fn electrical_angle(&self) -> f64 {
+        std::f64::consts::PI * self.state[Z] / self.motor.pole_pitch_m
+    }
+
+    /// Phase currents of the drive (i_d = 0).
+    pub fn phase_currents(&self) -> (f64, f64, f64) {
+        let (alpha, beta) = inverse_park(0.0, self.state[IQ], self.electrical_angle());
+        inverse_clarke(alpha, beta)
+    }
+
+    /// F_L as a drive measures it: Clarke and Park of the phase currents.
+    pub fn motor_force_n(&self) -> f64 {
+        let (a, b, c) = self.phase_currents();
+        let (alpha, beta) = clarke(a, b, c);
+        let (_d, q) = park(alpha, beta, self.electrical_angle());
+        self.motor.force_constant_n_per_a * q
+    }
+
+    fn system(&self, k_sp: f64) -> ([[f64; 5]; 5], [[f64; 2]; 5]) {
+        let m = &self.motor;
+        let s = &self.specimen;
+        let (tau, ti, mass) = (m.reference_filter_s, m.current_loop_s, s.moving_mass_kg);
+        let a = [
+            [-1.0 / tau, 0.0, 0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0, 0.0, -1.0],
+            [
+                m.kp_a_s_per_m / ti,
+                m.ki_a_per_m / ti,
+                -1.0 / ti,
+                0.0,
+                -m.kp_a_s_per_m / ti,
+            ],
+            [0.0, 0.0, 0.0, 0.0, 1.0],
+            [
+                0.0,
+                0.0,
+                m.force_constant_n_per_a / mass,
+                -k_sp / mass,
+                -s.damping_n_s_per_m / mass,
+            ],
+        ];
+        let b = [
+            [m.velocity_gain_m_per_s_v / tau, 0.0],
+            [0.0, 0.0],
+            [0.0, 0.0],
+            [0.0, 0.0],
+            [0.0, -s.gravity_m_per_s2],
+        ];
+        (a, b)
+    }
+}
+
+impl Model for LinearMotorPlant {
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
+
+    fn variables() -> &'static [Variable<Self>] {
+        VARIABLES
+    }
+
+    fn new(env: &ModelEnv) -> Self {
+        let specimen = SpecimenParams::default();
+        let specimen_state = Specimen::new(&specimen, None, 0.0)
+            .unwrap_or_else(|_| Specimen::constant(specimen.stiffness_constant_n_per_m));
+        let mut plant = Self {
+            motor: LinearMotorParams::default(),
+            specimen,
+            u: 0.0,
+            state: [0.0; 5],
+            specimen_state,
+            resource_dir: env.resource_dir.clone(),
+            zoh: CachedZoh::default(),
+        };
+        let _ = plant.initialize(0.0);
+        plant
+    }
+
+    fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
+        self.specimen_state =
+            Specimen::new(&self.specimen, self.resource_dir.as_deref(), start_time_s)?;
+        let k_sp = self.specimen_state.stiffness_n_per_m();
+        let current = (self.specimen.preload_n + self.specimen.weight_n())
+            / self.motor.force_constant_n_per_a;
+        self.state = [
+            0.0,
+            current / self.motor.ki_a_per_m,
+            current,
+            self.specimen.preload_n / k_sp,
+            0.0,
+        ];
+        self.zoh.invalidate();
+        Ok(())
+    }
+
+    fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
+        let k_mid = self.specimen_state.stiffness_for_step(time_s, step_s);
+        let system = self.system(k_mid);
+        self.state = self
+            .zoh
+            .step::<7>(k_mid, step_s, || system, &self.state, &[self.u, 1.0])
+            .ok_or_else(|| ModelError::Numerical {
+                time_s,
+                reason: "the step's matrix exponential failed".into(),
+            })?;
+        let force = k_mid * self.state[Z];
+        self.specimen_state.end_step(time_s + step_s, step_s, force);
+        if self.state.iter().any(|x| !x.is_finite()) {
+            return Err(ModelError::Numerical {
+                time_s: time_s + step_s,
+                reason: "the plant state is no longer finite".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mechanics::PROFILE_CONSTANT;
+
+    #[test]
+    fn starts_at_rest_and_measures_its_force_through_the_transforms() {
+        let mut p = LinearMotorPlant::new(&ModelEnv::default());
+        p.specimen.profile = PROFILE_CONSTANT;
+        p.initialize(0.0).unwrap();
+        for n in 0..1000 {
+            p.do_step(f64::from(n) * 1e-3, 1e-3).unwrap();
+        }
+        assert!((p.force_n() - 5000.0).abs() < 1e-3, "{}", p.force_n());
+        // F_L from the phase currents equals K_f i_q and carries the preload plus weight.
+        assert!((p.motor_force_n() - 120.0 * p.state[IQ]).abs() < 1e-9);
+        assert!((p.motor_force_n() - 5147.15).abs() < 1e-3);
+        let (a, b, c) = p.phase_currents();
+        assert!((a + b + c).abs() < 1e-9);
+    }
+}

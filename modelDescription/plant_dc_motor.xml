@@ -1,0 +1,250 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, rotary DC motor" guid="{15a86e02-2650-8867-ec11-7ebd021753e2}" description="Velocity-PI DC drive, armature circuit, gearbox and screw 1:N with optional backlash, specimen (Eq. 2-5); y = K_sp z, mu = tau_m = k_i i_a" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="plant_dc_motor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="V">
+      <BaseUnit kg="1" m="2" s="-3" A="-1"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="A">
+      <BaseUnit A="1"/>
+    </Unit>
+    <Unit name="m/(s.V)">
+      <BaseUnit kg="-1" m="-1" s="2" A="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="V.s/rad">
+      <BaseUnit kg="1" m="2" s="-2" A="-1" rad="-1"/>
+    </Unit>
+    <Unit name="V/rad">
+      <BaseUnit kg="1" m="2" s="-3" A="-1" rad="-1"/>
+    </Unit>
+    <Unit name="Ohm">
+      <BaseUnit kg="1" m="2" s="-3" A="-2"/>
+    </Unit>
+    <Unit name="H">
+      <BaseUnit kg="1" m="2" s="-2" A="-2"/>
+    </Unit>
+    <Unit name="N.m/A">
+      <BaseUnit kg="1" m="2" s="-2" A="-1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
+    </Unit>
+    <Unit name="1/m">
+      <BaseUnit m="-1"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Events: initialization, resets, estimator covariance resets"/>
+    <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
+    <Category name="logStatusError" description="Calls that returned fmi2Error, with the reason"/>
+    <Category name="logStatusFatal" description="Calls that returned fmi2Fatal, with the reason"/>
+    <Category name="logCalls" description="Every FMI call"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="200" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="0" description="Drive command (speed reference K_w u)" causality="input" variability="continuous">
+      <Real unit="V" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" description="Specimen force measured by the load cell, y = K_sp z" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="mu" valueReference="2" description="Motor torque tau_m = k_i i_a from the measured armature current" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="z" valueReference="3" description="Actuator (load-side) displacement" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="motor_speed" valueReference="4" description="Motor speed" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="armature_current" valueReference="5" description="Armature current i_a" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <ScalarVariable name="armature_voltage" valueReference="6" description="Armature voltage commanded by the velocity PI" causality="output" variability="continuous" initial="calculated">
+      <Real unit="V"/>
+    </ScalarVariable>
+    <ScalarVariable name="K" valueReference="7" description="Velocity gain K = K_w / N of the drive (Eq. 9)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/(s.V)" min="0" start="0.0002"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau_ref" valueReference="8" description="Time constant of the drive's speed reference filter; the tau of Eq. 9" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="kp_speed" valueReference="9" description="Proportional gain of the velocity PI" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V.s/rad" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="ki_speed" valueReference="10" description="Integral gain of the velocity PI (sets the drive's position stiffness N^2 k_i ki_speed / R)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V/rad" min="0" start="4000"/>
+    </ScalarVariable>
+    <ScalarVariable name="R" valueReference="11" description="Armature resistance" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Ohm" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="L" valueReference="12" description="Armature inductance" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="H" min="0" start="0.0001"/>
+    </ScalarVariable>
+    <ScalarVariable name="k_i" valueReference="13" description="Torque constant" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/A" min="0" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="k_e" valueReference="14" description="Back-EMF constant" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V.s/rad" min="0" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="J_m" valueReference="15" description="Rotor inertia (with the gearbox's input side)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0" start="0.0001"/>
+    </ScalarVariable>
+    <ScalarVariable name="B_m" valueReference="16" description="Viscous friction of the rotor" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m.s/rad" min="0" start="0.001"/>
+    </ScalarVariable>
+    <ScalarVariable name="N_gear" valueReference="17" description="Transmission ratio N = theta / z in rad/m (10:1 gearbox on a 5 mm lead screw)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/m" min="0" start="12566.370614359173"/>
+    </ScalarVariable>
+    <ScalarVariable name="backlash" valueReference="18" description="Total backlash of gearbox and screw, referred to the load side (0 = rigid)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="k_mesh" valueReference="19" description="With backlash: contact stiffness of the engaged transmission, load side" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="1000000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="c_mesh" valueReference="20" description="With backlash: contact damping of the engaged transmission" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" min="0" start="20000"/>
+    </ScalarVariable>
+    <ScalarVariable name="max_substep" valueReference="21" description="Largest RK4 substep with backlash (the rigid plant is stepped exactly)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" start="0.00002"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp" valueReference="22" description="True specimen stiffness, for evaluation only (the controller never reads it)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N/m"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack_length" valueReference="23" description="Crack length a (0 for the constant and cycle-table profiles)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="specimen_failed" valueReference="24" description="The specimen has failed: a/W reached aW_fail, or K_sp fell to K_sp_fail" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="M_sp" valueReference="25" description="Moving mass of the load train (piston or carriage, grips, specimen half)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="15"/>
+    </ScalarVariable>
+    <ScalarVariable name="B_sp" valueReference="26" description="Viscous damping of the moving parts" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" min="0" start="2000"/>
+    </ScalarVariable>
+    <ScalarVariable name="g" valueReference="27" description="Gravitational acceleration acting on the moving mass" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" min="0" start="9.81"/>
+    </ScalarVariable>
+    <ScalarVariable name="y_start" valueReference="28" description="Specimen force at the start (preload; the plant starts at rest in equilibrium)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" start="5000"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_profile" valueReference="29" description="Specimen stiffness over the run: 0 = constant K_sp_const, 1 = a/W ramp on the C(T) compliance curve, 2 = table of cycles -&gt; K_sp, 3 = Paris-law crack growth" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="3" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_const" valueReference="30" description="Specimen stiffness of profile 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="35000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_start" valueReference="31" description="Profiles 1, 3: stiffness at aW_start (the compliance curve is mapped affinely onto K_sp_start, K_sp_end)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="35000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_end" valueReference="32" description="Profiles 1, 3: stiffness at aW_end" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="3500000"/>
+    </ScalarVariable>
+    <ScalarVariable name="aW_start" valueReference="33" description="Profiles 1, 3: crack length over specimen width at the start" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2" max="0.975" start="0.62"/>
+    </ScalarVariable>
+    <ScalarVariable name="aW_end" valueReference="34" description="Profiles 1, 3: a/W where the stiffness is K_sp_end (profile 1: the end of the ramp)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2" max="0.975" start="0.87"/>
+    </ScalarVariable>
+    <ScalarVariable name="profile_cycles" valueReference="35" description="Profile 1: load cycles over which a/W rises linearly from aW_start to aW_end" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="200"/>
+    </ScalarVariable>
+    <ScalarVariable name="f_cycle" valueReference="36" description="Loading frequency used to count cycles (cycles = f_cycle t)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Hz" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="E" valueReference="37" description="Young's modulus of the specimen material" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" min="0" start="205000000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="nu" valueReference="38" description="Poisson's ratio for E' = E/(1-nu^2); 0 = plane stress, E' = E" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="0.499" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="B_specimen" valueReference="39" description="C(T) specimen thickness B" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.0125"/>
+    </ScalarVariable>
+    <ScalarVariable name="W_specimen" valueReference="40" description="C(T) specimen width W" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_table" valueReference="41" description="CSV table (header, two columns): 'cycles,K_sp' for profile 2, 'crack_length,K_sp' for profile 3 (empty: C(T) compliance); absolute, or relative to the FMU's resources folder" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
+    </ScalarVariable>
+    <ScalarVariable name="C_paris" valueReference="42" description="Profile 3: Paris coefficient C in m/cycle for dK in MPa sqrt(m) (ferritic-pearlitic steel in air, Barsom)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="0.0000000000069"/>
+    </ScalarVariable>
+    <ScalarVariable name="m_paris" valueReference="43" description="Profile 3: Paris exponent m" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="acceleration" valueReference="44" description="Profile 3: factor on the crack growth rate, to shorten a test" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="aW_fail" valueReference="45" description="Profile 3: a/W at which the specimen has failed (the crack stops there)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2" max="0.975" start="0.95"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_fail" valueReference="46" description="Failure when K_sp falls to this value (0 = off)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="0"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2" dependencies=""/>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="23" dependencies=""/>
+      <Unknown index="24" dependencies=""/>
+      <Unknown index="25" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="2"/>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,218 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, linear motor" guid="{557b36ec-a04b-17d0-afb0-54c0735a3f9b}" description="Linear motor with velocity PI and dq current loop, phase currents by inverse Park/Clarke, specimen (Eq. 7); y = K_sp z, mu = F_L from the phase currents" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="plant_linear_motor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="V">
+      <BaseUnit kg="1" m="2" s="-3" A="-1"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="A">
+      <BaseUnit A="1"/>
+    </Unit>
+    <Unit name="m/(s.V)">
+      <BaseUnit kg="-1" m="-1" s="2" A="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="A.s/m">
+      <BaseUnit m="-1" s="1" A="1"/>
+    </Unit>
+    <Unit name="A/m">
+      <BaseUnit m="-1" A="1"/>
+    </Unit>
+    <Unit name="N/A">
+      <BaseUnit kg="1" m="1" s="-2" A="-1"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Events: initialization, resets, estimator covariance resets"/>
+    <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
+    <Category name="logStatusError" description="Calls that returned fmi2Error, with the reason"/>
+    <Category name="logStatusFatal" description="Calls that returned fmi2Fatal, with the reason"/>
+    <Category name="logCalls" description="Every FMI call"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="200" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="0" description="Drive command (velocity reference K u)" causality="input" variability="continuous">
+      <Real unit="V" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" description="Specimen force measured by the load cell, y = K_sp z" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="mu" valueReference="2" description="Motor force F_L = K_f i_q, i_q from the phase currents by Clarke and Park" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="z" valueReference="3" description="Carriage displacement (linear encoder)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="z_dot" valueReference="4" description="Carriage velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="i_a" valueReference="5" description="Phase current a" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <ScalarVariable name="i_b" valueReference="6" description="Phase current b" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <ScalarVariable name="i_c" valueReference="7" description="Phase current c" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <ScalarVariable name="i_q" valueReference="8" description="q-axis current of the drive" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <ScalarVariable name="K" valueReference="9" description="Velocity gain of the drive (Eq. 9)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/(s.V)" min="0" start="0.0002"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau_ref" valueReference="10" description="Time constant of the drive's velocity reference filter; the tau of Eq. 9" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="kp_speed" valueReference="11" description="Proportional gain of the velocity PI (q-axis current per velocity error)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="A.s/m" min="0" start="2000"/>
+    </ScalarVariable>
+    <ScalarVariable name="ki_speed" valueReference="12" description="Integral gain of the velocity PI (the drive's position stiffness is K_f ki_speed)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="A/m" min="0" start="10000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau_i" valueReference="13" description="Time constant of the closed dq current loop (first-order equivalent)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" start="0.00005"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_f" valueReference="14" description="Force constant F_L = K_f i_q" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/A" min="0" start="120"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau_p" valueReference="15" description="Pole pitch: the electrical angle is pi z / tau_p" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.03"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp" valueReference="16" description="True specimen stiffness, for evaluation only (the controller never reads it)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N/m"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack_length" valueReference="17" description="Crack length a (0 for the constant and cycle-table profiles)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="specimen_failed" valueReference="18" description="The specimen has failed: a/W reached aW_fail, or K_sp fell to K_sp_fail" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="M_sp" valueReference="19" description="Moving mass of the load train (piston or carriage, grips, specimen half)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="15"/>
+    </ScalarVariable>
+    <ScalarVariable name="B_sp" valueReference="20" description="Viscous damping of the moving parts" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" min="0" start="2000"/>
+    </ScalarVariable>
+    <ScalarVariable name="g" valueReference="21" description="Gravitational acceleration acting on the moving mass" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" min="0" start="9.81"/>
+    </ScalarVariable>
+    <ScalarVariable name="y_start" valueReference="22" description="Specimen force at the start (preload; the plant starts at rest in equilibrium)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" start="5000"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_profile" valueReference="23" description="Specimen stiffness over the run: 0 = constant K_sp_const, 1 = a/W ramp on the C(T) compliance curve, 2 = table of cycles -&gt; K_sp, 3 = Paris-law crack growth" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="3" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_const" valueReference="24" description="Specimen stiffness of profile 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="35000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_start" valueReference="25" description="Profiles 1, 3: stiffness at aW_start (the compliance curve is mapped affinely onto K_sp_start, K_sp_end)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="35000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_end" valueReference="26" description="Profiles 1, 3: stiffness at aW_end" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="3500000"/>
+    </ScalarVariable>
+    <ScalarVariable name="aW_start" valueReference="27" description="Profiles 1, 3: crack length over specimen width at the start" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2" max="0.975" start="0.62"/>
+    </ScalarVariable>
+    <ScalarVariable name="aW_end" valueReference="28" description="Profiles 1, 3: a/W where the stiffness is K_sp_end (profile 1: the end of the ramp)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2" max="0.975" start="0.87"/>
+    </ScalarVariable>
+    <ScalarVariable name="profile_cycles" valueReference="29" description="Profile 1: load cycles over which a/W rises linearly from aW_start to aW_end" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="200"/>
+    </ScalarVariable>
+    <ScalarVariable name="f_cycle" valueReference="30" description="Loading frequency used to count cycles (cycles = f_cycle t)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Hz" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="E" valueReference="31" description="Young's modulus of the specimen material" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" min="0" start="205000000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="nu" valueReference="32" description="Poisson's ratio for E' = E/(1-nu^2); 0 = plane stress, E' = E" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="0.499" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="B_specimen" valueReference="33" description="C(T) specimen thickness B" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.0125"/>
+    </ScalarVariable>
+    <ScalarVariable name="W_specimen" valueReference="34" description="C(T) specimen width W" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_table" valueReference="35" description="CSV table (header, two columns): 'cycles,K_sp' for profile 2, 'crack_length,K_sp' for profile 3 (empty: C(T) compliance); absolute, or relative to the FMU's resources folder" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
+    </ScalarVariable>
+    <ScalarVariable name="C_paris" valueReference="36" description="Profile 3: Paris coefficient C in m/cycle for dK in MPa sqrt(m) (ferritic-pearlitic steel in air, Barsom)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="0.0000000000069"/>
+    </ScalarVariable>
+    <ScalarVariable name="m_paris" valueReference="37" description="Profile 3: Paris exponent m" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="acceleration" valueReference="38" description="Profile 3: factor on the crack growth rate, to shorten a test" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="aW_fail" valueReference="39" description="Profile 3: a/W at which the specimen has failed (the crack stops there)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2" max="0.975" start="0.95"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_fail" valueReference="40" description="Failure when K_sp falls to this value (0 = off)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="0"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2" dependencies=""/>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="17" dependencies=""/>
+      <Unknown index="18" dependencies=""/>
+      <Unknown index="19" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="2"/>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
