@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, rotary DC motor" guid="{15a86e02-2650-8867-ec11-7ebd021753e2}" description="Velocity-PI DC drive, armature circuit, gearbox and screw 1:N with optional backlash, specimen (Eq. 2-5); y = K_sp z, mu = tau_m = k_i i_a" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, rotary DC motor" guid="{df0623fd-6d4a-8f12-1b35-b752b7a0cf15}" description="Velocity-PI DC drive, armature circuit, gearbox and screw 1:N with optional backlash, specimen (Eq. 2-5); y = K_sp z, mu = tau_m = k_i i_a" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_dc_motor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -221,6 +221,15 @@
     </ScalarVariable>
     <ScalarVariable name="K_sp_fail" valueReference="46" description="Failure when K_sp falls to this value (0 = off)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_y" valueReference="47" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_mu" valueReference="48" description="Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_seed" valueReference="49" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{9e3a3561-3654-b5b8-e3da-dbd4dd9d8a0a}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{6e3501b8-6fe3-d7ae-7aff-8be31feaac3b}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_hydraulic" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -182,6 +182,15 @@
     </ScalarVariable>
     <ScalarVariable name="K_sp_fail" valueReference="40" description="Failure when K_sp falls to this value (0 = off)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_y" valueReference="41" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_mu" valueReference="42" description="Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_seed" valueReference="43" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

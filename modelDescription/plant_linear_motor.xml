@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, linear motor" guid="{557b36ec-a04b-17d0-afb0-54c0735a3f9b}" description="Linear motor with velocity PI and dq current loop, phase currents by inverse Park/Clarke, specimen (Eq. 7); y = K_sp z, mu = F_L from the phase currents" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, linear motor" guid="{32721b1a-36f7-a504-a9d3-33adcb5bf268}" description="Linear motor with velocity PI and dq current loop, phase currents by inverse Park/Clarke, specimen (Eq. 7); y = K_sp z, mu = F_L from the phase currents" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_linear_motor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -185,6 +185,15 @@
     </ScalarVariable>
     <ScalarVariable name="K_sp_fail" valueReference="40" description="Failure when K_sp falls to this value (0 = off)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_y" valueReference="41" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_mu" valueReference="42" description="Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_seed" valueReference="43" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

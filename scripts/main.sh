@@ -1,10 +1,15 @@
 #!/usr/bin/env bash
 # The main job on a fresh clone: install what is missing, build and package the FMUs, run the
-# paper's Fig. 3 scenario with and without the estimator, print both verdicts and the files.
+# paper's Fig. 3 scenario with and without the estimator on each machine (the servo-hydraulic
+# one is the paper's), print the verdicts and where the files are.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cargo run --release -q -p harness -- package
-cargo run --release -q -p harness -- paper --out out/paper-hydraulic "$@"
+for plant in hydraulic dc-motor linear-motor; do
+  echo
+  echo "== $plant machine"
+  cargo run --release -q -p harness -- paper --plant "$plant" --out "out/paper-$plant" "$@"
+done
 echo
-echo "files: out/paper-hydraulic/{with-estimator,without-estimator}/{results.csv,cycles.csv,summary.json,figure.png}"
+echo "files: out/paper-{hydraulic,dc-motor,linear-motor}/{with-estimator,without-estimator}/{results.csv,cycles.csv,summary.json,figure.png}"

@@ -271,3 +271,50 @@ fn a_table_profile_from_the_fmu_resources_reproduces_the_compliance_ramp() {
     assert!((table.final_k_sp / ramp.final_k_sp - 1.0).abs() < 1e-6);
     assert!((table.max_range_error_pct - ramp.max_range_error_pct).abs() < 0.01);
 }
+
+#[test]
+fn sensor_noise_shows_how_each_estimator_is_conditioned() {
+    // SYSTEM.md 4.4: on the hydraulic machine v - y is about 1 N against 5 kN, so 5 N of noise
+    // on y and mu swamps the paper's regressor; the command-to-force model does not use mu and
+    // holds; the geared DC motor's large reflected inertia keeps the paper's model well posed.
+    let out = tempfile::tempdir().unwrap();
+    let noisy = |plant: PlantKind, model: i64, mu_noise: f64| {
+        let mut s = paper();
+        s.plant = plant;
+        s.plant_parameters
+            .insert("noise_y".into(), Value::Float(5.0));
+        s.plant_parameters
+            .insert("noise_mu".into(), Value::Float(mu_noise));
+        s.controller
+            .insert("estimator_model".into(), Value::Integer(model));
+        run(
+            &s,
+            &options(out.path(), &format!("{}-{model}", plant.name())),
+        )
+        .unwrap()
+        .summary
+    };
+    let paper_model = noisy(PlantKind::Hydraulic, 1, 5.0);
+    let command_model = noisy(PlantKind::Hydraulic, 2, 5.0);
+    // 5 N on the DC motor's force side is 5 / N_gear on its torque.
+    let geared = noisy(
+        PlantKind::DcMotor,
+        1,
+        5.0 / (2.0 * std::f64::consts::PI / 5e-3 * 10.0),
+    );
+    assert!(
+        !paper_model.iso12108_pass,
+        "{}",
+        paper_model.max_range_error_pct
+    );
+    assert!(
+        command_model.iso12108_pass && command_model.max_range_error_pct < 0.5,
+        "{}",
+        command_model.max_range_error_pct
+    );
+    assert!(
+        geared.iso12108_pass && geared.max_range_error_pct < 0.5,
+        "{}",
+        geared.max_range_error_pct
+    );
+}

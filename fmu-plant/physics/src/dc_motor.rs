@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::linalg::{CachedZoh, rk4};
 use crate::mechanics::{Specimen, SpecimenParams};
+use crate::sensors::{SensorParams, Sensors};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DcMotorParams {
@@ -92,6 +93,8 @@ pub struct DcMotorPlant {
     pub u: f64,
     state: [f64; 7],
     specimen_state: Specimen,
+    pub sensor_params: SensorParams,
+    sensors: Sensors,
     resource_dir: Option<std::path::PathBuf>,
     zoh: CachedZoh<5, 2>,
 }
@@ -112,8 +115,8 @@ type V = Variable<DcMotorPlant>;
 
 static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Drive command (speed reference K_w u)"),
-    V::output("y", "N", |m| m.force_n()).describe("Specimen force measured by the load cell, y = K_sp z"),
-    V::output("mu", "N.m", |m| m.torque_n_m()).describe("Motor torque tau_m = k_i i_a from the measured armature current"),
+    V::output("y", "N", |m| m.force_n() + m.sensors.force_n).describe("Specimen force measured by the load cell, y = K_sp z"),
+    V::output("mu", "N.m", |m| m.torque_n_m() + m.sensors.actuator).describe("Motor torque tau_m = k_i i_a from the measured armature current"),
     V::output("z", "m", |m| m.state[Z]).describe("Actuator (load-side) displacement"),
     V::output("motor_speed", "rad/s", |m| m.state[W]).describe("Motor speed"),
     V::output("armature_current", "A", |m| m.state[I]).describe("Armature current i_a"),
@@ -275,6 +278,8 @@ impl Model for DcMotorPlant {
             u: 0.0,
             state: [0.0; 7],
             specimen_state,
+            sensor_params: SensorParams::default(),
+            sensors: Sensors::new(&SensorParams::default()),
             resource_dir: env.resource_dir.clone(),
             zoh: CachedZoh::default(),
         };
@@ -308,6 +313,7 @@ impl Model for DcMotorPlant {
             0.0,
         ];
         self.zoh.invalidate();
+        self.sensors = Sensors::new(&self.sensor_params);
         Ok(())
     }
 
@@ -351,6 +357,7 @@ impl Model for DcMotorPlant {
         }
         let force = k_mid * self.state[Z];
         self.specimen_state.end_step(time_s + step_s, step_s, force);
+        self.sensors.sample(&self.sensor_params);
         if self.state.iter().any(|x| !x.is_finite()) {
             return Err(ModelError::Numerical {
                 time_s: time_s + step_s,

@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::linalg::{CachedZoh, rk4};
 use crate::mechanics::{Specimen, SpecimenParams};
+use crate::sensors::{SensorParams, Sensors};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HydraulicParams {
@@ -80,6 +81,8 @@ pub struct HydraulicPlant {
     pub u: f64,
     state: [f64; 4],
     specimen_state: Specimen,
+    pub sensor_params: SensorParams,
+    sensors: Sensors,
     resource_dir: Option<std::path::PathBuf>,
     /// The exact step of the linear law, for the current K_sp and h.
     zoh: CachedZoh<4, 2>,
@@ -101,8 +104,8 @@ type V = Variable<HydraulicPlant>;
 
 static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Servo-valve command"),
-    V::output("y", "N", |m| m.force_n()).describe("Specimen force measured by the load cell, y = K_sp z"),
-    V::output("mu", "N", |m| m.state[FH]).describe("Hydraulic force F_H = A P_L from the chamber pressures"),
+    V::output("y", "N", |m| m.force_n() + m.sensors.force_n).describe("Specimen force measured by the load cell, y = K_sp z"),
+    V::output("mu", "N", |m| m.state[FH] + m.sensors.actuator).describe("Hydraulic force F_H = A P_L from the chamber pressures"),
     V::output("z", "m", |m| m.state[Z]).describe("Actuator displacement (LVDT)"),
     V::output("P_L", "Pa", |m| m.state[FH] / m.hydraulic.piston_area_m2).describe("Load pressure P_a - P_b"),
     V::output("x_v", "V", |m| m.state[XV]).describe("Servo-valve spool position in command units"),
@@ -223,6 +226,8 @@ impl Model for HydraulicPlant {
             u: 0.0,
             state: [0.0; 4],
             specimen_state,
+            sensor_params: SensorParams::default(),
+            sensors: Sensors::new(&SensorParams::default()),
             resource_dir: env.resource_dir.clone(),
             zoh: CachedZoh::default(),
         };
@@ -257,6 +262,7 @@ impl Model for HydraulicPlant {
         let spool0 = h.leakage_m3_per_s_pa * p_l0 / (h.flow_gain() * flow_factor);
         self.state = [spool0, force0, self.specimen.preload_n / k_sp, 0.0];
         self.zoh.invalidate();
+        self.sensors = Sensors::new(&self.sensor_params);
         Ok(())
     }
 
@@ -282,6 +288,7 @@ impl Model for HydraulicPlant {
         let end = time_s + step_s;
         let force = k_mid * self.state[Z];
         self.specimen_state.end_step(end, step_s, force);
+        self.sensors.sample(&self.sensor_params);
         if self.state.iter().any(|x| !x.is_finite()) {
             return Err(Self::numerical(end, "the plant state is no longer finite"));
         }

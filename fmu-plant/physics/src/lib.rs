@@ -8,6 +8,7 @@ pub mod hydraulic;
 pub mod linalg;
 pub mod linear_motor;
 pub mod mechanics;
+pub mod sensors;
 pub mod specimen;
 
 pub use dc_motor::DcMotorPlant;

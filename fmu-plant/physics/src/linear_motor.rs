@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::electrical::{clarke, inverse_clarke, inverse_park, park};
 use crate::linalg::CachedZoh;
 use crate::mechanics::{Specimen, SpecimenParams};
+use crate::sensors::{SensorParams, Sensors};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LinearMotorParams {
@@ -60,6 +61,8 @@ pub struct LinearMotorPlant {
     pub u: f64,
     state: [f64; 5],
     specimen_state: Specimen,
+    pub sensor_params: SensorParams,
+    sensors: Sensors,
     resource_dir: Option<std::path::PathBuf>,
     zoh: CachedZoh<5, 2>,
 }
@@ -80,8 +83,8 @@ type V = Variable<LinearMotorPlant>;
 
 static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Drive command (velocity reference K u)"),
-    V::output("y", "N", |m| m.force_n()).describe("Specimen force measured by the load cell, y = K_sp z"),
-    V::output("mu", "N", |m| m.motor_force_n()).describe("Motor force F_L = K_f i_q, i_q from the phase currents by Clarke and Park"),
+    V::output("y", "N", |m| m.force_n() + m.sensors.force_n).describe("Specimen force measured by the load cell, y = K_sp z"),
+    V::output("mu", "N", |m| m.motor_force_n() + m.sensors.actuator).describe("Motor force F_L = K_f i_q, i_q from the phase currents by Clarke and Park"),
     V::output("z", "m", |m| m.state[Z]).describe("Carriage displacement (linear encoder)"),
     V::output("z_dot", "m/s", |m| m.state[ZD]).describe("Carriage velocity"),
     V::output("i_a", "A", |m| m.phase_currents().0).describe("Phase current a"),
@@ -191,6 +194,8 @@ impl Model for LinearMotorPlant {
             u: 0.0,
             state: [0.0; 5],
             specimen_state,
+            sensor_params: SensorParams::default(),
+            sensors: Sensors::new(&SensorParams::default()),
             resource_dir: env.resource_dir.clone(),
             zoh: CachedZoh::default(),
         };
@@ -212,6 +217,7 @@ impl Model for LinearMotorPlant {
             0.0,
         ];
         self.zoh.invalidate();
+        self.sensors = Sensors::new(&self.sensor_params);
         Ok(())
     }
 
@@ -227,6 +233,7 @@ impl Model for LinearMotorPlant {
             })?;
         let force = k_mid * self.state[Z];
         self.specimen_state.end_step(time_s + step_s, step_s, force);
+        self.sensors.sample(&self.sensor_params);
         if self.state.iter().any(|x| !x.is_finite()) {
             return Err(ModelError::Numerical {
                 time_s: time_s + step_s,

@@ -385,8 +385,9 @@ impl Specimen {
     }
 }
 
-/// A plant's variable table: its own rows followed by the rows of [`SpecimenParams`] and the
-/// specimen outputs, for a plant type with a field `specimen: SpecimenParams` and a method
+/// A plant's variable table: its own rows followed by the rows of [`SpecimenParams`], the
+/// specimen outputs and the sensor noise, for a plant type with fields
+/// `specimen: SpecimenParams` and `sensor_params: SensorParams` and a method
 /// `specimen_state() -> &Specimen`, as an array expression.
 #[macro_export]
 macro_rules! plant_variables {
@@ -463,6 +464,14 @@ macro_rules! plant_variables {
         <$V>::parameter("K_sp_fail", "N/m", 0.0, |m| m.specimen.stiffness_fail_n_per_m, |m, v| m.specimen.stiffness_fail_n_per_m = v)
             .min(0.0)
             .describe("Failure when K_sp falls to this value (0 = off)"),
+        <$V>::parameter("noise_y", "N", 0.0, |m| m.sensor_params.force_noise, |m, v| m.sensor_params.force_noise = v)
+            .min(0.0)
+            .describe("Standard deviation of white load-cell noise on y, one sample per communication step"),
+        <$V>::parameter("noise_mu", "", 0.0, |m| m.sensor_params.actuator_noise, |m, v| m.sensor_params.actuator_noise = v)
+            .min(0.0)
+            .describe("Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)"),
+        <$V>::integer_parameter("noise_seed", 1, |m| m.sensor_params.seed, |m, v| m.sensor_params.seed = v)
+            .describe("Seed of the noise generator (runs repeat exactly)"),
         ]
     };
 }
