@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, rotary DC motor" guid="{df0623fd-6d4a-8f12-1b35-b752b7a0cf15}" description="Velocity-PI DC drive, armature circuit, gearbox and screw 1:N with optional backlash, specimen (Eq. 2-5); y = K_sp z, mu = tau_m = k_i i_a" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, rotary DC motor" guid="{0a4c816a-c7c2-5ff0-e23b-dc6791343a04}" description="Velocity-PI DC drive, armature circuit, gearbox and screw 1:N with optional backlash, specimen (Eq. 2-5); y = K_sp z, mu = tau_m = k_i i_a" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_dc_motor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -145,7 +145,7 @@
       <Real unit="N.s/m" min="0" start="20000"/>
     </ScalarVariable>
     <ScalarVariable name="max_substep" valueReference="21" description="Largest RK4 substep with backlash (the rigid plant is stepped exactly)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0" start="0.00002"/>
+      <Real unit="s" min="0.00000001" max="1" start="0.00002"/>
     </ScalarVariable>
     <ScalarVariable name="K_sp" valueReference="22" description="True specimen stiffness, for evaluation only (the controller never reads it)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N/m"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{6e3501b8-6fe3-d7ae-7aff-8be31feaac3b}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{15fc5d6a-16d0-16f6-7bdb-848c28652b22}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_hydraulic" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -106,7 +106,7 @@
       <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="max_substep" valueReference="15" description="Largest RK4 substep for the square-root flow law (the linear law is stepped exactly)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0" start="0.00002"/>
+      <Real unit="s" min="0.00000001" max="1" start="0.00002"/>
     </ScalarVariable>
     <ScalarVariable name="K_sp" valueReference="16" description="True specimen stiffness, for evaluation only (the controller never reads it)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N/m"/>

@@ -22,7 +22,12 @@ enum State {
     Terminated,
 }
 
-const ALL: &[State] = &[State::Instantiated, State::InitializationMode, State::StepComplete, State::Terminated];
+const ALL: &[State] = &[
+    State::Instantiated,
+    State::InitializationMode,
+    State::StepComplete,
+    State::Terminated,
+];
 
 fn drive(f: &RawFmu, c: fmi2Component, s: State) {
     unsafe {
@@ -70,12 +75,36 @@ fn probes(f: &RawFmu) -> Vec<(&'static str, &'static [State], Call)> {
     const SET: &[State] = &[Instantiated, InitializationMode, StepComplete];
     const STATUS: &[State] = &[StepComplete, Terminated];
     let mut p: Vec<(&'static str, &'static [State], Call)> = vec![
-        ("fmi2SetDebugLogging", ALL, Box::new(|f, c| unsafe { f.lib.fmi2SetDebugLogging(c, 1, 0, std::ptr::null()) })),
-        ("fmi2SetupExperiment", &[Instantiated], Box::new(|f, c| unsafe { f.lib.fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 10.0) })),
-        ("fmi2EnterInitializationMode", &[Instantiated], Box::new(|f, c| unsafe { f.lib.fmi2EnterInitializationMode(c) })),
-        ("fmi2ExitInitializationMode", &[InitializationMode], Box::new(|f, c| unsafe { f.lib.fmi2ExitInitializationMode(c) })),
-        ("fmi2Terminate", &[StepComplete], Box::new(|f, c| unsafe { f.lib.fmi2Terminate(c) })),
-        ("fmi2Reset", ALL, Box::new(|f, c| unsafe { f.lib.fmi2Reset(c) })),
+        (
+            "fmi2SetDebugLogging",
+            ALL,
+            Box::new(|f, c| unsafe { f.lib.fmi2SetDebugLogging(c, 1, 0, std::ptr::null()) }),
+        ),
+        (
+            "fmi2SetupExperiment",
+            &[Instantiated],
+            Box::new(|f, c| unsafe { f.lib.fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 10.0) }),
+        ),
+        (
+            "fmi2EnterInitializationMode",
+            &[Instantiated],
+            Box::new(|f, c| unsafe { f.lib.fmi2EnterInitializationMode(c) }),
+        ),
+        (
+            "fmi2ExitInitializationMode",
+            &[InitializationMode],
+            Box::new(|f, c| unsafe { f.lib.fmi2ExitInitializationMode(c) }),
+        ),
+        (
+            "fmi2Terminate",
+            &[StepComplete],
+            Box::new(|f, c| unsafe { f.lib.fmi2Terminate(c) }),
+        ),
+        (
+            "fmi2Reset",
+            ALL,
+            Box::new(|f, c| unsafe { f.lib.fmi2Reset(c) }),
+        ),
         (
             "fmi2GetReal",
             GET,
@@ -100,7 +129,11 @@ fn probes(f: &RawFmu) -> Vec<(&'static str, &'static [State], Call)> {
                 unsafe { f.lib.fmi2GetBoolean(c, &boolean, 1, &mut v) }
             }),
         ),
-        ("fmi2SetReal", SET, Box::new(move |f, c| unsafe { f.lib.fmi2SetReal(c, &input, 1, &1.0) })),
+        (
+            "fmi2SetReal",
+            SET,
+            Box::new(move |f, c| unsafe { f.lib.fmi2SetReal(c, &input, 1, &1.0) }),
+        ),
         (
             "fmi2GetFMUstate",
             ALL,
@@ -113,13 +146,20 @@ fn probes(f: &RawFmu) -> Vec<(&'static str, &'static [State], Call)> {
                 status
             }),
         ),
-        ("fmi2DoStep", &[StepComplete], Box::new(|f, c| unsafe { f.lib.fmi2DoStep(c, 0.0, 1e-3, 1) })),
+        (
+            "fmi2DoStep",
+            &[StepComplete],
+            Box::new(|f, c| unsafe { f.lib.fmi2DoStep(c, 0.0, 1e-3, 1) }),
+        ),
         (
             "fmi2GetRealStatus",
             STATUS,
             Box::new(|f, c| {
                 let mut v = 0.0;
-                unsafe { f.lib.fmi2GetRealStatus(c, b::fmi2StatusKind_fmi2LastSuccessfulTime, &mut v) }
+                unsafe {
+                    f.lib
+                        .fmi2GetRealStatus(c, b::fmi2StatusKind_fmi2LastSuccessfulTime, &mut v)
+                }
             }),
         ),
         (
@@ -127,18 +167,28 @@ fn probes(f: &RawFmu) -> Vec<(&'static str, &'static [State], Call)> {
             STATUS,
             Box::new(|f, c| {
                 let mut v = 0;
-                unsafe { f.lib.fmi2GetBooleanStatus(c, b::fmi2StatusKind_fmi2Terminated, &mut v) }
+                unsafe {
+                    f.lib
+                        .fmi2GetBooleanStatus(c, b::fmi2StatusKind_fmi2Terminated, &mut v)
+                }
             }),
         ),
         // Not supported by these FMUs (capability flags false, synchronous doStep): refused
         // with a reason in every state.
-        ("fmi2CancelStep", &[], Box::new(|f, c| unsafe { f.lib.fmi2CancelStep(c) })),
+        (
+            "fmi2CancelStep",
+            &[],
+            Box::new(|f, c| unsafe { f.lib.fmi2CancelStep(c) }),
+        ),
         (
             "fmi2GetStatus",
             &[],
             Box::new(|f, c| {
                 let mut v = 0;
-                unsafe { f.lib.fmi2GetStatus(c, b::fmi2StatusKind_fmi2DoStepStatus, &mut v) }
+                unsafe {
+                    f.lib
+                        .fmi2GetStatus(c, b::fmi2StatusKind_fmi2DoStepStatus, &mut v)
+                }
             }),
         ),
         (
@@ -146,7 +196,10 @@ fn probes(f: &RawFmu) -> Vec<(&'static str, &'static [State], Call)> {
             &[],
             Box::new(|f, c| {
                 let mut v = 0;
-                unsafe { f.lib.fmi2GetIntegerStatus(c, b::fmi2StatusKind_fmi2DoStepStatus, &mut v) }
+                unsafe {
+                    f.lib
+                        .fmi2GetIntegerStatus(c, b::fmi2StatusKind_fmi2DoStepStatus, &mut v)
+                }
             }),
         ),
         (
@@ -154,7 +207,10 @@ fn probes(f: &RawFmu) -> Vec<(&'static str, &'static [State], Call)> {
             &[],
             Box::new(|f, c| {
                 let mut v = std::ptr::null();
-                unsafe { f.lib.fmi2GetStringStatus(c, b::fmi2StatusKind_fmi2PendingStatus, &mut v) }
+                unsafe {
+                    f.lib
+                        .fmi2GetStringStatus(c, b::fmi2StatusKind_fmi2PendingStatus, &mut v)
+                }
             }),
         ),
         (
@@ -162,20 +218,28 @@ fn probes(f: &RawFmu) -> Vec<(&'static str, &'static [State], Call)> {
             &[],
             Box::new(move |f, c| {
                 let (mut dv, one) = (0.0, 1.0);
-                unsafe { f.lib.fmi2GetDirectionalDerivative(c, &output, 1, &input, 1, &one, &mut dv) }
+                unsafe {
+                    f.lib
+                        .fmi2GetDirectionalDerivative(c, &output, 1, &input, 1, &one, &mut dv)
+                }
             }),
         ),
         (
             "fmi2SetRealInputDerivatives",
             &[],
-            Box::new(move |f, c| unsafe { f.lib.fmi2SetRealInputDerivatives(c, &input, 1, &1, &0.0) }),
+            Box::new(move |f, c| unsafe {
+                f.lib.fmi2SetRealInputDerivatives(c, &input, 1, &1, &0.0)
+            }),
         ),
         (
             "fmi2GetRealOutputDerivatives",
             &[],
             Box::new(move |f, c| {
                 let mut v = 0.0;
-                unsafe { f.lib.fmi2GetRealOutputDerivatives(c, &output, 1, &1, &mut v) }
+                unsafe {
+                    f.lib
+                        .fmi2GetRealOutputDerivatives(c, &output, 1, &1, &mut v)
+                }
             }),
         ),
     ];
@@ -197,7 +261,11 @@ fn assert_usable(f: &RawFmu, c: fmi2Component, context: &str) {
     unsafe {
         assert_eq!(f.lib.fmi2Reset(c), OK, "{context}: reset refused");
         f.initialize(c);
-        assert_eq!(f.lib.fmi2DoStep(c, 0.0, 1e-3, 1), OK, "{context}: step refused");
+        assert_eq!(
+            f.lib.fmi2DoStep(c, 0.0, 1e-3, 1),
+            OK,
+            "{context}: step refused"
+        );
     }
 }
 
@@ -218,7 +286,10 @@ fn every_function_in_every_state() {
                 } else {
                     assert_eq!(status, ERROR, "{context}");
                     let log = messages(&name);
-                    assert!(log.iter().any(|m| m.contains(function)), "{context}: no reason logged: {log:?}");
+                    assert!(
+                        log.iter().any(|m| m.contains(function)),
+                        "{context}: no reason logged: {log:?}"
+                    );
                 }
                 assert_usable(&f, c, &context);
                 f.free(c);
@@ -250,23 +321,48 @@ fn null_arrays_bad_sizes_and_unknown_references() {
         let mut v = [0.0; 4];
         let mut i = [0; 4];
         unsafe {
-            assert_eq!(f.lib.fmi2GetReal(c, std::ptr::null(), 1, v.as_mut_ptr()), ERROR);
-            assert!(messages(&name).iter().any(|m| m.contains("vr is a null pointer")));
+            assert_eq!(
+                f.lib.fmi2GetReal(c, std::ptr::null(), 1, v.as_mut_ptr()),
+                ERROR
+            );
+            assert!(
+                messages(&name)
+                    .iter()
+                    .any(|m| m.contains("vr is a null pointer"))
+            );
             assert_eq!(f.lib.fmi2GetReal(c, &vr, 1, std::ptr::null_mut()), ERROR);
             assert_eq!(f.lib.fmi2SetReal(c, std::ptr::null(), 2, v.as_ptr()), ERROR);
-            assert_eq!(f.lib.fmi2GetInteger(c, std::ptr::null(), 1, i.as_mut_ptr()), ERROR);
+            assert_eq!(
+                f.lib.fmi2GetInteger(c, std::ptr::null(), 1, i.as_mut_ptr()),
+                ERROR
+            );
             assert_eq!(f.lib.fmi2SetBoolean(c, &vr, 1, std::ptr::null()), ERROR);
             assert_eq!(f.lib.fmi2SetString(c, &vr, 1, std::ptr::null()), ERROR);
             // nvr = 0 with null arrays is a valid empty call.
-            assert_eq!(f.lib.fmi2GetReal(c, std::ptr::null(), 0, std::ptr::null_mut()), OK);
-            assert_eq!(f.lib.fmi2SetReal(c, std::ptr::null(), 0, std::ptr::null()), OK);
+            assert_eq!(
+                f.lib
+                    .fmi2GetReal(c, std::ptr::null(), 0, std::ptr::null_mut()),
+                OK
+            );
+            assert_eq!(
+                f.lib.fmi2SetReal(c, std::ptr::null(), 0, std::ptr::null()),
+                OK
+            );
             // An implausible nvr is refused before any element is read.
             assert_eq!(f.lib.fmi2GetReal(c, &vr, 1 << 40, v.as_mut_ptr()), ERROR);
-            assert!(messages(&name).iter().any(|m| m.contains("not a plausible number")));
+            assert!(
+                messages(&name)
+                    .iter()
+                    .any(|m| m.contains("not a plausible number"))
+            );
             // Unknown value references, and a type mismatch.
             let unknown = 1_000_000u32;
             assert_eq!(f.lib.fmi2GetReal(c, &unknown, 1, v.as_mut_ptr()), ERROR);
-            assert!(messages(&name).iter().any(|m| m.contains("unknown value reference 1000000")));
+            assert!(
+                messages(&name)
+                    .iter()
+                    .any(|m| m.contains("unknown value reference 1000000"))
+            );
             assert_eq!(f.lib.fmi2GetInteger(c, &vr, 1, i.as_mut_ptr()), ERROR);
             assert!(messages(&name).iter().any(|m| m.contains("not a Integer")));
             let mut state: b::fmi2FMUstate = std::ptr::null_mut();
@@ -275,13 +371,25 @@ fn null_arrays_bad_sizes_and_unknown_references() {
             let mut size = 0;
             assert_eq!(f.lib.fmi2SerializedFMUstateSize(c, state, &mut size), ERROR);
             assert_eq!(f.lib.fmi2GetFMUstate(c, &mut state), OK);
-            assert_eq!(f.lib.fmi2SerializedFMUstateSize(c, state, std::ptr::null_mut()), ERROR);
-            assert_eq!(f.lib.fmi2DeSerializeFMUstate(c, std::ptr::null(), 10, &mut state), ERROR);
+            assert_eq!(
+                f.lib
+                    .fmi2SerializedFMUstateSize(c, state, std::ptr::null_mut()),
+                ERROR
+            );
+            assert_eq!(
+                f.lib
+                    .fmi2DeSerializeFMUstate(c, std::ptr::null(), 10, &mut state),
+                ERROR
+            );
             assert_eq!(f.lib.fmi2FreeFMUstate(c, &mut state), OK);
             let bad = CString::new("logNoSuchCategory").unwrap();
             let cats = [bad.as_ptr()];
             assert_eq!(f.lib.fmi2SetDebugLogging(c, 1, 1, cats.as_ptr()), ERROR);
-            assert!(messages(&name).iter().any(|m| m.contains("unknown log category")));
+            assert!(
+                messages(&name)
+                    .iter()
+                    .any(|m| m.contains("unknown log category"))
+            );
         }
         assert_usable(&f, c, id);
         f.free(c);
@@ -300,10 +408,18 @@ fn non_finite_inputs_are_refused_at_do_step_and_the_instance_recovers() {
             unsafe {
                 assert_eq!(f.lib.fmi2SetReal(c, &input, 1, &bad), OK);
                 assert_eq!(f.lib.fmi2DoStep(c, 0.0, 1e-3, 1), ERROR, "{id}: {bad}");
-                assert!(messages(&name).iter().any(|m| m.contains("the step was not taken")));
+                assert!(
+                    messages(&name)
+                        .iter()
+                        .any(|m| m.contains("the step was not taken"))
+                );
             }
         }
-        let finite = if id == "fatigue_controller" { 5000.0 } else { 0.0 };
+        let finite = if id == "fatigue_controller" {
+            5000.0
+        } else {
+            0.0
+        };
         unsafe {
             assert_eq!(f.lib.fmi2SetReal(c, &input, 1, &finite), OK);
             assert_eq!(f.lib.fmi2DoStep(c, 0.0, 1e-3, 1), OK);
@@ -324,13 +440,21 @@ fn forbidden_sets_after_initialization() {
             .model_variables
             .variables
             .iter()
-            .find(|v| v.causality() == "parameter" && v.variability() == "fixed" && matches!(v.kind, model_description::VariableKind::Real(_)))
+            .find(|v| {
+                v.causality() == "parameter"
+                    && v.variability() == "fixed"
+                    && matches!(v.kind, model_description::VariableKind::Real(_))
+            })
             .unwrap()
             .value_reference;
         let output = first_of(&f, "Real", Some("output")).unwrap();
         unsafe {
             assert_eq!(f.lib.fmi2SetReal(c, &fixed, 1, &1.0), ERROR);
-            assert!(messages(&name).iter().any(|m| m.contains("fixed parameter") && m.contains("may not be set")));
+            assert!(
+                messages(&name)
+                    .iter()
+                    .any(|m| m.contains("fixed parameter") && m.contains("may not be set"))
+            );
             assert_eq!(f.lib.fmi2SetReal(c, &output, 1, &1.0), ERROR);
             assert!(messages(&name).iter().any(|m| m.contains("cannot be set")));
             // Outputs are refused in every state, also before initialization.
@@ -360,7 +484,10 @@ fn bad_steps_are_refused_and_the_run_goes_on() {
                 (0.0, 11.0, "stop time"),
             ] {
                 assert_eq!(f.lib.fmi2DoStep(c, t, h, 1), ERROR, "{id}: t {t} h {h}");
-                assert!(messages(&name).iter().any(|m| m.contains(reason)), "{id}: {reason}");
+                assert!(
+                    messages(&name).iter().any(|m| m.contains(reason)),
+                    "{id}: {reason}"
+                );
             }
             assert_eq!(f.lib.fmi2DoStep(c, 0.0, 1e-3, 1), OK);
             assert_eq!(f.lib.fmi2DoStep(c, 1e-3, 1e-3, 1), OK);
@@ -383,17 +510,64 @@ fn instantiate_refuses_a_wrong_guid_or_type_or_missing_logger() {
             componentEnvironment: std::ptr::null_mut(),
         };
         unsafe {
-            let c = f.lib.fmi2Instantiate(name.as_ptr(), b::fmi2Type_fmi2CoSimulation, wrong.as_ptr(), f.resources.as_ptr(), &callbacks, 0, 0);
+            let c = f.lib.fmi2Instantiate(
+                name.as_ptr(),
+                b::fmi2Type_fmi2CoSimulation,
+                wrong.as_ptr(),
+                f.resources.as_ptr(),
+                &callbacks,
+                0,
+                0,
+            );
             assert!(c.is_null());
-            assert!(messages(&format!("{id}-inst")).iter().any(|m| m.contains("does not match")));
-            let c = f.lib.fmi2Instantiate(name.as_ptr(), b::fmi2Type_fmi2ModelExchange, f.guid.as_ptr(), f.resources.as_ptr(), &callbacks, 0, 0);
+            assert!(
+                messages(&format!("{id}-inst"))
+                    .iter()
+                    .any(|m| m.contains("does not match"))
+            );
+            let c = f.lib.fmi2Instantiate(
+                name.as_ptr(),
+                b::fmi2Type_fmi2ModelExchange,
+                f.guid.as_ptr(),
+                f.resources.as_ptr(),
+                &callbacks,
+                0,
+                0,
+            );
             assert!(c.is_null());
-            let no_logger = b::fmi2CallbackFunctions { logger: None, ..callbacks };
-            let c = f.lib.fmi2Instantiate(name.as_ptr(), b::fmi2Type_fmi2CoSimulation, f.guid.as_ptr(), f.resources.as_ptr(), &no_logger, 0, 0);
+            let no_logger = b::fmi2CallbackFunctions {
+                logger: None,
+                ..callbacks
+            };
+            let c = f.lib.fmi2Instantiate(
+                name.as_ptr(),
+                b::fmi2Type_fmi2CoSimulation,
+                f.guid.as_ptr(),
+                f.resources.as_ptr(),
+                &no_logger,
+                0,
+                0,
+            );
             assert!(c.is_null());
-            let c = f.lib.fmi2Instantiate(std::ptr::null(), b::fmi2Type_fmi2CoSimulation, f.guid.as_ptr(), f.resources.as_ptr(), &callbacks, 0, 0);
+            let c = f.lib.fmi2Instantiate(
+                std::ptr::null(),
+                b::fmi2Type_fmi2CoSimulation,
+                f.guid.as_ptr(),
+                f.resources.as_ptr(),
+                &callbacks,
+                0,
+                0,
+            );
             assert!(c.is_null());
-            let c = f.lib.fmi2Instantiate(name.as_ptr(), b::fmi2Type_fmi2CoSimulation, std::ptr::null(), f.resources.as_ptr(), &callbacks, 0, 0);
+            let c = f.lib.fmi2Instantiate(
+                name.as_ptr(),
+                b::fmi2Type_fmi2CoSimulation,
+                std::ptr::null(),
+                f.resources.as_ptr(),
+                &callbacks,
+                0,
+                0,
+            );
             assert!(c.is_null());
         }
         assert_eq!(f.version(), "2.0");

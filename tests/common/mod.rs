@@ -14,7 +14,12 @@ pub const OK: fmi2Status = b::fmi2Status_fmi2OK;
 pub const ERROR: fmi2Status = b::fmi2Status_fmi2Error;
 pub const FATAL: fmi2Status = b::fmi2Status_fmi2Fatal;
 
-pub const IDS: [&str; 4] = ["fatigue_controller", "plant_hydraulic", "plant_dc_motor", "plant_linear_motor"];
+pub const IDS: [&str; 4] = [
+    "fatigue_controller",
+    "plant_hydraulic",
+    "plant_dc_motor",
+    "plant_linear_motor",
+];
 
 /// One unpacked FMU with its library loaded.
 pub struct RawFmu {
@@ -27,19 +32,29 @@ pub struct RawFmu {
 }
 
 pub fn fmu_path(id: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu").join(format!("{id}.fmu"))
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("target/fmu")
+        .join(format!("{id}.fmu"))
 }
 
 impl RawFmu {
     pub fn open(id: &str) -> Self {
         let path = fmu_path(id);
         let dir = tempfile::tempdir().unwrap();
-        let mut zip = zip::ZipArchive::new(std::fs::File::open(&path).expect("run `harness package` before the tests")).unwrap();
+        let mut zip = zip::ZipArchive::new(
+            std::fs::File::open(&path).expect("run `harness package` before the tests"),
+        )
+        .unwrap();
         zip.extract(dir.path()).unwrap();
         let mut xml = String::new();
-        std::fs::File::open(dir.path().join("modelDescription.xml")).unwrap().read_to_string(&mut xml).unwrap();
+        std::fs::File::open(dir.path().join("modelDescription.xml"))
+            .unwrap()
+            .read_to_string(&mut xml)
+            .unwrap();
         let description = model_description::ModelDescription::parse(&xml).unwrap();
-        let lib = unsafe { b::Fmi2Binding::new(dir.path().join(format!("binaries/linux64/{id}.so"))) }.unwrap();
+        let lib =
+            unsafe { b::Fmi2Binding::new(dir.path().join(format!("binaries/linux64/{id}.so"))) }
+                .unwrap();
         let resources = CString::new(format!("file://{}/resources", dir.path().display())).unwrap();
         let callbacks = Box::new(b::fmi2CallbackFunctions {
             logger: Some(b::logger::callback_logger_handler),
@@ -102,7 +117,9 @@ impl RawFmu {
     }
 
     pub fn version(&self) -> String {
-        unsafe { CStr::from_ptr(self.lib.fmi2GetVersion()) }.to_string_lossy().into_owned()
+        unsafe { CStr::from_ptr(self.lib.fmi2GetVersion()) }
+            .to_string_lossy()
+            .into_owned()
     }
 }
 

@@ -164,7 +164,7 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
         .min(0.0)
         .describe("With backlash: contact damping of the engaged transmission"),
     V::parameter("max_substep", "s", 2e-5, |m| m.motor.max_substep_s, |m, v| m.motor.max_substep_s = v)
-        .positive()
+        .range(1e-8, 1.0)
         .describe("Largest RK4 substep with backlash (the rigid plant is stepped exactly)"),
 );
 
@@ -321,7 +321,14 @@ impl Model for DcMotorPlant {
         let k_mid = self.specimen_state.stiffness_for_step(time_s, step_s);
         let n = self.motor.ratio_rad_per_m;
         if self.motor.backlash_m > 0.0 {
-            let steps = (step_s / self.motor.max_substep_s).ceil().max(1.0) as usize;
+            let steps = crate::linalg::substeps(step_s, self.motor.max_substep_s).ok_or_else(|| ModelError::Numerical {
+                time_s,
+                reason: format!(
+                    "a step of {step_s} s needs more than {} RK4 substeps of max_substep = {} s; use a shorter communication step",
+                    crate::linalg::MAX_SUBSTEPS,
+                    self.motor.max_substep_s
+                ),
+            })?;
             let dt = step_s / steps as f64;
             let u = self.u;
             let mut x = self.state;

@@ -134,7 +134,7 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::boolean_parameter("sqrt_flow", false, |m| m.hydraulic.square_root_flow, |m, v| m.hydraulic.square_root_flow = v)
         .describe("Use the square-root flow law Q_L = K_q x_v sqrt(1 - sign(x_v) P_L/P_s) instead of Q_L = K_q x_v"),
     V::parameter("max_substep", "s", 2e-5, |m| m.hydraulic.max_substep_s, |m, v| m.hydraulic.max_substep_s = v)
-        .positive()
+        .range(1e-8, 1.0)
         .describe("Largest RK4 substep for the square-root flow law (the linear law is stepped exactly)"),
 );
 
@@ -269,7 +269,14 @@ impl Model for HydraulicPlant {
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
         let k_mid = self.specimen_state.stiffness_for_step(time_s, step_s);
         if self.hydraulic.square_root_flow {
-            let n = (step_s / self.hydraulic.max_substep_s).ceil().max(1.0) as usize;
+            let n = crate::linalg::substeps(step_s, self.hydraulic.max_substep_s).ok_or_else(|| ModelError::Numerical {
+                time_s,
+                reason: format!(
+                    "a step of {step_s} s needs more than {} RK4 substeps of max_substep = {} s; use a shorter communication step",
+                    crate::linalg::MAX_SUBSTEPS,
+                    self.hydraulic.max_substep_s
+                ),
+            })?;
             let dt = step_s / n as f64;
             let u = self.u;
             let mut x = self.state;

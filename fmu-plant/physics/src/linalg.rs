@@ -312,6 +312,16 @@ mod serde_mat {
     }
 }
 
+/// The most RK4 substeps one communication step may take.
+pub const MAX_SUBSTEPS: usize = 1_000_000;
+
+/// How many substeps of at most `max_substep_s` cover `step_s`; `None` beyond [`MAX_SUBSTEPS`]
+/// (a step that long would stall the caller).
+pub fn substeps(step_s: f64, max_substep_s: f64) -> Option<usize> {
+    let n = (step_s / max_substep_s).ceil().max(1.0);
+    (n.is_finite() && n <= MAX_SUBSTEPS as f64).then_some(n as usize)
+}
+
 /// One classical Runge-Kutta step of x' = f(x).
 pub fn rk4<const N: usize>(x: &[f64; N], h: f64, f: impl Fn(&[f64; N]) -> [f64; N]) -> [f64; N] {
     let add = |a: &[f64; N], b: &[f64; N], s: f64| -> [f64; N] {

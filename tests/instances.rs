@@ -1,0 +1,101 @@
+//! Two instances of the same FMU in one process, and instances on different threads, stay
+//! independent: each reproduces, bit for bit, the run it makes alone.
+
+// Test code: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use common::{OK, RawFmu, fmi2Component};
+
+/// Drive a plant with u = amplitude sin(2 pi t) for `steps` and return the force samples.
+fn drive(f: &RawFmu, c: fmi2Component, amplitude: f64, steps: u32) -> Vec<u64> {
+    let u = f.vr("u");
+    let y = f.vr("y");
+    let h = 1e-3;
+    (0..steps)
+        .map(|n| {
+            let t = f64::from(n) * h;
+            let value = amplitude * (2.0 * std::f64::consts::PI * t).sin();
+            let mut out = 0.0;
+            unsafe {
+                assert_eq!(f.lib.fmi2SetReal(c, &u, 1, &value), OK);
+                assert_eq!(f.lib.fmi2DoStep(c, t, h, 1), OK);
+                assert_eq!(f.lib.fmi2GetReal(c, &y, 1, &mut out), OK);
+            }
+            out.to_bits()
+        })
+        .collect()
+}
+
+fn alone(id: &str, amplitude: f64) -> Vec<u64> {
+    let f = RawFmu::open(id);
+    let c = f.instantiate(&format!("{id}-alone-{amplitude}"));
+    f.initialize(c);
+    let r = drive(&f, c, amplitude, 2000);
+    f.free(c);
+    r
+}
+
+#[test]
+fn two_instances_interleaved_in_one_process() {
+    for id in ["plant_hydraulic", "plant_dc_motor", "plant_linear_motor"] {
+        let (ref_a, ref_b) = (alone(id, 1.0), alone(id, -3.0));
+        let f = RawFmu::open(id);
+        let a = f.instantiate(&format!("{id}-a"));
+        let b = f.instantiate(&format!("{id}-b"));
+        f.initialize(a);
+        f.initialize(b);
+        // Alternate single steps of the two instances.
+        let (mut ya, mut yb) = (Vec::new(), Vec::new());
+        let (ua, ub, y) = (f.vr("u"), f.vr("u"), f.vr("y"));
+        for n in 0..2000u32 {
+            let t = f64::from(n) * 1e-3;
+            let s = (2.0 * std::f64::consts::PI * t).sin();
+            for (c, amp, vr, out) in [(a, 1.0, ua, &mut ya), (b, -3.0, ub, &mut yb)] {
+                let mut v = 0.0;
+                unsafe {
+                    assert_eq!(f.lib.fmi2SetReal(c, &vr, 1, &(amp * s)), OK);
+                    assert_eq!(f.lib.fmi2DoStep(c, t, 1e-3, 1), OK);
+                    assert_eq!(f.lib.fmi2GetReal(c, &y, 1, &mut v), OK);
+                }
+                out.push(v.to_bits());
+            }
+        }
+        assert_eq!(ya, ref_a, "{id}: instance a was disturbed by b");
+        assert_eq!(yb, ref_b, "{id}: instance b was disturbed by a");
+        f.free(a);
+        f.free(b);
+    }
+}
+
+/// The library and its callbacks shared by threads: FMI allows concurrent calls on different
+/// instances, and the callback struct is only read.
+struct Shared<'a>(&'a RawFmu);
+// SAFETY: see above; each thread uses only its own instance.
+unsafe impl Sync for Shared<'_> {}
+
+#[test]
+fn instances_on_different_threads() {
+    let id = "plant_hydraulic";
+    let expected: Vec<Vec<u64>> = (0..4).map(|k| alone(id, f64::from(k) + 0.5)).collect();
+    let f = RawFmu::open(id);
+    let shared = Shared(&f);
+    let results: Vec<Vec<u64>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..4)
+            .map(|k| {
+                let shared = &shared;
+                scope.spawn(move || {
+                    let f = shared.0;
+                    let c = f.instantiate(&format!("{id}-thread-{k}"));
+                    f.initialize(c);
+                    let r = drive(f, c, f64::from(k) + 0.5, 2000);
+                    f.free(c);
+                    r
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(results, expected);
+}
