@@ -142,6 +142,7 @@ fn options(dir: &Path, sub: &str) -> RunOptions {
         fmu_dir: fmu_dir(),
         progress: false,
         figure: false,
+        checkpoint_every_cycles: None,
     }
 }
 
@@ -316,5 +317,63 @@ fn sensor_noise_shows_how_each_estimator_is_conditioned() {
         geared.iso12108_pass && geared.max_range_error_pct < 0.5,
         "{}",
         geared.max_range_error_pct
+    );
+}
+
+#[test]
+fn fmu_state_round_trip_continues_bit_identically_over_the_paper_scenario() {
+    // Run the paper loop to the middle, save both FMUs' states (serialized bytes), finish and
+    // record; then restore into the same instances and into fresh ones, and finish again.
+    let controller = open("fatigue_controller");
+    let plant = open("plant_hydraulic");
+    let make = || {
+        let slaves: Vec<Box<dyn Slave + '_>> = vec![
+            Box::new(controller.instantiate("controller").unwrap()),
+            Box::new(plant.instantiate("plant").unwrap()),
+        ];
+        let mut s = harness::system::System::new(slaves, harness::scenario::Algorithm::GaussSeidel)
+            .unwrap();
+        s.initialize(0.0, Some(200.0), |_| Ok(())).unwrap();
+        s
+    };
+    let h = 1e-3;
+    let half = 100_000u64;
+    let mut a = make();
+    let y = a.real_port("plant", "y").unwrap();
+    for n in 0..half {
+        a.propagate().unwrap();
+        a.step(n as f64 * h, h).unwrap();
+    }
+    let states: Vec<Vec<u8>> = a
+        .slaves
+        .iter_mut()
+        .map(|s| s.save_state().unwrap())
+        .collect();
+    let finish = |s: &mut harness::system::System| -> Vec<u64> {
+        (half..2 * half)
+            .map(|n| {
+                s.propagate().unwrap();
+                let v = s.get(y).unwrap();
+                s.step(n as f64 * h, h).unwrap();
+                v.to_bits()
+            })
+            .collect()
+    };
+    let reference = finish(&mut a);
+    for (slave, state) in a.slaves.iter_mut().zip(&states) {
+        slave.restore_state(state).unwrap();
+    }
+    assert!(
+        finish(&mut a) == reference,
+        "restored in place: the run differs"
+    );
+    drop(a);
+    let mut b = make();
+    for (slave, state) in b.slaves.iter_mut().zip(&states) {
+        slave.restore_state(state).unwrap();
+    }
+    assert!(
+        finish(&mut b) == reference,
+        "restored into fresh instances: the run differs"
     );
 }

@@ -72,6 +72,13 @@ struct RunArgs {
     /// Seconds between rows of results.csv [default: the step, or stop_time / 100000 if larger].
     #[arg(long)]
     output_interval: Option<f64>,
+    /// Write a checkpoint to <out>/checkpoint/ every N load cycles (for --resume).
+    #[arg(long, value_name = "N")]
+    checkpoint_every: Option<f64>,
+    /// Continue the run in DIR from its last checkpoint, to the same files an uninterrupted run
+    /// writes (the scenario and options come from the checkpoint).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "plant", "no_estimator", "out", "set", "stop_time", "cycles", "step", "jacobi", "checkpoint_every", "output_interval"])]
+    resume: Option<PathBuf>,
     /// Use the Jacobi algorithm (one step of delay on feedthrough paths) instead of Gauss-Seidel.
     #[arg(long)]
     jacobi: bool,
@@ -128,6 +135,7 @@ impl RunArgs {
             fmu_dir: self.fmu_dir.clone(),
             progress: !self.quiet,
             figure: !self.no_figure,
+            checkpoint_every_cycles: self.checkpoint_every,
         }
     }
 }
@@ -169,6 +177,11 @@ fn execute(cli: Cli) -> harness::Result<()> {
             Ok(())
         }
         Command::Run(args) => {
+            if let Some(dir) = &args.resume {
+                let report = harness::run::resume(dir, &args.options(dir.clone()))?;
+                println!("{}", verdict_line(&report.summary.scenario, &report));
+                return Ok(());
+            }
             let s = args.scenario()?;
             let out = args.out.clone().unwrap_or_else(|| {
                 default_out(

@@ -8,7 +8,7 @@ use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
 
@@ -24,6 +24,44 @@ pub struct CsvWriter {
 }
 
 impl CsvWriter {
+    /// Continue a file written by an earlier run, cut back to its first `len` bytes (the rows
+    /// that existed at a checkpoint).
+    pub fn resume(path: &Path, len: u64) -> Result<Self> {
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(|e| HarnessError::io(path, e))?;
+        let actual = file
+            .metadata()
+            .map_err(|e| HarnessError::io(path, e))?
+            .len();
+        if actual < len {
+            return Err(HarnessError::Invalid(format!(
+                "{}: {actual} bytes, shorter than the {len} bytes the checkpoint recorded",
+                path.display()
+            )));
+        }
+        file.set_len(len).map_err(|e| HarnessError::io(path, e))?;
+        let mut file = file;
+        use std::io::Seek;
+        file.seek(std::io::SeekFrom::End(0))
+            .map_err(|e| HarnessError::io(path, e))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            file,
+            buffer: Vec::with_capacity(2 * FLUSH_BYTES),
+        })
+    }
+
+    /// Bytes written to the file so far (after a flush: all rows).
+    pub fn written(&mut self) -> Result<u64> {
+        self.flush()?;
+        use std::io::Seek;
+        self.file
+            .stream_position()
+            .map_err(|e| HarnessError::io(&self.path, e))
+    }
+
     pub fn create(path: &Path, header: &[&str]) -> Result<Self> {
         let file = File::create(path).map_err(|e| HarnessError::io(path, e))?;
         let mut w = Self {
@@ -79,7 +117,7 @@ pub enum Cell {
 }
 
 /// What ISO 12108 asks of each cycle: peak and range within a tolerance of the desired ones.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CycleSpec {
     pub frequency_hz: f64,
     pub desired_peak_n: f64,
@@ -90,7 +128,7 @@ pub struct CycleSpec {
 }
 
 /// The measured force over one load cycle.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CycleRecord {
     pub index: u64,
     pub peak_n: f64,
@@ -104,7 +142,7 @@ pub struct CycleRecord {
 }
 
 /// Running statistics of the evaluated cycles.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct CycleStats {
     pub cycles_evaluated: u64,
     pub cycles_failed: u64,
@@ -114,7 +152,7 @@ pub struct CycleStats {
 }
 
 /// Splits the force signal into load cycles of 1/f and checks each.
-#[derive(Debug)]
+#[derive(Debug, Serialize, Deserialize)]
 pub struct CycleMonitor {
     spec: CycleSpec,
     start_s: f64,
@@ -125,6 +163,7 @@ pub struct CycleMonitor {
     samples: u64,
     pub stats: CycleStats,
     pub last: Option<CycleRecord>,
+    #[serde(skip)]
     writer: Option<CsvWriter>,
 }
 
@@ -232,6 +271,19 @@ impl CycleMonitor {
         Ok(record)
     }
 
+    /// Write cycles.csv through `writer` from now on (after a resume).
+    pub fn attach(&mut self, writer: CsvWriter) {
+        self.writer = Some(writer);
+    }
+
+    /// The bytes of cycles.csv written so far.
+    pub fn written(&mut self) -> Result<u64> {
+        match &mut self.writer {
+            Some(w) => w.written(),
+            None => Ok(0),
+        }
+    }
+
     pub fn flush(&mut self) -> Result<()> {
         match &mut self.writer {
             Some(w) => w.flush(),
@@ -242,7 +294,7 @@ impl CycleMonitor {
 
 /// Min, max and mean of each signal over a fixed number of time buckets: what the figure
 /// draws, in memory that does not grow with the run's length.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Envelope {
     pub start_s: f64,
     pub bucket_s: f64,

@@ -14,6 +14,8 @@ use crate::observe::{
     CYCLES_HEADER, Cell, CsvWriter, CycleMonitor, CycleSpec, CycleStats, Envelope,
 };
 use crate::plot::{FigureSignals, write_figure};
+
+pub mod checkpoint;
 use crate::scenario::{Algorithm, Duration, Scenario, Value};
 use crate::slave::FmuArchive;
 use crate::system::{Port, System, set_parameter};
@@ -39,6 +41,8 @@ pub struct RunOptions {
     pub fmu_dir: PathBuf,
     pub progress: bool,
     pub figure: bool,
+    /// Write a checkpoint to `<out_dir>/checkpoint/` every this many load cycles.
+    pub checkpoint_every_cycles: Option<f64>,
 }
 
 /// `summary.json`.
@@ -138,17 +142,43 @@ pub struct RunReport {
 
 /// Run one scenario.
 pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
+    execute(scenario, options, None)
+}
+
+/// Continue the run whose output folder is `dir` from its last checkpoint, to the same files an
+/// uninterrupted run writes.
+pub fn resume(dir: &Path, options: &RunOptions) -> Result<RunReport> {
+    let point = checkpoint::read(dir)?;
+    let options = RunOptions {
+        out_dir: dir.to_path_buf(),
+        checkpoint_every_cycles: point.meta.checkpoint_every_cycles,
+        ..options.clone()
+    };
+    let scenario = point.scenario.clone();
+    execute(&scenario, &options, Some(point))
+}
+
+fn execute(
+    scenario: &Scenario,
+    options: &RunOptions,
+    resume_from: Option<checkpoint::Point>,
+) -> Result<RunReport> {
     let started = Instant::now();
-    let controller_path = fmu_path(
-        &scenario.controller_fmu,
-        &options.fmu_dir,
-        "fatigue_controller",
-    );
-    let plant_path = fmu_path(
-        &scenario.plant_fmu,
-        &options.fmu_dir,
-        scenario.plant.model_identifier(),
-    );
+    let (controller_path, plant_path) = match &resume_from {
+        Some(p) => (p.meta.controller_fmu.clone(), p.meta.plant_fmu.clone()),
+        None => (
+            fmu_path(
+                &scenario.controller_fmu,
+                &options.fmu_dir,
+                "fatigue_controller",
+            ),
+            fmu_path(
+                &scenario.plant_fmu,
+                &options.fmu_dir,
+                scenario.plant.model_identifier(),
+            ),
+        ),
+    };
     let controller_fmu = FmuArchive::open(&controller_path)?;
     let plant_fmu = FmuArchive::open(&plant_path)?;
 
@@ -228,14 +258,55 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
         });
     }
 
+    let checkpoint_steps = match options.checkpoint_every_cycles {
+        Some(c) => {
+            let n = (c / frequency_hz / h).round();
+            if !(c > 0.0 && n >= 1.0 && (n * h * frequency_hz - c).abs() < 1e-9 * c.max(1.0)) {
+                return Err(HarnessError::Invalid(format!(
+                    "--checkpoint-every {c}: must be a positive number of cycles that is a whole number of steps"
+                )));
+            }
+            Some(n as u64)
+        }
+        None => None,
+    };
+
     // Input is good: from here on the output folder is written.
-    std::fs::create_dir_all(&options.out_dir).map_err(|e| HarnessError::io(&options.out_dir, e))?;
-    let mut header = vec!["time"];
-    header.extend(RECORDED.iter().map(|(_, n)| *n));
-    let mut results = CsvWriter::create(&options.out_dir.join("results.csv"), &header)?;
-    let cycles = CsvWriter::create(&options.out_dir.join("cycles.csv"), &CYCLES_HEADER)?;
-    let mut monitor = CycleMonitor::new(spec, 0.0, Some(cycles));
-    let mut envelope = Envelope::new(0.0, stop_s, FIGURE_BUCKETS, RECORDED.len());
+    let results_path = options.out_dir.join("results.csv");
+    let cycles_path = options.out_dir.join("cycles.csv");
+    let (mut results, mut monitor, mut envelope, first_step) = match resume_from {
+        Some(point) => {
+            for (slave, state) in system
+                .slaves
+                .iter_mut()
+                .zip([&point.controller_state, &point.plant_state])
+            {
+                slave.restore_state(state)?;
+            }
+            let mut monitor = point.monitor;
+            monitor.attach(CsvWriter::resume(&cycles_path, point.meta.cycles_bytes)?);
+            (
+                CsvWriter::resume(&results_path, point.meta.results_bytes)?,
+                monitor,
+                point.envelope,
+                point.meta.step,
+            )
+        }
+        None => {
+            std::fs::create_dir_all(&options.out_dir)
+                .map_err(|e| HarnessError::io(&options.out_dir, e))?;
+            let mut header = vec!["time"];
+            header.extend(RECORDED.iter().map(|(_, n)| *n));
+            let results = CsvWriter::create(&results_path, &header)?;
+            let cycles = CsvWriter::create(&cycles_path, &CYCLES_HEADER)?;
+            (
+                results,
+                CycleMonitor::new(spec, 0.0, Some(cycles)),
+                Envelope::new(0.0, stop_s, FIGURE_BUCKETS, RECORDED.len()),
+                0,
+            )
+        }
+    };
     let interval = scenario
         .output_interval_s
         .unwrap_or_else(|| h.max(stop_s / 100_000.0));
@@ -284,9 +355,36 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
 
     let mut outcome: Result<()> = Ok(());
     let mut completed_steps = 0;
-    for n in 0..=steps {
+    for n in first_step..=steps {
         let t = n as f64 * h;
         let step_result = (|| -> Result<()> {
+            if let Some(every) = checkpoint_steps
+                && n > first_step
+                && n < steps
+                && n % every == 0
+            {
+                let meta = checkpoint::Meta {
+                    version: checkpoint::VERSION,
+                    step: n,
+                    time_s: t,
+                    results_bytes: results.written()?,
+                    cycles_bytes: monitor.written()?,
+                    controller_fmu: controller_path.clone(),
+                    plant_fmu: plant_path.clone(),
+                    checkpoint_every_cycles: options.checkpoint_every_cycles,
+                };
+                let controller_state = system.slaves[ci].save_state()?;
+                let plant_state = system.slaves[pi].save_state()?;
+                checkpoint::write(
+                    &options.out_dir,
+                    &meta,
+                    scenario,
+                    &monitor,
+                    &envelope,
+                    &controller_state,
+                    &plant_state,
+                )?;
+            }
             system.propagate()?;
             for g in per_slave.iter_mut() {
                 system.slaves[g.slave].get_real(&g.vrs, &mut g.buffer)?;

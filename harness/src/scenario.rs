@@ -23,12 +23,12 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
 
 /// The three machines of the paper.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PlantKind {
     Hydraulic,
@@ -74,7 +74,7 @@ impl PlantKind {
 }
 
 /// Master algorithm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Algorithm {
     /// Outputs are propagated in the order of the declared direct dependencies: no delay.
@@ -85,7 +85,7 @@ pub enum Algorithm {
 }
 
 /// A parameter value as written in the file.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum Value {
     Bool(bool),
@@ -139,7 +139,7 @@ struct ScenarioFile {
 }
 
 /// How long a run lasts.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Duration {
     Seconds(f64),
     /// Whole load cycles at the controller's frequency f.
@@ -147,7 +147,7 @@ pub enum Duration {
 }
 
 /// A scenario, read and checked.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Scenario {
     pub name: String,
     pub description: String,

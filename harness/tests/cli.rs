@@ -180,3 +180,91 @@ fn help_explains_every_option() {
         assert!(text.contains(option), "{option} not in --help");
     }
 }
+
+/// Kill a run at a random moment after its first checkpoint, check that what it left is valid
+/// CSV up to the last row, resume it, and compare with an uninterrupted run.
+#[test]
+fn a_killed_run_resumes_to_the_same_files() {
+    let scenario = workspace().join("scenarios/carbon-steel-accelerated.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("reference");
+    let killed = dir.path().join("killed");
+    let base = |out: &Path| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_harness"));
+        c.args([
+            "run",
+            "--quiet",
+            "--no-figure",
+            "--fmu-dir",
+            &fmu_dir(),
+            "--scenario",
+        ])
+        .arg(&scenario)
+        .arg("--out")
+        .arg(out);
+        c
+    };
+    assert!(base(&reference).status().unwrap().success());
+
+    let mut child = base(&killed)
+        .args(["--checkpoint-every", "100"])
+        .spawn()
+        .unwrap();
+    let checkpoint = killed.join("checkpoint/checkpoint.json");
+    let started = std::time::Instant::now();
+    while !checkpoint.is_file() && started.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(150));
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    assert!(checkpoint.is_file());
+    assert!(
+        !status.success(),
+        "the run finished before it could be killed"
+    );
+
+    for (file, columns) in [("results.csv", 8), ("cycles.csv", 9)] {
+        let text = std::fs::read_to_string(killed.join(file)).unwrap();
+        assert!(text.ends_with('\n'), "{file} ends in the middle of a row");
+        for line in text.lines() {
+            assert_eq!(line.split(',').count(), columns, "{file}: {line}");
+        }
+    }
+
+    let resumed = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["run", "--quiet", "--no-figure", "--resume"])
+        .arg(&killed)
+        .output()
+        .unwrap();
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    for file in ["results.csv", "cycles.csv"] {
+        let a = std::fs::read(reference.join(file)).unwrap();
+        let b = std::fs::read(killed.join(file)).unwrap();
+        assert!(a == b, "{file} differs after the resume");
+    }
+    let summary = |d: &Path| {
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
+                .unwrap();
+        v.as_object_mut().unwrap().remove("wall_s");
+        v
+    };
+    assert_eq!(summary(&reference), summary(&killed));
+}
+
+#[test]
+fn resume_without_a_checkpoint_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["run", "--resume"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("no checkpoint"));
+}

@@ -1,0 +1,144 @@
+//! Checkpoints of a run: everything needed to continue it to the same files an uninterrupted
+//! run writes. `<out>/checkpoint/` holds
+//!
+//! * `checkpoint.json` — layout version, the step and time, the byte lengths of results.csv and
+//!   cycles.csv at that step, the FMU files;
+//! * `scenario.json` — the resolved scenario, so a resume needs no other input;
+//! * `observers.bin` — the cycle monitor and the figure's envelope (postcard);
+//! * `controller.state`, `plant.state` — the FMUs' own serialized FMU states.
+//!
+//! It is written into `checkpoint.tmp/` and renamed into place, so a kill at any moment leaves
+//! either the previous checkpoint or the new one, whole.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{HarnessError, Result};
+use crate::observe::{CycleMonitor, Envelope};
+use crate::scenario::Scenario;
+
+pub const VERSION: u32 = 1;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Meta {
+    pub version: u32,
+    pub step: u64,
+    pub time_s: f64,
+    pub results_bytes: u64,
+    pub cycles_bytes: u64,
+    pub controller_fmu: PathBuf,
+    pub plant_fmu: PathBuf,
+    pub checkpoint_every_cycles: Option<f64>,
+}
+
+/// A checkpoint read back.
+#[derive(Debug)]
+pub struct Point {
+    pub meta: Meta,
+    pub scenario: Scenario,
+    pub monitor: CycleMonitor,
+    pub envelope: Envelope,
+    pub controller_state: Vec<u8>,
+    pub plant_state: Vec<u8>,
+}
+
+fn corrupt(path: &Path, what: impl std::fmt::Display) -> HarnessError {
+    HarnessError::Invalid(format!(
+        "{}: not a usable checkpoint: {what}",
+        path.display()
+    ))
+}
+
+pub fn write(
+    out_dir: &Path,
+    meta: &Meta,
+    scenario: &Scenario,
+    monitor: &CycleMonitor,
+    envelope: &Envelope,
+    controller_state: &[u8],
+    plant_state: &[u8],
+) -> Result<()> {
+    let tmp = out_dir.join("checkpoint.tmp");
+    let dir = out_dir.join("checkpoint");
+    let old = out_dir.join("checkpoint.old");
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).map_err(|e| HarnessError::io(&tmp, e))?;
+    let observers = postcard::to_allocvec(&(monitor, envelope)).map_err(|e| corrupt(&tmp, e))?;
+    let json = |v: &dyn erased::Json| v.to_json().map_err(|e| corrupt(&tmp, e));
+    let files: [(&str, Vec<u8>); 5] = [
+        ("scenario.json", json(scenario)?),
+        ("observers.bin", observers),
+        ("controller.state", controller_state.to_vec()),
+        ("plant.state", plant_state.to_vec()),
+        // Last: its presence marks the folder complete.
+        ("checkpoint.json", json(meta)?),
+    ];
+    for (name, data) in files {
+        let path = tmp.join(name);
+        std::fs::write(&path, data).map_err(|e| HarnessError::io(&path, e))?;
+    }
+    let _ = std::fs::remove_dir_all(&old);
+    if dir.exists() {
+        std::fs::rename(&dir, &old).map_err(|e| HarnessError::io(&dir, e))?;
+    }
+    std::fs::rename(&tmp, &dir).map_err(|e| HarnessError::io(&tmp, e))?;
+    let _ = std::fs::remove_dir_all(&old);
+    Ok(())
+}
+
+/// Read the checkpoint of the run in `out_dir` (falling back to the previous one if a kill
+/// interrupted the swap).
+pub fn read(out_dir: &Path) -> Result<Point> {
+    let mut dir = out_dir.join("checkpoint");
+    if !dir.join("checkpoint.json").is_file() {
+        let old = out_dir.join("checkpoint.old");
+        if old.join("checkpoint.json").is_file() {
+            dir = old;
+        } else {
+            return Err(HarnessError::Invalid(format!(
+                "{}: no checkpoint to resume from (run with --checkpoint-every N)",
+                out_dir.display()
+            )));
+        }
+    }
+    let read = |name: &str| {
+        let path = dir.join(name);
+        std::fs::read(&path).map_err(|e| HarnessError::io(&path, e))
+    };
+    let meta: Meta =
+        serde_json::from_slice(&read("checkpoint.json")?).map_err(|e| corrupt(&dir, e))?;
+    if meta.version != VERSION {
+        return Err(corrupt(
+            &dir,
+            format!(
+                "layout version {}, this harness reads {VERSION}",
+                meta.version
+            ),
+        ));
+    }
+    let scenario: Scenario =
+        serde_json::from_slice(&read("scenario.json")?).map_err(|e| corrupt(&dir, e))?;
+    let (monitor, envelope): (CycleMonitor, Envelope) =
+        postcard::from_bytes(&read("observers.bin")?).map_err(|e| corrupt(&dir, e))?;
+    Ok(Point {
+        meta,
+        scenario,
+        monitor,
+        envelope,
+        controller_state: read("controller.state")?,
+        plant_state: read("plant.state")?,
+    })
+}
+
+/// JSON of the two different types written above, through one closure.
+mod erased {
+    pub trait Json {
+        fn to_json(&self) -> Result<Vec<u8>, serde_json::Error>;
+    }
+    impl<T: serde::Serialize> Json for T {
+        fn to_json(&self) -> Result<Vec<u8>, serde_json::Error> {
+            serde_json::to_vec_pretty(self)
+        }
+    }
+}
