@@ -133,7 +133,7 @@ impl Fuzzer<'_> {
                     "fmi2ExitInitializationMode",
                     l.fmi2ExitInitializationMode(c),
                 ),
-                3 | 4 | 5 => {
+                3..=5 => {
                     let h = if self.rng.chance(70) {
                         1e-3
                     } else {
