@@ -249,13 +249,28 @@ fn the_accelerated_carbon_steel_test_passes_as_the_crack_grows() {
         "{}",
         summary.max_range_error_pct
     );
-    // The crack reached aW_end = aW_fail: K_sp is the paper's final 3.5e6 N/m.
+    // The crack reached aW_end = aW_fail: K_sp is the paper's final 3.5e6 N/m, the plant
+    // flags the failure, and the interlock ends the test there, before the 1500 cycles.
     assert!(
         (summary.final_k_sp / 3.5e6 - 1.0).abs() < 1e-9,
         "{}",
         summary.final_k_sp
     );
-    assert!((summary.final_k_sp_hat / 3.5e6 - 1.0).abs() < 0.02);
+    assert_eq!(summary.status, "stopped");
+    assert!(
+        summary
+            .stop_reason
+            .as_deref()
+            .is_some_and(|r| r.contains("specimen_failed"))
+    );
+    let cycle = summary.stopped_in_cycle.unwrap();
+    assert!((1400..1500).contains(&cycle), "{cycle}");
+    // Near failure K_sp falls a few percent per cycle; the estimate follows within a cycle.
+    assert!(
+        (summary.final_k_sp_hat / 3.5e6 - 1.0).abs() < 0.2,
+        "{}",
+        summary.final_k_sp_hat
+    );
 }
 
 #[test]
@@ -376,4 +391,81 @@ fn fmu_state_round_trip_continues_bit_identically_over_the_paper_scenario() {
         finish(&mut b) == reference,
         "restored into fresh instances: the run differs"
     );
+}
+
+#[test]
+fn interlocks_stop_the_test_with_reason_time_and_cycle() {
+    use harness::scenario::Limits;
+    let out = tempfile::tempdir().unwrap();
+    let limited = |limits: Limits, sub: &str| {
+        let mut s = paper();
+        s.limits = limits;
+        run(&s, &options(out.path(), sub)).unwrap().summary
+    };
+    // The control effort grows as K_sp falls (27 V at the end): a 10 V drive limit trips.
+    let s = limited(
+        Limits {
+            control_max: Some(10.0),
+            ..Limits::default()
+        },
+        "u",
+    );
+    assert_eq!(s.status, "stopped");
+    assert!(s.stop_reason.as_deref().unwrap().contains("control limit"));
+    let t = s.stopped_at_s.unwrap();
+    assert!(t > 50.0 && t < 200.0, "{t}");
+    assert_eq!(s.stopped_in_cycle, Some(t.floor() as u64));
+    // Force above 7.9 kN: trips in the first cycles at full amplitude.
+    let s = limited(
+        Limits {
+            force_max: Some(7900.0),
+            ..Limits::default()
+        },
+        "f",
+    );
+    assert!(s.stop_reason.as_deref().unwrap().contains("force limit"));
+    assert!(s.stopped_in_cycle.unwrap() <= 3);
+    // Stroke: |z| grows as the specimen softens (z = y / K_sp).
+    let s = limited(
+        Limits {
+            displacement_max: Some(1e-3),
+            ..Limits::default()
+        },
+        "z",
+    );
+    assert!(
+        s.stop_reason
+            .as_deref()
+            .unwrap()
+            .contains("displacement limit")
+    );
+    // The estimate falling below 1e7 N/m is read as a failed specimen.
+    let s = limited(
+        Limits {
+            stiffness_min: Some(1e7),
+            ..Limits::default()
+        },
+        "k",
+    );
+    assert!(s.stop_reason.as_deref().unwrap().contains("K_sp_hat"));
+    // Without the estimator the range collapses as K_sp falls: a 10 % range drop is a failure.
+    let mut s = paper();
+    s.controller
+        .insert("estimator_on".into(), Value::Bool(false));
+    s.limits = Limits {
+        range_drop_pct: Some(10.0),
+        ..Limits::default()
+    };
+    let r = run(&s, &options(out.path(), "drop")).unwrap().summary;
+    assert!(
+        r.stop_reason.as_deref().unwrap().contains("range"),
+        "{:?}",
+        r.stop_reason
+    );
+    // The files end where the test stopped.
+    let rows = std::fs::read_to_string(out.path().join("drop/results.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert!(rows < 200_000);
 }

@@ -146,7 +146,7 @@ fn default_out(s: &Scenario, suffix: &str) -> PathBuf {
 
 fn verdict_line(label: &str, r: &RunReport) -> String {
     let s = &r.summary;
-    format!(
+    let mut line = format!(
         "{label:<22} ISO 12108 {:<4}  cycles evaluated {:>6}  failed {:>6}  max peak error {:>8.4} %  max range error {:>8.4} %  final K_sp {:.4e}  K_sp_hat {:.4e}  -> {}",
         if s.iso12108_pass { "PASS" } else { "FAIL" },
         s.cycles_evaluated,
@@ -156,7 +156,11 @@ fn verdict_line(label: &str, r: &RunReport) -> String {
         s.final_k_sp,
         s.final_k_sp_hat,
         r.out_dir.display()
-    )
+    );
+    if let (Some(reason), Some(cycle)) = (&s.stop_reason, s.stopped_in_cycle) {
+        line.push_str(&format!("\n{:<22} stopped in cycle {cycle}: {reason}", ""));
+    }
+    line
 }
 
 fn execute(cli: Cli) -> harness::Result<()> {

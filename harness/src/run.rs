@@ -11,12 +11,12 @@ use serde::Serialize;
 
 use crate::error::{HarnessError, Result};
 use crate::observe::{
-    CYCLES_HEADER, Cell, CsvWriter, CycleMonitor, CycleSpec, CycleStats, Envelope,
+    CYCLES_HEADER, Cell, CsvWriter, CycleMonitor, CycleRecord, CycleSpec, CycleStats, Envelope,
 };
 use crate::plot::{FigureSignals, write_figure};
 
 pub mod checkpoint;
-use crate::scenario::{Algorithm, Duration, Scenario, Value};
+use crate::scenario::{Algorithm, Duration, Limits, Scenario, Value};
 use crate::slave::FmuArchive;
 use crate::system::{Port, System, set_parameter};
 
@@ -60,6 +60,10 @@ pub struct Summary {
     pub max_peak_error_pct: f64,
     pub max_range_error_pct: f64,
     pub iso12108_pass: bool,
+    /// Why an interlock stopped the test, when one did.
+    pub stop_reason: Option<String>,
+    pub stopped_at_s: Option<f64>,
+    pub stopped_in_cycle: Option<u64>,
     pub tolerance_pct: f64,
     pub ramp_cycles: u64,
     #[serde(rename = "final_K_sp")]
@@ -122,6 +126,107 @@ fn step_count(scenario: &Scenario, frequency_hz: f64) -> Result<(u64, f64)> {
         });
     }
     Ok((steps as u64, steps * scenario.step_s))
+}
+
+/// The test controller's interlocks (the scenario's `[limits]`), checked at every point.
+struct Interlocks {
+    limits: Limits,
+    displacement: Option<Port>,
+    failed_flag: Option<(usize, u32)>,
+}
+
+impl Interlocks {
+    fn new(system: &System, limits: &Limits) -> Result<Self> {
+        let displacement = match limits.displacement_max {
+            Some(_) => Some(system.real_port("plant", "z")?),
+            None => None,
+        };
+        let failed_flag = if limits.stop_on_specimen_failure.unwrap_or(true) {
+            let plant = system
+                .index_of("plant")
+                .ok_or_else(|| HarnessError::Invalid("no plant instance".into()))?;
+            // Plants without the flag simply have no such interlock.
+            system.slaves[plant]
+                .description()
+                .variable("specimen_failed")
+                .map(|(_, v)| (plant, v.value_reference))
+        } else {
+            None
+        };
+        Ok(Self {
+            limits: limits.clone(),
+            displacement,
+            failed_flag,
+        })
+    }
+
+    /// The reason to stop now, if any. `values` are the recorded signals (RECORDED order).
+    fn check(
+        &self,
+        system: &mut System,
+        values: &[f64],
+        finished: Option<&CycleRecord>,
+    ) -> Result<Option<String>> {
+        let l = &self.limits;
+        let (y, u, k_hat) = (values[1], values[2], values[5]);
+        if let Some(max) = l.force_max
+            && y > max
+        {
+            return Ok(Some(format!(
+                "force limit: y = {y:.1} N above force_max = {max} N"
+            )));
+        }
+        if let Some(min) = l.force_min
+            && y < min
+        {
+            return Ok(Some(format!(
+                "force limit: y = {y:.1} N below force_min = {min} N"
+            )));
+        }
+        if let Some(max) = l.control_max
+            && u.abs() > max
+        {
+            return Ok(Some(format!(
+                "control limit: |u| = {:.3} V above control_max = {max} V",
+                u.abs()
+            )));
+        }
+        if let (Some(max), Some(port)) = (l.displacement_max, self.displacement) {
+            let z = system.get(port)?;
+            if z.abs() > max {
+                return Ok(Some(format!(
+                    "displacement limit: |z| = {:.6} m above displacement_max = {max} m",
+                    z.abs()
+                )));
+            }
+        }
+        if let Some(min) = l.stiffness_min
+            && k_hat < min
+        {
+            return Ok(Some(format!(
+                "specimen failure: K_sp_hat = {k_hat:.4e} N/m below stiffness_min = {min:.4e} N/m"
+            )));
+        }
+        if let (Some(drop), Some(record)) = (l.range_drop_pct, finished)
+            && !record.ramp
+            && record.range_error_pct < -drop
+        {
+            return Ok(Some(format!(
+                "specimen failure: cycle {} range {:.1} N is {:.2} % below the desired range (range_drop_pct = {drop})",
+                record.index, record.range_n, -record.range_error_pct
+            )));
+        }
+        if let Some((slave, vr)) = self.failed_flag {
+            let mut flag = [false];
+            system.slaves[slave].get_boolean(&[vr], &mut flag)?;
+            if flag[0] {
+                return Ok(Some(
+                    "specimen failure: the plant reports specimen_failed".into(),
+                ));
+            }
+        }
+        Ok(None)
+    }
 }
 
 /// The recorded signals of one slave, read with one call per step.
@@ -352,6 +457,8 @@ fn execute(
     }
     let mut values = vec![0.0; RECORDED.len()];
     let force_index = 1;
+    let interlocks = Interlocks::new(&system, &scenario.limits)?;
+    let mut stop: Option<(String, f64, u64)> = None;
 
     let mut outcome: Result<()> = Ok(());
     let mut completed_steps = 0;
@@ -392,12 +499,17 @@ fn execute(
                     values[k] = v;
                 }
             }
-            monitor.sample(t, values[force_index])?;
+            let finished = monitor.sample(t, values[force_index])?;
             envelope.add(t, &values);
-            if n % decimation == 0 || n == steps {
+            let tripped = interlocks.check(&mut system, &values, finished.as_ref())?;
+            if n % decimation == 0 || n == steps || tripped.is_some() {
                 results.row(
                     std::iter::once(Cell::Real(t)).chain(values.iter().map(|&v| Cell::Real(v))),
                 )?;
+            }
+            if let Some(reason) = tripped {
+                stop = Some((reason, t, (t * frequency_hz + 1e-9).floor() as u64));
+                return Ok(());
             }
             if n < steps {
                 system.step(t, h)?;
@@ -409,6 +521,9 @@ fn execute(
             break;
         }
         completed_steps = n;
+        if stop.is_some() {
+            break;
+        }
         if let Some(pb) = &progress
             && n % 1000 == 0
         {
@@ -440,6 +555,8 @@ fn execute(
         },
         status: if error.is_some() {
             "failed".into()
+        } else if stop.is_some() {
+            "stopped".into()
         } else {
             "completed".into()
         },
@@ -450,6 +567,9 @@ fn execute(
         max_peak_error_pct: stats.max_peak_error_pct,
         max_range_error_pct: stats.max_range_error_pct,
         iso12108_pass: stats.cycles_evaluated > 0 && stats.cycles_failed == 0 && outcome.is_ok(),
+        stop_reason: stop.as_ref().map(|s| s.0.clone()),
+        stopped_at_s: stop.as_ref().map(|s| s.1),
+        stopped_in_cycle: stop.as_ref().map(|s| s.2),
         tolerance_pct: spec.tolerance_pct,
         ramp_cycles: spec.ramp_cycles,
         final_k_sp: values[4],

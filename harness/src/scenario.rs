@@ -18,6 +18,12 @@
 //!
 //! [plant]                  # plant parameters
 //! K_sp_profile = 1
+//!
+//! [limits]                 # interlocks: crossing one stops the test
+//! force_max = 9000.0       # N
+//! displacement_max = 0.01  # m
+//! control_max = 50.0       # V
+//! range_drop_pct = 10.0    # specimen failure: a cycle's range this far below the desired
 //! ```
 
 use std::collections::BTreeMap;
@@ -136,6 +142,30 @@ struct ScenarioFile {
     controller: BTreeMap<String, Value>,
     #[serde(default)]
     plant: BTreeMap<String, Value>,
+    #[serde(default)]
+    limits: Limits,
+}
+
+/// The interlocks of a test controller: any limit crossed stops the test in a controlled way,
+/// with the reason, time and cycle in summary.json.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    /// Largest allowed measured force y, N.
+    pub force_max: Option<f64>,
+    /// Smallest allowed measured force y, N (below: the specimen could be compressed).
+    pub force_min: Option<f64>,
+    /// Largest allowed |z|, m (actuator stroke).
+    pub displacement_max: Option<f64>,
+    /// Largest allowed |u|, V (drive saturation).
+    pub control_max: Option<f64>,
+    /// Specimen failure: a cycle after the ramp whose force range falls this many percent
+    /// below the desired range.
+    pub range_drop_pct: Option<f64>,
+    /// Specimen failure: the controller's stiffness estimate K_sp_hat below this, N/m.
+    pub stiffness_min: Option<f64>,
+    /// Stop when the plant flags `specimen_failed` (default true).
+    pub stop_on_specimen_failure: Option<bool>,
 }
 
 /// How long a run lasts.
@@ -160,6 +190,8 @@ pub struct Scenario {
     pub plant_fmu: Option<PathBuf>,
     pub controller: BTreeMap<String, Value>,
     pub plant_parameters: BTreeMap<String, Value>,
+    #[serde(default)]
+    pub limits: Limits,
     /// Where the scenario came from (for error messages).
     pub source: PathBuf,
 }
@@ -179,6 +211,7 @@ pub fn paper() -> Scenario {
         plant_fmu: None,
         controller: BTreeMap::new(),
         plant_parameters: BTreeMap::new(),
+        limits: Limits::default(),
         source: PathBuf::from("<built-in paper scenario>"),
     }
 }
@@ -243,6 +276,7 @@ impl Scenario {
             plant_fmu: resolve(file.fmus.plant),
             controller: file.controller,
             plant_parameters: file.plant,
+            limits: file.limits,
             source: path.to_path_buf(),
         };
         scenario.check()?;
@@ -271,6 +305,46 @@ impl Scenario {
             && !(i.is_finite() && i > 0.0)
         {
             return bad(format!("output_interval = {i} s must be a positive number"));
+        }
+        let l = &self.limits;
+        for (name, value) in [
+            ("force_max", l.force_max),
+            ("force_min", l.force_min),
+            ("displacement_max", l.displacement_max),
+            ("control_max", l.control_max),
+            ("range_drop_pct", l.range_drop_pct),
+            ("stiffness_min", l.stiffness_min),
+        ] {
+            if let Some(v) = value
+                && !v.is_finite()
+            {
+                return bad(format!("[limits] {name} = {v} must be a finite number"));
+            }
+        }
+        for (name, value) in [
+            ("displacement_max", l.displacement_max),
+            ("control_max", l.control_max),
+            ("stiffness_min", l.stiffness_min),
+        ] {
+            if let Some(v) = value
+                && v <= 0.0
+            {
+                return bad(format!("[limits] {name} = {v} must be positive"));
+            }
+        }
+        if let Some(d) = l.range_drop_pct
+            && !(d > 0.0 && d < 100.0)
+        {
+            return bad(format!(
+                "[limits] range_drop_pct = {d} must be between 0 and 100"
+            ));
+        }
+        if let (Some(lo), Some(hi)) = (l.force_min, l.force_max)
+            && lo >= hi
+        {
+            return bad(format!(
+                "[limits] force_min = {lo} must be below force_max = {hi}"
+            ));
         }
         Ok(())
     }
