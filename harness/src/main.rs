@@ -239,7 +239,16 @@ fn main() -> ExitCode {
     match execute(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            // One line, whatever the message's source put in it.
+            let text = e.to_string();
+            eprintln!(
+                "error: {}",
+                text.lines()
+                    .map(str::trim)
+                    .filter(|l| !l.is_empty())
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            );
             ExitCode::from(2)
         }
     }

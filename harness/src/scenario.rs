@@ -235,7 +235,7 @@ impl Scenario {
 
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
         let file: ScenarioFile = toml::from_str(text).map_err(|e| {
-            let message = e.message().to_string();
+            let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
             let location = e
                 .span()
                 .map(|s| {

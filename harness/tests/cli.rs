@@ -268,3 +268,94 @@ fn resume_without_a_checkpoint_is_refused() {
     assert_eq!(output.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&output.stderr).contains("no checkpoint"));
 }
+
+/// Copy the packaged controller FMU into `dir` with its entries changed by `edit` (name ->
+/// new bytes, or None to drop the entry).
+fn corrupted_controller(dir: &Path, edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u8>>) {
+    use std::io::{Read, Write};
+    let source = workspace().join("target/fmu/fatigue_controller.fmu");
+    let mut zin = zip::ZipArchive::new(std::fs::File::open(source).unwrap()).unwrap();
+    let mut zout =
+        zip::ZipWriter::new(std::fs::File::create(dir.join("fatigue_controller.fmu")).unwrap());
+    for i in 0..zin.len() {
+        let mut f = zin.by_index(i).unwrap();
+        let mut data = Vec::new();
+        f.read_to_end(&mut data).unwrap();
+        let name = f.name().to_string();
+        if let Some(data) = edit(&name, data) {
+            zout.start_file(name, zip::write::SimpleFileOptions::default())
+                .unwrap();
+            zout.write_all(&data).unwrap();
+        }
+    }
+    zout.finish().unwrap();
+    // The plant stays the good one.
+    std::fs::copy(
+        workspace().join("target/fmu/plant_hydraulic.fmu"),
+        dir.join("plant_hydraulic.fmu"),
+    )
+    .unwrap();
+}
+
+#[test]
+fn corrupt_fmus_are_refused_naming_the_file_and_the_problem() {
+    let cases: [(&str, Box<dyn Fn(&str, Vec<u8>) -> Option<Vec<u8>>>); 4] = [
+        (
+            "no modelDescription.xml",
+            Box::new(|n, d| (n != "modelDescription.xml").then_some(d)),
+        ),
+        (
+            "no binary binaries/linux64/fatigue_controller.so",
+            Box::new(|n, d| (!n.starts_with("binaries/")).then_some(d)),
+        ),
+        (
+            "does not match this binary's GUID",
+            Box::new(|n, d| {
+                if n != "modelDescription.xml" {
+                    return Some(d);
+                }
+                let text = String::from_utf8(d).unwrap();
+                let start = text.find("guid=\"{").unwrap() + 7;
+                Some(format!("{}0{}", &text[..start], &text[start + 1..]).into_bytes())
+            }),
+        ),
+        (
+            "modelDescription.xml is not valid",
+            Box::new(|n, d| {
+                if n == "modelDescription.xml" {
+                    Some(d[..d.len() / 2].to_vec())
+                } else {
+                    Some(d)
+                }
+            }),
+        ),
+    ];
+    for (expected, edit) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        corrupted_controller(dir.path(), edit);
+        let d = dir.path().display().to_string();
+        assert_refused(&["--fmu-dir", &d], &["fatigue_controller.fmu", expected]);
+    }
+}
+
+#[test]
+fn a_malformed_scenario_file() {
+    let (_d, path) = scenario("[run\nplant = \"hydraulic\"\n");
+    let p = path.display().to_string();
+    assert_refused(
+        &["--scenario", &p, "--fmu-dir", &fmu_dir()],
+        &[&p, "line 1"],
+    );
+    let (_d, path) = scenario("[limits]\ncontrol_max = -1.0\n");
+    let p = path.display().to_string();
+    assert_refused(
+        &["--scenario", &p, "--fmu-dir", &fmu_dir()],
+        &[&p, "control_max"],
+    );
+    let (_d, path) = scenario("[limits]\nforce_maximum = 1.0\n");
+    let p = path.display().to_string();
+    assert_refused(
+        &["--scenario", &p, "--fmu-dir", &fmu_dir()],
+        &[&p, "force_maximum"],
+    );
+}
