@@ -297,9 +297,12 @@ fn corrupted_controller(dir: &Path, edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u
     .unwrap();
 }
 
+/// How one archive entry is changed: new bytes, or None to drop it.
+type Edit = dyn Fn(&str, Vec<u8>) -> Option<Vec<u8>>;
+
 #[test]
 fn corrupt_fmus_are_refused_naming_the_file_and_the_problem() {
-    let cases: [(&str, Box<dyn Fn(&str, Vec<u8>) -> Option<Vec<u8>>>); 4] = [
+    let cases: [(&str, Box<Edit>); 4] = [
         (
             "no modelDescription.xml",
             Box::new(|n, d| (n != "modelDescription.xml").then_some(d)),
