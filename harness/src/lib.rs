@@ -11,6 +11,7 @@ pub mod plot;
 pub mod run;
 pub mod scenario;
 pub mod slave;
+pub mod ssp;
 pub mod system;
 
 pub use error::{HarnessError, Result};

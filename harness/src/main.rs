@@ -37,6 +37,9 @@ enum Command {
     Run(RunArgs),
     /// Run a scenario with and without the estimator and print both verdicts side by side.
     Paper(RunArgs),
+    /// Write an SSP 1.0 archive of a scenario (SystemStructure.ssd, the FMUs under resources/,
+    /// connections and parameter values) for other masters; --out names the .ssp file.
+    ExportSsp(RunArgs),
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -199,6 +202,21 @@ fn execute(cli: Cli) -> harness::Result<()> {
             });
             let report = run(&s, &args.options(out))?;
             println!("{}", verdict_line(&s.name, &report));
+            Ok(())
+        }
+        Command::ExportSsp(args) => {
+            let s = args.scenario()?;
+            let out = args.out.clone().unwrap_or_else(|| {
+                PathBuf::from("out").join(format!("{}-{}.ssp", s.name, s.plant.name()))
+            });
+            if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+                std::fs::create_dir_all(parent)
+                    .map_err(|e| harness::HarnessError::io(parent, e))?;
+            }
+            println!(
+                "{}",
+                harness::ssp::export(&s, &args.fmu_dir, &out)?.display()
+            );
             Ok(())
         }
         Command::Paper(args) => {

@@ -1,0 +1,216 @@
+//! SSP 1.0 export of a scenario: `SystemStructure.ssd` with the controller and plant as
+//! components, their connectors, the name-based connections, the scenario's parameter values
+//! as inline parameter sets, the default experiment, and the two FMUs under `resources/`.
+//! Other masters (fmpy's SSP simulation, libcosim) run the same system from it.
+
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use model_description::{ModelDescription, VariableKind};
+
+use crate::error::{HarnessError, Result};
+use crate::scenario::{Duration, Scenario, Value};
+use crate::slave::FmuArchive;
+
+/// The outputs exposed as connectors.
+const EXPOSED: &[&str] = &["u", "y_ref", "e0", "K_sp_hat", "y", "mu", "z", "K_sp"];
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn connector_type(kind: &VariableKind) -> &'static str {
+    match kind {
+        VariableKind::Real(_) => "<ssc:Real/>",
+        VariableKind::Integer(_) => "<ssc:Integer/>",
+        VariableKind::Boolean(_) => "<ssc:Boolean/>",
+        VariableKind::String(_) => "<ssc:String/>",
+    }
+}
+
+/// One parameter as an ssv element, typed by the FMU's description.
+fn parameter(md: &ModelDescription, instance: &str, name: &str, value: &Value) -> Result<String> {
+    let (_, v) = crate::system::lookup(md, instance, name)?;
+    let invalid = |m: &str| HarnessError::InvalidValue {
+        instance: instance.to_string(),
+        name: name.to_string(),
+        message: m.to_string(),
+    };
+    let body = match (&v.kind, value) {
+        (VariableKind::Real(_), Value::Float(x)) => format!("<ssv:Real value=\"{x:e}\"/>"),
+        (VariableKind::Real(_), Value::Integer(i)) => format!("<ssv:Real value=\"{i}\"/>"),
+        (VariableKind::Integer(_), Value::Integer(i)) => format!("<ssv:Integer value=\"{i}\"/>"),
+        (VariableKind::Boolean(_), Value::Bool(b)) => format!("<ssv:Boolean value=\"{b}\"/>"),
+        (VariableKind::String(_), Value::Text(s)) => {
+            format!("<ssv:String value=\"{}\"/>", escape(s))
+        }
+        _ => {
+            return Err(invalid(&format!(
+                "{value} does not match the variable's type"
+            )));
+        }
+    };
+    Ok(format!(
+        "              <ssv:Parameter name=\"{}\">{body}</ssv:Parameter>\n",
+        escape(name)
+    ))
+}
+
+/// The SystemStructure.ssd text.
+pub fn system_structure(
+    scenario: &Scenario,
+    controller: &ModelDescription,
+    plant: &ModelDescription,
+    stop_s: f64,
+) -> Result<String> {
+    let components = [("controller", controller), ("plant", plant)];
+    let mut controller_values = scenario.controller.clone();
+    controller_values
+        .entry("actuator".into())
+        .or_insert(Value::Integer(i64::from(scenario.plant.actuator_code())));
+    let values = [&controller_values, &scenario.plant_parameters];
+    let mut xml = String::new();
+    let _ = write!(
+        xml,
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
+xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" \
+xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{}\" \
+generationTool=\"harness export-ssp\">\n  <ssd:System name=\"fatigue_test\" description=\"{}\">\n    <ssd:Elements>\n",
+        escape(&scenario.name),
+        escape(&scenario.description)
+    );
+    let plant_source = format!("resources/{}.fmu", scenario.plant.model_identifier());
+    for ((name, md), values) in components.iter().zip(values) {
+        let source = if *name == "controller" {
+            "resources/fatigue_controller.fmu".to_string()
+        } else {
+            plant_source.clone()
+        };
+        let _ = writeln!(
+            xml,
+            "      <ssd:Component name=\"{name}\" type=\"application/x-fmu-sharedlibrary\" source=\"{source}\">"
+        );
+        xml.push_str("        <ssd:Connectors>\n");
+        // The connected signals and the ones a user watches: a master reads every output
+        // connector at every step, so the list is kept short.
+        for v in md.model_variables.variables.iter().filter(|v| {
+            v.causality() == "input"
+                || (v.causality() == "output" && EXPOSED.contains(&v.name.as_str()))
+        }) {
+            let _ = writeln!(
+                xml,
+                "          <ssd:Connector name=\"{}\" kind=\"{}\">{}</ssd:Connector>",
+                escape(&v.name),
+                v.causality(),
+                connector_type(&v.kind)
+            );
+        }
+        xml.push_str("        </ssd:Connectors>\n");
+        if !values.is_empty() {
+            let _ = write!(
+                xml,
+                "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>\n              <ssv:ParameterSet version=\"1.0\" name=\"{name}\">\n                <ssv:Parameters>\n"
+            );
+            for (p, value) in values.iter() {
+                xml.push_str("  ");
+                xml.push_str(&parameter(md, name, p, value)?);
+            }
+            xml.push_str("                </ssv:Parameters>\n              </ssv:ParameterSet>\n            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n        </ssd:ParameterBindings>\n");
+        }
+        xml.push_str("      </ssd:Component>\n");
+    }
+    xml.push_str("    </ssd:Elements>\n    <ssd:Connections>\n");
+    // Every input fed by the other component's output of the same name.
+    for (to, to_md) in &components {
+        for input in to_md
+            .model_variables
+            .variables
+            .iter()
+            .filter(|v| v.causality() == "input")
+        {
+            for (from, from_md) in components.iter().filter(|c| c.0 != *to) {
+                if from_md
+                    .variable(&input.name)
+                    .is_some_and(|(_, v)| v.causality() == "output")
+                {
+                    let _ = writeln!(
+                        xml,
+                        "      <ssd:Connection startElement=\"{from}\" startConnector=\"{n}\" endElement=\"{to}\" endConnector=\"{n}\"/>",
+                        n = escape(&input.name)
+                    );
+                }
+            }
+        }
+    }
+    let _ = write!(
+        xml,
+        "    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"0\" stopTime=\"{stop_s}\"/>\n</ssd:SystemStructureDescription>\n"
+    );
+    Ok(xml)
+}
+
+/// Write `out` (.ssp) for the scenario, with the FMUs from `fmu_dir` (or the scenario's paths).
+pub fn export(scenario: &Scenario, fmu_dir: &Path, out: &Path) -> Result<PathBuf> {
+    let controller_path = scenario
+        .controller_fmu
+        .clone()
+        .unwrap_or_else(|| fmu_dir.join("fatigue_controller.fmu"));
+    let plant_path = scenario
+        .plant_fmu
+        .clone()
+        .unwrap_or_else(|| fmu_dir.join(format!("{}.fmu", scenario.plant.model_identifier())));
+    let controller = FmuArchive::open(&controller_path)?;
+    let plant = FmuArchive::open(&plant_path)?;
+    let frequency = match scenario.controller.get("f") {
+        Some(Value::Float(f)) => *f,
+        Some(Value::Integer(i)) => *i as f64,
+        _ => controller
+            .description
+            .variable("f")
+            .and_then(|(_, v)| match &v.kind {
+                VariableKind::Real(r) => r.start,
+                _ => None,
+            })
+            .unwrap_or(1.0),
+    };
+    let stop_s = match scenario.duration {
+        Duration::Seconds(t) => t,
+        Duration::Cycles(c) => c / frequency,
+    };
+    let ssd = system_structure(
+        scenario,
+        &controller.description,
+        &plant.description,
+        stop_s,
+    )?;
+    let tmp = out.with_extension("ssp.tmp");
+    let file = std::fs::File::create(&tmp).map_err(|e| HarnessError::io(&tmp, e))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    let zerr = |e: zip::result::ZipError| HarnessError::Invalid(format!("{}: {e}", tmp.display()));
+    let ioerr = |e: std::io::Error| HarnessError::io(&tmp, e);
+    zip.start_file("SystemStructure.ssd", options)
+        .map_err(zerr)?;
+    zip.write_all(ssd.as_bytes()).map_err(ioerr)?;
+    for (path, name) in [
+        (&controller_path, "fatigue_controller.fmu".to_string()),
+        (
+            &plant_path,
+            format!("{}.fmu", scenario.plant.model_identifier()),
+        ),
+    ] {
+        let data = std::fs::read(path).map_err(|e| HarnessError::io(path, e))?;
+        zip.start_file(format!("resources/{name}"), options)
+            .map_err(zerr)?;
+        zip.write_all(&data).map_err(ioerr)?;
+    }
+    zip.finish().map_err(zerr)?;
+    std::fs::rename(&tmp, out).map_err(|e| HarnessError::io(out, e))?;
+    Ok(out.to_path_buf())
+}

@@ -1,0 +1,107 @@
+"""The controller + hydraulic plant system in masters we did not write, from the SSP archive
+that `harness export-ssp` writes: fmpy's SSP simulation and libcosim. Both are Jacobi masters
+(every FMU steps with the inputs of the previous communication point), so they are compared
+with the Rust master run with --jacobi; the Gauss-Seidel run, which the harness uses by
+default, differs by the one-step delay Jacobi adds on the feedthrough path y -> u."""
+
+import csv
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+
+STEP = 1e-3
+SECONDS = 30.0
+
+
+def rust_run(harness_binary, out, *extra):
+    subprocess.run(
+        [str(harness_binary), "run", "--quiet", "--no-figure", "--stop-time", str(SECONDS),
+         "--output-interval", str(STEP), "--out", str(out), *extra],
+        check=True,
+        stdout=subprocess.DEVNULL,
+    )
+    with open(out / "results.csv") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        data = np.array([[float(x) for x in row] for row in reader])
+    return data[:, 0], data[:, header.index("y")]
+
+
+@pytest.fixture(scope="module")
+def ssp(tmp_path_factory, harness_binary):
+    path = tmp_path_factory.mktemp("ssp") / "paper.ssp"
+    subprocess.run([str(harness_binary), "export-ssp", "--stop-time", str(SECONDS), "--out", str(path)],
+                   check=True, stdout=subprocess.DEVNULL)
+    return path
+
+
+@pytest.fixture(scope="module")
+def jacobi(tmp_path_factory, harness_binary):
+    return rust_run(harness_binary, tmp_path_factory.mktemp("jacobi"), "--jacobi")
+
+
+def test_the_archive_is_valid_ssp(ssp):
+    from fmpy.ssp.ssd import read_ssd
+
+    ssd = read_ssd(str(ssp), validate=True)  # against the SSP 1.0 schema
+    names = sorted(c.name for c in ssd.system.elements)
+    assert names == ["controller", "plant"]
+    connections = sorted((c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections)
+    assert connections == [
+        ("controller", "u", "plant", "u"),
+        ("plant", "mu", "controller", "mu"),
+        ("plant", "y", "controller", "y"),
+    ]
+
+
+def test_fmpy_ssp_simulation_agrees_with_the_rust_jacobi_master(ssp, jacobi):
+    from fmpy.ssp.simulation import simulate_ssp
+
+    result = simulate_ssp(str(ssp), stop_time=SECONDS, step_size=STEP)
+    y = result["plant.y"]
+    t_rust, y_rust = jacobi
+    # fmpy's row k holds the outputs after step k, the Rust row k + 1 the same instant.
+    n = min(len(y), len(y_rust) - 1)
+    dy = np.abs(y[:n] - y_rust[1 : n + 1])
+    settled = int(5.0 / STEP)
+    print(f"fmpy SSP vs Rust Jacobi: max |dy| first 5 s {dy[:settled].max():.1f} N, after {dy[settled:].max():.2e} N")
+    # fmpy's SSP master starts every connector at 0 instead of exchanging the initial outputs,
+    # so the controller's first step sees y = 0: a start transient that dies out within 5 s.
+    assert dy[settled:].max() < 1e-6
+
+
+def test_libcosim_agrees_with_the_rust_jacobi_master(ssp, jacobi):
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    log_output_level(CosimLogLevel.ERROR)
+    # libcosim keeps time in integer nanoseconds.
+    execution = CosimExecution.from_ssp_file(str(ssp), step_size=int(round(STEP * 1e9)))
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    index = {s.name.decode(): s.index for s in execution.slave_infos()}
+    refs = {v.name.decode(): v.reference for v in execution.slave_variables(index["plant"])}
+    steps = int(round(SECONDS / STEP))
+    y = np.empty(steps)
+    for k in range(steps):
+        execution.step(1)
+        y[k] = observer.last_real_values(index["plant"], [refs["y"]])[0]
+    t_rust, y_rust = jacobi
+    dy = np.abs(y - y_rust[1 : steps + 1])
+    print(f"libcosim vs Rust Jacobi: max |dy| = {dy.max():.2e} N over {steps} steps")
+    # libcosim exchanges the initial outputs in initialization mode, as the harness does.
+    assert dy.max() < 1e-6
+
+
+def test_the_one_step_delay_of_jacobi(tmp_path, harness_binary, jacobi):
+    t, y_gs = rust_run(harness_binary, tmp_path / "gs")
+    _, y_j = jacobi
+    dy = np.abs(y_gs - y_j)
+    print(f"Gauss-Seidel vs Jacobi: max |dy| = {dy.max():.2f} N ({dy.max() / 6000 * 100:.3f} % of the range)")
+    # The extra 1 ms of delay in the loop changes the force slightly; it is not zero and far
+    # inside the ISO 12108 band.
+    assert 1e-3 < dy.max() < 0.01 * 6000
