@@ -89,6 +89,12 @@ impl Model for Lag {
         if self.label == "panic" {
             panic!("test panic");
         }
+        if self.label == "fail" {
+            return Err(ModelError::Numerical {
+                time_s: 0.0,
+                reason: "test failure".into(),
+            });
+        }
         let a = (-h / self.time_constant_s).exp();
         self.x = a * self.x + (1.0 - a) * self.u;
         self.steps += 1;
@@ -526,6 +532,37 @@ fn a_panic_becomes_fatal_and_does_not_unwind_into_c() {
         assert!(f.last_message().contains("test panic"));
         assert_eq!(fmi2DoStep(f.c, 0.0, 0.01, 1), ERROR);
         assert!(f.last_message().contains("fatal state"));
+    }
+}
+
+#[test]
+fn a_model_failure_in_do_step_enters_the_error_state() {
+    let f = Fixture::initialized();
+    let label = c"fail";
+    let p = label.as_ptr();
+    unsafe {
+        assert_eq!(fmi2Reset(f.c), OK);
+        assert_eq!(fmi2SetString(f.c, &LABEL, 1, &p), OK);
+        assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+        assert_eq!(fmi2ExitInitializationMode(f.c), OK);
+        let mut state: FmuState = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(f.c, &mut state), OK);
+        assert_eq!(fmi2DoStep(f.c, 0.0, 0.01, 1), ERROR);
+        assert!(f.last_message().contains("test failure"));
+        // In the error state: no more steps, but gets for diagnosis, FMU state and reset.
+        assert_eq!(fmi2DoStep(f.c, 0.0, 0.01, 1), ERROR);
+        assert!(
+            f.last_message().contains("state error"),
+            "{}",
+            f.last_message()
+        );
+        let _ = f.real(Y);
+        assert_eq!(fmi2SetFMUstate(f.c, state), OK);
+        assert_eq!(fmi2FreeFMUstate(f.c, &mut state), OK);
+        assert_eq!(fmi2Reset(f.c), OK);
+        assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+        assert_eq!(fmi2ExitInitializationMode(f.c), OK);
+        assert_eq!(fmi2DoStep(f.c, 0.0, 0.01, 1), OK);
     }
 }
 

@@ -20,20 +20,25 @@ def test_fmpy_validate_finds_no_problems(identifier):
 
 
 @pytest.mark.parametrize("identifier", FMUS)
-def test_each_fmu_simulates_alone_in_fmpy(identifier):
-    result = simulate_fmu(str(fmu_path(identifier)), stop_time=2.0, output_interval=1e-3)
-    assert len(result) == 2001
+def test_each_fmu_simulates_alone_with_its_default_experiment(identifier):
+    md = read_model_description(str(fmu_path(identifier)))
+    result = simulate_fmu(str(fmu_path(identifier)))
+    assert result["time"][-1] == pytest.approx(float(md.defaultExperiment.stopTime))
     for name in result.dtype.names:
-        assert np.all(np.isfinite(result[name])), name
-    if identifier == "plant_hydraulic":
-        # Zero command, closed valve: the trapped oil (stiffness 4 beta A^2 / V_t) and the
-        # specimen are springs in series, so as K_sp falls the force follows quasi-statically
-        # y = K (y0 + k_oil z0) / (K + k_oil), z0 = y0 / K0.
-        k_oil = 4 * 1.4e9 * 1.2e-3**2 / 2e-5
-        y0, k0, k = result["y"][0], result["K_sp"][0], result["K_sp"][-1]
-        expected = k * (y0 + k_oil * y0 / k0) / (k + k_oil)
-        assert abs(result["y"][-1] - expected) < 0.5, (result["y"][-1], expected)
-        assert expected < y0 - 5.0  # the check sees a real change
+        assert np.all(np.isfinite(result[name].astype(float))), name
+
+
+def test_the_hydraulic_plant_alone_holds_its_force_through_the_oil_column():
+    # Zero command, closed valve: the trapped oil (stiffness 4 beta A^2 / V_t) and the
+    # specimen are springs in series, so as K_sp falls the force follows quasi-statically
+    # y = K (y0 + k_oil z0) / (K + k_oil), z0 = y0 / K0.
+    result = simulate_fmu(str(fmu_path("plant_hydraulic")), stop_time=2.0, output_interval=1e-3)
+    assert len(result) == 2001
+    k_oil = 4 * 1.4e9 * 1.2e-3**2 / 2e-5
+    y0, k0, k = result["y"][0], result["K_sp"][0], result["K_sp"][-1]
+    expected = k * (y0 + k_oil * y0 / k0) / (k + k_oil)
+    assert abs(result["y"][-1] - expected) < 0.5, (result["y"][-1], expected)
+    assert expected < y0 - 5.0  # the check sees a real change
 
 
 # The controller's `actuator` parameter per plant (selects v and K_sp_hat of Eq. 15-17).
