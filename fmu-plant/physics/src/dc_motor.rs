@@ -20,8 +20,7 @@ use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Varia
 use serde::{Deserialize, Serialize};
 
 use crate::linalg::{CachedZoh, rk4};
-use crate::mechanics::{Specimen, SpecimenParams};
-use crate::sensors::{SensorParams, Sensors};
+use crate::mechanics::{LoadTrain, SpecimenParams};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DcMotorParams {
@@ -92,10 +91,7 @@ pub struct DcMotorPlant {
     /// Input: drive command in V.
     pub u: f64,
     state: [f64; 7],
-    specimen_state: Specimen,
-    pub sensor_params: SensorParams,
-    sensors: Sensors,
-    resource_dir: Option<std::path::PathBuf>,
+    pub load: LoadTrain,
     zoh: CachedZoh<5, 2>,
 }
 
@@ -115,8 +111,8 @@ type V = Variable<DcMotorPlant>;
 
 static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Drive command (speed reference K_w u)"),
-    V::output("y", "N", |m| m.force_n() + m.sensors.force_n).describe("Specimen force measured by the load cell, y = K_sp z"),
-    V::output("mu", "N.m", |m| m.torque_n_m() + m.sensors.actuator).describe("Motor torque tau_m = k_i i_a from the measured armature current"),
+    V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
+    V::output("mu", "N.m", |m| m.load.measured_actuator(m.torque_n_m())).describe("Motor torque tau_m = k_i i_a from the measured armature current"),
     V::output("z", "m", |m| m.state[Z]).describe("Actuator (load-side) displacement"),
     V::output("motor_speed", "rad/s", |m| m.state[W]).describe("Motor speed"),
     V::output("armature_current", "A", |m| m.state[I]).describe("Armature current i_a"),
@@ -170,15 +166,11 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
 
 impl DcMotorPlant {
     pub fn force_n(&self) -> f64 {
-        self.specimen_state.stiffness_n_per_m() * self.state[Z]
+        self.load.specimen().stiffness_n_per_m() * self.state[Z]
     }
 
     pub fn torque_n_m(&self) -> f64 {
         self.motor.torque_constant_n_m_per_a * self.state[I]
-    }
-
-    pub fn specimen_state(&self) -> &Specimen {
-        &self.specimen_state
     }
 
     fn voltage(&self) -> f64 {
@@ -270,17 +262,13 @@ impl Model for DcMotorPlant {
 
     fn new(env: &ModelEnv) -> Self {
         let specimen = SpecimenParams::default();
-        let specimen_state = Specimen::new(&specimen, None, 0.0)
-            .unwrap_or_else(|_| Specimen::constant(specimen.stiffness_constant_n_per_m));
+        let load = LoadTrain::new(&specimen, env);
         let mut plant = Self {
             motor: DcMotorParams::default(),
             specimen,
             u: 0.0,
             state: [0.0; 7],
-            specimen_state,
-            sensor_params: SensorParams::default(),
-            sensors: Sensors::new(&SensorParams::default()),
-            resource_dir: env.resource_dir.clone(),
+            load,
             zoh: CachedZoh::default(),
         };
         let _ = plant.initialize(0.0);
@@ -288,9 +276,7 @@ impl Model for DcMotorPlant {
     }
 
     fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
-        self.specimen_state =
-            Specimen::new(&self.specimen, self.resource_dir.as_deref(), start_time_s)?;
-        let k_sp = self.specimen_state.stiffness_n_per_m();
+        let k_sp = self.load.initialize(&self.specimen, start_time_s)?;
         let m = &self.motor;
         let n = m.ratio_rad_per_m;
         // At rest holding the preload and the weight: the transmission carries F0 = y0 + M g.
@@ -313,12 +299,11 @@ impl Model for DcMotorPlant {
             0.0,
         ];
         self.zoh.invalidate();
-        self.sensors = Sensors::new(&self.sensor_params);
         Ok(())
     }
 
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
-        let k_mid = self.specimen_state.stiffness_for_step(time_s, step_s);
+        let k_mid = self.load.stiffness_for_step(time_s, step_s);
         let n = self.motor.ratio_rad_per_m;
         if self.motor.backlash_m > 0.0 {
             let steps = crate::linalg::substeps(step_s, self.motor.max_substep_s).ok_or_else(|| ModelError::Numerical {
@@ -363,15 +348,8 @@ impl Model for DcMotorPlant {
             ];
         }
         let force = k_mid * self.state[Z];
-        self.specimen_state.end_step(time_s + step_s, step_s, force);
-        self.sensors.sample(&self.sensor_params);
-        if self.state.iter().any(|x| !x.is_finite()) {
-            return Err(ModelError::Numerical {
-                time_s: time_s + step_s,
-                reason: "the plant state is no longer finite".into(),
-            });
-        }
-        Ok(())
+        self.load
+            .finish_step(time_s + step_s, step_s, force, &self.state)
     }
 }
 

@@ -17,8 +17,7 @@ use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Varia
 use serde::{Deserialize, Serialize};
 
 use crate::linalg::{CachedZoh, rk4};
-use crate::mechanics::{Specimen, SpecimenParams};
-use crate::sensors::{SensorParams, Sensors};
+use crate::mechanics::{LoadTrain, SpecimenParams};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HydraulicParams {
@@ -80,10 +79,7 @@ pub struct HydraulicPlant {
     /// Input: servo-valve command in V.
     pub u: f64,
     state: [f64; 4],
-    specimen_state: Specimen,
-    pub sensor_params: SensorParams,
-    sensors: Sensors,
-    resource_dir: Option<std::path::PathBuf>,
+    pub load: LoadTrain,
     /// The exact step of the linear law, for the current K_sp and h.
     zoh: CachedZoh<4, 2>,
 }
@@ -104,8 +100,8 @@ type V = Variable<HydraulicPlant>;
 
 static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Servo-valve command"),
-    V::output("y", "N", |m| m.force_n() + m.sensors.force_n).describe("Specimen force measured by the load cell, y = K_sp z"),
-    V::output("mu", "N", |m| m.state[FH] + m.sensors.actuator).describe("Hydraulic force F_H = A P_L from the chamber pressures"),
+    V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
+    V::output("mu", "N", |m| m.load.measured_actuator(m.state[FH])).describe("Hydraulic force F_H = A P_L from the chamber pressures"),
     V::output("z", "m", |m| m.state[Z]).describe("Actuator displacement (LVDT)"),
     V::output("P_L", "Pa", |m| m.state[FH] / m.hydraulic.piston_area_m2).describe("Load pressure P_a - P_b"),
     V::output("x_v", "V", |m| m.state[XV]).describe("Servo-valve spool position in command units"),
@@ -140,15 +136,11 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
 
 impl HydraulicPlant {
     pub fn force_n(&self) -> f64 {
-        self.specimen_state.stiffness_n_per_m() * self.state[Z]
+        self.load.specimen().stiffness_n_per_m() * self.state[Z]
     }
 
     pub fn stiffness_n_per_m(&self) -> f64 {
-        self.specimen_state.stiffness_n_per_m()
-    }
-
-    pub fn specimen_state(&self) -> &Specimen {
-        &self.specimen_state
+        self.load.specimen().stiffness_n_per_m()
     }
 
     pub fn hydraulic_force_n(&self) -> f64 {
@@ -218,17 +210,13 @@ impl Model for HydraulicPlant {
 
     fn new(env: &ModelEnv) -> Self {
         let specimen = SpecimenParams::default();
-        let specimen_state = Specimen::new(&specimen, None, 0.0)
-            .unwrap_or_else(|_| Specimen::constant(specimen.stiffness_constant_n_per_m));
+        let load = LoadTrain::new(&specimen, env);
         let mut plant = Self {
             hydraulic: HydraulicParams::default(),
             specimen,
             u: 0.0,
             state: [0.0; 4],
-            specimen_state,
-            sensor_params: SensorParams::default(),
-            sensors: Sensors::new(&SensorParams::default()),
-            resource_dir: env.resource_dir.clone(),
+            load,
             zoh: CachedZoh::default(),
         };
         // Outputs are meaningful before initialization: the default equilibrium.
@@ -237,9 +225,7 @@ impl Model for HydraulicPlant {
     }
 
     fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
-        self.specimen_state =
-            Specimen::new(&self.specimen, self.resource_dir.as_deref(), start_time_s)?;
-        let k_sp = self.specimen_state.stiffness_n_per_m();
+        let k_sp = self.load.initialize(&self.specimen, start_time_s)?;
         let h = &self.hydraulic;
         // At rest in equilibrium with the preload: K z0 = y0, F_H0 = y0 + M g.
         let force0 = self.specimen.preload_n + self.specimen.weight_n();
@@ -262,12 +248,11 @@ impl Model for HydraulicPlant {
         let spool0 = h.leakage_m3_per_s_pa * p_l0 / (h.flow_gain() * flow_factor);
         self.state = [spool0, force0, self.specimen.preload_n / k_sp, 0.0];
         self.zoh.invalidate();
-        self.sensors = Sensors::new(&self.sensor_params);
         Ok(())
     }
 
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
-        let k_mid = self.specimen_state.stiffness_for_step(time_s, step_s);
+        let k_mid = self.load.stiffness_for_step(time_s, step_s);
         if self.hydraulic.square_root_flow {
             let n = crate::linalg::substeps(step_s, self.hydraulic.max_substep_s).ok_or_else(|| ModelError::Numerical {
                 time_s,
@@ -292,14 +277,9 @@ impl Model for HydraulicPlant {
                 .step::<6>(k_mid, step_s, || system, &self.state, &[self.u, 1.0])
                 .ok_or_else(|| Self::numerical(time_s, "the step's matrix exponential failed"))?;
         }
-        let end = time_s + step_s;
         let force = k_mid * self.state[Z];
-        self.specimen_state.end_step(end, step_s, force);
-        self.sensors.sample(&self.sensor_params);
-        if self.state.iter().any(|x| !x.is_finite()) {
-            return Err(Self::numerical(end, "the plant state is no longer finite"));
-        }
-        Ok(())
+        self.load
+            .finish_step(time_s + step_s, step_s, force, &self.state)
     }
 }
 
@@ -358,7 +338,7 @@ mod tests {
         for n in 0..100 {
             let t = f64::from(n) * 1e-3;
             exact.do_step(t, 1e-3).unwrap();
-            let k = rk.specimen_state.stiffness_for_step(t, 1e-3);
+            let k = rk.load.stiffness_for_step(t, 1e-3);
             let mut x = rk.state;
             for _ in 0..100 {
                 x = rk4(&x, 1e-5, |x| {
@@ -404,7 +384,7 @@ mod tests {
             p.do_step(f64::from(n) * h, h).unwrap();
         }
         assert!((p.stiffness_n_per_m() / 3.5e6 - 1.0).abs() < 1e-9);
-        assert!((p.specimen_state().crack_length_m() - 0.87 * 0.05).abs() < 1e-12);
+        assert!((p.load.specimen().crack_length_m() - 0.87 * 0.05).abs() < 1e-12);
     }
 
     #[test]

@@ -20,8 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::electrical::{clarke, inverse_clarke, inverse_park, park};
 use crate::linalg::CachedZoh;
-use crate::mechanics::{Specimen, SpecimenParams};
-use crate::sensors::{SensorParams, Sensors};
+use crate::mechanics::{LoadTrain, SpecimenParams};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LinearMotorParams {
@@ -60,10 +59,7 @@ pub struct LinearMotorPlant {
     /// Input: drive command in V.
     pub u: f64,
     state: [f64; 5],
-    specimen_state: Specimen,
-    pub sensor_params: SensorParams,
-    sensors: Sensors,
-    resource_dir: Option<std::path::PathBuf>,
+    pub load: LoadTrain,
     zoh: CachedZoh<5, 2>,
 }
 
@@ -83,8 +79,8 @@ type V = Variable<LinearMotorPlant>;
 
 static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Drive command (velocity reference K u)"),
-    V::output("y", "N", |m| m.force_n() + m.sensors.force_n).describe("Specimen force measured by the load cell, y = K_sp z"),
-    V::output("mu", "N", |m| m.motor_force_n() + m.sensors.actuator).describe("Motor force F_L = K_f i_q, i_q from the phase currents by Clarke and Park"),
+    V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
+    V::output("mu", "N", |m| m.load.measured_actuator(m.motor_force_n())).describe("Motor force F_L = K_f i_q, i_q from the phase currents by Clarke and Park"),
     V::output("z", "m", |m| m.state[Z]).describe("Carriage displacement (linear encoder)"),
     V::output("z_dot", "m/s", |m| m.state[ZD]).describe("Carriage velocity"),
     V::output("i_a", "A", |m| m.phase_currents().0).describe("Phase current a"),
@@ -116,11 +112,7 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
 
 impl LinearMotorPlant {
     pub fn force_n(&self) -> f64 {
-        self.specimen_state.stiffness_n_per_m() * self.state[Z]
-    }
-
-    pub fn specimen_state(&self) -> &Specimen {
-        &self.specimen_state
+        self.load.specimen().stiffness_n_per_m() * self.state[Z]
     }
 
     fn electrical_angle(&self) -> f64 {
@@ -186,17 +178,13 @@ impl Model for LinearMotorPlant {
 
     fn new(env: &ModelEnv) -> Self {
         let specimen = SpecimenParams::default();
-        let specimen_state = Specimen::new(&specimen, None, 0.0)
-            .unwrap_or_else(|_| Specimen::constant(specimen.stiffness_constant_n_per_m));
+        let load = LoadTrain::new(&specimen, env);
         let mut plant = Self {
             motor: LinearMotorParams::default(),
             specimen,
             u: 0.0,
             state: [0.0; 5],
-            specimen_state,
-            sensor_params: SensorParams::default(),
-            sensors: Sensors::new(&SensorParams::default()),
-            resource_dir: env.resource_dir.clone(),
+            load,
             zoh: CachedZoh::default(),
         };
         let _ = plant.initialize(0.0);
@@ -204,9 +192,7 @@ impl Model for LinearMotorPlant {
     }
 
     fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
-        self.specimen_state =
-            Specimen::new(&self.specimen, self.resource_dir.as_deref(), start_time_s)?;
-        let k_sp = self.specimen_state.stiffness_n_per_m();
+        let k_sp = self.load.initialize(&self.specimen, start_time_s)?;
         let current = (self.specimen.preload_n + self.specimen.weight_n())
             / self.motor.force_constant_n_per_a;
         self.state = [
@@ -217,12 +203,11 @@ impl Model for LinearMotorPlant {
             0.0,
         ];
         self.zoh.invalidate();
-        self.sensors = Sensors::new(&self.sensor_params);
         Ok(())
     }
 
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
-        let k_mid = self.specimen_state.stiffness_for_step(time_s, step_s);
+        let k_mid = self.load.stiffness_for_step(time_s, step_s);
         let system = self.system(k_mid);
         self.state = self
             .zoh
@@ -232,15 +217,8 @@ impl Model for LinearMotorPlant {
                 reason: "the step's matrix exponential failed".into(),
             })?;
         let force = k_mid * self.state[Z];
-        self.specimen_state.end_step(time_s + step_s, step_s, force);
-        self.sensors.sample(&self.sensor_params);
-        if self.state.iter().any(|x| !x.is_finite()) {
-            return Err(ModelError::Numerical {
-                time_s: time_s + step_s,
-                reason: "the plant state is no longer finite".into(),
-            });
-        }
-        Ok(())
+        self.load
+            .finish_step(time_s + step_s, step_s, force, &self.state)
     }
 }
 

@@ -4,9 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use model_api::ModelError;
+use model_api::{ModelEnv, ModelError};
 use serde::{Deserialize, Serialize};
 
+use crate::sensors::{SensorParams, Sensors};
 use crate::specimen::{
     ComplianceMap, ComplianceRamp, CrackGrowth, CrackStiffness, CtSpecimen, Table, check_a_over_w,
 };
@@ -385,20 +386,91 @@ impl Specimen {
     }
 }
 
+/// What every plant carries besides its actuator: the specimen during the run, the sensor
+/// noise, and where the FMU's resources are.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LoadTrain {
+    pub sensor_params: SensorParams,
+    specimen: Specimen,
+    sensors: Sensors,
+    resource_dir: Option<PathBuf>,
+}
+
+impl LoadTrain {
+    pub fn new(params: &SpecimenParams, env: &ModelEnv) -> Self {
+        let sensor_params = SensorParams::default();
+        Self {
+            specimen: Specimen::new(params, None, 0.0)
+                .unwrap_or_else(|_| Specimen::constant(params.stiffness_constant_n_per_m)),
+            sensors: Sensors::new(&sensor_params),
+            sensor_params,
+            resource_dir: env.resource_dir.clone(),
+        }
+    }
+
+    /// Build the specimen from the parameters and restart the noise; K_sp at the start.
+    pub fn initialize(
+        &mut self,
+        params: &SpecimenParams,
+        start_time_s: f64,
+    ) -> Result<f64, ModelError> {
+        self.specimen = Specimen::new(params, self.resource_dir.as_deref(), start_time_s)?;
+        self.sensors = Sensors::new(&self.sensor_params);
+        Ok(self.specimen.stiffness_n_per_m())
+    }
+
+    pub fn stiffness_for_step(&self, time_s: f64, step_s: f64) -> f64 {
+        self.specimen.stiffness_for_step(time_s, step_s)
+    }
+
+    /// After a plant's step: the specimen takes the force, the sensors their next samples,
+    /// and a state that is no longer finite is reported.
+    pub fn finish_step(
+        &mut self,
+        end_time_s: f64,
+        step_s: f64,
+        force_n: f64,
+        state: &[f64],
+    ) -> Result<(), ModelError> {
+        self.specimen.end_step(end_time_s, step_s, force_n);
+        self.sensors.sample(&self.sensor_params);
+        if state.iter().any(|x| !x.is_finite()) {
+            return Err(ModelError::Numerical {
+                time_s: end_time_s,
+                reason: "the plant state is no longer finite".into(),
+            });
+        }
+        Ok(())
+    }
+
+    pub fn specimen(&self) -> &Specimen {
+        &self.specimen
+    }
+
+    /// The load cell's reading of a true force.
+    pub fn measured_force(&self, force_n: f64) -> f64 {
+        force_n + self.sensors.force_n
+    }
+
+    /// The reading of the actuator signal mu.
+    pub fn measured_actuator(&self, mu: f64) -> f64 {
+        mu + self.sensors.actuator
+    }
+}
+
 /// A plant's variable table: its own rows followed by the rows of [`SpecimenParams`], the
-/// specimen outputs and the sensor noise, for a plant type with fields
-/// `specimen: SpecimenParams` and `sensor_params: SensorParams` and a method
-/// `specimen_state() -> &Specimen`, as an array expression.
+/// specimen outputs and the sensor noise, for a plant type with the fields
+/// `specimen: SpecimenParams` and `load: LoadTrain`, as an array expression.
 #[macro_export]
 macro_rules! plant_variables {
     ($V:ty; $($row:expr),* $(,)?) => {
         [
         $($row,)*
-        <$V>::output("K_sp", "N/m", |m| m.specimen_state().stiffness_n_per_m())
+        <$V>::output("K_sp", "N/m", |m| m.load.specimen().stiffness_n_per_m())
             .describe("True specimen stiffness, for evaluation only (the controller never reads it)"),
-        <$V>::output("crack_length", "m", |m| m.specimen_state().crack_length_m())
+        <$V>::output("crack_length", "m", |m| m.load.specimen().crack_length_m())
             .describe("Crack length a (0 for the constant and cycle-table profiles)"),
-        <$V>::boolean_output("specimen_failed", |m| m.specimen_state().failed())
+        <$V>::boolean_output("specimen_failed", |m| m.load.specimen().failed())
             .describe("The specimen has failed: a/W reached aW_fail, or K_sp fell to K_sp_fail"),
         <$V>::parameter("M_sp", "kg", 15.0, |m| m.specimen.moving_mass_kg, |m, v| m.specimen.moving_mass_kg = v)
             .positive()
@@ -464,13 +536,13 @@ macro_rules! plant_variables {
         <$V>::parameter("K_sp_fail", "N/m", 0.0, |m| m.specimen.stiffness_fail_n_per_m, |m, v| m.specimen.stiffness_fail_n_per_m = v)
             .min(0.0)
             .describe("Failure when K_sp falls to this value (0 = off)"),
-        <$V>::parameter("noise_y", "N", 0.0, |m| m.sensor_params.force_noise, |m, v| m.sensor_params.force_noise = v)
+        <$V>::parameter("noise_y", "N", 0.0, |m| m.load.sensor_params.force_noise, |m, v| m.load.sensor_params.force_noise = v)
             .min(0.0)
             .describe("Standard deviation of white load-cell noise on y, one sample per communication step"),
-        <$V>::parameter("noise_mu", "", 0.0, |m| m.sensor_params.actuator_noise, |m, v| m.sensor_params.actuator_noise = v)
+        <$V>::parameter("noise_mu", "", 0.0, |m| m.load.sensor_params.actuator_noise, |m, v| m.load.sensor_params.actuator_noise = v)
             .min(0.0)
             .describe("Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)"),
-        <$V>::integer_parameter("noise_seed", 1, |m| m.sensor_params.seed, |m, v| m.sensor_params.seed = v)
+        <$V>::integer_parameter("noise_seed", 1, |m| m.load.sensor_params.seed, |m, v| m.load.sensor_params.seed = v)
             .describe("Seed of the noise generator (runs repeat exactly)"),
         ]
     };
