@@ -77,9 +77,21 @@ fn the_master_loop_through_fmi_does_not_allocate_per_step() {
         system.propagate().unwrap();
         system.step(n as f64 * h, h).unwrap();
     }
+    // What the run loop reads besides the connections: the recorded signals and, for the
+    // interlocks, the plant's failure flag.
+    let y = system.real_port("plant", "y").unwrap();
+    let flag = system.slaves[1]
+        .description()
+        .variable("specimen_failed")
+        .unwrap()
+        .1
+        .value_reference;
     let before = allocations();
     for n in 100..20_100u64 {
         system.propagate().unwrap();
+        let _ = system.get(y).unwrap();
+        let mut failed = [false];
+        system.slaves[1].get_boolean(&[flag], &mut failed).unwrap();
         system.step(n as f64 * h, h).unwrap();
     }
     assert_eq!(allocations() - before, 0);

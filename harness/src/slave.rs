@@ -187,6 +187,30 @@ impl FmuArchive {
     }
 }
 
+/// fmi2Boolean values for a call: on the stack for the few a master reads per step (the
+/// interlocks read one flag at every point), on the heap beyond.
+enum BoolBuffer {
+    Small([i32; 16], usize),
+    Large(Vec<i32>),
+}
+
+impl BoolBuffer {
+    fn new(n: usize) -> Self {
+        if n <= 16 {
+            BoolBuffer::Small([0; 16], n)
+        } else {
+            BoolBuffer::Large(vec![0; n])
+        }
+    }
+
+    fn as_mut(&mut self) -> &mut [i32] {
+        match self {
+            BoolBuffer::Small(a, n) => &mut a[..*n],
+            BoolBuffer::Large(v) => v,
+        }
+    }
+}
+
 /// One FMU instance behind the `fmi` crate.
 pub struct FmiSlave<'a> {
     name: String,
@@ -286,17 +310,20 @@ impl Slave for FmiSlave<'_> {
 
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<()> {
         self.lengths("fmi2SetBoolean", vrs.len(), values.len())?;
-        let raw: Vec<i32> = values.iter().map(|&b| i32::from(b)).collect();
-        let r = self.instance.set_boolean(vrs, &raw);
+        let mut buffer = BoolBuffer::new(vrs.len());
+        for (r, &b) in buffer.as_mut().iter_mut().zip(values) {
+            *r = i32::from(b);
+        }
+        let r = self.instance.set_boolean(vrs, buffer.as_mut());
         self.check("fmi2SetBoolean", r)
     }
 
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<()> {
         self.lengths("fmi2GetBoolean", vrs.len(), values.len())?;
-        let mut raw = vec![0i32; vrs.len()];
-        let r = self.instance.get_boolean(vrs, &mut raw);
+        let mut buffer = BoolBuffer::new(vrs.len());
+        let r = self.instance.get_boolean(vrs, buffer.as_mut());
         self.check("fmi2GetBoolean", r)?;
-        for (b, r) in values.iter_mut().zip(raw) {
+        for (b, &r) in values.iter_mut().zip(buffer.as_mut().iter()) {
             *b = r != 0;
         }
         Ok(())
