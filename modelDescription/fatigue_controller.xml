@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{2d8bf255-0719-bea9-f2f3-00de7aeb1430}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{3b3f1a1d-bd22-2e7c-83ef-1292e65f0a3f}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="fatigue_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -78,13 +78,13 @@
     <ScalarVariable name="theta" valueReference="6" description="Estimator parameter: a0 in 1/s2 (actuator-force model) or K_m in N/(s.V) (command model)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="P" valueReference="7" description="Estimator covariance P (units of theta^2 per regressor^2)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="P" valueReference="7" description="Estimator covariance P (for the normalized regressor)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="eps" valueReference="8" description="Last prediction error theta phi - z" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="phi" valueReference="9" description="Last regressor phi" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="phi" valueReference="9" description="Last regressor phi, normalized to an amplitude of about 1 at the test frequency" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="cycle" valueReference="10" description="Index of the current load cycle, from 0" causality="output" variability="discrete" initial="calculated">
@@ -165,8 +165,8 @@
     <ScalarVariable name="kappa" valueReference="35" description="Normalization m^2 = 1 + kappa phi^2 P (Eq. 25); with a large P the adaptation time constant is about kappa seconds" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="P0" valueReference="36" description="Initial and reset covariance" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" start="100000000000"/>
+    <ScalarVariable name="P0" valueReference="36" description="Initial and reset covariance, for the regressor normalized to |phi| of about 1 at the test frequency" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="1000000"/>
     </ScalarVariable>
     <ScalarVariable name="reset_period_cycles" valueReference="37" description="Covariance reset period in load cycles (0 = never)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="1"/>
@@ -178,7 +178,7 @@
       <Real unit="1/s" min="0" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="P_max" valueReference="40" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" start="100000000000"/>
+      <Real unit="1" min="0" start="1000000"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -233,6 +233,18 @@ fn the_papers_claim_on_the_electromechanical_machines() {
         );
         assert!(!b.iso12108_pass, "{plant:?}");
         assert!(b.max_range_error_pct > 2.0);
+        // No spike of the control effort: the law needs 27 V at the end of the scenario.
+        let results = std::fs::read_to_string(
+            out.path()
+                .join(format!("{}-with/results.csv", plant.name())),
+        )
+        .unwrap();
+        let u_max = results
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(3).unwrap().parse::<f64>().unwrap().abs())
+            .fold(0.0, f64::max);
+        assert!(u_max < 30.0, "{plant:?}: |u| reached {u_max} V");
     }
 }
 

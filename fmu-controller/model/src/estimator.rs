@@ -45,6 +45,10 @@ pub struct EstimatorSettings {
     pub forgetting_per_s: f64,
     /// Upper bound on P (applies with forgetting).
     pub p_max: f64,
+    /// The expected amplitude of phi at the test frequency: z and phi are divided by it, so
+    /// that P0 means the same on machines whose regressors differ by orders of magnitude
+    /// (1 = no normalization).
+    pub regressor_scale: f64,
 }
 
 impl Default for EstimatorSettings {
@@ -60,6 +64,7 @@ impl Default for EstimatorSettings {
             p_floor: 0.0,
             forgetting_per_s: 0.0,
             p_max: 1e14,
+            regressor_scale: 1.0,
         }
     }
 }
@@ -197,7 +202,7 @@ impl Estimator {
         self.resets
     }
 
-    /// The regressor phi and the prediction error eps of the last update.
+    /// The normalized regressor phi and the prediction error eps of the last update.
     pub fn last_regression(&self) -> (f64, f64) {
         (self.last_phi, self.last_eps)
     }
@@ -219,7 +224,8 @@ impl Estimator {
             Regression::ActuatorForce { a1_per_s } => s2 + a1_per_s * s1,
             Regression::CommandToForce { tau_s } => tau_s * s2 + s1,
         };
-        (z, self.input_filter.xi[0])
+        let scale = self.settings.regressor_scale;
+        (z / scale, self.input_filter.xi[0] / scale)
     }
 
     /// Take the samples of one communication point: the measured force `y`, the actuator
@@ -331,6 +337,7 @@ mod tests {
             p_floor: 0.0,
             forgetting_per_s: 0.0,
             p_max: 1e14,
+            regressor_scale: 1.0,
         }
     }
 

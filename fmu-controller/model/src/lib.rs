@@ -86,11 +86,11 @@ impl Default for ControllerParams {
             stiffness_max_n_per_m: 1e9,
             lambda_rad_s: 20.0,
             kappa: 0.1,
-            p0: 1e11,
+            p0: 1e6,
             reset_period_cycles: 1.0,
             p_floor: 0.0,
             forgetting_per_s: 0.0,
-            p_max: 1e11,
+            p_max: 1e6,
         }
     }
 }
@@ -141,8 +141,29 @@ impl ControllerParams {
                 a1_per_s: self.actuator_terms()?.1,
             },
         };
+        // The expected amplitude of phi = 1/Lambda [x] at the test frequency, with
+        // |1/Lambda(j w)| = 1/(lambda^2 + w^2): x = v - y = (s^2 + a1 s) y / a0 for the
+        // actuator-force model, x = u = (tau s^2 + s) y / K_m for the command model, each for
+        // the desired amplitude A_d and the nominal stiffness.
+        let w = 2.0 * std::f64::consts::PI * self.frequency_hz;
+        let theta_nominal = self.stiffness_nominal_n_per_m / scale;
+        let input_amplitude = match regression {
+            Regression::ActuatorForce { a1_per_s } => {
+                self.amplitude_n * w * (w * w + a1_per_s * a1_per_s).sqrt() / theta_nominal
+            }
+            Regression::CommandToForce { tau_s } => {
+                self.amplitude_n * w * (1.0 + tau_s * tau_s * w * w).sqrt() / theta_nominal
+            }
+        };
+        let phi_amplitude = input_amplitude / (self.lambda_rad_s * self.lambda_rad_s + w * w);
+        let regressor_scale = if phi_amplitude.is_finite() && phi_amplitude > 0.0 {
+            phi_amplitude
+        } else {
+            1.0
+        };
         Ok((
             EstimatorSettings {
+                regressor_scale,
                 regression,
                 lambda_rad_s: self.lambda_rad_s,
                 kappa: self.kappa,
@@ -246,9 +267,9 @@ static VARIABLES: &[V] = &[
         .describe("Tracking error y_ref - y"),
     V::output("K_sp_hat", "N/m", |m| m.stiffness_estimate()).describe("Estimated specimen stiffness used by the law (K_sp_nom when the estimator is off)"),
     V::output("theta", "1", |m| m.estimator.theta()).describe("Estimator parameter: a0 in 1/s2 (actuator-force model) or K_m in N/(s.V) (command model)"),
-    V::output("P", "1", |m| m.estimator.covariance()).describe("Estimator covariance P (units of theta^2 per regressor^2)"),
+    V::output("P", "1", |m| m.estimator.covariance()).describe("Estimator covariance P (for the normalized regressor)"),
     V::output("eps", "1", |m| m.estimator.last_regression().1).describe("Last prediction error theta phi - z"),
-    V::output("phi", "1", |m| m.estimator.last_regression().0).describe("Last regressor phi"),
+    V::output("phi", "1", |m| m.estimator.last_regression().0).describe("Last regressor phi, normalized to an amplitude of about 1 at the test frequency"),
     V::integer_output("cycle", |m| m.cycle_index()).describe("Index of the current load cycle, from 0"),
     V::integer_output("covariance_resets", |m| m.estimator.resets() as i32).describe("Number of covariance resets so far"),
     V::parameter("f", "Hz", 1.0, |m| m.params.frequency_hz, |m, v| m.params.frequency_hz = v)
@@ -320,9 +341,9 @@ static VARIABLES: &[V] = &[
     V::parameter("kappa", "1", 0.1, |m| m.params.kappa, |m, v| m.params.kappa = v)
         .positive()
         .describe("Normalization m^2 = 1 + kappa phi^2 P (Eq. 25); with a large P the adaptation time constant is about kappa seconds"),
-    V::parameter("P0", "1", 1e11, |m| m.params.p0, |m, v| m.params.p0 = v)
+    V::parameter("P0", "1", 1e6, |m| m.params.p0, |m, v| m.params.p0 = v)
         .positive()
-        .describe("Initial and reset covariance"),
+        .describe("Initial and reset covariance, for the regressor normalized to |phi| of about 1 at the test frequency"),
     V::parameter("reset_period_cycles", "1", 1.0, |m| m.params.reset_period_cycles, |m, v| m.params.reset_period_cycles = v)
         .min(0.0)
         .describe("Covariance reset period in load cycles (0 = never)"),
@@ -332,7 +353,7 @@ static VARIABLES: &[V] = &[
     V::parameter("forgetting", "1/s", 0.0, |m| m.params.forgetting_per_s, |m, v| m.params.forgetting_per_s = v)
         .min(0.0)
         .describe("Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 (0 = none)"),
-    V::parameter("P_max", "1", 1e11, |m| m.params.p_max, |m, v| m.params.p_max = v)
+    V::parameter("P_max", "1", 1e6, |m| m.params.p_max, |m, v| m.params.p_max = v)
         .positive()
         .describe("Upper bound on P with forgetting"),
 ];
