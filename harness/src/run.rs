@@ -107,12 +107,27 @@ fn value_as_f64(v: &Value) -> Option<f64> {
     }
 }
 
-/// The number of communication steps of the run.
-fn step_count(scenario: &Scenario, frequency_hz: f64) -> Result<(u64, f64)> {
-    let stop = match scenario.duration {
+/// The controller's test frequency f: the scenario's value, else the FMU's start value.
+pub(crate) fn test_frequency_hz(scenario: &Scenario, controller: &FmuArchive) -> f64 {
+    scenario
+        .controller
+        .get("f")
+        .and_then(value_as_f64)
+        .or_else(|| start_value(controller, "f"))
+        .unwrap_or(1.0)
+}
+
+/// The stop time in s for a test frequency.
+pub(crate) fn stop_time_s(scenario: &Scenario, frequency_hz: f64) -> f64 {
+    match scenario.duration {
         Duration::Seconds(t) => t,
         Duration::Cycles(c) => c / frequency_hz,
-    };
+    }
+}
+
+/// The number of communication steps of the run.
+fn step_count(scenario: &Scenario, frequency_hz: f64) -> Result<(u64, f64)> {
+    let stop = stop_time_s(scenario, frequency_hz);
     let steps = (stop / scenario.step_s).round();
     if steps < 1.0
         || ((steps * scenario.step_s - stop).abs() > 1e-6 * scenario.step_s.max(stop * 1e-9))
@@ -287,12 +302,7 @@ fn execute(
     let controller_fmu = FmuArchive::open(&controller_path)?;
     let plant_fmu = FmuArchive::open(&plant_path)?;
 
-    let frequency_hz = scenario
-        .controller
-        .get("f")
-        .and_then(value_as_f64)
-        .or_else(|| start_value(&controller_fmu, "f"))
-        .unwrap_or(1.0);
+    let frequency_hz = test_frequency_hz(scenario, &controller_fmu);
     if !(frequency_hz.is_finite() && frequency_hz > 0.0) {
         return Err(HarnessError::InvalidValue {
             instance: "controller".into(),

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use model_description::{ModelDescription, VariableKind};
 
 use crate::error::{HarnessError, Result};
-use crate::scenario::{Duration, Scenario, Value};
+use crate::scenario::{Scenario, Value};
 use crate::slave::FmuArchive;
 
 /// The outputs exposed as connectors.
@@ -166,22 +166,10 @@ pub fn export(scenario: &Scenario, fmu_dir: &Path, out: &Path) -> Result<PathBuf
         .unwrap_or_else(|| fmu_dir.join(format!("{}.fmu", scenario.plant.model_identifier())));
     let controller = FmuArchive::open(&controller_path)?;
     let plant = FmuArchive::open(&plant_path)?;
-    let frequency = match scenario.controller.get("f") {
-        Some(Value::Float(f)) => *f,
-        Some(Value::Integer(i)) => *i as f64,
-        _ => controller
-            .description
-            .variable("f")
-            .and_then(|(_, v)| match &v.kind {
-                VariableKind::Real(r) => r.start,
-                _ => None,
-            })
-            .unwrap_or(1.0),
-    };
-    let stop_s = match scenario.duration {
-        Duration::Seconds(t) => t,
-        Duration::Cycles(c) => c / frequency,
-    };
+    let stop_s = crate::run::stop_time_s(
+        scenario,
+        crate::run::test_frequency_hz(scenario, &controller),
+    );
     let ssd = system_structure(
         scenario,
         &controller.description,
