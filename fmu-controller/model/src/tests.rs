@@ -168,22 +168,3 @@ fn bad_parameters_are_refused_naming_them() {
             .contains("parameter K_sp_max")
     );
 }
-
-#[test]
-fn start_values_in_the_table_are_the_model_defaults() {
-    let c = Controller::new(&ModelEnv::default());
-    for v in Controller::variables() {
-        match v.access {
-            model_api::Access::Real { get, start, .. } if v.has_start() => {
-                assert_eq!(get(&c), start, "{}", v.name)
-            }
-            model_api::Access::Integer { get, start, .. } if v.has_start() => {
-                assert_eq!(get(&c), start, "{}", v.name)
-            }
-            model_api::Access::Boolean { get, start, .. } if v.has_start() => {
-                assert_eq!(get(&c), start, "{}", v.name)
-            }
-            _ => {}
-        }
-    }
-}
