@@ -95,39 +95,43 @@ pub fn write_fmu(
         message: "no CoSimulation modelIdentifier".into(),
     })?;
     let binary = std::fs::read(library).map_err(|e| HarnessError::io(library, e))?;
-    let tmp = dest.with_extension("fmu.tmp");
+    let mut entries = vec![
+        ("modelDescription.xml".to_string(), xml.into_bytes()),
+        (format!("binaries/linux64/{id}.so"), binary),
+    ];
+    if let Some(resources) = resources {
+        let mut files: Vec<_> = std::fs::read_dir(resources)
+            .map_err(|e| HarnessError::io(resources, e))?
+            .filter_map(|e| e.ok())
+            .filter(|e| e.path().is_file())
+            .collect();
+        files.sort_by_key(|e| e.file_name());
+        for entry in files {
+            let path = entry.path();
+            let data = std::fs::read(&path).map_err(|e| HarnessError::io(&path, e))?;
+            entries.push((
+                format!("resources/{}", entry.file_name().to_string_lossy()),
+                data,
+            ));
+        }
+    }
+    write_zip(dest, &entries)?;
+    Ok(dest.to_path_buf())
+}
+
+/// Write a deflated zip of (name, bytes) entries next to `dest` and rename it into place, so a
+/// reader never sees half an archive.
+pub fn write_zip(dest: &Path, entries: &[(String, Vec<u8>)]) -> Result<()> {
+    let tmp = dest.with_extension("zip.tmp");
     let file = std::fs::File::create(&tmp).map_err(|e| HarnessError::io(&tmp, e))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
     let zerr = |e: zip::result::ZipError| HarnessError::Invalid(format!("{}: {e}", tmp.display()));
-    let ioerr = |e: std::io::Error| HarnessError::io(&tmp, e);
-    zip.start_file("modelDescription.xml", options)
-        .map_err(zerr)?;
-    zip.write_all(xml.as_bytes()).map_err(ioerr)?;
-    zip.start_file(format!("binaries/linux64/{id}.so"), options)
-        .map_err(zerr)?;
-    zip.write_all(&binary).map_err(ioerr)?;
-    if let Some(resources) = resources {
-        let mut entries: Vec<_> = std::fs::read_dir(resources)
-            .map_err(|e| HarnessError::io(resources, e))?
-            .filter_map(|e| e.ok())
-            .collect();
-        entries.sort_by_key(|e| e.file_name());
-        for entry in entries {
-            let path = entry.path();
-            if path.is_file() {
-                let data = std::fs::read(&path).map_err(|e| HarnessError::io(&path, e))?;
-                zip.start_file(
-                    format!("resources/{}", entry.file_name().to_string_lossy()),
-                    options,
-                )
-                .map_err(zerr)?;
-                zip.write_all(&data).map_err(ioerr)?;
-            }
-        }
+    for (name, data) in entries {
+        zip.start_file(name.as_str(), options).map_err(zerr)?;
+        zip.write_all(data).map_err(|e| HarnessError::io(&tmp, e))?;
     }
     zip.finish().map_err(zerr)?;
-    std::fs::rename(&tmp, dest).map_err(|e| HarnessError::io(dest, e))?;
-    Ok(dest.to_path_buf())
+    std::fs::rename(&tmp, dest).map_err(|e| HarnessError::io(dest, e))
 }

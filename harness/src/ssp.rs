@@ -4,7 +4,6 @@
 //! Other masters (fmpy's SSP simulation, libcosim) run the same system from it.
 
 use std::fmt::Write as _;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use model_description::{ModelDescription, VariableKind};
@@ -176,16 +175,7 @@ pub fn export(scenario: &Scenario, fmu_dir: &Path, out: &Path) -> Result<PathBuf
         &plant.description,
         stop_s,
     )?;
-    let tmp = out.with_extension("ssp.tmp");
-    let file = std::fs::File::create(&tmp).map_err(|e| HarnessError::io(&tmp, e))?;
-    let mut zip = zip::ZipWriter::new(file);
-    let options = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated);
-    let zerr = |e: zip::result::ZipError| HarnessError::Invalid(format!("{}: {e}", tmp.display()));
-    let ioerr = |e: std::io::Error| HarnessError::io(&tmp, e);
-    zip.start_file("SystemStructure.ssd", options)
-        .map_err(zerr)?;
-    zip.write_all(ssd.as_bytes()).map_err(ioerr)?;
+    let mut entries = vec![("SystemStructure.ssd".to_string(), ssd.into_bytes())];
     for (path, name) in [
         (&controller_path, "fatigue_controller.fmu".to_string()),
         (
@@ -194,11 +184,8 @@ pub fn export(scenario: &Scenario, fmu_dir: &Path, out: &Path) -> Result<PathBuf
         ),
     ] {
         let data = std::fs::read(path).map_err(|e| HarnessError::io(path, e))?;
-        zip.start_file(format!("resources/{name}"), options)
-            .map_err(zerr)?;
-        zip.write_all(&data).map_err(ioerr)?;
+        entries.push((format!("resources/{name}"), data));
     }
-    zip.finish().map_err(zerr)?;
-    std::fs::rename(&tmp, out).map_err(|e| HarnessError::io(out, e))?;
+    crate::package::write_zip(out, &entries)?;
     Ok(out.to_path_buf())
 }

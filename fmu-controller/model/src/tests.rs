@@ -143,28 +143,13 @@ fn the_estimator_removes_the_error_of_a_wrong_nominal_stiffness() {
 
 #[test]
 fn bad_parameters_are_refused_naming_them() {
-    let mut c = Controller::new(&ModelEnv::default());
-    c.params.actuator = 7;
-    assert!(
-        c.initialize(0.0)
-            .unwrap_err()
-            .to_string()
-            .contains("parameter actuator")
-    );
-    let mut c = Controller::new(&ModelEnv::default());
-    c.params.stiffness_nominal_n_per_m = 1e10;
-    assert!(
-        c.initialize(0.0)
-            .unwrap_err()
-            .to_string()
-            .contains("parameter K_sp_nom")
-    );
-    let mut c = Controller::new(&ModelEnv::default());
-    c.params.stiffness_min_n_per_m = 2e9;
-    assert!(
-        c.initialize(0.0)
-            .unwrap_err()
-            .to_string()
-            .contains("parameter K_sp_max")
-    );
+    let refused = |change: fn(&mut ControllerParams), name: &str| {
+        let mut c = Controller::new(&ModelEnv::default());
+        change(&mut c.params);
+        let e = c.initialize(0.0).unwrap_err().to_string();
+        assert!(e.contains(&format!("parameter {name}")), "{e}");
+    };
+    refused(|p| p.actuator = 7, "actuator");
+    refused(|p| p.stiffness_nominal_n_per_m = 1e10, "K_sp_nom");
+    refused(|p| p.stiffness_min_n_per_m = 2e9, "K_sp_max");
 }
