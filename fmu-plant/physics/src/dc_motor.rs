@@ -19,7 +19,7 @@
 use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Variable};
 use serde::{Deserialize, Serialize};
 
-use crate::linalg::{CachedZoh, rk4};
+use crate::linalg::{StiffnessZoh, rk4};
 use crate::mechanics::{LoadTrain, SpecimenParams};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -92,7 +92,7 @@ pub struct DcMotorPlant {
     pub u: f64,
     state: [f64; 7],
     pub load: LoadTrain,
-    zoh: CachedZoh<5, 2>,
+    zoh: StiffnessZoh<5, 2>,
 }
 
 static INFO: ModelInfo = ModelInfo {
@@ -165,6 +165,12 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
 );
 
 impl DcMotorPlant {
+    /// Step with the exact discretization rebuilt whenever K_sp changes (the reference the
+    /// stiffness-following discretization is tested against).
+    pub fn use_exact_discretization_every_step(&mut self) {
+        self.zoh.set_rebuild_every_step(true);
+    }
+
     pub fn force_n(&self) -> f64 {
         self.load.specimen().stiffness_n_per_m() * self.state[Z]
     }
@@ -183,9 +189,11 @@ impl DcMotorPlant {
     }
 
     /// The rigid plant, states [w_f, xi, i, w, theta], inputs [u, 1].
-    fn rigid_system(&self, k_sp: f64) -> ([[f64; 5]; 5], [[f64; 2]; 5]) {
-        let m = &self.motor;
-        let s = &self.specimen;
+    fn rigid_system(
+        m: &DcMotorParams,
+        s: &SpecimenParams,
+        k_sp: f64,
+    ) -> ([[f64; 5]; 5], [[f64; 2]; 5]) {
         let n = m.ratio_rad_per_m;
         let j = m.rotor_inertia_kg_m2 + s.moving_mass_kg / (n * n);
         let b = m.rotor_damping_n_m_s_per_rad + s.damping_n_s_per_m / (n * n);
@@ -210,7 +218,7 @@ impl DcMotorPlant {
             [0.0, 0.0, 0.0, 1.0, 0.0],
         ];
         let bw = [
-            [self.speed_gain() / tau, 0.0],
+            [m.velocity_gain_m_per_s_v * n / tau, 0.0],
             [0.0, 0.0],
             [0.0, 0.0],
             [0.0, -s.moving_mass_kg * s.gravity_m_per_s2 / n / j],
@@ -269,7 +277,7 @@ impl Model for DcMotorPlant {
             u: 0.0,
             state: [0.0; 7],
             load,
-            zoh: CachedZoh::default(),
+            zoh: StiffnessZoh::default(),
         };
         let _ = plant.initialize(0.0);
         plant
@@ -322,7 +330,7 @@ impl Model for DcMotorPlant {
             }
             self.state = x;
         } else {
-            let system = self.rigid_system(k_mid);
+            let (motor, specimen) = (&self.motor, &self.specimen);
             let x5 = [
                 self.state[WF],
                 self.state[XI],
@@ -332,7 +340,13 @@ impl Model for DcMotorPlant {
             ];
             let next = self
                 .zoh
-                .step::<7>(k_mid, step_s, || system, &x5, &[self.u, 1.0])
+                .step::<7>(
+                    k_mid,
+                    step_s,
+                    |k| Self::rigid_system(motor, specimen, k),
+                    &x5,
+                    &[self.u, 1.0],
+                )
                 .ok_or_else(|| ModelError::Numerical {
                     time_s,
                     reason: "the step's matrix exponential failed".into(),

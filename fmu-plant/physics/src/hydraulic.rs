@@ -16,7 +16,7 @@
 use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Variable};
 use serde::{Deserialize, Serialize};
 
-use crate::linalg::{CachedZoh, rk4};
+use crate::linalg::{StiffnessZoh, rk4};
 use crate::mechanics::{LoadTrain, SpecimenParams};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -81,7 +81,7 @@ pub struct HydraulicPlant {
     state: [f64; 4],
     pub load: LoadTrain,
     /// The exact step of the linear law, for the current K_sp and h.
-    zoh: CachedZoh<4, 2>,
+    zoh: StiffnessZoh<4, 2>,
 }
 
 static INFO: ModelInfo = ModelInfo {
@@ -135,6 +135,12 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
 );
 
 impl HydraulicPlant {
+    /// Step with the exact discretization rebuilt whenever K_sp changes (the reference the
+    /// stiffness-following discretization is tested against).
+    pub fn use_exact_discretization_every_step(&mut self) {
+        self.zoh.set_rebuild_every_step(true);
+    }
+
     pub fn force_n(&self) -> f64 {
         self.load.specimen().stiffness_n_per_m() * self.state[Z]
     }
@@ -148,9 +154,11 @@ impl HydraulicPlant {
     }
 
     /// x' = A x + B [u, 1] for the linear flow law.
-    fn linear_system(&self, k_sp: f64) -> ([[f64; 4]; 4], [[f64; 2]; 4]) {
-        let h = &self.hydraulic;
-        let s = &self.specimen;
+    fn linear_system(
+        h: &HydraulicParams,
+        s: &SpecimenParams,
+        k_sp: f64,
+    ) -> ([[f64; 4]; 4], [[f64; 2]; 4]) {
         let c = h.force_per_volume();
         let tau = h.valve_time_constant_s;
         let m = s.moving_mass_kg;
@@ -217,7 +225,7 @@ impl Model for HydraulicPlant {
             u: 0.0,
             state: [0.0; 4],
             load,
-            zoh: CachedZoh::default(),
+            zoh: StiffnessZoh::default(),
         };
         // Outputs are meaningful before initialization: the default equilibrium.
         let _ = plant.initialize(0.0);
@@ -270,11 +278,16 @@ impl Model for HydraulicPlant {
             }
             self.state = x;
         } else {
-            // The matrices are cheap to build; the exponential is redone only when K_sp or h changed.
-            let system = self.linear_system(k_mid);
+            let (hydraulic, specimen) = (&self.hydraulic, &self.specimen);
             self.state = self
                 .zoh
-                .step::<6>(k_mid, step_s, || system, &self.state, &[self.u, 1.0])
+                .step::<6>(
+                    k_mid,
+                    step_s,
+                    |k| Self::linear_system(hydraulic, specimen, k),
+                    &self.state,
+                    &[self.u, 1.0],
+                )
                 .ok_or_else(|| Self::numerical(time_s, "the step's matrix exponential failed"))?;
         }
         let force = k_mid * self.state[Z];
@@ -342,7 +355,7 @@ mod tests {
             let mut x = rk.state;
             for _ in 0..100 {
                 x = rk4(&x, 1e-5, |x| {
-                    let (a, b) = rk.linear_system(k);
+                    let (a, b) = HydraulicPlant::linear_system(&rk.hydraulic, &rk.specimen, k);
                     let mut d = crate::linalg::mul_vec(&a, x);
                     for i in 0..4 {
                         d[i] += b[i][0] + b[i][1];

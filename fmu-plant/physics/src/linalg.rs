@@ -228,45 +228,231 @@ impl<const N: usize, const M: usize> Discrete<N, M> {
     }
 }
 
-/// A discretization kept for its key (the stiffness and step it was built for) and rebuilt
-/// only when the key changes. `T` = N + M.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct CachedZoh<const N: usize, const M: usize> {
-    key: Option<(f64, f64)>,
-    discrete: Option<Discrete<N, M>>,
+/// Log-spacing of the stiffness grid of [`StiffnessZoh`]: nodes at K_j = e^(j LN_SPACING),
+/// 0.5 % apart.
+pub const LN_SPACING: f64 = 0.005;
+
+/// Nodes kept by [`StiffnessZoh`]: the four an interpolation uses and one more, so a stiffness
+/// that falls (or rises) monotonically builds every node once.
+const CACHED_NODES: usize = 5;
+
+/// The exact step of x' = A(K) x + B w for a stiffness K that may change every step, at about
+/// the cost of a fixed one.
+///
+/// Why and how: the plants' A depends on the specimen stiffness K_sp, which under crack growth
+/// changes at every step, and rebuilding e^(A h) (balancing, scaling and squaring, Pade) each
+/// step cost twenty times the step itself. Two cases:
+///
+/// * K equal to the previous step's K (a constant specimen, or a crack that stopped): the exact
+///   discretization at K, built once and reused — bit for bit what rebuilding gives.
+/// * K changed since the previous step: the step map Phi(K) = [Ad Bd] is interpolated in
+///   s = ln K between exact nodes on a fixed geometric grid s_j = j Delta (Delta =
+///   [`LN_SPACING`]), by the cubic Lagrange polynomial through the nodes j-1 .. j+2 around s.
+///   Phi is an entire function of K, and the interpolation error is bounded by
+///   |d4 Phi/ds4| Delta^4 max|(t+1) t (t-1) (t-2)| / 4! = 0.0234 |d4 Phi/ds4| Delta^4 for
+///   t = s/Delta - j in [0, 1). The derivatives in s come from the mechanical mode: d/ds of
+///   e^(lambda h) with lambda ~ i sqrt(K/m) is (lambda h / 2) e^(lambda h), so
+///   |d4 Phi/ds4| <= (|lambda| h / 2)^4 ||Phi||. For the stiffest mode of the three machines
+///   (about 8000 rad/s, h = 1 ms) that is 4^4 = 256, and with Delta = 0.005 the bound is
+///   0.0234 * 256 * 6.25e-10 = 3.7e-9 of ||Phi|| — far below what moves the force by 0.01 N
+///   (`tests/stiffness_following.rs` compares whole runs against rebuilding every step).
+///   The bound grows as h^4: where a bound of |lambda| h (the balanced norm of A h) exceeds
+///   16, the grid is refined in proportion, so the bound holds for any step.
+///
+/// The nodes are pure functions of (j, h, A, B), so which nodes happen to be cached never
+/// changes a result: a restored FMU state continues bit for bit. Only the previous step's K
+/// is state; the caches are rebuilt on demand.
+#[derive(Debug, Clone)]
+pub struct StiffnessZoh<const N: usize, const M: usize> {
+    /// The stiffness of the previous step (decides between the exact and interpolated case).
+    previous_k: Option<f64>,
+    /// The step the caches were built for, and the grid spacing used for it.
+    step_s: f64,
+    spacing: f64,
+    exact: Option<(f64, Discrete<N, M>)>,
+    nodes: [Option<(i64, Discrete<N, M>)>; CACHED_NODES],
+    /// The reference the accuracy tests compare against: the exact discretization rebuilt at
+    /// every step whose K differs from the last (the method before this type existed).
+    rebuild_every_step: bool,
 }
 
-impl<const N: usize, const M: usize> Default for CachedZoh<N, M> {
+impl<const N: usize, const M: usize> Default for StiffnessZoh<N, M> {
     fn default() -> Self {
         Self {
-            key: None,
-            discrete: None,
+            previous_k: None,
+            step_s: f64::NAN,
+            spacing: LN_SPACING,
+            exact: None,
+            nodes: [None; CACHED_NODES],
+            rebuild_every_step: false,
         }
     }
 }
 
-impl<const N: usize, const M: usize> CachedZoh<N, M> {
-    /// Step x with the held inputs w over h, rebuilding the discretization with `system` when
-    /// (stiffness, h) differs from the cached key. `None` if the exponential fails.
+impl<const N: usize, const M: usize> serde::Serialize for StiffnessZoh<N, M> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.previous_k.serialize(s)
+    }
+}
+
+impl<'de, const N: usize, const M: usize> serde::Deserialize<'de> for StiffnessZoh<N, M> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(Self {
+            previous_k: Option::<f64>::deserialize(d)?,
+            ..Self::default()
+        })
+    }
+}
+
+/// A, B of x' = A x + B w at a stiffness.
+pub trait LinearSystem<const N: usize, const M: usize>:
+    Fn(f64) -> ([[f64; N]; N], [[f64; M]; N])
+{
+}
+impl<const N: usize, const M: usize, F: Fn(f64) -> ([[f64; N]; N], [[f64; M]; N])>
+    LinearSystem<N, M> for F
+{
+}
+
+impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
+    /// Step x with the held inputs w over h at stiffness `k`; `system(K)` gives A and B.
+    /// `None` if an exponential fails.
     pub fn step<const T: usize>(
         &mut self,
-        stiffness: f64,
+        k: f64,
         h: f64,
-        system: impl FnOnce() -> ([[f64; N]; N], [[f64; M]; N]),
+        system: impl LinearSystem<N, M>,
         x: &[f64; N],
         w: &[f64; M],
     ) -> Option<[f64; N]> {
-        if self.key != Some((stiffness, h)) || self.discrete.is_none() {
-            let (a, b) = system();
-            self.discrete = Some(Discrete::zoh::<T>(&a, &b, h)?);
-            self.key = Some((stiffness, h));
+        if h != self.step_s {
+            self.clear();
+            self.step_s = h;
+            self.spacing = Self::spacing_for(&system, k, h);
         }
-        self.discrete.as_ref().map(|d| d.step(x, w))
+        let previous = self.previous_k.replace(k);
+        if self.rebuild_every_step || previous.is_none_or(|p| p == k) || !(k > 0.0 && k.is_finite())
+        {
+            return Some(self.exact_at::<T>(k, h, &system)?.step(x, w));
+        }
+        self.interpolated::<T>(k, h, &system, x, w)
     }
 
-    pub fn invalidate(&mut self) {
-        self.key = None;
+    /// Rebuild the exact discretization whenever K changes instead of interpolating: the
+    /// reference of the accuracy tests, twenty times slower under crack growth.
+    pub fn set_rebuild_every_step(&mut self, on: bool) {
+        self.rebuild_every_step = on;
     }
+
+    /// Forget the caches and the previous stiffness (after a re-initialization).
+    pub fn invalidate(&mut self) {
+        self.clear();
+        self.previous_k = None;
+        self.step_s = f64::NAN;
+    }
+
+    fn clear(&mut self) {
+        self.exact = None;
+        self.nodes = [None; CACHED_NODES];
+    }
+
+    /// [`LN_SPACING`], refined in proportion where a bound of |lambda| h exceeds 16, with
+    /// lambda bounded by the balanced norm of A at 4 K (the grid may reach stiffer specimens
+    /// than the first one).
+    fn spacing_for(system: &impl LinearSystem<N, M>, k: f64, h: f64) -> f64 {
+        let (a, _) = system(4.0 * k.abs().max(1.0));
+        let lambda_h = spectral_bound(&a) * h.abs();
+        if lambda_h.is_finite() && lambda_h > 16.0 {
+            LN_SPACING * 16.0 / lambda_h
+        } else {
+            LN_SPACING
+        }
+    }
+
+    fn exact_at<const T: usize>(
+        &mut self,
+        k: f64,
+        h: f64,
+        system: &impl LinearSystem<N, M>,
+    ) -> Option<&Discrete<N, M>> {
+        if self.exact.as_ref().is_none_or(|(key, _)| *key != k) {
+            let (a, b) = system(k);
+            self.exact = Some((k, Discrete::zoh::<T>(&a, &b, h)?));
+        }
+        self.exact.as_ref().map(|(_, d)| d)
+    }
+
+    /// The cache slot of node j, built if it is not cached.
+    fn node<const T: usize>(
+        &mut self,
+        j: i64,
+        h: f64,
+        system: &impl LinearSystem<N, M>,
+    ) -> Option<usize> {
+        if let Some(i) = self
+            .nodes
+            .iter()
+            .position(|n| n.as_ref().is_some_and(|(key, _)| *key == j))
+        {
+            return Some(i);
+        }
+        // Replace an empty slot or the node farthest from j: never one of the four in use.
+        let slot = (0..CACHED_NODES)
+            .max_by_key(|&i| {
+                self.nodes[i]
+                    .as_ref()
+                    .map_or(u64::MAX, |(key, _)| key.abs_diff(j))
+            })
+            .unwrap_or(0);
+        let (a, b) = system((j as f64 * self.spacing).exp());
+        self.nodes[slot] = Some((j, Discrete::zoh::<T>(&a, &b, h)?));
+        Some(slot)
+    }
+
+    fn interpolated<const T: usize>(
+        &mut self,
+        k: f64,
+        h: f64,
+        system: &impl LinearSystem<N, M>,
+        x: &[f64; N],
+        w: &[f64; M],
+    ) -> Option<[f64; N]> {
+        let s = k.ln() / self.spacing;
+        let j = s.floor();
+        let weights = cubic_lagrange_weights(s - j);
+        let j = j as i64;
+        let mut slots = [0usize; 4];
+        for (offset, slot) in (-1..=2).zip(slots.iter_mut()) {
+            *slot = self.node::<T>(j + offset, h, system)?;
+        }
+        let mut y = [0.0; N];
+        for (&slot, &weight) in slots.iter().zip(&weights) {
+            let (_, d) = self.nodes[slot].as_ref()?;
+            let part = d.step(x, w);
+            for i in 0..N {
+                y[i] += weight * part[i];
+            }
+        }
+        Some(y)
+    }
+}
+
+/// The cubic Lagrange weights of the nodes -1, 0, 1, 2 at t in [0, 1).
+fn cubic_lagrange_weights(t: f64) -> [f64; 4] {
+    let (tp1, tm1, tm2) = (t + 1.0, t - 1.0, t - 2.0);
+    [
+        -t * tm1 * tm2 / 6.0,
+        tp1 * tm1 * tm2 / 2.0,
+        -tp1 * t * tm2 / 2.0,
+        tp1 * t * tm1 / 6.0,
+    ]
+}
+
+/// An upper bound of the spectral radius of A: its infinity norm after balancing.
+fn spectral_bound<const N: usize>(a: &Mat<N>) -> f64 {
+    let mut b = *a;
+    balance(&mut b);
+    norm_inf(&b)
 }
 
 /// serde for fixed-size 2-D arrays (serde implements arrays only up to 32 elements per level,

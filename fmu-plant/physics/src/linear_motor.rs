@@ -19,7 +19,7 @@ use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Varia
 use serde::{Deserialize, Serialize};
 
 use crate::electrical::{clarke, inverse_clarke, inverse_park, park};
-use crate::linalg::CachedZoh;
+use crate::linalg::StiffnessZoh;
 use crate::mechanics::{LoadTrain, SpecimenParams};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -60,7 +60,7 @@ pub struct LinearMotorPlant {
     pub u: f64,
     state: [f64; 5],
     pub load: LoadTrain,
-    zoh: CachedZoh<5, 2>,
+    zoh: StiffnessZoh<5, 2>,
 }
 
 static INFO: ModelInfo = ModelInfo {
@@ -111,6 +111,12 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
 );
 
 impl LinearMotorPlant {
+    /// Step with the exact discretization rebuilt whenever K_sp changes (the reference the
+    /// stiffness-following discretization is tested against).
+    pub fn use_exact_discretization_every_step(&mut self) {
+        self.zoh.set_rebuild_every_step(true);
+    }
+
     pub fn force_n(&self) -> f64 {
         self.load.specimen().stiffness_n_per_m() * self.state[Z]
     }
@@ -133,9 +139,11 @@ impl LinearMotorPlant {
         self.motor.force_constant_n_per_a * q
     }
 
-    fn system(&self, k_sp: f64) -> ([[f64; 5]; 5], [[f64; 2]; 5]) {
-        let m = &self.motor;
-        let s = &self.specimen;
+    fn system(
+        m: &LinearMotorParams,
+        s: &SpecimenParams,
+        k_sp: f64,
+    ) -> ([[f64; 5]; 5], [[f64; 2]; 5]) {
         let (tau, ti, mass) = (m.reference_filter_s, m.current_loop_s, s.moving_mass_kg);
         let a = [
             [-1.0 / tau, 0.0, 0.0, 0.0, 0.0],
@@ -185,7 +193,7 @@ impl Model for LinearMotorPlant {
             u: 0.0,
             state: [0.0; 5],
             load,
-            zoh: CachedZoh::default(),
+            zoh: StiffnessZoh::default(),
         };
         let _ = plant.initialize(0.0);
         plant
@@ -208,10 +216,16 @@ impl Model for LinearMotorPlant {
 
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
         let k_mid = self.load.stiffness_for_step(time_s, step_s);
-        let system = self.system(k_mid);
+        let (motor, specimen) = (&self.motor, &self.specimen);
         self.state = self
             .zoh
-            .step::<7>(k_mid, step_s, || system, &self.state, &[self.u, 1.0])
+            .step::<7>(
+                k_mid,
+                step_s,
+                |k| Self::system(motor, specimen, k),
+                &self.state,
+                &[self.u, 1.0],
+            )
             .ok_or_else(|| ModelError::Numerical {
                 time_s,
                 reason: "the step's matrix exponential failed".into(),
