@@ -126,12 +126,12 @@ impl SpecimenParams {
                 ),
             ));
         }
-        Ok(ComplianceMap {
-            a_over_w_start: self.a_over_w_start,
-            a_over_w_end: self.a_over_w_end,
-            stiffness_start_n_per_m: self.stiffness_start_n_per_m,
-            stiffness_end_n_per_m: self.stiffness_end_n_per_m,
-        })
+        Ok(ComplianceMap::new(
+            self.a_over_w_start,
+            self.a_over_w_end,
+            self.stiffness_start_n_per_m,
+            self.stiffness_end_n_per_m,
+        ))
     }
 
     /// The table named by `K_sp_table`: an absolute path, or relative to the FMU's resources.
@@ -267,6 +267,10 @@ pub struct Specimen {
     peak_n: f64,
     valley_n: f64,
     last_range_n: f64,
+    /// Crack growth in a/W per cycle over the current cycle: Paris' law is a law per cycle,
+    /// so its rate is evaluated once per cycle, with the previous cycle's range and the crack
+    /// at the cycle's start.
+    growth_per_cycle_aw: f64,
 }
 
 impl Specimen {
@@ -291,6 +295,7 @@ impl Specimen {
             peak_n: f64::NEG_INFINITY,
             valley_n: f64::INFINITY,
             last_range_n: 0.0,
+            growth_per_cycle_aw: 0.0,
         };
         s.stiffness_n_per_m = s.stiffness_at(start_time_s);
         Ok(s)
@@ -313,6 +318,7 @@ impl Specimen {
             peak_n: f64::NEG_INFINITY,
             valley_n: f64::INFINITY,
             last_range_n: 0.0,
+            growth_per_cycle_aw: 0.0,
         }
     }
 
@@ -330,9 +336,13 @@ impl Specimen {
         }
     }
 
-    /// The stiffness to hold over a step from `time_s` (its midpoint value).
+    /// The stiffness to hold over a step from `time_s` (its midpoint value). A growing crack
+    /// changes only at the end of a step, so its stiffness is the one already computed there.
     pub fn stiffness_for_step(&self, time_s: f64, step_s: f64) -> f64 {
-        self.stiffness_at(time_s + 0.5 * step_s)
+        match self.profile {
+            StiffnessProfile::CrackGrowth(_) => self.stiffness_n_per_m,
+            _ => self.stiffness_at(time_s + 0.5 * step_s),
+        }
     }
 
     /// After a step: take the force at its end, grow the crack, update K_sp and the flag.
@@ -345,15 +355,17 @@ impl Specimen {
             self.cycle = cycle;
             self.peak_n = f64::NEG_INFINITY;
             self.valley_n = f64::INFINITY;
+            if let StiffnessProfile::CrackGrowth(g) = &self.profile {
+                self.growth_per_cycle_aw =
+                    g.growth_per_cycle_m(self.last_range_n, self.a_over_w) / self.width_m;
+            }
         }
         self.peak_n = self.peak_n.max(force_n);
         self.valley_n = self.valley_n.min(force_n);
-        if let StiffnessProfile::CrackGrowth(g) = &self.profile
-            && !self.failed
-        {
+        if matches!(self.profile, StiffnessProfile::CrackGrowth(_)) && !self.failed {
             // Growth spread evenly over the cycle, at the rate the last cycle's range sets.
-            let per_cycle = g.growth_per_cycle_m(self.last_range_n, self.a_over_w) / self.width_m;
-            self.a_over_w = (self.a_over_w + per_cycle * self.cycle_frequency_hz * step_s)
+            self.a_over_w = (self.a_over_w
+                + self.growth_per_cycle_aw * self.cycle_frequency_hz * step_s)
                 .min(self.a_over_w_fail);
             if self.a_over_w >= self.a_over_w_fail {
                 self.failed = true;

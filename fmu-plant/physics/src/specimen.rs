@@ -102,17 +102,38 @@ pub struct ComplianceMap {
     pub a_over_w_end: f64,
     pub stiffness_start_n_per_m: f64,
     pub stiffness_end_n_per_m: f64,
+    /// The normalized compliance at both ends and the compliances 1/K there, computed once:
+    /// the map is evaluated at every step.
+    c_start: f64,
+    c_end: f64,
+    compliance_start_m_per_n: f64,
+    compliance_end_m_per_n: f64,
 }
 
 impl ComplianceMap {
-    pub fn stiffness_n_per_m(&self, a_over_w: f64) -> f64 {
+    pub fn new(
+        a_over_w_start: f64,
+        a_over_w_end: f64,
+        stiffness_start_n_per_m: f64,
+        stiffness_end_n_per_m: f64,
+    ) -> Self {
         let c = CtSpecimen::normalized_compliance;
-        let (c0, c1) = (c(self.a_over_w_start), c(self.a_over_w_end));
-        let (lo, hi) = (
-            1.0 / self.stiffness_start_n_per_m,
-            1.0 / self.stiffness_end_n_per_m,
-        );
-        let s = (c(a_over_w) - c0) / (c1 - c0);
+        Self {
+            a_over_w_start,
+            a_over_w_end,
+            stiffness_start_n_per_m,
+            stiffness_end_n_per_m,
+            c_start: c(a_over_w_start),
+            c_end: c(a_over_w_end),
+            compliance_start_m_per_n: 1.0 / stiffness_start_n_per_m,
+            compliance_end_m_per_n: 1.0 / stiffness_end_n_per_m,
+        }
+    }
+
+    pub fn stiffness_n_per_m(&self, a_over_w: f64) -> f64 {
+        let (lo, hi) = (self.compliance_start_m_per_n, self.compliance_end_m_per_n);
+        let s = (CtSpecimen::normalized_compliance(a_over_w) - self.c_start)
+            / (self.c_end - self.c_start);
         1.0 / (lo + s * (hi - lo))
     }
 }
@@ -324,12 +345,7 @@ mod tests {
     #[test]
     fn ramp_hits_both_end_values_exactly_and_falls_monotonically() {
         let r = ComplianceRamp {
-            map: ComplianceMap {
-                a_over_w_start: 0.62,
-                a_over_w_end: 0.87,
-                stiffness_start_n_per_m: 3.5e7,
-                stiffness_end_n_per_m: 3.5e6,
-            },
+            map: ComplianceMap::new(0.62, 0.87, 3.5e7, 3.5e6),
             cycles: 200.0,
         };
         assert!((r.stiffness_n_per_m(0.0) / 3.5e7 - 1.0).abs() < 1e-12);
@@ -378,12 +394,7 @@ mod tests {
             paris_c: 6.9e-12,
             paris_m: 3.0,
             acceleration: 2.0,
-            stiffness: CrackStiffness::Compliance(ComplianceMap {
-                a_over_w_start: 0.62,
-                a_over_w_end: 0.87,
-                stiffness_start_n_per_m: 3.5e7,
-                stiffness_end_n_per_m: 3.5e6,
-            }),
+            stiffness: CrackStiffness::Compliance(ComplianceMap::new(0.62, 0.87, 3.5e7, 3.5e6)),
         };
         let dk = paper_specimen().stress_intensity_range_mpa_sqrt_m(6000.0, 0.62);
         assert!((g.growth_per_cycle_m(6000.0, 0.62) - 2.0 * 6.9e-12 * dk.powi(3)).abs() < 1e-18);

@@ -1,0 +1,121 @@
+//! What one communication step of each model costs in-process, without FMI: the controller,
+//! and each plant with a constant stiffness against the same plant with K_sp changing every
+//! step (the paper's compliance ramp and Paris-law crack growth). The stiffness-following
+//! discretization is meant to keep the changing case within 1.2x of the constant one.
+//!
+//! `cargo bench --bench model_steps` prints ns per step (best of five repetitions).
+
+// Bench code: a failed unwrap is a failed benchmark.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use controller_model::Controller;
+use model_api::{Model, ModelEnv};
+use plant_physics::mechanics::{PROFILE_COMPLIANCE_RAMP, PROFILE_CONSTANT, PROFILE_CRACK_GROWTH};
+use plant_physics::{DcMotorPlant, HydraulicPlant, LinearMotorPlant};
+
+const H: f64 = 1e-3;
+const STEPS: u32 = 200_000;
+
+/// Best-of-five ns per step of `step(n)` over [`STEPS`] steps.
+fn time_per_step(mut step: impl FnMut(u32)) -> f64 {
+    (0..5)
+        .map(|_| {
+            let started = Instant::now();
+            for n in 0..STEPS {
+                step(n);
+            }
+            started.elapsed().as_secs_f64() * 1e9 / f64::from(STEPS)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A plant driven by a 1 Hz sine command, stepped with the given stiffness profile.
+fn plant_cost<P: Model>(profile: i32, configure: fn(&mut P, i32)) -> f64 {
+    let mut p = P::new(&ModelEnv::default());
+    configure(&mut p, profile);
+    p.initialize(0.0).unwrap();
+    let set_u = P::variables()
+        .iter()
+        .find(|v| v.name == "u")
+        .and_then(|v| match v.access {
+            model_api::Access::Real { set, .. } => set,
+            _ => None,
+        })
+        .unwrap();
+    let mut time = 0.0;
+    time_per_step(|n| {
+        set_u(
+            &mut p,
+            0.5 * (f64::from(n) * H * std::f64::consts::TAU).sin(),
+        );
+        p.do_step(black_box(time), H).unwrap();
+        time += H;
+    })
+}
+
+macro_rules! specimen_profile {
+    ($plant:ty) => {
+        |p: &mut $plant, profile: i32| {
+            p.specimen.profile = profile;
+            // Slow growth so the crack runs all bench long.
+            p.specimen.acceleration = 1e-3;
+        }
+    };
+}
+
+fn main() {
+    let mut c = Controller::new(&ModelEnv::default());
+    c.initialize(0.0).unwrap();
+    let mut time = 0.0;
+    let controller = time_per_step(|n| {
+        c.y = 5000.0 + 3000.0 * (f64::from(n) * H * std::f64::consts::TAU).sin();
+        c.mu = c.y + 147.0;
+        c.update_outputs();
+        black_box(c.control());
+        c.do_step(time, H).unwrap();
+        time += H;
+    });
+    println!("controller (reference, law, estimator): {controller:.1} ns/step");
+    println!(
+        "{:<14} {:>14} {:>14} {:>14} {:>12}",
+        "plant", "constant K_sp", "ramp", "crack growth", "worst ratio"
+    );
+    let rows: [(&str, [f64; 3]); 3] = [
+        (
+            "hydraulic",
+            [
+                PROFILE_CONSTANT,
+                PROFILE_COMPLIANCE_RAMP,
+                PROFILE_CRACK_GROWTH,
+            ]
+            .map(|p| plant_cost::<HydraulicPlant>(p, specimen_profile!(HydraulicPlant))),
+        ),
+        (
+            "dc-motor",
+            [
+                PROFILE_CONSTANT,
+                PROFILE_COMPLIANCE_RAMP,
+                PROFILE_CRACK_GROWTH,
+            ]
+            .map(|p| plant_cost::<DcMotorPlant>(p, specimen_profile!(DcMotorPlant))),
+        ),
+        (
+            "linear-motor",
+            [
+                PROFILE_CONSTANT,
+                PROFILE_COMPLIANCE_RAMP,
+                PROFILE_CRACK_GROWTH,
+            ]
+            .map(|p| plant_cost::<LinearMotorPlant>(p, specimen_profile!(LinearMotorPlant))),
+        ),
+    ];
+    for (name, [constant, ramp, crack]) in rows {
+        println!(
+            "{name:<14} {constant:>11.1} ns {ramp:>11.1} ns {crack:>11.1} ns {:>11.2}x",
+            ramp.max(crack) / constant
+        );
+    }
+}
