@@ -326,7 +326,7 @@ fn random_call_sequences_never_crash_or_panic() {
             }
             fz.call();
             if i % 1000 == 0 {
-                common::messages(&name);
+                f.messages(&name);
             }
         }
         for mut s in fz.states.drain(..) {

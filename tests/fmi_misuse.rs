@@ -11,7 +11,7 @@ mod common;
 
 use std::ffi::CString;
 
-use common::{ERROR, FATAL, IDS, OK, RawFmu, fmi2Component, fmi2Status, messages};
+use common::{ERROR, FATAL, IDS, OK, RawFmu, fmi2Component, fmi2Status};
 use fmi_sys::fmi2 as b;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -278,14 +278,14 @@ fn every_function_in_every_state() {
                 let name = format!("{id}-{function}-{state:?}");
                 let c = f.instantiate(&name);
                 drive(&f, c, state);
-                messages(&name);
+                f.messages(&name);
                 let status = call(&f, c);
                 let context = format!("{id}: {function} in {state:?}");
                 if allowed.contains(&state) {
-                    assert_eq!(status, OK, "{context}: {:?}", messages(&name));
+                    assert_eq!(status, OK, "{context}: {:?}", f.messages(&name));
                 } else {
                     assert_eq!(status, ERROR, "{context}");
-                    let log = messages(&name);
+                    let log = f.messages(&name);
                     assert!(
                         log.iter().any(|m| m.contains(function)),
                         "{context}: no reason logged: {log:?}"
@@ -326,7 +326,7 @@ fn null_arrays_bad_sizes_and_unknown_references() {
                 ERROR
             );
             assert!(
-                messages(&name)
+                f.messages(&name)
                     .iter()
                     .any(|m| m.contains("vr is a null pointer"))
             );
@@ -351,7 +351,7 @@ fn null_arrays_bad_sizes_and_unknown_references() {
             // An implausible nvr is refused before any element is read.
             assert_eq!(f.lib.fmi2GetReal(c, &vr, 1 << 40, v.as_mut_ptr()), ERROR);
             assert!(
-                messages(&name)
+                f.messages(&name)
                     .iter()
                     .any(|m| m.contains("not a plausible number"))
             );
@@ -359,12 +359,12 @@ fn null_arrays_bad_sizes_and_unknown_references() {
             let unknown = 1_000_000u32;
             assert_eq!(f.lib.fmi2GetReal(c, &unknown, 1, v.as_mut_ptr()), ERROR);
             assert!(
-                messages(&name)
+                f.messages(&name)
                     .iter()
                     .any(|m| m.contains("unknown value reference 1000000"))
             );
             assert_eq!(f.lib.fmi2GetInteger(c, &vr, 1, i.as_mut_ptr()), ERROR);
-            assert!(messages(&name).iter().any(|m| m.contains("not a Integer")));
+            assert!(f.messages(&name).iter().any(|m| m.contains("not a Integer")));
             let mut state: b::fmi2FMUstate = std::ptr::null_mut();
             assert_eq!(f.lib.fmi2GetFMUstate(c, std::ptr::null_mut()), ERROR);
             assert_eq!(f.lib.fmi2SetFMUstate(c, state), ERROR);
@@ -386,7 +386,7 @@ fn null_arrays_bad_sizes_and_unknown_references() {
             let cats = [bad.as_ptr()];
             assert_eq!(f.lib.fmi2SetDebugLogging(c, 1, 1, cats.as_ptr()), ERROR);
             assert!(
-                messages(&name)
+                f.messages(&name)
                     .iter()
                     .any(|m| m.contains("unknown log category"))
             );
@@ -409,7 +409,7 @@ fn non_finite_inputs_are_refused_at_do_step_and_the_instance_recovers() {
                 assert_eq!(f.lib.fmi2SetReal(c, &input, 1, &bad), OK);
                 assert_eq!(f.lib.fmi2DoStep(c, 0.0, 1e-3, 1), ERROR, "{id}: {bad}");
                 assert!(
-                    messages(&name)
+                    f.messages(&name)
                         .iter()
                         .any(|m| m.contains("the step was not taken"))
                 );
@@ -451,12 +451,12 @@ fn forbidden_sets_after_initialization() {
         unsafe {
             assert_eq!(f.lib.fmi2SetReal(c, &fixed, 1, &1.0), ERROR);
             assert!(
-                messages(&name)
+                f.messages(&name)
                     .iter()
                     .any(|m| m.contains("fixed parameter") && m.contains("may not be set"))
             );
             assert_eq!(f.lib.fmi2SetReal(c, &output, 1, &1.0), ERROR);
-            assert!(messages(&name).iter().any(|m| m.contains("cannot be set")));
+            assert!(f.messages(&name).iter().any(|m| m.contains("cannot be set")));
             // Outputs are refused in every state, also before initialization.
             assert_eq!(f.lib.fmi2Reset(c), OK);
             assert_eq!(f.lib.fmi2SetReal(c, &output, 1, &1.0), ERROR);
@@ -485,7 +485,7 @@ fn bad_steps_are_refused_and_the_run_goes_on() {
             ] {
                 assert_eq!(f.lib.fmi2DoStep(c, t, h, 1), ERROR, "{id}: t {t} h {h}");
                 assert!(
-                    messages(&name).iter().any(|m| m.contains(reason)),
+                    f.messages(&name).iter().any(|m| m.contains(reason)),
                     "{id}: {reason}"
                 );
             }
@@ -502,13 +502,7 @@ fn instantiate_refuses_a_wrong_guid_or_type_or_missing_logger() {
         let f = RawFmu::open(id);
         let name = CString::new(format!("{id}-inst")).unwrap();
         let wrong = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
-        let callbacks = b::fmi2CallbackFunctions {
-            logger: Some(b::logger::callback_logger_handler),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: std::ptr::null_mut(),
-        };
+        let callbacks = f.callbacks();
         unsafe {
             let c = f.lib.fmi2Instantiate(
                 name.as_ptr(),
@@ -521,7 +515,7 @@ fn instantiate_refuses_a_wrong_guid_or_type_or_missing_logger() {
             );
             assert!(c.is_null());
             assert!(
-                messages(&format!("{id}-inst"))
+                f.messages(&format!("{id}-inst"))
                     .iter()
                     .any(|m| m.contains("does not match"))
             );

@@ -5,6 +5,7 @@
 //! harness knows the FMUs only through their modelDescription and the FMI API.
 
 pub mod error;
+pub mod fmi2;
 pub mod observe;
 pub mod package;
 pub mod plot;

@@ -1,17 +1,13 @@
 //! The master's view of one FMU instance: a small [`Slave`] trait, and its implementation over
-//! the `fmi` crate's FMI 2.0 importer. Nothing else in the harness touches the importer.
+//! an FMU's C functions ([`crate::fmi2`]). Nothing else in the harness calls FMI.
 
-use std::collections::BTreeMap;
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 
-use fmi::fmi2::import::Fmi2Import;
-use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
-use fmi::traits::{FmiInstance, FmiStatus};
 use model_description::ModelDescription;
 
 use crate::error::{HarnessError, Result};
+use crate::fmi2::{self, Api, Component, FmuState, InstanceLog, Status};
 
 /// What the co-simulation algorithm needs from an FMU instance.
 pub trait Slave {
@@ -29,64 +25,23 @@ pub trait Slave {
     fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<()>;
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<()>;
     fn terminate(&mut self) -> Result<()>;
+    /// Back to the instantiated state with every variable at its start value (fmi2Reset).
+    fn reset(&mut self) -> Result<()>;
     /// The FMU state, serialized by the FMU.
     fn save_state(&mut self) -> Result<Vec<u8>>;
     fn restore_state(&mut self, bytes: &[u8]) -> Result<()>;
 }
 
-/// Messages the FMUs logged through the importer's logger, kept per instance name, so that a
-/// failed call can report the FMU's own reason.
-struct LogCapture {
-    messages: Mutex<BTreeMap<String, Vec<String>>>,
-}
-
-static CAPTURE: LogCapture = LogCapture {
-    messages: Mutex::new(BTreeMap::new()),
-};
-
-impl log::Log for LogCapture {
-    fn enabled(&self, metadata: &log::Metadata) -> bool {
-        metadata.level() <= log::Level::Warn
-    }
-
-    fn log(&self, record: &log::Record) {
-        // The importer logs FMU messages with the instance name as target.
-        if record.module_path() != Some("logger") || !self.enabled(record.metadata()) {
-            return;
-        }
-        if let Ok(mut m) = self.messages.lock() {
-            let list = m.entry(record.target().to_string()).or_default();
-            if list.len() < 64 {
-                list.push(record.args().to_string());
-            }
-        }
-    }
-
-    fn flush(&self) {}
-}
-
-/// Route the FMUs' log messages into the capture (once per process; later calls are no-ops).
-pub fn install_log_capture() {
-    if log::set_logger(&CAPTURE).is_ok() {
-        log::set_max_level(log::LevelFilter::Warn);
-    }
-}
-
-/// The messages logged for `instance` since the last call.
-pub fn take_messages(instance: &str) -> Vec<String> {
-    CAPTURE
-        .messages
-        .lock()
-        .map(|mut m| m.remove(instance).unwrap_or_default())
-        .unwrap_or_default()
-}
-
-/// An opened .fmu archive: checked structure, our parse of its modelDescription, and the
-/// importer's unpacked copy.
+/// An opened .fmu archive: checked structure, its modelDescription (parsed once), the archive
+/// unpacked into a temporary folder removed on drop, and the binary's FMI functions.
 pub struct FmuArchive {
     pub path: PathBuf,
     pub description: ModelDescription,
-    import: Fmi2Import,
+    api: Api,
+    guid: CString,
+    resource_uri: CString,
+    /// The unpacked archive (the binary and resources/); removed with the archive.
+    _unpacked: tempfile::TempDir,
 }
 
 impl std::fmt::Debug for FmuArchive {
@@ -104,9 +59,13 @@ fn fmu_error(path: &Path, message: impl Into<String>) -> HarnessError {
     }
 }
 
+/// The folder name of this platform's binaries in an FMU.
+pub const PLATFORM: &str = if cfg!(windows) { "win64" } else { "linux64" };
+const LIBRARY_SUFFIX: &str = if cfg!(windows) { "dll" } else { "so" };
+
 impl FmuArchive {
     /// Open and check an FMU: a zip with a valid FMI 2.0 Co-Simulation modelDescription.xml
-    /// and a binary for this platform.
+    /// and a binary for this platform; unpack it and load the binary.
     pub fn open(path: &Path) -> Result<Self> {
         use std::io::Read;
         let file = std::fs::File::open(path).map_err(|e| match e.kind() {
@@ -144,45 +103,74 @@ impl FmuArchive {
                 )
             })?
             .to_string();
-        let binary = format!("binaries/linux64/{identifier}.so");
+        let binary = format!("binaries/{PLATFORM}/{identifier}.{LIBRARY_SUFFIX}");
         if zip.by_name(&binary).is_err() {
             return Err(fmu_error(
                 path,
                 format!("the archive has no binary {binary} for this platform"),
             ));
         }
-        let import: Fmi2Import = fmi::import::from_path(path)
-            .map_err(|e| fmu_error(path, format!("cannot import: {e}")))?;
+        let unpacked = tempfile::Builder::new()
+            .prefix("fatigue-fmu-")
+            .tempdir()
+            .map_err(|e| fmu_error(path, format!("cannot create a folder to unpack into: {e}")))?;
+        zip.extract(unpacked.path())
+            .map_err(|e| fmu_error(path, format!("cannot unpack: {e}")))?;
+        let api = Api::load(&unpacked.path().join(&binary)).map_err(|e| fmu_error(path, e))?;
+        let resources = unpacked.path().join("resources");
+        let resource_uri = format!("file://{}", resources.display());
+        let to_c = |s: String, what: &str| {
+            CString::new(s).map_err(|_| fmu_error(path, format!("the {what} contains a NUL byte")))
+        };
         Ok(Self {
             path: path.to_path_buf(),
+            guid: to_c(description.guid.clone(), "GUID")?,
+            resource_uri: to_c(resource_uri, "resource path")?,
             description,
-            import,
+            api,
+            _unpacked: unpacked,
         })
     }
 
-    /// Instantiate for Co-Simulation under a unique instance name.
+    /// Instantiate for Co-Simulation under an instance name.
     pub fn instantiate(&self, instance_name: &str) -> Result<FmiSlave<'_>> {
-        install_log_capture();
-        let instance = self
-            .import
-            .instantiate_cs(instance_name, false, false)
-            .map_err(|e| {
-                let log = take_messages(instance_name);
-                fmu_error(
-                    &self.path,
-                    if log.is_empty() {
-                        format!("fmi2Instantiate failed: {e}")
-                    } else {
-                        format!("fmi2Instantiate failed: {}", log.join("; "))
-                    },
-                )
-            })?;
+        let log = Box::new(InstanceLog::default());
+        let callbacks = Box::new(log.callbacks());
+        let name = CString::new(instance_name).map_err(|_| {
+            fmu_error(&self.path, "the instance name contains a NUL byte")
+        })?;
+        // SAFETY: every pointer is valid for the call; the callbacks and the log they point to
+        // are boxed in the slave, so they outlive the instance (freed in its Drop first).
+        let component = unsafe {
+            (self.api.instantiate)(
+                name.as_ptr(),
+                fmi_sys::fmi2::fmi2Type_fmi2CoSimulation,
+                self.guid.as_ptr(),
+                self.resource_uri.as_ptr(),
+                &*callbacks,
+                0,
+                0,
+            )
+        };
+        if component.is_null() {
+            let messages = log.take();
+            return Err(fmu_error(
+                &self.path,
+                if messages.is_empty() {
+                    "fmi2Instantiate failed".to_string()
+                } else {
+                    format!("fmi2Instantiate failed: {}", messages.join("; "))
+                },
+            ));
+        }
         Ok(FmiSlave {
             name: instance_name.to_string(),
             archive: self,
-            instance,
+            component,
             time_s: 0.0,
-            state: None,
+            state: std::ptr::null_mut(),
+            _callbacks: callbacks,
+            log,
         })
     }
 }
@@ -211,14 +199,21 @@ impl BoolBuffer {
     }
 }
 
-/// One FMU instance behind the `fmi` crate.
+/// One FMU instance, called through its archive's FMI functions.
 pub struct FmiSlave<'a> {
     name: String,
     archive: &'a FmuArchive,
-    instance: InstanceCS,
+    component: Component,
     time_s: f64,
-    state: Option<fmi::fmi2::instance::FmuState>,
+    /// The one FMU state slot (updated in place on every save).
+    state: FmuState,
+    _callbacks: Box<fmi_sys::fmi2::fmi2CallbackFunctions>,
+    log: Box<InstanceLog>,
 }
+
+// SAFETY: an FMI 2.0 instance may be used from any thread as long as calls are not concurrent;
+// the slave is used through `&mut self` only.
+unsafe impl Send for FmiSlave<'_> {}
 
 impl std::fmt::Debug for FmiSlave<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -229,20 +224,32 @@ impl std::fmt::Debug for FmiSlave<'_> {
     }
 }
 
+impl Drop for FmiSlave<'_> {
+    fn drop(&mut self) {
+        let api = &self.archive.api;
+        // SAFETY: the component came from fmi2Instantiate of this library and is freed once;
+        // the state, if any, belongs to it.
+        unsafe {
+            if !self.state.is_null()
+                && let Some(s) = &api.state
+            {
+                (s.free)(self.component, &mut self.state);
+            }
+            (api.free_instance)(self.component);
+        }
+    }
+}
+
 impl FmiSlave<'_> {
-    fn check<T>(
-        &self,
-        function: &'static str,
-        result: std::result::Result<T, fmi::fmi2::Fmi2Error>,
-    ) -> Result<()> {
-        match result {
-            Ok(_) => Ok(()),
-            Err(e) => Err(HarnessError::Call {
+    fn check(&self, function: &'static str, status: Status) -> Result<()> {
+        match status {
+            fmi2::OK | fmi2::WARNING => Ok(()),
+            _ => Err(HarnessError::Call {
                 instance: self.name.clone(),
                 function,
                 time_s: self.time_s,
-                status: format!("{e:?}"),
-                log: take_messages(&self.name),
+                status: fmi2::status_name(status).to_string(),
+                log: self.log.take(),
             }),
         }
     }
@@ -257,6 +264,21 @@ impl FmiSlave<'_> {
             )))
         }
     }
+
+    fn state_api(&self, function: &'static str) -> Result<fmi2::StateApi> {
+        self.archive.api.state.ok_or_else(|| HarnessError::Call {
+            instance: self.name.clone(),
+            function,
+            time_s: self.time_s,
+            status: "not supported (the binary lacks the FMU-state functions)".into(),
+            log: Vec::new(),
+        })
+    }
+
+    /// The messages this instance logged since the last failed call.
+    pub fn messages(&self) -> Vec<String> {
+        self.log.take()
+    }
 }
 
 impl Slave for FmiSlave<'_> {
@@ -270,42 +292,81 @@ impl Slave for FmiSlave<'_> {
 
     fn setup_experiment(&mut self, start_s: f64, stop_s: Option<f64>) -> Result<()> {
         self.time_s = start_s;
-        let r = Common::setup_experiment(&mut self.instance, None, start_s, stop_s);
-        self.check("fmi2SetupExperiment", r)
+        // SAFETY: a live component of this library.
+        let status = unsafe {
+            (self.archive.api.setup_experiment)(
+                self.component,
+                0,
+                0.0,
+                start_s,
+                i32::from(stop_s.is_some()),
+                stop_s.unwrap_or(0.0),
+            )
+        };
+        self.check("fmi2SetupExperiment", status)
     }
 
     fn enter_initialization_mode(&mut self) -> Result<()> {
-        let r = Common::enter_initialization_mode(&mut self.instance);
-        self.check("fmi2EnterInitializationMode", r)
+        // SAFETY: a live component of this library.
+        let status = unsafe { (self.archive.api.enter_initialization_mode)(self.component) };
+        self.check("fmi2EnterInitializationMode", status)
     }
 
     fn exit_initialization_mode(&mut self) -> Result<()> {
-        let r = Common::exit_initialization_mode(&mut self.instance);
-        self.check("fmi2ExitInitializationMode", r)
+        // SAFETY: a live component of this library.
+        let status = unsafe { (self.archive.api.exit_initialization_mode)(self.component) };
+        self.check("fmi2ExitInitializationMode", status)
     }
 
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
         self.lengths("fmi2SetReal", vrs.len(), values.len())?;
-        let r = self.instance.set_real(vrs, values);
-        self.check("fmi2SetReal", r)
+        // SAFETY: both arrays hold vrs.len() elements.
+        let status = unsafe {
+            (self.archive.api.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.check("fmi2SetReal", status)
     }
 
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
         self.lengths("fmi2GetReal", vrs.len(), values.len())?;
-        let r = self.instance.get_real(vrs, values);
-        self.check("fmi2GetReal", r)
+        // SAFETY: both arrays hold vrs.len() elements.
+        let status = unsafe {
+            (self.archive.api.get_real)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_mut_ptr(),
+            )
+        };
+        self.check("fmi2GetReal", status)
     }
 
     fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         self.lengths("fmi2SetInteger", vrs.len(), values.len())?;
-        let r = self.instance.set_integer(vrs, values);
-        self.check("fmi2SetInteger", r)
+        // SAFETY: both arrays hold vrs.len() elements.
+        let status = unsafe {
+            (self.archive.api.set_integer)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+            )
+        };
+        self.check("fmi2SetInteger", status)
     }
 
     fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         self.lengths("fmi2GetInteger", vrs.len(), values.len())?;
-        let r = self.instance.get_integer(vrs, values);
-        self.check("fmi2GetInteger", r)
+        // SAFETY: both arrays hold vrs.len() elements.
+        let status = unsafe {
+            (self.archive.api.get_integer)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_mut_ptr(),
+            )
+        };
+        self.check("fmi2GetInteger", status)
     }
 
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<()> {
@@ -314,15 +375,31 @@ impl Slave for FmiSlave<'_> {
         for (r, &b) in buffer.as_mut().iter_mut().zip(values) {
             *r = i32::from(b);
         }
-        let r = self.instance.set_boolean(vrs, buffer.as_mut());
-        self.check("fmi2SetBoolean", r)
+        // SAFETY: both arrays hold vrs.len() elements.
+        let status = unsafe {
+            (self.archive.api.set_boolean)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                buffer.as_mut().as_ptr(),
+            )
+        };
+        self.check("fmi2SetBoolean", status)
     }
 
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<()> {
         self.lengths("fmi2GetBoolean", vrs.len(), values.len())?;
         let mut buffer = BoolBuffer::new(vrs.len());
-        let r = self.instance.get_boolean(vrs, buffer.as_mut());
-        self.check("fmi2GetBoolean", r)?;
+        // SAFETY: both arrays hold vrs.len() elements.
+        let status = unsafe {
+            (self.archive.api.get_boolean)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                buffer.as_mut().as_mut_ptr(),
+            )
+        };
+        self.check("fmi2GetBoolean", status)?;
         for (b, &r) in values.iter_mut().zip(buffer.as_mut().iter()) {
             *b = r != 0;
         }
@@ -342,66 +419,72 @@ impl Slave for FmiSlave<'_> {
                 })
             })
             .collect::<Result<Vec<_>>>()?;
-        let r = self.instance.set_string(vrs, &strings);
-        self.check("fmi2SetString", r)
+        let pointers: Vec<*const std::ffi::c_char> = strings.iter().map(|s| s.as_ptr()).collect();
+        // SAFETY: both arrays hold vrs.len() elements; the strings live until the call returns.
+        let status = unsafe {
+            (self.archive.api.set_string)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                pointers.as_ptr(),
+            )
+        };
+        self.check("fmi2SetString", status)
     }
 
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<()> {
         self.time_s = time_s;
-        let r = self.instance.do_step(time_s, step_s, true);
-        self.check("fmi2DoStep", r)?;
+        // SAFETY: a live component of this library.
+        let status = unsafe { (self.archive.api.do_step)(self.component, time_s, step_s, 1) };
+        self.check("fmi2DoStep", status)?;
         self.time_s = time_s + step_s;
         Ok(())
     }
 
     fn terminate(&mut self) -> Result<()> {
-        let r = FmiInstance::terminate(&mut self.instance);
-        self.check("fmi2Terminate", r)
+        // SAFETY: a live component of this library.
+        let status = unsafe { (self.archive.api.terminate)(self.component) };
+        self.check("fmi2Terminate", status)
+    }
+
+    fn reset(&mut self) -> Result<()> {
+        // SAFETY: a live component of this library.
+        let status = unsafe { (self.archive.api.reset)(self.component) };
+        self.time_s = 0.0;
+        self.check("fmi2Reset", status)
     }
 
     fn save_state(&mut self) -> Result<Vec<u8>> {
-        // One state slot, updated in place: the importer keeps every state it hands out.
-        let state = match self.state.take() {
-            Some(s) => {
-                let status = self.instance.update_fmu_state(&s);
-                self.check("fmi2GetFMUstate", status.ok())?;
-                s
-            }
-            None => {
-                let r = self.instance.get_fmu_state();
-                let name = self.name.clone();
-                r.map_err(|e| HarnessError::Call {
-                    instance: name.clone(),
-                    function: "fmi2GetFMUstate",
-                    time_s: self.time_s,
-                    status: format!("{e:?}"),
-                    log: take_messages(&name),
-                })?
-            }
+        let api = self.state_api("fmi2GetFMUstate")?;
+        // SAFETY: the slot is null or a state of this component, which fmi2GetFMUstate
+        // updates in place.
+        let status = unsafe { (api.get)(self.component, &mut self.state) };
+        self.check("fmi2GetFMUstate", status)?;
+        let mut size = 0usize;
+        // SAFETY: a state of this component and a valid size pointer.
+        let status = unsafe { (api.serialized_size)(self.component, self.state, &mut size) };
+        self.check("fmi2SerializedFMUstateSize", status)?;
+        let mut bytes = vec![0u8; size];
+        // SAFETY: the buffer holds `size` bytes, as the FMU asked.
+        let status = unsafe {
+            (api.serialize)(self.component, self.state, bytes.as_mut_ptr().cast(), size)
         };
-        let bytes = self.instance.serialize_fmu_state(&state);
-        self.state = Some(state);
-        bytes.map_err(|e| HarnessError::Call {
-            instance: self.name.clone(),
-            function: "fmi2SerializeFMUstate",
-            time_s: self.time_s,
-            status: format!("{e:?}"),
-            log: take_messages(&self.name),
-        })
+        self.check("fmi2SerializeFMUstate", status)?;
+        Ok(bytes)
     }
 
     fn restore_state(&mut self, bytes: &[u8]) -> Result<()> {
-        let state = self
-            .instance
-            .deserialize_fmu_state(bytes)
-            .map_err(|e| HarnessError::Call {
-                instance: self.name.clone(),
-                function: "fmi2DeSerializeFMUstate",
-                time_s: self.time_s,
-                status: format!("{e:?}"),
-                log: take_messages(&self.name),
-            })?;
-        let status = self.instance.set_fmu_state(&state);
-        self.check("fmi2SetFMUstate", status.ok())
+        let api = self.state_api("fmi2DeSerializeFMUstate")?;
+        let mut state: FmuState = std::ptr::null_mut();
+        // SAFETY: the buffer holds bytes.len() bytes; the new state belongs to this component.
+        let status = unsafe {
+            (api.deserialize)(self.component, bytes.as_ptr().cast(), bytes.len(), &mut state)
+        };
+        self.check("fmi2DeSerializeFMUstate", status)?;
+        // SAFETY: a state of this component.
+        let status = unsafe { (api.set)(self.component, state) };
+        // SAFETY: the state was made above and is freed once.
+        unsafe { (api.free)(self.component, &mut state) };
+        self.check("fmi2SetFMUstate", status)
     }
 }

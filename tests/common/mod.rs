@@ -29,6 +29,8 @@ pub struct RawFmu {
     pub description: model_description::ModelDescription,
     _dir: tempfile::TempDir,
     callbacks: Box<b::fmi2CallbackFunctions>,
+    /// What every instance of this FMU logged (the callbacks point here).
+    log: Box<harness::fmi2::InstanceLog>,
 }
 
 pub fn fmu_path(id: &str) -> PathBuf {
@@ -56,14 +58,12 @@ impl RawFmu {
             unsafe { b::Fmi2Binding::new(dir.path().join(format!("binaries/linux64/{id}.so"))) }
                 .unwrap();
         let resources = CString::new(format!("file://{}/resources", dir.path().display())).unwrap();
+        let log = Box::new(harness::fmi2::InstanceLog::default());
         let callbacks = Box::new(b::fmi2CallbackFunctions {
-            logger: Some(b::logger::callback_logger_handler),
             allocateMemory: None,
             freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: std::ptr::null_mut(),
+            ..log.callbacks()
         });
-        harness::slave::install_log_capture();
         Self {
             lib,
             guid: CString::new(description.guid.clone()).unwrap(),
@@ -71,6 +71,7 @@ impl RawFmu {
             description,
             _dir: dir,
             callbacks,
+            log,
         }
     }
 
@@ -116,6 +117,16 @@ impl RawFmu {
         v
     }
 
+    /// Callbacks that log into this FMU's log.
+    pub fn callbacks(&self) -> b::fmi2CallbackFunctions {
+        *self.callbacks
+    }
+
+    /// The messages `instance` logged since the last call.
+    pub fn messages(&self, instance: &str) -> Vec<String> {
+        self.log.take_for(instance)
+    }
+
     pub fn version(&self) -> String {
         unsafe { CStr::from_ptr(self.lib.fmi2GetVersion()) }
             .to_string_lossy()
@@ -123,7 +134,4 @@ impl RawFmu {
     }
 }
 
-/// The messages logged for an instance since the last call.
-pub fn messages(instance: &str) -> Vec<String> {
-    harness::slave::take_messages(instance)
-}
+
