@@ -364,7 +364,11 @@ fn null_arrays_bad_sizes_and_unknown_references() {
                     .any(|m| m.contains("unknown value reference 1000000"))
             );
             assert_eq!(f.lib.fmi2GetInteger(c, &vr, 1, i.as_mut_ptr()), ERROR);
-            assert!(f.messages(&name).iter().any(|m| m.contains("not a Integer")));
+            assert!(
+                f.messages(&name)
+                    .iter()
+                    .any(|m| m.contains("not a Integer"))
+            );
             let mut state: b::fmi2FMUstate = std::ptr::null_mut();
             assert_eq!(f.lib.fmi2GetFMUstate(c, std::ptr::null_mut()), ERROR);
             assert_eq!(f.lib.fmi2SetFMUstate(c, state), ERROR);
@@ -456,7 +460,11 @@ fn forbidden_sets_after_initialization() {
                     .any(|m| m.contains("fixed parameter") && m.contains("may not be set"))
             );
             assert_eq!(f.lib.fmi2SetReal(c, &output, 1, &1.0), ERROR);
-            assert!(f.messages(&name).iter().any(|m| m.contains("cannot be set")));
+            assert!(
+                f.messages(&name)
+                    .iter()
+                    .any(|m| m.contains("cannot be set"))
+            );
             // Outputs are refused in every state, also before initialization.
             assert_eq!(f.lib.fmi2Reset(c), OK);
             assert_eq!(f.lib.fmi2SetReal(c, &output, 1, &1.0), ERROR);

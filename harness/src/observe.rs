@@ -53,6 +53,15 @@ impl CsvWriter {
         })
     }
 
+    /// Open a file written by an earlier run as it is, to append to (a resume then cuts it
+    /// back with [`CsvWriter::resume`]).
+    pub fn reopen(path: &Path) -> Result<Self> {
+        let len = std::fs::metadata(path)
+            .map_err(|e| HarnessError::io(path, e))?
+            .len();
+        Self::resume(path, len)
+    }
+
     /// Bytes written to the file so far (after a flush: all rows).
     pub fn written(&mut self) -> Result<u64> {
         self.flush()?;
@@ -330,6 +339,20 @@ impl Envelope {
             slot.2 += v;
             slot.3 += 1;
         }
+    }
+
+    /// Add one sample of one signal.
+    pub fn add_signal(&mut self, t_s: f64, signal: usize, value: f64) {
+        let n = self.bucket_count();
+        if n == 0 || signal >= self.signals {
+            return;
+        }
+        let b = (((t_s - self.start_s) / self.bucket_s) as usize).min(n - 1);
+        let slot = &mut self.buckets[b * self.signals + signal];
+        slot.0 = slot.0.min(value);
+        slot.1 = slot.1.max(value);
+        slot.2 += value;
+        slot.3 += 1;
     }
 
     /// (time at the bucket's middle, min, max, mean) of one signal, for the filled buckets.

@@ -10,26 +10,18 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::error::{HarnessError, Result};
-use crate::observe::{
-    CYCLES_HEADER, Cell, CsvWriter, CycleMonitor, CycleRecord, CycleSpec, CycleStats, Envelope,
-};
+use crate::observe::{CYCLES_HEADER, CsvWriter, CycleMonitor, CycleSpec, CycleStats, Envelope};
 use crate::plot::{FigureSignals, write_figure};
 
 pub mod checkpoint;
-use crate::scenario::{Algorithm, Duration, Limits, Scenario, Value};
+pub mod pipeline;
+use crate::scenario::{Algorithm, Duration, Scenario, Value};
 use crate::slave::FmuArchive;
-use crate::system::{Port, System, set_parameter};
-
-/// The signals of `results.csv`, in column order after time.
-pub const RECORDED: [(&str, &str); 7] = [
-    ("controller", "y_ref"),
-    ("plant", "y"),
-    ("controller", "u"),
-    ("controller", "e0"),
-    ("plant", "K_sp"),
-    ("controller", "K_sp_hat"),
-    ("plant", "mu"),
-];
+use crate::system::{System, set_parameter};
+use pipeline::{
+    Checkpointer, CycleObserver, EnvelopeObserver, Flow, Interlocks, Observer, Point, Progress,
+    RESULT_COLUMNS, ResultsWriter, TransferSlots,
+};
 
 /// Buckets of the figure's envelope.
 const FIGURE_BUCKETS: usize = 2000;
@@ -143,116 +135,6 @@ fn step_count(scenario: &Scenario, frequency_hz: f64) -> Result<(u64, f64)> {
     Ok((steps as u64, steps * scenario.step_s))
 }
 
-/// The test controller's interlocks (the scenario's `[limits]`), checked at every point.
-struct Interlocks {
-    limits: Limits,
-    displacement: Option<Port>,
-    failed_flag: Option<(usize, u32)>,
-}
-
-impl Interlocks {
-    fn new(system: &System, limits: &Limits) -> Result<Self> {
-        let displacement = match limits.displacement_max {
-            Some(_) => Some(system.real_port("plant", "z")?),
-            None => None,
-        };
-        let failed_flag = if limits.stop_on_specimen_failure.unwrap_or(true) {
-            let plant = system
-                .index_of("plant")
-                .ok_or_else(|| HarnessError::Invalid("no plant instance".into()))?;
-            // Plants without the flag simply have no such interlock.
-            system.slaves[plant]
-                .description()
-                .variable("specimen_failed")
-                .map(|(_, v)| (plant, v.value_reference))
-        } else {
-            None
-        };
-        Ok(Self {
-            limits: limits.clone(),
-            displacement,
-            failed_flag,
-        })
-    }
-
-    /// The reason to stop now, if any. `values` are the recorded signals (RECORDED order).
-    fn check(
-        &self,
-        system: &mut System,
-        values: &[f64],
-        finished: Option<&CycleRecord>,
-    ) -> Result<Option<String>> {
-        let l = &self.limits;
-        let (y, u, k_hat) = (values[1], values[2], values[5]);
-        if let Some(max) = l.force_max
-            && y > max
-        {
-            return Ok(Some(format!(
-                "force limit: y = {y:.1} N above force_max = {max} N"
-            )));
-        }
-        if let Some(min) = l.force_min
-            && y < min
-        {
-            return Ok(Some(format!(
-                "force limit: y = {y:.1} N below force_min = {min} N"
-            )));
-        }
-        if let Some(max) = l.control_max
-            && u.abs() > max
-        {
-            return Ok(Some(format!(
-                "control limit: |u| = {:.3} V above control_max = {max} V",
-                u.abs()
-            )));
-        }
-        if let (Some(max), Some(port)) = (l.displacement_max, self.displacement) {
-            let z = system.get(port)?;
-            if z.abs() > max {
-                return Ok(Some(format!(
-                    "displacement limit: |z| = {:.6} m above displacement_max = {max} m",
-                    z.abs()
-                )));
-            }
-        }
-        if let Some(min) = l.stiffness_min
-            && k_hat < min
-        {
-            return Ok(Some(format!(
-                "specimen failure: K_sp_hat = {k_hat:.4e} N/m below stiffness_min = {min:.4e} N/m"
-            )));
-        }
-        if let (Some(drop), Some(record)) = (l.range_drop_pct, finished)
-            && !record.ramp
-            && record.range_error_pct < -drop
-        {
-            return Ok(Some(format!(
-                "specimen failure: cycle {} range {:.1} N is {:.2} % below the desired range (range_drop_pct = {drop})",
-                record.index, record.range_n, -record.range_error_pct
-            )));
-        }
-        if let Some((slave, vr)) = self.failed_flag {
-            let mut flag = [false];
-            system.slaves[slave].get_boolean(&[vr], &mut flag)?;
-            if flag[0] {
-                return Ok(Some(
-                    "specimen failure: the plant reports specimen_failed".into(),
-                ));
-            }
-        }
-        Ok(None)
-    }
-}
-
-/// The recorded signals of one slave, read with one call per step.
-struct ProbeGroup {
-    slave: usize,
-    vrs: Vec<u32>,
-    /// Column of each value in the recorded row.
-    columns: Vec<usize>,
-    buffer: Vec<f64>,
-}
-
 /// The result of [`run`]: the summary and where the files are.
 #[derive(Debug, Clone)]
 pub struct RunReport {
@@ -339,10 +221,6 @@ fn execute(
         Ok(())
     })?;
 
-    let ports: Vec<Port> = RECORDED
-        .iter()
-        .map(|(instance, name)| system.real_port(instance, name))
-        .collect::<Result<_>>()?;
     let read_param = |system: &mut System, name: &str| -> Result<f64> {
         let port = system.real_port("controller", name)?;
         system.get(port)
@@ -385,174 +263,152 @@ fn execute(
         }
         None => None,
     };
-
-    // Input is good: from here on the output folder is written.
-    let results_path = options.out_dir.join("results.csv");
-    let cycles_path = options.out_dir.join("cycles.csv");
-    let (mut results, mut monitor, mut envelope, first_step) = match resume_from {
-        Some(point) => {
-            for (slave, state) in system
-                .slaves
-                .iter_mut()
-                .zip([&point.controller_state, &point.plant_state])
-            {
-                slave.restore_state(state)?;
-            }
-            let mut monitor = point.monitor;
-            monitor.attach(CsvWriter::resume(&cycles_path, point.meta.cycles_bytes)?);
-            (
-                CsvWriter::resume(&results_path, point.meta.results_bytes)?,
-                monitor,
-                point.envelope,
-                point.meta.step,
-            )
-        }
-        None => {
-            std::fs::create_dir_all(&options.out_dir)
-                .map_err(|e| HarnessError::io(&options.out_dir, e))?;
-            let mut header = vec!["time"];
-            header.extend(RECORDED.iter().map(|(_, n)| *n));
-            let results = CsvWriter::create(&results_path, &header)?;
-            let cycles = CsvWriter::create(&cycles_path, &CYCLES_HEADER)?;
-            (
-                results,
-                CycleMonitor::new(spec, 0.0, Some(cycles)),
-                Envelope::new(0.0, stop_s, FIGURE_BUCKETS, RECORDED.len()),
-                0,
-            )
-        }
-    };
     let interval = scenario
         .output_interval_s
         .unwrap_or_else(|| h.max(stop_s / 100_000.0));
     let decimation = ((interval / h).round() as u64).max(1);
+    let slots = TransferSlots::new(&system)?;
+    let final_ports = [
+        system.real_port("plant", "K_sp")?,
+        system.real_port("controller", "K_sp_hat")?,
+    ];
 
-    let progress = if options.progress {
-        let pb = indicatif::ProgressBar::with_draw_target(
-            Some(steps),
-            indicatif::ProgressDrawTarget::hidden(),
-        );
-        pb.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{msg} [{bar:40}] {percent}% {elapsed} (eta {eta})",
+    // Input is good: from here on the output folder is written.
+    let results_path = options.out_dir.join("results.csv");
+    let cycles_path = options.out_dir.join("cycles.csv");
+    let (results_writer, cycles_writer) = match &resume_from {
+        // Placeholders until the checkpoint's observer states restore the real files.
+        Some(_) => (None, None),
+        None => {
+            std::fs::create_dir_all(&options.out_dir)
+                .map_err(|e| HarnessError::io(&options.out_dir, e))?;
+            let mut header = vec!["time"];
+            header.extend(RESULT_COLUMNS);
+            (
+                Some(CsvWriter::create(&results_path, &header)?),
+                Some(CsvWriter::create(&cycles_path, &CYCLES_HEADER)?),
             )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        pb.set_message(format!("{} on {}", scenario.name, scenario.plant.name()));
-        Some(pb)
-    } else {
-        None
+        }
     };
-    let mut shown = false;
+    let mut cycles = CycleObserver::new(CycleMonitor::new(spec, 0.0, cycles_writer), &cycles_path);
+    let mut interlocks = Interlocks::new(&system, &scenario.limits)?;
+    let mut results = ResultsWriter::new(
+        &system,
+        match results_writer {
+            Some(w) => w,
+            None => CsvWriter::reopen(&results_path)?,
+        },
+        &results_path,
+        decimation,
+    )?;
+    let mut envelope = EnvelopeObserver::new(Envelope::new(
+        0.0,
+        stop_s,
+        FIGURE_BUCKETS,
+        RESULT_COLUMNS.len(),
+    ));
+    let mut progress = options.progress.then(|| {
+        Progress::new(
+            steps,
+            format!("{} on {}", scenario.name, scenario.plant.name()),
+        )
+    });
+    let mut checkpointer = checkpoint_steps.map(|every| Checkpointer::new(every, steps));
 
-    // Split the ports per slave for one get per slave and step.
-    let mut per_slave: Vec<ProbeGroup> = Vec::new();
-    for (k, p) in ports.iter().enumerate() {
-        let group = match per_slave.iter().position(|g| g.slave == p.slave) {
-            Some(i) => &mut per_slave[i],
-            None => {
-                per_slave.push(ProbeGroup {
-                    slave: p.slave,
-                    vrs: Vec::new(),
-                    columns: Vec::new(),
-                    buffer: Vec::new(),
-                });
-                let last = per_slave.len() - 1;
-                &mut per_slave[last]
-            }
-        };
-        group.vrs.push(p.value_reference);
-        group.columns.push(k);
-        group.buffer.push(0.0);
+    let mut first_step = 0;
+    if let Some(point) = resume_from {
+        for (slave, state) in system
+            .slaves
+            .iter_mut()
+            .zip([&point.controller_state, &point.plant_state])
+        {
+            slave.restore_state(state)?;
+        }
+        let observers: [&mut dyn Observer; 3] = [&mut cycles, &mut results, &mut envelope];
+        if point.observers.len() != observers.len() {
+            return Err(HarnessError::Invalid(format!(
+                "{}: the checkpoint holds {} observer states, this run has {}",
+                options.out_dir.display(),
+                point.observers.len(),
+                observers.len()
+            )));
+        }
+        for (observer, bytes) in observers.into_iter().zip(&point.observers) {
+            observer.restore(bytes)?;
+        }
+        first_step = point.meta.step;
     }
-    let mut values = vec![0.0; RECORDED.len()];
-    let force_index = 1;
-    let interlocks = Interlocks::new(&system, &scenario.limits)?;
-    let mut stop: Option<(String, f64, u64)> = None;
 
-    let mut outcome: Result<()> = Ok(());
-    let mut completed_steps = 0;
-    for n in first_step..=steps {
-        let t = n as f64 * h;
-        let step_result = (|| -> Result<()> {
-            if let Some(every) = checkpoint_steps
-                && n > first_step
-                && n < steps
-                && n % every == 0
-            {
-                let meta = checkpoint::Meta {
-                    version: checkpoint::VERSION,
-                    step: n,
-                    time_s: t,
-                    results_bytes: results.written()?,
-                    cycles_bytes: monitor.written()?,
-                    controller_fmu: controller_path.clone(),
-                    plant_fmu: plant_path.clone(),
-                    checkpoint_every_cycles: options.checkpoint_every_cycles,
-                };
-                let controller_state = system.slaves[ci].save_state()?;
-                let plant_state = system.slaves[pi].save_state()?;
-                checkpoint::write(
-                    &options.out_dir,
-                    &meta,
-                    scenario,
-                    &monitor,
-                    &envelope,
-                    &controller_state,
-                    &plant_state,
-                )?;
-            }
-            system.propagate()?;
-            for g in per_slave.iter_mut() {
-                system.slaves[g.slave].get_real(&g.vrs, &mut g.buffer)?;
-                for (&k, &v) in g.columns.iter().zip(g.buffer.iter()) {
-                    values[k] = v;
+    let mut observers: Vec<&mut dyn Observer> =
+        vec![&mut cycles, &mut interlocks, &mut results, &mut envelope];
+    if let Some(p) = progress.as_mut() {
+        observers.push(p);
+    }
+    if let Some(c) = checkpointer.as_mut() {
+        observers.push(c);
+    }
+    let plan = Plan {
+        first_step,
+        steps,
+        step_s: h,
+        frequency_hz,
+    };
+    let mut write_checkpoint =
+        |system: &mut System, step: u64, observers: &mut [&mut dyn Observer]| -> Result<()> {
+            // The states of the cycle monitor, results writer and envelope, in that order.
+            let mut states = Vec::new();
+            for o in observers.iter_mut() {
+                if matches!(
+                    o.name(),
+                    "cycle monitor" | "results writer" | "figure envelope"
+                ) {
+                    states.push(o.save()?);
                 }
             }
-            let finished = monitor.sample(t, values[force_index])?;
-            envelope.add(t, &values);
-            let tripped = interlocks.check(&mut system, &values, finished.as_ref())?;
-            if n % decimation == 0 || n == steps || tripped.is_some() {
-                results.row(
-                    std::iter::once(Cell::Real(t)).chain(values.iter().map(|&v| Cell::Real(v))),
-                )?;
-            }
-            if let Some(reason) = tripped {
-                stop = Some((reason, t, (t * frequency_hz + 1e-9).floor() as u64));
-                return Ok(());
-            }
-            if n < steps {
-                system.step(t, h)?;
-            }
-            Ok(())
-        })();
-        if let Err(e) = step_result {
-            outcome = Err(e);
-            break;
-        }
-        completed_steps = n;
-        if stop.is_some() {
-            break;
-        }
-        if let Some(pb) = &progress
-            && n % 1000 == 0
-        {
-            if !shown && started.elapsed().as_secs_f64() > 1.0 {
-                pb.set_draw_target(indicatif::ProgressDrawTarget::stderr());
-                shown = true;
-            }
-            pb.set_position(n);
+            let meta = checkpoint::Meta {
+                version: checkpoint::VERSION,
+                step,
+                time_s: step as f64 * h,
+                controller_fmu: controller_path.clone(),
+                plant_fmu: plant_path.clone(),
+                checkpoint_every_cycles: options.checkpoint_every_cycles,
+            };
+            let controller_state = system.slaves[ci].save_state()?;
+            let plant_state = system.slaves[pi].save_state()?;
+            checkpoint::write(
+                &options.out_dir,
+                &meta,
+                scenario,
+                &states,
+                &controller_state,
+                &plant_state,
+            )
+        };
+    let outcome = simulate(
+        &mut system,
+        &slots,
+        &plan,
+        &mut observers,
+        &mut write_checkpoint,
+    );
+    drop(observers);
+    let mut final_values = [f64::NAN; 2];
+    for (value, port) in final_values.iter_mut().zip(final_ports) {
+        if let Ok(v) = system.get(port) {
+            *value = v;
         }
     }
-    if let Some(pb) = &progress {
-        pb.finish_and_clear();
-    }
-    results.flush()?;
-    monitor.flush()?;
     for s in &mut system.slaves {
         let _ = s.terminate();
     }
-
+    let completed_steps = outcome.completed_steps;
+    let stop = outcome.stop;
+    let outcome: Result<()> = match outcome.error {
+        Some(e) => Err(e),
+        None => Ok(()),
+    };
+    let monitor = &cycles.monitor;
+    let envelope = &envelope.envelope;
     let stats: CycleStats = monitor.stats.clone();
     let error = outcome.as_ref().err().map(|e| e.to_string());
     let summary = Summary {
@@ -582,8 +438,8 @@ fn execute(
         stopped_in_cycle: stop.as_ref().map(|s| s.2),
         tolerance_pct: spec.tolerance_pct,
         ramp_cycles: spec.ramp_cycles,
-        final_k_sp: values[4],
-        final_k_sp_hat: values[5],
+        final_k_sp: final_values[0],
+        final_k_sp_hat: final_values[1],
         steps: completed_steps,
         step_s: h,
         stop_time_s: stop_s,
@@ -614,7 +470,7 @@ fn execute(
         write_figure(
             &options.out_dir.join("figure.png"),
             &title,
-            &envelope,
+            envelope,
             FigureSignals {
                 force: 1,
                 control: 2,
@@ -633,6 +489,108 @@ fn execute(
         summary,
         out_dir: options.out_dir.clone(),
     })
+}
+
+/// What [`simulate`] steps: points `first_step ..= steps`, the step and the test frequency
+/// (for the cycle an interlock stopped in).
+#[derive(Debug, Clone, Copy)]
+pub struct Plan {
+    pub first_step: u64,
+    pub steps: u64,
+    pub step_s: f64,
+    pub frequency_hz: f64,
+}
+
+/// Writes a checkpoint: (system, the step to continue at, the observers).
+pub type CheckpointFn<'f> =
+    dyn FnMut(&mut System, u64, &mut [&mut dyn Observer]) -> Result<()> + 'f;
+
+/// How [`simulate`] ended.
+#[derive(Debug)]
+pub struct Outcome {
+    /// The last point observed.
+    pub completed_steps: u64,
+    /// An interlock's reason, time and cycle.
+    pub stop: Option<(String, f64, u64)>,
+    /// The error that ended the run early.
+    pub error: Option<HarnessError>,
+}
+
+/// The run loop: at each point propagate the outputs, let every observer see the transferred
+/// values, then step. `checkpoint(system, next_step, observers)` is called after a step an
+/// observer asked a checkpoint for. After the last point every observer is finished (also when
+/// an error ended the run, so the files end on whole rows).
+pub fn simulate(
+    system: &mut System,
+    slots: &TransferSlots,
+    plan: &Plan,
+    observers: &mut [&mut dyn Observer],
+    checkpoint: &mut CheckpointFn<'_>,
+) -> Outcome {
+    let h = plan.step_s;
+    let mut outcome = Outcome {
+        completed_steps: plan.first_step,
+        stop: None,
+        error: None,
+    };
+    for n in plan.first_step..=plan.steps {
+        let t = n as f64 * h;
+        let result = (|| -> Result<bool> {
+            system.propagate()?;
+            let mut point = Point {
+                step: n,
+                time_s: t,
+                last: n == plan.steps,
+                transferred: slots.read(system),
+                finished_cycle: None,
+                output_row: None,
+                system,
+            };
+            let mut wants_checkpoint = false;
+            for (k, observer) in observers.iter_mut().enumerate() {
+                match observer.observe(&mut point)? {
+                    Flow::Continue => {}
+                    Flow::Checkpoint => wants_checkpoint = true,
+                    Flow::Stop(reason) => {
+                        // The stopping point is the run's last: the observers after this one
+                        // (the results writer among them) see it as such.
+                        point.last = true;
+                        for later in observers.iter_mut().skip(k + 1) {
+                            later.observe(&mut point)?;
+                        }
+                        outcome.stop =
+                            Some((reason, t, (t * plan.frequency_hz + 1e-9).floor() as u64));
+                        return Ok(true);
+                    }
+                }
+            }
+            if n < plan.steps {
+                system.step(t, h)?;
+                if wants_checkpoint {
+                    checkpoint(system, n + 1, observers)?;
+                }
+            }
+            Ok(false)
+        })();
+        match result {
+            Ok(stopped) => {
+                outcome.completed_steps = n;
+                if stopped {
+                    break;
+                }
+            }
+            Err(e) => {
+                outcome.error = Some(e);
+                break;
+            }
+        }
+    }
+    for observer in observers.iter_mut() {
+        if let Err(e) = observer.finish() {
+            outcome.error.get_or_insert(e);
+        }
+    }
+    outcome
 }
 
 /// Write JSON through a temporary file and a rename, so a reader never sees half a file.

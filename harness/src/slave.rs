@@ -136,9 +136,8 @@ impl FmuArchive {
     pub fn instantiate(&self, instance_name: &str) -> Result<FmiSlave<'_>> {
         let log = Box::new(InstanceLog::default());
         let callbacks = Box::new(log.callbacks());
-        let name = CString::new(instance_name).map_err(|_| {
-            fmu_error(&self.path, "the instance name contains a NUL byte")
-        })?;
+        let name = CString::new(instance_name)
+            .map_err(|_| fmu_error(&self.path, "the instance name contains a NUL byte"))?;
         // SAFETY: every pointer is valid for the call; the callbacks and the log they point to
         // are boxed in the slave, so they outlive the instance (freed in its Drop first).
         let component = unsafe {
@@ -275,6 +274,12 @@ impl FmiSlave<'_> {
         })
     }
 
+    /// The instance's FMI functions and component, for a master that calls them directly
+    /// (the reference loop of the benchmarks). The component stays owned by this slave.
+    pub fn raw(&self) -> (&Api, Component) {
+        (&self.archive.api, self.component)
+    }
+
     /// The messages this instance logged since the last failed call.
     pub fn messages(&self) -> Vec<String> {
         self.log.take()
@@ -345,12 +350,7 @@ impl Slave for FmiSlave<'_> {
         self.lengths("fmi2SetInteger", vrs.len(), values.len())?;
         // SAFETY: both arrays hold vrs.len() elements.
         let status = unsafe {
-            (self.archive.api.set_integer)(
-                self.component,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-            )
+            (self.archive.api.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
         };
         self.check("fmi2SetInteger", status)
     }
@@ -466,9 +466,8 @@ impl Slave for FmiSlave<'_> {
         self.check("fmi2SerializedFMUstateSize", status)?;
         let mut bytes = vec![0u8; size];
         // SAFETY: the buffer holds `size` bytes, as the FMU asked.
-        let status = unsafe {
-            (api.serialize)(self.component, self.state, bytes.as_mut_ptr().cast(), size)
-        };
+        let status =
+            unsafe { (api.serialize)(self.component, self.state, bytes.as_mut_ptr().cast(), size) };
         self.check("fmi2SerializeFMUstate", status)?;
         Ok(bytes)
     }
@@ -478,7 +477,12 @@ impl Slave for FmiSlave<'_> {
         let mut state: FmuState = std::ptr::null_mut();
         // SAFETY: the buffer holds bytes.len() bytes; the new state belongs to this component.
         let status = unsafe {
-            (api.deserialize)(self.component, bytes.as_ptr().cast(), bytes.len(), &mut state)
+            (api.deserialize)(
+                self.component,
+                bytes.as_ptr().cast(),
+                bytes.len(),
+                &mut state,
+            )
         };
         self.check("fmi2DeSerializeFMUstate", status)?;
         // SAFETY: a state of this component.

@@ -20,6 +20,13 @@ pub struct Port {
     pub value_reference: u32,
 }
 
+/// Where one transferred value is kept in the master's schedule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TransferSlot {
+    transfer: usize,
+    value: usize,
+}
+
 #[derive(Debug, Clone)]
 pub struct Connection {
     pub name: String,
@@ -359,6 +366,46 @@ impl<'a> System<'a> {
             s.do_step(time_s, step_s)?;
         }
         Ok(())
+    }
+
+    /// Where the value transferred into input `name` of `instance` is kept: the master
+    /// delivers exactly that value, so observers that read it see what the FMU received.
+    pub fn transfer_slot(&self, instance: &str, name: &str) -> Result<TransferSlot> {
+        let to = self
+            .index_of(instance)
+            .ok_or_else(|| HarnessError::Invalid(format!("no FMU instance named {instance:?}")))?;
+        let connection = self
+            .connections
+            .iter()
+            .find(|c| c.to.slave == to && c.name == name)
+            .ok_or_else(|| {
+                HarnessError::Invalid(format!("input {instance}.{name} is not connected"))
+            })?;
+        self.schedule
+            .iter()
+            .enumerate()
+            .find_map(|(t, transfer)| {
+                (transfer.from_slave == connection.from.slave)
+                    .then(|| {
+                        transfer
+                            .output_vrs
+                            .iter()
+                            .position(|&vr| vr == connection.from.value_reference)
+                            .map(|v| TransferSlot {
+                                transfer: t,
+                                value: v,
+                            })
+                    })
+                    .flatten()
+            })
+            .ok_or_else(|| {
+                HarnessError::Invalid(format!("input {instance}.{name} has no transfer"))
+            })
+    }
+
+    /// The value last transferred through `slot` (by the latest [`System::propagate`]).
+    pub fn transferred(&self, slot: TransferSlot) -> f64 {
+        self.schedule[slot.transfer].values[slot.value]
     }
 
     pub fn index_of(&self, instance: &str) -> Option<usize> {

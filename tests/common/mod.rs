@@ -133,5 +133,3 @@ impl RawFmu {
             .into_owned()
     }
 }
-
-

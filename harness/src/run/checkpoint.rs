@@ -1,10 +1,10 @@
 //! Checkpoints of a run: everything needed to continue it to the same files an uninterrupted
 //! run writes. `<out>/checkpoint/` holds
 //!
-//! * `checkpoint.json` — layout version, the step and time, the byte lengths of results.csv and
-//!   cycles.csv at that step, the FMU files;
+//! * `checkpoint.json` — layout version, the step and time, the FMU files;
 //! * `scenario.json` — the resolved scenario, so a resume needs no other input;
-//! * `observers.bin` — the cycle monitor and the figure's envelope (postcard);
+//! * `observers.bin` — each stateful observer's own saved state, in pipeline order (postcard;
+//!   the writers' states hold the byte lengths of their CSV files at that step);
 //! * `controller.state`, `plant.state` — the FMUs' own serialized FMU states.
 //!
 //! It is written into `checkpoint.tmp/` and renamed into place, so a kill at any moment leaves
@@ -15,18 +15,15 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
-use crate::observe::{CycleMonitor, Envelope};
 use crate::scenario::Scenario;
 
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Meta {
     pub version: u32,
     pub step: u64,
     pub time_s: f64,
-    pub results_bytes: u64,
-    pub cycles_bytes: u64,
     pub controller_fmu: PathBuf,
     pub plant_fmu: PathBuf,
     pub checkpoint_every_cycles: Option<f64>,
@@ -37,8 +34,8 @@ pub struct Meta {
 pub struct Point {
     pub meta: Meta,
     pub scenario: Scenario,
-    pub monitor: CycleMonitor,
-    pub envelope: Envelope,
+    /// The observers' saved states, in the order they were written.
+    pub observers: Vec<Vec<u8>>,
     pub controller_state: Vec<u8>,
     pub plant_state: Vec<u8>,
 }
@@ -54,8 +51,7 @@ pub fn write(
     out_dir: &Path,
     meta: &Meta,
     scenario: &Scenario,
-    monitor: &CycleMonitor,
-    envelope: &Envelope,
+    observer_states: &[Vec<u8>],
     controller_state: &[u8],
     plant_state: &[u8],
 ) -> Result<()> {
@@ -64,7 +60,7 @@ pub fn write(
     let old = out_dir.join("checkpoint.old");
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).map_err(|e| HarnessError::io(&tmp, e))?;
-    let observers = postcard::to_allocvec(&(monitor, envelope)).map_err(|e| corrupt(&tmp, e))?;
+    let observers = postcard::to_allocvec(observer_states).map_err(|e| corrupt(&tmp, e))?;
     let json = |v: &dyn erased::Json| v.to_json().map_err(|e| corrupt(&tmp, e));
     let files: [(&str, Vec<u8>); 5] = [
         ("scenario.json", json(scenario)?),
@@ -119,13 +115,12 @@ pub fn read(out_dir: &Path) -> Result<Point> {
     }
     let scenario: Scenario =
         serde_json::from_slice(&read("scenario.json")?).map_err(|e| corrupt(&dir, e))?;
-    let (monitor, envelope): (CycleMonitor, Envelope) =
+    let observers: Vec<Vec<u8>> =
         postcard::from_bytes(&read("observers.bin")?).map_err(|e| corrupt(&dir, e))?;
     Ok(Point {
         meta,
         scenario,
-        monitor,
-        envelope,
+        observers,
         controller_state: read("controller.state")?,
         plant_state: read("plant.state")?,
     })

@@ -1,0 +1,503 @@
+//! The run loop's observers: each a small type behind [`Observer`], fed at every
+//! communication point with the values the master transferred there ([`Transferred`]), and
+//! reading any other output only when it needs it (the results writer at its output
+//! interval, an interlock for the signal it watches).
+//!
+//! Order in a run: cycle monitor (it publishes a finished cycle to the others), interlocks,
+//! results writer, figure envelope, progress, checkpointer.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::error::{HarnessError, Result};
+use crate::observe::{CsvWriter, CycleMonitor, CycleRecord, Envelope};
+use crate::scenario::Limits;
+use crate::system::{Port, System, TransferSlot};
+
+/// The signals the master transfers at every point (the contract of names): the plant's
+/// force y and actuator signal mu into the controller, the controller's command u into the
+/// plant — as the receiving FMU got them.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Transferred {
+    pub y: f64,
+    pub mu: f64,
+    pub u: f64,
+}
+
+/// Where the transferred signals are kept in the master.
+#[derive(Debug, Clone, Copy)]
+pub struct TransferSlots {
+    y: TransferSlot,
+    mu: TransferSlot,
+    u: TransferSlot,
+}
+
+impl TransferSlots {
+    pub fn new(system: &System) -> Result<Self> {
+        Ok(Self {
+            y: system.transfer_slot("controller", "y")?,
+            mu: system.transfer_slot("controller", "mu")?,
+            u: system.transfer_slot("plant", "u")?,
+        })
+    }
+
+    pub fn read(&self, system: &System) -> Transferred {
+        Transferred {
+            y: system.transferred(self.y),
+            mu: system.transferred(self.mu),
+            u: system.transferred(self.u),
+        }
+    }
+}
+
+/// One communication point as the observers see it.
+pub struct Point<'p, 'a> {
+    pub step: u64,
+    pub time_s: f64,
+    /// The run's last point (its end, or where an interlock stopped it).
+    pub last: bool,
+    pub transferred: Transferred,
+    /// A load cycle that ended at this point (set by the cycle monitor).
+    pub finished_cycle: Option<CycleRecord>,
+    /// The `results.csv` row written at this point, in [`RESULT_COLUMNS`] order (set by the
+    /// results writer at its output points).
+    pub output_row: Option<[f64; RESULT_COLUMNS.len()]>,
+    /// The master's system, for outputs an observer reads itself.
+    pub system: &'p mut System<'a>,
+}
+
+impl std::fmt::Debug for Point<'_, '_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Point")
+            .field("step", &self.step)
+            .field("time_s", &self.time_s)
+            .field("transferred", &self.transferred)
+            .finish_non_exhaustive()
+    }
+}
+
+/// What an observer asks of the loop after a point.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Flow {
+    Continue,
+    /// Stop the test here, for this reason (an interlock).
+    Stop(String),
+    /// Write a checkpoint once this point's step is done.
+    Checkpoint,
+}
+
+/// Something that watches a run.
+pub trait Observer {
+    /// A name for checkpoints and errors.
+    fn name(&self) -> &'static str;
+    /// See one communication point.
+    fn observe(&mut self, point: &mut Point) -> Result<Flow>;
+    /// The run is over (after the last point): write what is pending.
+    fn finish(&mut self) -> Result<()> {
+        Ok(())
+    }
+    /// The observer's state for a checkpoint (flushing what it wrote).
+    fn save(&mut self) -> Result<Vec<u8>> {
+        Ok(Vec::new())
+    }
+    /// Continue from [`Observer::save`]'s bytes.
+    fn restore(&mut self, _bytes: &[u8]) -> Result<()> {
+        Ok(())
+    }
+}
+
+fn state_error(observer: &str, e: impl std::fmt::Display) -> HarnessError {
+    HarnessError::Invalid(format!("checkpoint state of the {observer}: {e}"))
+}
+
+/// Per-cycle ISO 12108 evaluation of the transferred force, into cycles.csv.
+#[derive(Debug)]
+pub struct CycleObserver {
+    pub monitor: CycleMonitor,
+    path: PathBuf,
+}
+
+impl CycleObserver {
+    pub fn new(monitor: CycleMonitor, path: &Path) -> Self {
+        Self {
+            monitor,
+            path: path.to_path_buf(),
+        }
+    }
+}
+
+impl Observer for CycleObserver {
+    fn name(&self) -> &'static str {
+        "cycle monitor"
+    }
+
+    fn observe(&mut self, point: &mut Point) -> Result<Flow> {
+        point.finished_cycle = self.monitor.sample(point.time_s, point.transferred.y)?;
+        Ok(Flow::Continue)
+    }
+
+    fn finish(&mut self) -> Result<()> {
+        self.monitor.flush()
+    }
+
+    fn save(&mut self) -> Result<Vec<u8>> {
+        let written = self.monitor.written()?;
+        postcard::to_allocvec(&(written, &self.monitor)).map_err(|e| state_error(self.name(), e))
+    }
+
+    fn restore(&mut self, bytes: &[u8]) -> Result<()> {
+        let (written, mut monitor): (u64, CycleMonitor) =
+            postcard::from_bytes(bytes).map_err(|e| state_error(self.name(), e))?;
+        monitor.attach(CsvWriter::resume(&self.path, written)?);
+        self.monitor = monitor;
+        Ok(())
+    }
+}
+
+/// The test controller's interlocks (the scenario's `[limits]`). Reads beyond the transferred
+/// signals only what an enabled limit watches.
+#[derive(Debug)]
+pub struct Interlocks {
+    limits: Limits,
+    displacement: Option<Port>,
+    stiffness_estimate: Option<Port>,
+    failed_flag: Option<(usize, u32)>,
+}
+
+impl Interlocks {
+    pub fn new(system: &System, limits: &Limits) -> Result<Self> {
+        let displacement = match limits.displacement_max {
+            Some(_) => Some(system.real_port("plant", "z")?),
+            None => None,
+        };
+        let stiffness_estimate = match limits.stiffness_min {
+            Some(_) => Some(system.real_port("controller", "K_sp_hat")?),
+            None => None,
+        };
+        let failed_flag = if limits.stop_on_specimen_failure.unwrap_or(true) {
+            let plant = system
+                .index_of("plant")
+                .ok_or_else(|| HarnessError::Invalid("no plant instance".into()))?;
+            // Plants without the flag simply have no such interlock.
+            system.slaves[plant]
+                .description()
+                .variable("specimen_failed")
+                .map(|(_, v)| (plant, v.value_reference))
+        } else {
+            None
+        };
+        Ok(Self {
+            limits: limits.clone(),
+            displacement,
+            stiffness_estimate,
+            failed_flag,
+        })
+    }
+
+    /// The reason to stop at this point, if any.
+    fn check(&self, point: &mut Point) -> Result<Option<String>> {
+        let l = &self.limits;
+        let Transferred { y, u, .. } = point.transferred;
+        if let Some(max) = l.force_max
+            && y > max
+        {
+            return Ok(Some(format!(
+                "force limit: y = {y:.1} N above force_max = {max} N"
+            )));
+        }
+        if let Some(min) = l.force_min
+            && y < min
+        {
+            return Ok(Some(format!(
+                "force limit: y = {y:.1} N below force_min = {min} N"
+            )));
+        }
+        if let Some(max) = l.control_max
+            && u.abs() > max
+        {
+            return Ok(Some(format!(
+                "control limit: |u| = {:.3} V above control_max = {max} V",
+                u.abs()
+            )));
+        }
+        if let (Some(max), Some(port)) = (l.displacement_max, self.displacement) {
+            let z = point.system.get(port)?;
+            if z.abs() > max {
+                return Ok(Some(format!(
+                    "displacement limit: |z| = {:.6} m above displacement_max = {max} m",
+                    z.abs()
+                )));
+            }
+        }
+        if let (Some(min), Some(port)) = (l.stiffness_min, self.stiffness_estimate) {
+            let k_hat = point.system.get(port)?;
+            if k_hat < min {
+                return Ok(Some(format!(
+                    "specimen failure: K_sp_hat = {k_hat:.4e} N/m below stiffness_min = {min:.4e} N/m"
+                )));
+            }
+        }
+        if let (Some(drop), Some(record)) = (l.range_drop_pct, &point.finished_cycle)
+            && !record.ramp
+            && record.range_error_pct < -drop
+        {
+            return Ok(Some(format!(
+                "specimen failure: cycle {} range {:.1} N is {:.2} % below the desired range (range_drop_pct = {drop})",
+                record.index, record.range_n, -record.range_error_pct
+            )));
+        }
+        if let Some((slave, vr)) = self.failed_flag {
+            let mut flag = [false];
+            point.system.slaves[slave].get_boolean(&[vr], &mut flag)?;
+            if flag[0] {
+                return Ok(Some(
+                    "specimen failure: the plant reports specimen_failed".into(),
+                ));
+            }
+        }
+        Ok(None)
+    }
+}
+
+impl Observer for Interlocks {
+    fn name(&self) -> &'static str {
+        "interlocks"
+    }
+
+    fn observe(&mut self, point: &mut Point) -> Result<Flow> {
+        Ok(match self.check(point)? {
+            Some(reason) => Flow::Stop(reason),
+            None => Flow::Continue,
+        })
+    }
+}
+
+/// The columns of `results.csv` after time, and where each comes from.
+pub const RESULT_COLUMNS: [&str; 7] = ["y_ref", "y", "u", "e0", "K_sp", "K_sp_hat", "mu"];
+
+/// The outputs the results writer reads at its output points (the others are transferred).
+const READ_AT_OUTPUT: [(&str, &str); 4] = [
+    ("controller", "y_ref"),
+    ("controller", "e0"),
+    ("plant", "K_sp"),
+    ("controller", "K_sp_hat"),
+];
+
+/// The decimated time series `results.csv`, one row every `decimation` steps, at the last
+/// point, and at the point an interlock stopped the run.
+#[derive(Debug)]
+pub struct ResultsWriter {
+    writer: CsvWriter,
+    path: PathBuf,
+    decimation: u64,
+    /// The outputs read at output points, grouped per slave for one call each.
+    groups: Vec<(usize, Vec<u32>, Vec<usize>)>,
+    read: [f64; READ_AT_OUTPUT.len()],
+    /// The last row written (time and the columns), for the summary and the envelope.
+    pub last_row: Option<(f64, [f64; RESULT_COLUMNS.len()])>,
+}
+
+impl ResultsWriter {
+    pub fn new(system: &System, writer: CsvWriter, path: &Path, decimation: u64) -> Result<Self> {
+        let mut groups: Vec<(usize, Vec<u32>, Vec<usize>)> = Vec::new();
+        for (k, (instance, name)) in READ_AT_OUTPUT.iter().enumerate() {
+            let port = system.real_port(instance, name)?;
+            match groups.iter_mut().find(|g| g.0 == port.slave) {
+                Some(g) => {
+                    g.1.push(port.value_reference);
+                    g.2.push(k);
+                }
+                None => groups.push((port.slave, vec![port.value_reference], vec![k])),
+            }
+        }
+        Ok(Self {
+            writer,
+            path: path.to_path_buf(),
+            decimation: decimation.max(1),
+            groups,
+            read: [0.0; READ_AT_OUTPUT.len()],
+            last_row: None,
+        })
+    }
+
+    /// Read the non-transferred columns now and assemble a row.
+    pub fn row(&mut self, point: &mut Point) -> Result<[f64; RESULT_COLUMNS.len()]> {
+        let mut buffer = [0.0; READ_AT_OUTPUT.len()];
+        for (slave, vrs, columns) in &self.groups {
+            let values = &mut buffer[..vrs.len()];
+            point.system.slaves[*slave].get_real(vrs, values)?;
+            for (&k, &v) in columns.iter().zip(values.iter()) {
+                self.read[k] = v;
+            }
+        }
+        let [y_ref, e0, k_sp, k_sp_hat] = self.read;
+        let t = point.transferred;
+        Ok([y_ref, t.y, t.u, e0, k_sp, k_sp_hat, t.mu])
+    }
+}
+
+impl Observer for ResultsWriter {
+    fn name(&self) -> &'static str {
+        "results writer"
+    }
+
+    fn observe(&mut self, point: &mut Point) -> Result<Flow> {
+        if point.step.is_multiple_of(self.decimation) || point.last {
+            let row = self.row(point)?;
+            self.writer.row(
+                std::iter::once(crate::observe::Cell::Real(point.time_s))
+                    .chain(row.iter().map(|&v| crate::observe::Cell::Real(v))),
+            )?;
+            self.last_row = Some((point.time_s, row));
+            point.output_row = Some(row);
+        }
+        Ok(Flow::Continue)
+    }
+
+    fn finish(&mut self) -> Result<()> {
+        self.writer.flush()
+    }
+
+    fn save(&mut self) -> Result<Vec<u8>> {
+        let written = self.writer.written()?;
+        postcard::to_allocvec(&(written, &self.last_row)).map_err(|e| state_error(self.name(), e))
+    }
+
+    fn restore(&mut self, bytes: &[u8]) -> Result<()> {
+        let (written, last_row): (u64, Option<(f64, [f64; RESULT_COLUMNS.len()])>) =
+            postcard::from_bytes(bytes).map_err(|e| state_error(self.name(), e))?;
+        self.writer = CsvWriter::resume(&self.path, written)?;
+        self.last_row = last_row;
+        Ok(())
+    }
+}
+
+/// The figure's min/max envelope: the transferred y, u and mu at every point; the other
+/// columns where the results writer read them (at its output points).
+#[derive(Debug)]
+pub struct EnvelopeObserver {
+    pub envelope: Envelope,
+}
+
+impl EnvelopeObserver {
+    pub fn new(envelope: Envelope) -> Self {
+        Self { envelope }
+    }
+}
+
+/// Columns of [`RESULT_COLUMNS`] that are transferred at every point.
+const TRANSFERRED_COLUMNS: [usize; 3] = [1, 2, 6];
+
+impl Observer for EnvelopeObserver {
+    fn name(&self) -> &'static str {
+        "figure envelope"
+    }
+
+    fn observe(&mut self, point: &mut Point) -> Result<Flow> {
+        let t = point.transferred;
+        let e = &mut self.envelope;
+        for (column, value) in TRANSFERRED_COLUMNS.into_iter().zip([t.y, t.u, t.mu]) {
+            e.add_signal(point.time_s, column, value);
+        }
+        if let Some(row) = &point.output_row {
+            for (column, &value) in row.iter().enumerate() {
+                if !TRANSFERRED_COLUMNS.contains(&column) {
+                    e.add_signal(point.time_s, column, value);
+                }
+            }
+        }
+        Ok(Flow::Continue)
+    }
+
+    fn save(&mut self) -> Result<Vec<u8>> {
+        postcard::to_allocvec(&self.envelope).map_err(|e| state_error(self.name(), e))
+    }
+
+    fn restore(&mut self, bytes: &[u8]) -> Result<()> {
+        self.envelope = postcard::from_bytes(bytes).map_err(|e| state_error(self.name(), e))?;
+        Ok(())
+    }
+}
+
+/// A progress bar on stderr for runs longer than a second.
+#[derive(Debug)]
+pub struct Progress {
+    bar: indicatif::ProgressBar,
+    started: Instant,
+    shown: bool,
+}
+
+impl Progress {
+    pub fn new(steps: u64, message: String) -> Self {
+        let bar = indicatif::ProgressBar::with_draw_target(
+            Some(steps),
+            indicatif::ProgressDrawTarget::hidden(),
+        );
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{msg} [{bar:40}] {percent}% {elapsed} (eta {eta})",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar.set_message(message);
+        Self {
+            bar,
+            started: Instant::now(),
+            shown: false,
+        }
+    }
+}
+
+impl Observer for Progress {
+    fn name(&self) -> &'static str {
+        "progress bar"
+    }
+
+    fn observe(&mut self, point: &mut Point) -> Result<Flow> {
+        if point.step.is_multiple_of(1000) {
+            if !self.shown && self.started.elapsed().as_secs_f64() > 1.0 {
+                self.bar
+                    .set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                self.shown = true;
+            }
+            self.bar.set_position(point.step);
+        }
+        Ok(Flow::Continue)
+    }
+
+    fn finish(&mut self) -> Result<()> {
+        self.bar.finish_and_clear();
+        Ok(())
+    }
+}
+
+/// Asks for a checkpoint every `every` steps (not at the first or last point).
+#[derive(Debug)]
+pub struct Checkpointer {
+    every: u64,
+    steps: u64,
+}
+
+impl Checkpointer {
+    pub fn new(every: u64, steps: u64) -> Self {
+        Self {
+            every: every.max(1),
+            steps,
+        }
+    }
+}
+
+impl Observer for Checkpointer {
+    fn name(&self) -> &'static str {
+        "checkpointer"
+    }
+
+    fn observe(&mut self, point: &mut Point) -> Result<Flow> {
+        let next = point.step + 1;
+        Ok(if next < self.steps && next.is_multiple_of(self.every) {
+            Flow::Checkpoint
+        } else {
+            Flow::Continue
+        })
+    }
+}

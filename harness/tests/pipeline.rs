@@ -1,0 +1,331 @@
+//! The run loop through the packaged FMUs (target/fmu): how many FMI calls one coupled step
+//! makes, and that what the observers record is what the FMUs received.
+
+// Test code: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::cell::Cell;
+use std::path::Path;
+use std::rc::Rc;
+
+use harness::Result;
+use harness::observe::{CsvWriter, CycleMonitor, CycleSpec, Envelope};
+use harness::run::pipeline::{
+    CycleObserver, EnvelopeObserver, Flow, Interlocks, Observer, Point, RESULT_COLUMNS,
+    ResultsWriter, TransferSlots,
+};
+use harness::run::{Plan, simulate};
+use harness::scenario::{Algorithm, Limits};
+use harness::slave::{FmuArchive, Slave};
+use harness::system::System;
+use model_description::ModelDescription;
+
+fn fmu(id: &str) -> FmuArchive {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .join("target/fmu")
+        .join(format!("{id}.fmu"));
+    FmuArchive::open(&path).expect("run `harness package` before the tests")
+}
+
+/// A slave that counts every FMI call made through it.
+struct Counting<S> {
+    inner: S,
+    calls: Rc<Cell<u64>>,
+}
+
+impl<S: Slave> Counting<S> {
+    fn tick(&self) {
+        self.calls.set(self.calls.get() + 1);
+    }
+}
+
+impl<S: Slave> Slave for Counting<S> {
+    fn instance_name(&self) -> &str {
+        self.inner.instance_name()
+    }
+    fn description(&self) -> &ModelDescription {
+        self.inner.description()
+    }
+    fn setup_experiment(&mut self, start_s: f64, stop_s: Option<f64>) -> Result<()> {
+        self.tick();
+        self.inner.setup_experiment(start_s, stop_s)
+    }
+    fn enter_initialization_mode(&mut self) -> Result<()> {
+        self.tick();
+        self.inner.enter_initialization_mode()
+    }
+    fn exit_initialization_mode(&mut self) -> Result<()> {
+        self.tick();
+        self.inner.exit_initialization_mode()
+    }
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
+        self.tick();
+        self.inner.set_real(vrs, values)
+    }
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
+        self.tick();
+        self.inner.get_real(vrs, values)
+    }
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+        self.tick();
+        self.inner.set_integer(vrs, values)
+    }
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
+        self.tick();
+        self.inner.get_integer(vrs, values)
+    }
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<()> {
+        self.tick();
+        self.inner.set_boolean(vrs, values)
+    }
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<()> {
+        self.tick();
+        self.inner.get_boolean(vrs, values)
+    }
+    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<()> {
+        self.tick();
+        self.inner.set_string(vrs, values)
+    }
+    fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<()> {
+        self.tick();
+        self.inner.do_step(time_s, step_s)
+    }
+    fn terminate(&mut self) -> Result<()> {
+        self.tick();
+        self.inner.terminate()
+    }
+    fn reset(&mut self) -> Result<()> {
+        self.tick();
+        self.inner.reset()
+    }
+    fn save_state(&mut self) -> Result<Vec<u8>> {
+        self.tick();
+        self.inner.save_state()
+    }
+    fn restore_state(&mut self, bytes: &[u8]) -> Result<()> {
+        self.tick();
+        self.inner.restore_state(bytes)
+    }
+}
+
+fn spec() -> CycleSpec {
+    CycleSpec {
+        frequency_hz: 1.0,
+        desired_peak_n: 8000.0,
+        desired_range_n: 6000.0,
+        ramp_cycles: 3,
+        tolerance_pct: 2.0,
+    }
+}
+
+const H: f64 = 1e-3;
+const STEPS: u64 = 5000;
+const DECIMATION: u64 = 10;
+
+/// The run's observers writing into `dir`.
+struct Standard {
+    cycles: CycleObserver,
+    interlocks: Interlocks,
+    results: ResultsWriter,
+    envelope: EnvelopeObserver,
+}
+
+impl Standard {
+    fn new(system: &System, dir: &Path, limits: &Limits) -> Self {
+        let results_path = dir.join("results.csv");
+        let cycles_path = dir.join("cycles.csv");
+        let mut header = vec!["time"];
+        header.extend(RESULT_COLUMNS);
+        Self {
+            cycles: CycleObserver::new(
+                CycleMonitor::new(
+                    spec(),
+                    0.0,
+                    Some(CsvWriter::create(&cycles_path, &["cycle"]).unwrap()),
+                ),
+                &cycles_path,
+            ),
+            interlocks: Interlocks::new(system, limits).unwrap(),
+            results: ResultsWriter::new(
+                system,
+                CsvWriter::create(&results_path, &header).unwrap(),
+                &results_path,
+                DECIMATION,
+            )
+            .unwrap(),
+            envelope: EnvelopeObserver::new(Envelope::new(0.0, 5.0, 100, RESULT_COLUMNS.len())),
+        }
+    }
+}
+
+fn no_checkpoint(_: &mut System, _: u64, _: &mut [&mut dyn Observer]) -> Result<()> {
+    panic!("no checkpoint was asked for")
+}
+
+#[test]
+fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interlocks() {
+    let controller = fmu("fatigue_controller");
+    let plant = fmu("plant_hydraulic");
+    // (limits, calls per step beyond the six): the default specimen_failed flag reads one
+    // boolean; adding a displacement limit reads z; no interlock reads nothing.
+    let cases = [
+        (
+            Limits {
+                stop_on_specimen_failure: Some(false),
+                force_max: Some(1e6),
+                control_max: Some(1e3),
+                ..Limits::default()
+            },
+            0,
+        ),
+        (Limits::default(), 1),
+        (
+            Limits {
+                displacement_max: Some(1.0),
+                ..Limits::default()
+            },
+            2,
+        ),
+    ];
+    for (limits, interlock_calls) in cases {
+        let calls = Rc::new(Cell::new(0));
+        let slaves: Vec<Box<dyn Slave + '_>> = vec![
+            Box::new(Counting {
+                inner: controller.instantiate("controller").unwrap(),
+                calls: calls.clone(),
+            }),
+            Box::new(Counting {
+                inner: plant.instantiate("plant").unwrap(),
+                calls: calls.clone(),
+            }),
+        ];
+        let mut system = System::new(slaves, Algorithm::GaussSeidel).unwrap();
+        system
+            .initialize(0.0, Some(STEPS as f64 * H), |_| Ok(()))
+            .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let mut o = Standard::new(&system, dir.path(), &limits);
+        let slots = TransferSlots::new(&system).unwrap();
+        let plan = Plan {
+            first_step: 0,
+            steps: STEPS,
+            step_s: H,
+            frequency_hz: 1.0,
+        };
+        calls.set(0);
+        let mut observers: Vec<&mut dyn Observer> = vec![
+            &mut o.cycles,
+            &mut o.interlocks,
+            &mut o.results,
+            &mut o.envelope,
+        ];
+        let outcome = simulate(
+            &mut system,
+            &slots,
+            &plan,
+            &mut observers,
+            &mut no_checkpoint,
+        );
+        assert!(outcome.error.is_none(), "{:?}", outcome.error);
+        assert!(outcome.stop.is_none());
+        let points = STEPS + 1;
+        let output_points = STEPS / DECIMATION + 1;
+        // Per point: get y, mu; set y, mu; get u; set u (4) and, but at the last point, two
+        // doSteps; the results writer reads two groups (controller, plant) at output points.
+        let expected = points * (4 + interlock_calls) + STEPS * 2 + output_points * 2;
+        assert_eq!(
+            calls.get(),
+            expected,
+            "{interlock_calls} interlock reads per step"
+        );
+    }
+}
+
+/// Records, at every point, what the results writer wrote for u, what the plant holds as its
+/// input u, and what the controller's output u reads now.
+struct AppliedU {
+    rows: Rc<Cell<u64>>,
+    recomputed_differs: Rc<Cell<u64>>,
+    plant_u: harness::system::Port,
+    controller_u: harness::system::Port,
+}
+
+impl Observer for AppliedU {
+    fn name(&self) -> &'static str {
+        "applied-u probe"
+    }
+
+    fn observe(&mut self, point: &mut Point) -> Result<Flow> {
+        if let Some(row) = point.output_row {
+            let received = point.system.get(self.plant_u)?;
+            assert_eq!(row[2], received, "recorded u at step {}", point.step);
+            assert_eq!(point.transferred.u, received);
+            let recomputed = point.system.get(self.controller_u)?;
+            if recomputed != received {
+                self.recomputed_differs
+                    .set(self.recomputed_differs.get() + 1);
+            }
+            self.rows.set(self.rows.get() + 1);
+        }
+        Ok(Flow::Continue)
+    }
+}
+
+#[test]
+fn with_jacobi_the_recorded_u_is_the_one_the_plant_received() {
+    let controller = fmu("fatigue_controller");
+    let plant = fmu("plant_hydraulic");
+    let slaves: Vec<Box<dyn Slave + '_>> = vec![
+        Box::new(controller.instantiate("controller").unwrap()),
+        Box::new(plant.instantiate("plant").unwrap()),
+    ];
+    let mut system = System::new(slaves, Algorithm::Jacobi).unwrap();
+    system
+        .initialize(0.0, Some(STEPS as f64 * H), |_| Ok(()))
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut o = Standard::new(&system, dir.path(), &Limits::default());
+    let (rows, differs) = (Rc::new(Cell::new(0)), Rc::new(Cell::new(0)));
+    let mut probe = AppliedU {
+        rows: rows.clone(),
+        recomputed_differs: differs.clone(),
+        plant_u: system.real_port("plant", "u").unwrap(),
+        controller_u: system.real_port("controller", "u").unwrap(),
+    };
+    let slots = TransferSlots::new(&system).unwrap();
+    let plan = Plan {
+        first_step: 0,
+        steps: STEPS,
+        step_s: H,
+        frequency_hz: 1.0,
+    };
+    let mut observers: Vec<&mut dyn Observer> = vec![
+        &mut o.cycles,
+        &mut o.interlocks,
+        &mut o.results,
+        &mut probe,
+        &mut o.envelope,
+    ];
+    let outcome = simulate(
+        &mut system,
+        &slots,
+        &plan,
+        &mut observers,
+        &mut no_checkpoint,
+    );
+    assert!(outcome.error.is_none(), "{:?}", outcome.error);
+    assert_eq!(rows.get(), STEPS / DECIMATION + 1);
+    // The controller's u, read after y was set, is not what the plant got: reading it (as the
+    // loop did before) would record a value that was never applied.
+    assert!(
+        differs.get() > rows.get() / 2,
+        "{} of {} rows",
+        differs.get(),
+        rows.get()
+    );
+    drop(observers);
+    let text = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
+    assert_eq!(text.lines().count() as u64, STEPS / DECIMATION + 2);
+}
