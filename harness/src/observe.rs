@@ -92,7 +92,13 @@ impl CsvWriter {
                 self.buffer.push(b',');
             }
             let r = match v {
-                Cell::Real(x) => write!(self.buffer, "{x:.12e}"),
+                Cell::Real(x) => {
+                    // The shortest text that reads back to the same f64: exact, and a tenth
+                    // of the cost of a fixed 13-digit exponent format.
+                    self.buffer
+                        .extend_from_slice(zmij::Buffer::new().format(x).as_bytes());
+                    Ok(())
+                }
                 Cell::Fixed(x, digits) => write!(self.buffer, "{x:.digits$}"),
                 Cell::Int(i) => write!(self.buffer, "{i}"),
                 Cell::Bool(b) => write!(self.buffer, "{}", i32::from(b)),
@@ -439,6 +445,6 @@ mod tests {
         w.row([Cell::Real(0.5), Cell::Int(3)]).unwrap();
         w.flush().unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
-        assert_eq!(text, "\"time\",\"y\"\n5.000000000000e-1,3\n");
+        assert_eq!(text, "\"time\",\"y\"\n0.5,3\n");
     }
 }
