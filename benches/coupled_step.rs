@@ -1,5 +1,5 @@
 //! Coupled steps of the paper scenario (200 s at 1 ms, K_sp falling every step): through the
-//! FMUs (the harness's master and the `fmi` importer) against the same models stepped
+//! FMUs (the harness's master and its FMI importer) against the same models stepped
 //! in-process without FMI, in one run. A second group steps past the stiffness ramp, where the
 //! plant's step is cheapest, to show the FMI call overhead alone.
 //!
