@@ -208,7 +208,7 @@ extern "C" fn harness_fmi2_log_message(
     environment: *mut c_void,
     instance: *const c_char,
     status: Status,
-    category: *const c_char,
+    _category: *const c_char,
     message: *const c_char,
 ) {
     let _ = std::panic::catch_unwind(|| {
@@ -218,11 +218,10 @@ extern "C" fn harness_fmi2_log_message(
         // SAFETY: the environment is the InstanceLog whose callbacks the instance was given,
         // which outlives the instance; the strings come NUL-terminated from the FMU and the
         // shim.
-        let (log, instance, category, message) = unsafe {
+        let (log, instance, message) = unsafe {
             (
                 &*environment.cast::<InstanceLog>(),
                 text(instance),
-                text(category),
                 text(message),
             )
         };
@@ -230,7 +229,6 @@ extern "C" fn harness_fmi2_log_message(
         if status == OK || status == PENDING {
             return;
         }
-        let _ = category;
         log.push(instance, message);
     });
 }

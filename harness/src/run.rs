@@ -355,14 +355,12 @@ fn execute(
     };
     let mut write_checkpoint =
         |system: &mut System, step: u64, observers: &mut [&mut dyn Observer]| -> Result<()> {
-            // The states of the cycle monitor, results writer and envelope, in that order.
+            // The stateful observers' states in pipeline order: cycle monitor, results
+            // writer, envelope (the order a resume restores them in).
             let mut states = Vec::new();
             for o in observers.iter_mut() {
-                if matches!(
-                    o.name(),
-                    "cycle monitor" | "results writer" | "figure envelope"
-                ) {
-                    states.push(o.save()?);
+                if let Some(state) = o.save()? {
+                    states.push(state);
                 }
             }
             let meta = checkpoint::Meta {

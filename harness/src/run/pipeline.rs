@@ -96,9 +96,10 @@ pub trait Observer {
     fn finish(&mut self) -> Result<()> {
         Ok(())
     }
-    /// The observer's state for a checkpoint (flushing what it wrote).
-    fn save(&mut self) -> Result<Vec<u8>> {
-        Ok(Vec::new())
+    /// The observer's state for a checkpoint (flushing what it wrote); `None` for an
+    /// observer without state worth keeping.
+    fn save(&mut self) -> Result<Option<Vec<u8>>> {
+        Ok(None)
     }
     /// Continue from [`Observer::save`]'s bytes.
     fn restore(&mut self, _bytes: &[u8]) -> Result<()> {
@@ -140,9 +141,11 @@ impl Observer for CycleObserver {
         self.monitor.flush()
     }
 
-    fn save(&mut self) -> Result<Vec<u8>> {
+    fn save(&mut self) -> Result<Option<Vec<u8>>> {
         let written = self.monitor.written()?;
-        postcard::to_allocvec(&(written, &self.monitor)).map_err(|e| state_error(self.name(), e))
+        postcard::to_allocvec(&(written, &self.monitor))
+            .map(Some)
+            .map_err(|e| state_error(self.name(), e))
     }
 
     fn restore(&mut self, bytes: &[u8]) -> Result<()> {
@@ -358,9 +361,11 @@ impl Observer for ResultsWriter {
         self.writer.flush()
     }
 
-    fn save(&mut self) -> Result<Vec<u8>> {
+    fn save(&mut self) -> Result<Option<Vec<u8>>> {
         let written = self.writer.written()?;
-        postcard::to_allocvec(&(written, &self.last_row)).map_err(|e| state_error(self.name(), e))
+        postcard::to_allocvec(&(written, &self.last_row))
+            .map(Some)
+            .map_err(|e| state_error(self.name(), e))
     }
 
     fn restore(&mut self, bytes: &[u8]) -> Result<()> {
@@ -409,8 +414,10 @@ impl Observer for EnvelopeObserver {
         Ok(Flow::Continue)
     }
 
-    fn save(&mut self) -> Result<Vec<u8>> {
-        postcard::to_allocvec(&self.envelope).map_err(|e| state_error(self.name(), e))
+    fn save(&mut self) -> Result<Option<Vec<u8>>> {
+        postcard::to_allocvec(&self.envelope)
+            .map(Some)
+            .map_err(|e| state_error(self.name(), e))
     }
 
     fn restore(&mut self, bytes: &[u8]) -> Result<()> {
