@@ -302,7 +302,7 @@ fn a_table_profile_from_the_fmu_resources_reproduces_the_compliance_ramp() {
 
 #[test]
 fn sensor_noise_shows_how_each_estimator_is_conditioned() {
-    // SYSTEM.md 4.4: on the hydraulic machine v - y is about 1 N against 5 kN, so 5 N of noise
+    // docs/equations.md, correction 4: on the hydraulic machine v - y is about 1 N against 5 kN, so 5 N of noise
     // on y and mu swamps the paper's regressor; the command-to-force model does not use mu and
     // holds; the geared DC motor's large reflected inertia keeps the paper's model well posed.
     let out = tempfile::tempdir().unwrap();

@@ -196,7 +196,7 @@ pub struct Scenario {
     pub source: PathBuf,
 }
 
-/// The built-in scenario: the paper's Fig. 3 (SYSTEM.md section 8). The FMUs' defaults are the
+/// The built-in scenario: the paper's Fig. 3 (docs/signals.md, the reference scenario). The FMUs' defaults are the
 /// paper's values, so no parameter needs setting.
 pub fn paper() -> Scenario {
     Scenario {

@@ -1,7 +1,7 @@
 //! A system of slaves connected by variable name, and the fixed-step master algorithm.
 //!
 //! Every input of one FMU is fed by the output of the same name of another (the names are the
-//! contract, SYSTEM.md section 2). At each communication point the outputs are propagated:
+//! contract, docs/signals.md). At each communication point the outputs are propagated:
 //! Gauss-Seidel reads each output after the inputs it depends on directly (ModelStructure) are
 //! set, so a feedthrough path such as y -> controller -> u sees no delay; Jacobi reads every
 //! output first, which delays feedthrough paths by one step. Then every slave steps from t_n to

@@ -1,5 +1,5 @@
 //! On-line normalized least squares (Eq. 23-25) on a filtered linear parametric model z = theta
-//! phi, with the paper's errata fixed (SYSTEM.md section 4):
+//! phi, with the paper's errata fixed (docs/equations.md, stiffness estimator):
 //!
 //! 1. consistent sign: eps = theta phi - z, theta' = -P phi eps / m^2;
 //! 2. a Hurwitz filter Lambda(s) = (s + lambda)^2 instead of the marginal H(s) = 1/(s^2 + a1 s),

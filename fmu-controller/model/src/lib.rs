@@ -1,6 +1,6 @@
 //! The fatigue-test force controller: reference generator (Eq. 8 with a smooth start), PD +
 //! feedforward law (Eq. 13) whose gain uses the on-line estimate of the specimen stiffness, and
-//! the estimator (Eq. 14-28 with the errata of SYSTEM.md section 4). Pure Rust; the FMU
+//! the estimator (Eq. 14-28 with the corrections in docs/equations.md). Pure Rust; the FMU
 //! `fatigue_controller` exports it.
 //!
 //! Sampled-data behaviour: at each communication point t_n the output u_n follows from the

@@ -1,4 +1,4 @@
-//! The control law against the error equation of SYSTEM.md section 3, on an exact Eq. 9 plant.
+//! The control law against the error equation of docs/equations.md (control law), on an exact Eq. 9 plant.
 
 use super::*;
 

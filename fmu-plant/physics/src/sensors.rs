@@ -1,6 +1,6 @@
 //! Measurement noise of the load cell (y) and of the actuator-force signal (mu): white Gaussian
 //! samples, one per communication step, from a seeded generator so that runs repeat exactly.
-//! The paper's estimator lives on the small difference v - y (SYSTEM.md section 4.4); noise is
+//! The paper's estimator lives on the small difference v - y (docs/equations.md, correction 4); noise is
 //! what shows how well a machine's estimator is conditioned.
 
 use serde::{Deserialize, Serialize};

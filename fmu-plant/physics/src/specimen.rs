@@ -95,7 +95,7 @@ pub fn check_a_over_w(name: &str, a_over_w: f64) -> Result<(), ModelError> {
 
 /// The C(T) compliance curve mapped affinely in compliance so that a/W = `a_over_w_start` gives
 /// exactly `stiffness_start_n_per_m` and `a_over_w_end` gives `stiffness_end_n_per_m`: the shape
-/// comes from the specimen, the end values from the test (SYSTEM.md section 8).
+/// comes from the specimen, the end values from the test (docs/signals.md, the reference scenario).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ComplianceMap {
     pub a_over_w_start: f64,
