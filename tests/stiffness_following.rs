@@ -90,45 +90,41 @@ fn check(machine: &str, (worst_y, worst_cycle): (f64, f64)) {
     );
 }
 
-#[test]
-fn paper_scenario_on_the_hydraulic_machine() {
-    let (fast, exact) = paper_loops::<HydraulicPlant>(
-        ACTUATOR_HYDRAULIC,
-        HydraulicPlant::use_exact_discretization_every_step,
-    );
-    check(
-        "hydraulic",
-        compare(200_000, fast, exact, HydraulicPlant::stiffness_n_per_m),
-    );
+/// The paper scenario on one machine: interpolated against rebuilt step maps.
+macro_rules! paper_scenario_test {
+    ($test:ident, $plant:ty, $actuator:expr, $machine:literal) => {
+        #[test]
+        fn $test() {
+            let (fast, exact) =
+                paper_loops::<$plant>($actuator, <$plant>::use_exact_discretization_every_step);
+            check(
+                $machine,
+                compare(200_000, fast, exact, |p: &$plant| {
+                    p.load.specimen().stiffness_n_per_m()
+                }),
+            );
+        }
+    };
 }
 
-#[test]
-fn paper_scenario_on_the_dc_motor_machine() {
-    let (fast, exact) = paper_loops::<DcMotorPlant>(
-        ACTUATOR_DC_MOTOR,
-        DcMotorPlant::use_exact_discretization_every_step,
-    );
-    check(
-        "dc-motor",
-        compare(200_000, fast, exact, |p| {
-            p.load.specimen().stiffness_n_per_m()
-        }),
-    );
-}
-
-#[test]
-fn paper_scenario_on_the_linear_motor_machine() {
-    let (fast, exact) = paper_loops::<LinearMotorPlant>(
-        ACTUATOR_LINEAR_MOTOR,
-        LinearMotorPlant::use_exact_discretization_every_step,
-    );
-    check(
-        "linear-motor",
-        compare(200_000, fast, exact, |p| {
-            p.load.specimen().stiffness_n_per_m()
-        }),
-    );
-}
+paper_scenario_test!(
+    paper_scenario_on_the_hydraulic_machine,
+    HydraulicPlant,
+    ACTUATOR_HYDRAULIC,
+    "hydraulic"
+);
+paper_scenario_test!(
+    paper_scenario_on_the_dc_motor_machine,
+    DcMotorPlant,
+    ACTUATOR_DC_MOTOR,
+    "dc-motor"
+);
+paper_scenario_test!(
+    paper_scenario_on_the_linear_motor_machine,
+    LinearMotorPlant,
+    ACTUATOR_LINEAR_MOTOR,
+    "linear-motor"
+);
 
 /// `scenarios/carbon-steel-130k.toml`'s parameters.
 fn crack_growth_test(c: &mut Controller, p: &mut HydraulicPlant) {

@@ -332,21 +332,6 @@ impl Envelope {
         self.buckets.len() / self.signals.max(1)
     }
 
-    pub fn add(&mut self, t_s: f64, values: &[f64]) {
-        let n = self.bucket_count();
-        if n == 0 {
-            return;
-        }
-        let b = (((t_s - self.start_s) / self.bucket_s) as usize).min(n - 1);
-        for (k, &v) in values.iter().take(self.signals).enumerate() {
-            let slot = &mut self.buckets[b * self.signals + k];
-            slot.0 = slot.0.min(v);
-            slot.1 = slot.1.max(v);
-            slot.2 += v;
-            slot.3 += 1;
-        }
-    }
-
     /// Add one sample of one signal.
     pub fn add_signal(&mut self, t_s: f64, signal: usize, value: f64) {
         let n = self.bucket_count();
@@ -428,7 +413,8 @@ mod tests {
         let mut e = Envelope::new(0.0, 10.0, 5, 2);
         for n in 0..10_000 {
             let t = f64::from(n) * 1e-3;
-            e.add(t, &[t, -t]);
+            e.add_signal(t, 0, t);
+            e.add_signal(t, 1, -t);
         }
         let s = e.series(0);
         assert_eq!(s.len(), 5);

@@ -35,10 +35,14 @@ struct Counting<S> {
     calls: Rc<Cell<u64>>,
 }
 
-impl<S: Slave> Counting<S> {
-    fn tick(&self) {
-        self.calls.set(self.calls.get() + 1);
-    }
+/// Delegate FMI calls to the inner slave, counting each.
+macro_rules! counted {
+    ($($name:ident($($arg:ident: $ty:ty),*) -> $ret:ty;)*) => {
+        $(fn $name(&mut self, $($arg: $ty),*) -> $ret {
+            self.calls.set(self.calls.get() + 1);
+            self.inner.$name($($arg),*)
+        })*
+    };
 }
 
 impl<S: Slave> Slave for Counting<S> {
@@ -48,65 +52,22 @@ impl<S: Slave> Slave for Counting<S> {
     fn description(&self) -> &ModelDescription {
         self.inner.description()
     }
-    fn setup_experiment(&mut self, start_s: f64, stop_s: Option<f64>) -> Result<()> {
-        self.tick();
-        self.inner.setup_experiment(start_s, stop_s)
-    }
-    fn enter_initialization_mode(&mut self) -> Result<()> {
-        self.tick();
-        self.inner.enter_initialization_mode()
-    }
-    fn exit_initialization_mode(&mut self) -> Result<()> {
-        self.tick();
-        self.inner.exit_initialization_mode()
-    }
-    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
-        self.tick();
-        self.inner.set_real(vrs, values)
-    }
-    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
-        self.tick();
-        self.inner.get_real(vrs, values)
-    }
-    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
-        self.tick();
-        self.inner.set_integer(vrs, values)
-    }
-    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
-        self.tick();
-        self.inner.get_integer(vrs, values)
-    }
-    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<()> {
-        self.tick();
-        self.inner.set_boolean(vrs, values)
-    }
-    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<()> {
-        self.tick();
-        self.inner.get_boolean(vrs, values)
-    }
-    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<()> {
-        self.tick();
-        self.inner.set_string(vrs, values)
-    }
-    fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<()> {
-        self.tick();
-        self.inner.do_step(time_s, step_s)
-    }
-    fn terminate(&mut self) -> Result<()> {
-        self.tick();
-        self.inner.terminate()
-    }
-    fn reset(&mut self) -> Result<()> {
-        self.tick();
-        self.inner.reset()
-    }
-    fn save_state(&mut self) -> Result<Vec<u8>> {
-        self.tick();
-        self.inner.save_state()
-    }
-    fn restore_state(&mut self, bytes: &[u8]) -> Result<()> {
-        self.tick();
-        self.inner.restore_state(bytes)
+    counted! {
+        setup_experiment(start_s: f64, stop_s: Option<f64>) -> Result<()>;
+        enter_initialization_mode() -> Result<()>;
+        exit_initialization_mode() -> Result<()>;
+        set_real(vrs: &[u32], values: &[f64]) -> Result<()>;
+        get_real(vrs: &[u32], values: &mut [f64]) -> Result<()>;
+        set_integer(vrs: &[u32], values: &[i32]) -> Result<()>;
+        get_integer(vrs: &[u32], values: &mut [i32]) -> Result<()>;
+        set_boolean(vrs: &[u32], values: &[bool]) -> Result<()>;
+        get_boolean(vrs: &[u32], values: &mut [bool]) -> Result<()>;
+        set_string(vrs: &[u32], values: &[&str]) -> Result<()>;
+        do_step(time_s: f64, step_s: f64) -> Result<()>;
+        terminate() -> Result<()>;
+        reset() -> Result<()>;
+        save_state() -> Result<Vec<u8>>;
+        restore_state(bytes: &[u8]) -> Result<()>;
     }
 }
 

@@ -41,6 +41,13 @@ pub struct DcMotorParams {
     pub max_substep_s: f64,
 }
 
+impl DcMotorParams {
+    /// K_w = K N: motor speed reference per volt of command, rad/(s V).
+    fn speed_gain(&self) -> f64 {
+        self.velocity_gain_m_per_s_v * self.ratio_rad_per_m
+    }
+}
+
 impl Default for DcMotorParams {
     fn default() -> Self {
         Self {
@@ -184,10 +191,6 @@ impl DcMotorPlant {
         self.motor.kp_v_s_per_rad * (x[WF] - x[W]) + self.motor.ki_v_per_rad * x[XI]
     }
 
-    fn speed_gain(&self) -> f64 {
-        self.motor.velocity_gain_m_per_s_v * self.motor.ratio_rad_per_m
-    }
-
     /// The rigid plant, states [w_f, xi, i, w, theta], inputs [u, 1].
     fn rigid_system(
         m: &DcMotorParams,
@@ -218,7 +221,7 @@ impl DcMotorPlant {
             [0.0, 0.0, 0.0, 1.0, 0.0],
         ];
         let bw = [
-            [m.velocity_gain_m_per_s_v * n / tau, 0.0],
+            [m.speed_gain() / tau, 0.0],
             [0.0, 0.0],
             [0.0, 0.0],
             [0.0, -s.moving_mass_kg * s.gravity_m_per_s2 / n / j],
@@ -244,7 +247,7 @@ impl DcMotorPlant {
         let e = x[WF] - x[W];
         let voltage = m.kp_v_s_per_rad * e + m.ki_v_per_rad * x[XI];
         [
-            (self.speed_gain() * u - x[WF]) / m.reference_filter_s,
+            (m.speed_gain() * u - x[WF]) / m.reference_filter_s,
             e,
             (voltage - m.resistance_ohm * x[I] - m.back_emf_v_s_per_rad * x[W]) / m.inductance_h,
             (m.torque_constant_n_m_per_a * x[I]
