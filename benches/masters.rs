@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use harness::run::{RunOptions, run};
-use harness::scenario::{Duration, Scenario, Value, paper};
+use harness::scenario::{Duration, PlantKind, Scenario, Value, paper};
 use harness::slave::{FmiSlave, FmuArchive, Slave};
 use harness::system::set_parameter;
 
@@ -197,6 +197,36 @@ fn main() {
             best[2],
             best[0] / best[2],
             best[1] / best[2]
+        );
+    }
+    // The changing stiffness against a constant one, per machine, through the FMUs (the
+    // reference loop): K_sp_profile 0 (constant), 1 (the paper's ramp), 3 (Paris-law growth,
+    // the 130k test's parameters).
+    println!(
+        "{:<14} {:>14} {:>14} {:>14} {:>12}",
+        "plant", "constant K_sp", "ramp", "crack growth", "worst ratio"
+    );
+    for plant in [
+        PlantKind::Hydraulic,
+        PlantKind::DcMotor,
+        PlantKind::LinearMotor,
+    ] {
+        let costs = [0, 1, 3].map(|profile| {
+            let mut s = load("scenarios/carbon-steel-130k.toml");
+            s.plant = plant;
+            s.plant_parameters
+                .insert("K_sp_profile".into(), Value::Integer(profile));
+            (0..3)
+                .map(|_| reference_loop(&s, 200_000))
+                .fold(f64::INFINITY, f64::min)
+        });
+        println!(
+            "{:<14} {:>11.3} µs {:>11.3} µs {:>11.3} µs {:>11.2}x",
+            plant.name(),
+            costs[0],
+            costs[1],
+            costs[2],
+            costs[1].max(costs[2]) / costs[0]
         );
     }
     let [p50, p99, p999] = controller_latency(1_000_000);

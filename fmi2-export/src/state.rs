@@ -10,7 +10,9 @@ use crate::instance::{CallResult, Refusal, Snapshot};
 use crate::types::FmuState;
 
 const MAGIC: &[u8; 8] = b"FMI2STAT";
-const LAYOUT_VERSION: u32 = 1;
+/// Raised whenever a model's serialized payload changes (2: the plants' stiffness-following
+/// discretization and per-cycle crack growth, the controller's cached rate filter).
+const LAYOUT_VERSION: u32 = 2;
 
 /// A boxed snapshot with a tag that tells this model's states from foreign pointers.
 struct StateBox<M> {

@@ -219,7 +219,8 @@ impl CycleMonitor {
     pub fn sample(&mut self, t_s: f64, force_n: f64) -> Result<Option<CycleRecord>> {
         // The small offset puts a sample that lands on a boundary into the new cycle.
         let position = (t_s - self.start_s) * self.spec.frequency_hz + 1e-9;
-        let index = position.floor().max(0.0) as u64;
+        // floor without a libm call: for a non-negative position truncation is the floor.
+        let index = position.max(0.0) as u64;
         let mut finished = None;
         if self.current != Some(index) {
             if let Some(done) = self.current
@@ -313,6 +314,9 @@ impl CycleMonitor {
 pub struct Envelope {
     pub start_s: f64,
     pub bucket_s: f64,
+    /// 1 / bucket_s: the bucket of a sample is found at every step.
+    buckets_per_s: f64,
+    count: usize,
     pub signals: usize,
     /// Per bucket and signal: (min, max, sum, count).
     pub buckets: Vec<(f64, f64, f64, u32)>,
@@ -320,30 +324,45 @@ pub struct Envelope {
 
 impl Envelope {
     pub fn new(start_s: f64, stop_s: f64, buckets: usize, signals: usize) -> Self {
+        let bucket_s = (stop_s - start_s) / buckets as f64;
         Self {
             start_s,
-            bucket_s: (stop_s - start_s) / buckets as f64,
+            bucket_s,
+            buckets_per_s: 1.0 / bucket_s,
+            count: buckets,
             signals,
             buckets: vec![(f64::INFINITY, f64::NEG_INFINITY, 0.0, 0); buckets * signals],
         }
     }
 
     pub fn bucket_count(&self) -> usize {
-        self.buckets.len() / self.signals.max(1)
+        self.count
+    }
+
+    /// The bucket a sample at `t_s` falls in (the last one past the end), if there are any.
+    pub fn bucket(&self, t_s: f64) -> Option<usize> {
+        let n = self.count;
+        (n > 0).then(|| (((t_s - self.start_s) * self.buckets_per_s) as usize).min(n - 1))
+    }
+
+    /// Add one sample of one signal to a bucket from [`Envelope::bucket`].
+    pub fn add_at(&mut self, bucket: usize, signal: usize, value: f64) {
+        if signal >= self.signals {
+            return;
+        }
+        if let Some(slot) = self.buckets.get_mut(bucket * self.signals + signal) {
+            slot.0 = slot.0.min(value);
+            slot.1 = slot.1.max(value);
+            slot.2 += value;
+            slot.3 += 1;
+        }
     }
 
     /// Add one sample of one signal.
     pub fn add_signal(&mut self, t_s: f64, signal: usize, value: f64) {
-        let n = self.bucket_count();
-        if n == 0 || signal >= self.signals {
-            return;
+        if let Some(b) = self.bucket(t_s) {
+            self.add_at(b, signal, value);
         }
-        let b = (((t_s - self.start_s) / self.bucket_s) as usize).min(n - 1);
-        let slot = &mut self.buckets[b * self.signals + signal];
-        slot.0 = slot.0.min(value);
-        slot.1 = slot.1.max(value);
-        slot.2 += value;
-        slot.3 += 1;
     }
 
     /// (time at the bucket's middle, min, max, mean) of one signal, for the filled buckets.

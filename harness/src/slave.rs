@@ -240,6 +240,7 @@ impl Drop for FmiSlave<'_> {
 }
 
 impl FmiSlave<'_> {
+    #[inline]
     fn check(&self, function: &'static str, status: Status) -> Result<()> {
         match status {
             fmi2::OK | fmi2::WARNING => Ok(()),

@@ -453,6 +453,13 @@ pub trait Model: Clone + Serialize + DeserializeOwned + 'static {
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError>;
 }
 
+/// floor(x) as an integer, without a call into libm (x86-64 without SSE4.1 has no floor
+/// instruction, and the models take a floor at every step). Exact for |x| < 2^63.
+pub fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t - 1 } else { t }
+}
+
 /// Look a variable up by name.
 pub fn variable_index<M>(variables: &[Variable<M>], name: &str) -> Option<usize> {
     variables.iter().position(|v| v.name == name)
@@ -470,6 +477,24 @@ mod tests {
 
     fn mass() -> V {
         V::parameter("M", "kg", 1.0, |m| m.mass_kg, |m, v| m.mass_kg = v).positive()
+    }
+
+    #[test]
+    fn floor_i64_is_floor() {
+        for x in [
+            -2.5,
+            -1.0,
+            -0.5,
+            -0.0,
+            0.0,
+            0.3,
+            1.0,
+            1.999_999,
+            7.0,
+            1e15 + 0.5,
+        ] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+        }
     }
 
     #[test]

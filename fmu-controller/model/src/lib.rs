@@ -233,7 +233,9 @@ pub struct Controller {
     time_s: f64,
     /// Filtered backward difference of y: the rate estimate and the sample it was taken at.
     rate_estimate_n_per_s: f64,
-    previous_force: Option<(f64, f64)>,
+    /// The previous sample of y, the step since it, and the rate filter's factor
+    /// e^(-h/T_f) for that step (computed once per step size, not at every evaluation).
+    previous_force: Option<(f64, f64, f64)>,
     // Outputs at the current communication point.
     u: f64,
     y_ref: f64,
@@ -397,10 +399,7 @@ impl Controller {
     /// magnitude for a ramp, unlike a filtered derivative fed with held samples).
     fn force_rate_estimate(&self) -> f64 {
         match self.previous_force {
-            Some((y0, h)) => {
-                let a = (-h / self.params.derivative_filter_s).exp();
-                a * self.rate_estimate_n_per_s + (1.0 - a) * (self.y - y0) / h
-            }
+            Some((y0, h, a)) => a * self.rate_estimate_n_per_s + (1.0 - a) * (self.y - y0) / h,
             None => 0.0,
         }
     }
@@ -472,7 +471,11 @@ impl Model for Controller {
             self.estimator.update(self.y, v, self.u, step_s);
         }
         self.rate_estimate_n_per_s = self.force_rate_estimate();
-        self.previous_force = Some((self.y, step_s));
+        let factor = match self.previous_force {
+            Some((_, h, a)) if h == step_s => a,
+            _ => (-step_s / self.params.derivative_filter_s).exp(),
+        };
+        self.previous_force = Some((self.y, step_s, factor));
         // The FMI layer's clock is drift-free; accumulating h here would not be.
         self.time_s = time_s + step_s;
         Ok(())

@@ -229,8 +229,11 @@ impl<const N: usize, const M: usize> Discrete<N, M> {
 }
 
 /// Log-spacing of the stiffness grid of [`StiffnessZoh`]: nodes at K_j = e^(j LN_SPACING),
-/// 0.5 % apart.
-pub const LN_SPACING: f64 = 0.005;
+/// 1 % apart.
+pub const LN_SPACING: f64 = 0.01;
+
+/// The finest grid [`StiffnessZoh`] interpolates on.
+const MIN_SPACING: f64 = 1e-6;
 
 /// Nodes kept by [`StiffnessZoh`]: the four an interpolation uses and one more, so a stiffness
 /// that falls (or rises) monotonically builds every node once.
@@ -245,16 +248,21 @@ const CACHED_NODES: usize = 5;
 ///
 /// * K equal to the previous step's K (a constant specimen, or a crack that stopped): the exact
 ///   discretization at K, built once and reused — bit for bit what rebuilding gives.
-/// * K changed since the previous step: the step map Phi(K) = [Ad Bd] is interpolated in
-///   s = ln K between exact nodes on a fixed geometric grid s_j = j Delta (Delta =
-///   [`LN_SPACING`]), by the cubic Lagrange polynomial through the nodes j-1 .. j+2 around s.
-///   Phi is an entire function of K, and the interpolation error is bounded by
-///   |d4 Phi/ds4| Delta^4 max|(t+1) t (t-1) (t-2)| / 4! = 0.0234 |d4 Phi/ds4| Delta^4 for
-///   t = s/Delta - j in [0, 1). The derivatives in s come from the mechanical mode: d/ds of
-///   e^(lambda h) with lambda ~ i sqrt(K/m) is (lambda h / 2) e^(lambda h), so
-///   |d4 Phi/ds4| <= (|lambda| h / 2)^4 ||Phi||. For the stiffest mode of the three machines
-///   (about 8000 rad/s, h = 1 ms) that is 4^4 = 256, and with Delta = 0.005 the bound is
-///   0.0234 * 256 * 6.25e-10 = 3.7e-9 of ||Phi|| — far below what moves the force by 0.01 N
+/// * K changed since the previous step: the step map Phi(K) = [Ad Bd] is interpolated by the
+///   cubic Lagrange polynomial in K through four exact nodes of a fixed geometric grid
+///   K_j = e^(j Delta) (Delta = [`LN_SPACING`]), the nodes j-1 .. j+2 around K. The interval
+///   is kept while K stays in it, so a step costs four small matrix-vector products and a
+///   dozen multiplications: no logarithm, no division.
+///
+///   Error bound. Phi is an entire function of K; with the node spacing about K Delta the
+///   cubic's error is at most max|(t+1) t (t-1) (t-2)| / 4! = 0.0234 times
+///   |d4 Phi/dK4| (K Delta)^4. In s = ln K, d/dK = K^-1 d/ds, so K^4 d4 Phi/dK4 is
+///   D4 - 6 D3 + 11 D2 - 6 D1, with Dn the n-th derivative in s. These come from the
+///   mechanical mode: d/ds of e^(lambda h) with lambda ~ i sqrt(K/m) is
+///   (lambda h / 2) e^(lambda h), so |Dn| <= (|lambda| h / 2)^n ||Phi||. For the stiffest
+///   mode of the three machines (about 8000 rad/s, h = 1 ms) that is
+///   4^4 + 6 4^3 + 11 4^2 + 6 4 = 840, and with Delta = 0.01 the bound is
+///   0.0234 * 840 * 1e-8 = 2.0e-7 of ||Phi|| — far below what moves the force by 0.01 N
 ///   (`tests/stiffness_following.rs` compares whole runs against rebuilding every step).
 ///   The bound grows as h^4: where a bound of |lambda| h (the balanced norm of A h) exceeds
 ///   16, the grid is refined in proportion, so the bound holds for any step.
@@ -270,7 +278,9 @@ pub struct StiffnessZoh<const N: usize, const M: usize> {
     step_s: f64,
     spacing: f64,
     exact: Option<(f64, Discrete<N, M>)>,
-    nodes: [Option<(i64, Discrete<N, M>)>; CACHED_NODES],
+    nodes: [Option<(i64, Columns<N, M>)>; CACHED_NODES],
+    /// The interval the last interpolation used.
+    current: Option<Interval>,
     /// The reference the accuracy tests compare against: the exact discretization rebuilt at
     /// every step whose K differs from the last (the method before this type existed).
     rebuild_every_step: bool,
@@ -284,6 +294,7 @@ impl<const N: usize, const M: usize> Default for StiffnessZoh<N, M> {
             spacing: LN_SPACING,
             exact: None,
             nodes: [None; CACHED_NODES],
+            current: None,
             rebuild_every_step: false,
         }
     }
@@ -331,7 +342,13 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
             self.spacing = Self::spacing_for(&system, k, h);
         }
         let previous = self.previous_k.replace(k);
-        if self.rebuild_every_step || previous.is_none_or(|p| p == k) || !(k > 0.0 && k.is_finite())
+        // A grid finer than MIN_SPACING (a step far longer than the plant's modes, or
+        // parameters without a finite bound) would build a node for nearly every step: there
+        // the exact map is rebuilt instead.
+        if self.rebuild_every_step
+            || previous.is_none_or(|p| p == k)
+            || !(k > 0.0 && k.is_finite())
+            || self.spacing < MIN_SPACING
         {
             return Some(self.exact_at::<T>(k, h, &system)?.step(x, w));
         }
@@ -354,6 +371,7 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
     fn clear(&mut self) {
         self.exact = None;
         self.nodes = [None; CACHED_NODES];
+        self.current = None;
     }
 
     /// [`LN_SPACING`], refined in proportion where a bound of |lambda| h exceeds 16, with
@@ -362,7 +380,9 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
     fn spacing_for(system: &impl LinearSystem<N, M>, k: f64, h: f64) -> f64 {
         let (a, _) = system(4.0 * k.abs().max(1.0));
         let lambda_h = spectral_bound(&a) * h.abs();
-        if lambda_h.is_finite() && lambda_h > 16.0 {
+        if !lambda_h.is_finite() {
+            0.0
+        } else if lambda_h > 16.0 {
             LN_SPACING * 16.0 / lambda_h
         } else {
             LN_SPACING
@@ -405,8 +425,55 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
             })
             .unwrap_or(0);
         let (a, b) = system((j as f64 * self.spacing).exp());
-        self.nodes[slot] = Some((j, Discrete::zoh::<T>(&a, &b, h)?));
+        self.nodes[slot] = Some((j, Columns::of(&Discrete::zoh::<T>(&a, &b, h)?)));
         Some(slot)
+    }
+
+    /// The stiffness of node j.
+    fn node_stiffness(&self, j: i64) -> f64 {
+        (j as f64 * self.spacing).exp()
+    }
+
+    /// The interval [K_j, K_j+1) that holds k, with its four nodes built: found from ln k,
+    /// then moved until it holds k exactly, so it depends on k alone (not on which interval
+    /// the previous step used) and a restored state continues bit for bit.
+    fn interval_for<const T: usize>(
+        &mut self,
+        k: f64,
+        h: f64,
+        system: &impl LinearSystem<N, M>,
+    ) -> Option<Interval> {
+        let mut j = model_api::floor_i64(k.ln() / self.spacing);
+        // Rounding can put k just outside [K_j, K_j+1): at most a node either way.
+        for _ in 0..2 {
+            if k < self.node_stiffness(j) {
+                j -= 1;
+            } else if k >= self.node_stiffness(j + 1) {
+                j += 1;
+            }
+        }
+        let mut slots = [0usize; 4];
+        let mut stiffness = [0.0; 4];
+        for ((offset, slot), kn) in (-1..=2).zip(slots.iter_mut()).zip(stiffness.iter_mut()) {
+            *slot = self.node::<T>(j + offset, h, system)?;
+            *kn = self.node_stiffness(j + offset);
+        }
+        // Lagrange denominators prod_(m != i) (K_i - K_m), inverted once per interval.
+        let mut inverse_denominators = [0.0; 4];
+        for (i, inv) in inverse_denominators.iter_mut().enumerate() {
+            let product: f64 = (0..4)
+                .filter(|&m| m != i)
+                .map(|m| stiffness[i] - stiffness[m])
+                .product();
+            *inv = 1.0 / product;
+        }
+        Some(Interval {
+            low: stiffness[1],
+            high: stiffness[2],
+            slots,
+            stiffness,
+            inverse_denominators,
+        })
     }
 
     fn interpolated<const T: usize>(
@@ -417,35 +484,92 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         x: &[f64; N],
         w: &[f64; M],
     ) -> Option<[f64; N]> {
-        let s = k.ln() / self.spacing;
-        let j = s.floor();
-        let weights = cubic_lagrange_weights(s - j);
-        let j = j as i64;
-        let mut slots = [0usize; 4];
-        for (offset, slot) in (-1..=2).zip(slots.iter_mut()) {
-            *slot = self.node::<T>(j + offset, h, system)?;
-        }
-        let mut y = [0.0; N];
-        for (&slot, &weight) in slots.iter().zip(&weights) {
-            let (_, d) = self.nodes[slot].as_ref()?;
-            let part = d.step(x, w);
-            for i in 0..N {
-                y[i] += weight * part[i];
+        // Nodes are evicted only while the interval changes, so the slots of an unchanged
+        // interval are still its nodes.
+        let interval = match self.current {
+            Some(i) if i.low <= k && k < i.high => i,
+            _ => {
+                let i = self.interval_for::<T>(k, h, system)?;
+                self.current = Some(i);
+                i
             }
+        };
+        let weights = interval.weights(k);
+        let mut y = [0.0; N];
+        for (&slot, &weight) in interval.slots.iter().zip(&weights) {
+            let (_, node) = self.nodes[slot].as_ref()?;
+            node.accumulate(weight, x, w, &mut y);
         }
         Some(y)
     }
 }
 
-/// The cubic Lagrange weights of the nodes -1, 0, 1, 2 at t in [0, 1).
-fn cubic_lagrange_weights(t: f64) -> [f64; 4] {
-    let (tp1, tm1, tm2) = (t + 1.0, t - 1.0, t - 2.0);
-    [
-        -t * tm1 * tm2 / 6.0,
-        tp1 * tm1 * tm2 / 2.0,
-        -tp1 * t * tm2 / 2.0,
-        tp1 * t * tm1 / 6.0,
-    ]
+/// A node's step map stored by columns, so that the interpolated step is a sum of scaled
+/// columns (contiguous, vectorizable) instead of four row-by-row dot products.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Columns<const N: usize, const M: usize> {
+    ad: [[f64; N]; N],
+    bd: [[f64; N]; M],
+}
+
+impl<const N: usize, const M: usize> Columns<N, M> {
+    fn of(d: &Discrete<N, M>) -> Self {
+        let mut c = Self {
+            ad: [[0.0; N]; N],
+            bd: [[0.0; N]; M],
+        };
+        for i in 0..N {
+            for j in 0..N {
+                c.ad[j][i] = d.ad[i][j];
+            }
+            for j in 0..M {
+                c.bd[j][i] = d.bd[i][j];
+            }
+        }
+        c
+    }
+
+    /// y += weight (Ad x + Bd w).
+    fn accumulate(&self, weight: f64, x: &[f64; N], w: &[f64; M], y: &mut [f64; N]) {
+        for (column, &xj) in self.ad.iter().zip(x) {
+            let c = weight * xj;
+            for i in 0..N {
+                y[i] += c * column[i];
+            }
+        }
+        for (column, &wj) in self.bd.iter().zip(w) {
+            let c = weight * wj;
+            for i in 0..N {
+                y[i] += c * column[i];
+            }
+        }
+    }
+}
+
+/// The interval of the stiffness grid a step interpolates in: its bounds, the cache slots
+/// and stiffnesses of its four nodes K_j-1 .. K_j+2, and the Lagrange denominators.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Interval {
+    low: f64,
+    high: f64,
+    slots: [usize; 4],
+    stiffness: [f64; 4],
+    inverse_denominators: [f64; 4],
+}
+
+impl Interval {
+    /// The cubic Lagrange weights of the four nodes at k: products of differences only
+    /// (no logarithm, no division at each step).
+    fn weights(&self, k: f64) -> [f64; 4] {
+        let [d0, d1, d2, d3] = self.stiffness.map(|kn| k - kn);
+        let c = self.inverse_denominators;
+        [
+            d1 * d2 * d3 * c[0],
+            d0 * d2 * d3 * c[1],
+            d0 * d1 * d3 * c[2],
+            d0 * d1 * d2 * c[3],
+        ]
+    }
 }
 
 /// An upper bound of the spectral radius of A: its infinity norm after balancing.
@@ -584,6 +708,65 @@ mod tests {
         let exact = mul_vec(&e, &[1.0, 0.0]);
         assert!((x[0] - exact[0]).abs() < 1e-9);
         assert!((x[1] - exact[1]).abs() < 1e-7);
+    }
+
+    /// A mass on the specimen spring: x = [z, z'], w = [force, 1].
+    fn oscillator(k: f64) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
+        let m = 15.0;
+        (
+            [[0.0, 1.0], [-k / m, -2000.0 / m]],
+            [[0.0, 0.0], [1.0 / m, 0.0]],
+        )
+    }
+
+    #[test]
+    fn the_interpolated_step_follows_the_exact_one_as_k_falls() {
+        let mut zoh = StiffnessZoh::<2, 2>::default();
+        let mut worst: f64 = 0.0;
+        for n in 0..20_000 {
+            let k = 3.5e7 * (-1e-4 * f64::from(n)).exp();
+            let x = [1e-4, 0.01];
+            let y = zoh
+                .step::<4>(k, 1e-3, oscillator, &x, &[5000.0, 1.0])
+                .unwrap();
+            let (a, b) = oscillator(k);
+            let exact = Discrete::<2, 2>::zoh::<4>(&a, &b, 1e-3).unwrap();
+            let e = exact.step(&x, &[5000.0, 1.0]);
+            worst = worst.max(((y[0] - e[0]) / e[0]).abs());
+        }
+        assert!(worst < 1e-7, "relative deviation {worst}");
+    }
+
+    #[test]
+    fn a_fresh_cache_continues_bit_for_bit() {
+        // The nodes and the interval depend on K alone: dropping the caches (as restoring an
+        // FMU state does) changes nothing.
+        let mut running = StiffnessZoh::<2, 2>::default();
+        let mut restarted = StiffnessZoh::<2, 2>::default();
+        for n in 0..5_000 {
+            let k = 3.5e7 * (-3e-4 * f64::from(n)).exp();
+            if n % 777 == 0 {
+                let previous = restarted.previous_k;
+                restarted = StiffnessZoh::default();
+                restarted.previous_k = previous;
+            }
+            let x = [1e-4, 0.01];
+            let a = running.step::<4>(k, 1e-3, oscillator, &x, &[5000.0, 1.0]);
+            let b = restarted.step::<4>(k, 1e-3, oscillator, &x, &[5000.0, 1.0]);
+            assert_eq!(a, b, "step {n}");
+        }
+    }
+
+    #[test]
+    fn steps_far_longer_than_the_modes_fall_back_to_the_exact_map() {
+        // |lambda| h of about 1e9: a grid fine enough would need a node per step.
+        let mut zoh = StiffnessZoh::<2, 2>::default();
+        for n in 0..10 {
+            let k = 1e15 * (1.0 - 1e-3 * f64::from(n));
+            let y = zoh.step::<4>(k, 10.0, oscillator, &[0.0, 0.0], &[1.0, 1.0]);
+            assert!(y.is_some_and(|y| y.iter().all(|v| v.is_finite())));
+        }
+        assert_eq!(zoh.nodes.iter().filter(|n| n.is_some()).count(), 0);
     }
 
     #[test]

@@ -271,6 +271,10 @@ pub struct Specimen {
     /// so its rate is evaluated once per cycle, with the previous cycle's range and the crack
     /// at the cycle's start.
     growth_per_cycle_aw: f64,
+    /// K_sp at the end of the step under way, for profiles that follow time alone: computed
+    /// once by `stiffness_for_step` and taken over by `end_step`.
+    #[serde(skip)]
+    end_of_step: Option<(f64, f64)>,
 }
 
 impl Specimen {
@@ -296,6 +300,7 @@ impl Specimen {
             valley_n: f64::INFINITY,
             last_range_n: 0.0,
             growth_per_cycle_aw: 0.0,
+            end_of_step: None,
         };
         s.stiffness_n_per_m = s.stiffness_at(start_time_s);
         Ok(s)
@@ -319,6 +324,7 @@ impl Specimen {
             valley_n: f64::INFINITY,
             last_range_n: 0.0,
             growth_per_cycle_aw: 0.0,
+            end_of_step: None,
         }
     }
 
@@ -336,18 +342,26 @@ impl Specimen {
         }
     }
 
-    /// The stiffness to hold over a step from `time_s` (its midpoint value). A growing crack
-    /// changes only at the end of a step, so its stiffness is the one already computed there.
-    pub fn stiffness_for_step(&self, time_s: f64, step_s: f64) -> f64 {
+    /// The stiffness to hold over a step from `time_s`. A growing crack changes only at the
+    /// end of a step, so its stiffness is the one already computed there. A stiffness that
+    /// follows time is held at the mean of its values at both ends of the step (second
+    /// order, like the midpoint, with one evaluation per step: the end value is kept for
+    /// `end_step`); a constant one stays exactly itself.
+    pub fn stiffness_for_step(&mut self, time_s: f64, step_s: f64) -> f64 {
         match self.profile {
             StiffnessProfile::CrackGrowth(_) => self.stiffness_n_per_m,
-            _ => self.stiffness_at(time_s + 0.5 * step_s),
+            _ => {
+                let end_s = time_s + step_s;
+                let end = self.stiffness_at(end_s);
+                self.end_of_step = Some((end_s, end));
+                0.5 * (self.stiffness_n_per_m + end)
+            }
         }
     }
 
     /// After a step: take the force at its end, grow the crack, update K_sp and the flag.
     pub fn end_step(&mut self, end_time_s: f64, step_s: f64, force_n: f64) {
-        let cycle = self.cycles_at(end_time_s).floor() as i64;
+        let cycle = model_api::floor_i64(self.cycles_at(end_time_s));
         if cycle != self.cycle {
             if self.peak_n.is_finite() && self.valley_n.is_finite() {
                 self.last_range_n = self.peak_n - self.valley_n;
@@ -372,7 +386,10 @@ impl Specimen {
             }
         }
         self.time_s = end_time_s;
-        self.stiffness_n_per_m = self.stiffness_at(end_time_s);
+        self.stiffness_n_per_m = match self.end_of_step.take() {
+            Some((t, k)) if t == end_time_s => k,
+            _ => self.stiffness_at(end_time_s),
+        };
         if self.stiffness_fail_n_per_m > 0.0
             && self.stiffness_n_per_m <= self.stiffness_fail_n_per_m
         {
@@ -431,7 +448,7 @@ impl LoadTrain {
         Ok(self.specimen.stiffness_n_per_m())
     }
 
-    pub fn stiffness_for_step(&self, time_s: f64, step_s: f64) -> f64 {
+    pub fn stiffness_for_step(&mut self, time_s: f64, step_s: f64) -> f64 {
         self.specimen.stiffness_for_step(time_s, step_s)
     }
 

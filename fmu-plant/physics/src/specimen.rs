@@ -20,11 +20,17 @@ pub const COMPLIANCE_AW_RANGE: (f64, f64) = (0.2, 0.975);
 impl CtSpecimen {
     /// E' B v / P as a function of w = a/W (load-line compliance, normalized).
     pub fn normalized_compliance(w: f64) -> f64 {
-        let lead = ((1.0 + w) / (1.0 - w)).powi(2);
+        let (numerator, denominator) = Self::normalized_compliance_fraction(w);
+        numerator / denominator
+    }
+
+    /// The normalized compliance as (1 + w)^2 P(w) over (1 - w)^2, for callers that fold the
+    /// division into their own.
+    pub fn normalized_compliance_fraction(w: f64) -> (f64, f64) {
         let poly = 2.1630 + 12.219 * w - 20.065 * w.powi(2) - 0.9925 * w.powi(3)
             + 20.609 * w.powi(4)
             - 9.9314 * w.powi(5);
-        lead * poly
+        ((1.0 + w).powi(2) * poly, (1.0 - w).powi(2))
     }
 
     pub fn effective_modulus_pa(&self) -> f64 {
@@ -130,11 +136,14 @@ impl ComplianceMap {
         }
     }
 
+    /// 1 / (C_start + s (C_end - C_start)) with s = (c(w) - c_start) / (c_end - c_start),
+    /// rearranged to one division (it is evaluated at every step): with c(w) = n / q and
+    /// d = c_end - c_start, K = q d / (C_start q d + (C_end - C_start)(n - c_start q)).
     pub fn stiffness_n_per_m(&self, a_over_w: f64) -> f64 {
         let (lo, hi) = (self.compliance_start_m_per_n, self.compliance_end_m_per_n);
-        let s = (CtSpecimen::normalized_compliance(a_over_w) - self.c_start)
-            / (self.c_end - self.c_start);
-        1.0 / (lo + s * (hi - lo))
+        let (n, q) = CtSpecimen::normalized_compliance_fraction(a_over_w);
+        let d = self.c_end - self.c_start;
+        q * d / (lo * q * d + (hi - lo) * (n - self.c_start * q))
     }
 }
 

@@ -296,6 +296,7 @@ pub struct ResultsWriter {
     /// The outputs read at output points, grouped per slave for one call each.
     groups: Vec<(usize, Vec<u32>, Vec<usize>)>,
     read: [f64; READ_AT_OUTPUT.len()],
+    next_output: u64,
     /// The last row written (time and the columns), for the summary and the envelope.
     pub last_row: Option<(f64, [f64; RESULT_COLUMNS.len()])>,
 }
@@ -319,6 +320,7 @@ impl ResultsWriter {
             decimation: decimation.max(1),
             groups,
             read: [0.0; READ_AT_OUTPUT.len()],
+            next_output: 0,
             last_row: None,
         })
     }
@@ -345,7 +347,16 @@ impl Observer for ResultsWriter {
     }
 
     fn observe(&mut self, point: &mut Point) -> Result<Flow> {
-        if point.step.is_multiple_of(self.decimation) || point.last {
+        // The next output step, kept instead of a division at every step (re-derived after
+        // a resume, where the run starts past it).
+        if point.step > self.next_output {
+            self.next_output = point.step.next_multiple_of(self.decimation);
+        }
+        let due = point.step == self.next_output;
+        if due {
+            self.next_output += self.decimation;
+        }
+        if due || point.last {
             let row = self.row(point)?;
             self.writer.row(
                 std::iter::once(crate::observe::Cell::Real(point.time_s))
@@ -401,13 +412,16 @@ impl Observer for EnvelopeObserver {
     fn observe(&mut self, point: &mut Point) -> Result<Flow> {
         let t = point.transferred;
         let e = &mut self.envelope;
+        let Some(bucket) = e.bucket(point.time_s) else {
+            return Ok(Flow::Continue);
+        };
         for (column, value) in TRANSFERRED_COLUMNS.into_iter().zip([t.y, t.u, t.mu]) {
-            e.add_signal(point.time_s, column, value);
+            e.add_at(bucket, column, value);
         }
         if let Some(row) = &point.output_row {
             for (column, &value) in row.iter().enumerate() {
                 if !TRANSFERRED_COLUMNS.contains(&column) {
-                    e.add_signal(point.time_s, column, value);
+                    e.add_at(bucket, column, value);
                 }
             }
         }
@@ -432,6 +446,7 @@ pub struct Progress {
     bar: indicatif::ProgressBar,
     started: Instant,
     shown: bool,
+    next_update: u64,
 }
 
 impl Progress {
@@ -451,6 +466,7 @@ impl Progress {
             bar,
             started: Instant::now(),
             shown: false,
+            next_update: 0,
         }
     }
 }
@@ -461,7 +477,8 @@ impl Observer for Progress {
     }
 
     fn observe(&mut self, point: &mut Point) -> Result<Flow> {
-        if point.step.is_multiple_of(1000) {
+        if point.step >= self.next_update {
+            self.next_update = point.step + 1000;
             if !self.shown && self.started.elapsed().as_secs_f64() > 1.0 {
                 self.bar
                     .set_draw_target(indicatif::ProgressDrawTarget::stderr());
