@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Every benchmark, in one run on this machine (figures in README's Benchmarks section):
+# the harness against the thinnest master and the controller-period latency, one model step
+# in-process, the masters a user would otherwise pick (fmpy, libcosim), and the full
+# 130 000-cycle test end to end with its peak memory. Takes about three minutes once built.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh --python
+if [ ! -x /usr/bin/time ]; then
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq time >/dev/null
+fi
+cargo build --release -q -p harness
+cargo run --release -q -p harness -- package >/dev/null
+
+echo "== harness vs the thinnest master (cargo bench --bench masters)"
+cargo bench -q --bench masters
+echo
+echo "== one model step in-process (cargo bench --bench model_steps)"
+cargo bench -q --bench model_steps
+echo
+echo "== other masters on the same FMUs (scripts/bench_masters.py)"
+.venv/bin/python scripts/bench_masters.py
+echo
+echo "== scenarios/carbon-steel-130k.toml end to end"
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+/usr/bin/time -f "wall %e s, peak RSS %M KB" \
+  target/release/harness run --scenario scenarios/carbon-steel-130k.toml --out "$out/run" --quiet --no-figure
+python3 -c "import json,sys; s=json.load(open(sys.argv[1])); print(f\"{s['steps']} steps, {s['wall_s'] / s['steps'] * 1e6:.3f} µs per coupled step\")" "$out/run/summary.json"
