@@ -3,12 +3,10 @@
 //! in-process without FMI, in one run. A second group steps past the stiffness ramp, where the
 //! plant's step is cheapest, to show the FMI call overhead alone.
 //!
-//! Needs the packaged FMUs: `cargo run --release -p harness -- package` first.
+//! The FMUs are packaged from the current sources first.
 
 // Test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
-
-use std::path::PathBuf;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use fatigue_fmi::in_process::PaperLoop;
@@ -21,10 +19,10 @@ const PAPER_STEPS: u64 = 200_000;
 const SHORT_STEPS: u64 = 1000;
 
 fn fmu(name: &str) -> FmuArchive {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("target/fmu")
+    let path = harness::package::packaged_fmus()
+        .expect("packaging the FMUs")
         .join(name);
-    FmuArchive::open(&path).expect("run `cargo run --release -p harness -- package` first")
+    FmuArchive::open(&path).expect("open the packaged FMU")
 }
 
 fn system<'a>(controller: &'a FmuArchive, plant: &'a FmuArchive) -> System<'a> {

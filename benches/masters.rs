@@ -3,7 +3,7 @@
 //! observers, no error context), in the same Gauss-Seidel order. Also the controller period's
 //! latency (set y, mu + doStep + get u) as percentiles.
 //!
-//! `cargo bench --bench masters` (needs `harness package`). Prints, per case, µs per coupled
+//! `cargo bench --bench masters` (packages the FMUs first). Prints, per case, µs per coupled
 //! step of each and the ratio harness / reference.
 
 // Bench code: a failed unwrap is a failed benchmark.
@@ -23,9 +23,13 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The FMUs, packaged from the current sources.
+fn fmu_dir() -> PathBuf {
+    harness::package::packaged_fmus().expect("packaging the FMUs")
+}
+
 fn fmu(id: &str) -> FmuArchive {
-    FmuArchive::open(&root().join("target/fmu").join(format!("{id}.fmu")))
-        .expect("run `cargo run --release -p harness -- package` first")
+    FmuArchive::open(&fmu_dir().join(format!("{id}.fmu"))).expect("open the packaged FMU")
 }
 
 /// The thinnest master: the six calls of a coupled step through raw function pointers.
@@ -106,7 +110,7 @@ fn configure<'a>(c: &mut FmiSlave<'a>, p: &mut FmiSlave<'a>, scenario: &Scenario
 fn harness_run(scenario: &Scenario, steps: u64, out: &Path) -> f64 {
     let options = RunOptions {
         out_dir: out.to_path_buf(),
-        fmu_dir: root().join("target/fmu"),
+        fmu_dir: fmu_dir(),
         progress: false,
         figure: false,
         checkpoint_every_cycles: None,

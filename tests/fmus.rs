@@ -13,7 +13,7 @@ use harness::slave::{FmuArchive, Slave};
 use harness::system::lookup;
 
 fn fmu_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu")
+    harness::package::packaged_fmus().expect("packaging the FMUs")
 }
 
 fn open(id: &str) -> FmuArchive {

@@ -61,11 +61,10 @@ fn in_process_models_do_not_allocate_per_step() {
 
 #[test]
 fn the_master_loop_through_fmi_does_not_allocate_per_step() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu");
-    let controller = FmuArchive::open(&dir.join("fatigue_controller.fmu"))
-        .expect("run `harness package` before the tests");
-    let plant = FmuArchive::open(&dir.join("plant_hydraulic.fmu"))
-        .expect("run `harness package` before the tests");
+    let dir = harness::package::packaged_fmus().expect("packaging the FMUs");
+    let controller =
+        FmuArchive::open(&dir.join("fatigue_controller.fmu")).expect("open the packaged FMU");
+    let plant = FmuArchive::open(&dir.join("plant_hydraulic.fmu")).expect("open the packaged FMU");
     let slaves: Vec<Box<dyn Slave>> = vec![
         Box::new(controller.instantiate("controller").unwrap()),
         Box::new(plant.instantiate("plant").unwrap()),

@@ -176,7 +176,7 @@ fn execute(cli: Cli) -> harness::Result<()> {
                     .unwrap_or_else(|| root.join("target"))
                     .join("release")
             } else {
-                package::build_libraries(&root)?
+                package::build_libraries(&root, false)?
             };
             for path in package::package_all(&root, &lib_dir, &out)? {
                 println!("{}", path.display());

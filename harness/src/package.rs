@@ -38,11 +38,14 @@ pub fn workspace_root() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("."))
 }
 
-/// Build the shared libraries with cargo in release mode.
-pub fn build_libraries(root: &Path) -> Result<PathBuf> {
+/// Build the shared libraries with cargo in release mode (`quiet`: without cargo's output).
+pub fn build_libraries(root: &Path, quiet: bool) -> Result<PathBuf> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut cmd = Command::new(&cargo);
     cmd.current_dir(root).args(["build", "--release"]);
+    if quiet {
+        cmd.arg("-q");
+    }
     for (package, _, _) in FMUS {
         cmd.args(["-p", package]);
     }
@@ -58,6 +61,25 @@ pub fn build_libraries(root: &Path) -> Result<PathBuf> {
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
     Ok(target.join("release"))
+}
+
+/// The folder of the packaged FMUs, `<workspace>/target/fmu`, built and packaged from the
+/// current sources once per process: what the tests and benchmarks load, so that `cargo test`
+/// on a fresh clone needs no step before it and never tests stale FMUs.
+pub fn packaged_fmus() -> Result<PathBuf> {
+    static PACKAGED: std::sync::OnceLock<std::result::Result<PathBuf, String>> =
+        std::sync::OnceLock::new();
+    PACKAGED
+        .get_or_init(|| {
+            let root = workspace_root();
+            let out = root.join("target/fmu");
+            build_libraries(&root, true)
+                .and_then(|lib_dir| package_all(&root, &lib_dir, &out))
+                .map(|_| out)
+                .map_err(|e| e.to_string())
+        })
+        .clone()
+        .map_err(HarnessError::Invalid)
 }
 
 /// Write `<out>/<id>.fmu` for every FMU from the built libraries in `lib_dir`.

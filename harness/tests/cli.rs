@@ -1,11 +1,21 @@
 //! The command line with bad input: one clear line naming the file and the problem, exit code
-//! 2, and no output written. Runs against the packaged FMUs in target/fmu.
+//! 2, and no output written. Runs against the FMUs packaged from the current sources.
 
 // Test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+/// The harness binary, with the FMUs it loads by default packaged from the current sources.
+fn harness_cmd() -> Command {
+    harness::package::packaged_fmus().expect("packaging the FMUs");
+    Command::new(env!("CARGO_BIN_EXE_harness"))
+}
+
+fn fmus() -> PathBuf {
+    harness::package::packaged_fmus().expect("packaging the FMUs")
+}
 
 fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -18,7 +28,7 @@ fn workspace() -> PathBuf {
 fn run(args: &[&str]) -> (i32, String, bool) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
+    let output = harness_cmd()
         .arg("run")
         .args(args)
         .arg("--out")
@@ -53,7 +63,7 @@ fn assert_refused(args: &[&str], expected: &[&str]) {
 }
 
 fn fmu_dir() -> String {
-    workspace().join("target/fmu").display().to_string()
+    fmus().display().to_string()
 }
 
 #[test]
@@ -134,7 +144,7 @@ fn a_file_that_is_not_an_fmu() {
 fn a_short_run_writes_all_outputs() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
-    let status = Command::new(env!("CARGO_BIN_EXE_harness"))
+    let status = harness_cmd()
         .args([
             "run",
             "--quiet",
@@ -159,10 +169,7 @@ fn a_short_run_writes_all_outputs() {
 
 #[test]
 fn help_explains_every_option() {
-    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
-        .args(["run", "--help"])
-        .output()
-        .unwrap();
+    let output = harness_cmd().args(["run", "--help"]).output().unwrap();
     let text = String::from_utf8_lossy(&output.stdout);
     for option in [
         "--scenario",
@@ -190,7 +197,7 @@ fn a_killed_run_resumes_to_the_same_files() {
     let reference = dir.path().join("reference");
     let killed = dir.path().join("killed");
     let base = |out: &Path| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_harness"));
+        let mut c = harness_cmd();
         c.args([
             "run",
             "--quiet",
@@ -232,7 +239,7 @@ fn a_killed_run_resumes_to_the_same_files() {
         }
     }
 
-    let resumed = Command::new(env!("CARGO_BIN_EXE_harness"))
+    let resumed = harness_cmd()
         .args(["run", "--quiet", "--no-figure", "--resume"])
         .arg(&killed)
         .output()
@@ -260,7 +267,7 @@ fn a_killed_run_resumes_to_the_same_files() {
 #[test]
 fn resume_without_a_checkpoint_is_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
+    let output = harness_cmd()
         .args(["run", "--resume"])
         .arg(dir.path())
         .output()
@@ -273,7 +280,7 @@ fn resume_without_a_checkpoint_is_refused() {
 /// new bytes, or None to drop the entry).
 fn corrupted_controller(dir: &Path, edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u8>>) {
     use std::io::{Read, Write};
-    let source = workspace().join("target/fmu/fatigue_controller.fmu");
+    let source = fmus().join("fatigue_controller.fmu");
     let mut zin = zip::ZipArchive::new(std::fs::File::open(source).unwrap()).unwrap();
     let mut zout =
         zip::ZipWriter::new(std::fs::File::create(dir.join("fatigue_controller.fmu")).unwrap());
@@ -291,7 +298,7 @@ fn corrupted_controller(dir: &Path, edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u
     zout.finish().unwrap();
     // The plant stays the good one.
     std::fs::copy(
-        workspace().join("target/fmu/plant_hydraulic.fmu"),
+        fmus().join("plant_hydraulic.fmu"),
         dir.join("plant_hydraulic.fmu"),
     )
     .unwrap();

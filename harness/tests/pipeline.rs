@@ -1,4 +1,4 @@
-//! The run loop through the packaged FMUs (target/fmu): how many FMI calls one coupled step
+//! The run loop through the FMUs packaged from the current sources: how many FMI calls one coupled step
 //! makes, and that what the observers record is what the FMUs received.
 
 // Test code: a failed unwrap is a failed test.
@@ -21,12 +21,10 @@ use harness::system::System;
 use model_description::ModelDescription;
 
 fn fmu(id: &str) -> FmuArchive {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .join("target/fmu")
+    let path = harness::package::packaged_fmus()
+        .expect("packaging the FMUs")
         .join(format!("{id}.fmu"));
-    FmuArchive::open(&path).expect("run `harness package` before the tests")
+    FmuArchive::open(&path).expect("open the packaged FMU")
 }
 
 /// A slave that counts every FMI call made through it.

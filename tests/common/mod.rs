@@ -5,7 +5,7 @@
 
 use std::ffi::{CStr, CString};
 use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use fmi_sys::fmi2 as b;
 pub use fmi_sys::fmi2::{fmi2Component, fmi2Status};
@@ -33,9 +33,10 @@ pub struct RawFmu {
     log: Box<harness::fmi2::InstanceLog>,
 }
 
+/// The FMU `id`, packaged from the current sources (once per test process).
 pub fn fmu_path(id: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("target/fmu")
+    harness::package::packaged_fmus()
+        .expect("packaging the FMUs")
         .join(format!("{id}.fmu"))
 }
 
