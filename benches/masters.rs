@@ -210,11 +210,7 @@ fn main() {
         "{:<14} {:>14} {:>14} {:>14} {:>12}",
         "plant", "constant K_sp", "ramp", "crack growth", "worst ratio"
     );
-    for plant in [
-        PlantKind::Hydraulic,
-        PlantKind::DcMotor,
-        PlantKind::LinearMotor,
-    ] {
+    for plant in PlantKind::all() {
         let costs = [0, 1, 3].map(|profile| {
             let mut s = load("scenarios/carbon-steel-130k.toml");
             s.plant = plant;

@@ -1,7 +1,77 @@
-//! Builds the C shim of the FMI logger callback (see csrc/logger.c).
+//! Builds the C shim of the FMI logger callback (see csrc/logger.c), and turns the workspace's
+//! `catalogue.toml` into Rust (`harness::catalogue`), so a malformed catalogue fails the build
+//! with its reason instead of a run.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Catalogue {
+    controller: Controller,
+    plant: Vec<Plant>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Controller {
+    model_identifier: String,
+    #[serde(rename = "crate")]
+    cargo_package: String,
+    title: String,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Plant {
+    name: String,
+    model_identifier: String,
+    #[serde(rename = "crate")]
+    cargo_package: String,
+    actuator: i32,
+    resources: Option<String>,
+    title: String,
+}
+
 fn main() {
     println!("cargo:rerun-if-changed=csrc/logger.c");
     cc::Build::new()
         .file("csrc/logger.c")
         .compile("harness_fmi2_logger");
+
+    let path = PathBuf::from("../catalogue.toml");
+    println!("cargo:rerun-if-changed=../catalogue.toml");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let catalogue: Catalogue =
+        toml::from_str(&text).unwrap_or_else(|e| panic!("catalogue.toml: {e}"));
+    assert!(!catalogue.plant.is_empty(), "catalogue.toml: no [[plant]]");
+    let mut names = std::collections::BTreeSet::new();
+    for p in &catalogue.plant {
+        assert!(
+            names.insert(&p.name),
+            "catalogue.toml: plant {:?} twice",
+            p.name
+        );
+    }
+    let mut code = String::new();
+    let c = &catalogue.controller;
+    let _ = writeln!(
+        code,
+        "/// The controller FMU.\npub static CONTROLLER: FmuEntry = FmuEntry {{ model_identifier: {:?}, cargo_package: {:?}, resources: None, title: {:?} }};",
+        c.model_identifier, c.cargo_package, c.title
+    );
+    let _ = writeln!(
+        code,
+        "/// The plant FMUs, in catalogue order.\npub static PLANTS: &[PlantEntry] = &["
+    );
+    for p in &catalogue.plant {
+        let _ = writeln!(
+            code,
+            "    PlantEntry {{ name: {:?}, actuator: {}, fmu: FmuEntry {{ model_identifier: {:?}, cargo_package: {:?}, resources: {:?}, title: {:?} }} }},",
+            p.name, p.actuator, p.model_identifier, p.cargo_package, p.resources, p.title
+        );
+    }
+    code.push_str("];\n");
+    let out = PathBuf::from(std::env::var("OUT_DIR").unwrap_or_else(|_| ".".into()));
+    std::fs::write(out.join("catalogue.rs"), code).unwrap_or_else(|e| panic!("catalogue.rs: {e}"));
 }

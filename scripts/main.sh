@@ -6,10 +6,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cargo run --release -q -p harness -- package
-for plant in hydraulic dc-motor linear-motor; do
+plants=$(python3 -c 'import tomllib; print(" ".join(p["name"] for p in tomllib.load(open("catalogue.toml", "rb"))["plant"]))')
+for plant in $plants; do
   echo
   echo "== $plant machine"
   cargo run --release -q -p harness -- paper --plant "$plant" --out "out/paper-$plant" "$@"
 done
 echo
-echo "files: out/paper-{hydraulic,dc-motor,linear-motor}/{with-estimator,without-estimator}/{results.csv,cycles.csv,summary.json,figure.png}"
+echo "files: out/paper-{${plants// /,}}/{with-estimator,without-estimator}/{results.csv,cycles.csv,summary.json,figure.png}"

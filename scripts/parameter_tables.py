@@ -4,15 +4,12 @@ modelDescription files, so the documentation follows the code's variable tables.
 
 import pathlib
 import re
+import tomllib
 import xml.etree.ElementTree as ET
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-FMUS = [
-    ("fatigue_controller", "Controller"),
-    ("plant_hydraulic", "Servo-hydraulic plant"),
-    ("plant_dc_motor", "DC-motor plant"),
-    ("plant_linear_motor", "Linear-motor plant"),
-]
+CATALOGUE = tomllib.loads((ROOT / "catalogue.toml").read_text())
+FMUS = [(f["model_identifier"], f["title"]) for f in [CATALOGUE["controller"], *CATALOGUE["plant"]]]
 
 
 def table(identifier: str, title: str) -> str:

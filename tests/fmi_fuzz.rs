@@ -15,7 +15,7 @@ mod common;
 
 use std::ffi::CString;
 
-use common::{FATAL, IDS, RawFmu, fmi2Component, fmi2Status};
+use common::{FATAL, RawFmu, fmi2Component, fmi2Status};
 use fmi_sys::fmi2 as b;
 
 /// xorshift64*, seeded per FMU so that a failure can be replayed.
@@ -302,7 +302,7 @@ fn random_call_sequences_never_crash_or_panic() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(20_000);
-    for (k, id) in IDS.iter().enumerate() {
+    for (k, id) in common::ids().into_iter().enumerate() {
         let f = RawFmu::open(id);
         let name = format!("{id}-fuzz");
         let mut fz = Fuzzer {

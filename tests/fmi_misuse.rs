@@ -11,7 +11,7 @@ mod common;
 
 use std::ffi::CString;
 
-use common::{ERROR, FATAL, IDS, OK, RawFmu, fmi2Component, fmi2Status};
+use common::{ERROR, FATAL, OK, RawFmu, fmi2Component, fmi2Status};
 use fmi_sys::fmi2 as b;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -271,7 +271,7 @@ fn assert_usable(f: &RawFmu, c: fmi2Component, context: &str) {
 
 #[test]
 fn every_function_in_every_state() {
-    for id in IDS {
+    for id in common::ids() {
         let f = RawFmu::open(id);
         for (function, allowed, call) in probes(&f) {
             for &state in ALL {
@@ -300,7 +300,7 @@ fn every_function_in_every_state() {
 
 #[test]
 fn a_null_component_is_refused_by_every_function() {
-    for id in IDS {
+    for id in common::ids() {
         let f = RawFmu::open(id);
         let null = std::ptr::null_mut();
         for (function, _, call) in probes(&f) {
@@ -312,7 +312,7 @@ fn a_null_component_is_refused_by_every_function() {
 
 #[test]
 fn null_arrays_bad_sizes_and_unknown_references() {
-    for id in IDS {
+    for id in common::ids() {
         let f = RawFmu::open(id);
         let name = format!("{id}-arrays");
         let c = f.instantiate(&name);
@@ -402,7 +402,7 @@ fn null_arrays_bad_sizes_and_unknown_references() {
 
 #[test]
 fn non_finite_inputs_are_refused_at_do_step_and_the_instance_recovers() {
-    for id in IDS {
+    for id in common::ids() {
         let f = RawFmu::open(id);
         let name = format!("{id}-nan");
         let c = f.instantiate(&name);
@@ -434,7 +434,7 @@ fn non_finite_inputs_are_refused_at_do_step_and_the_instance_recovers() {
 
 #[test]
 fn forbidden_sets_after_initialization() {
-    for id in IDS {
+    for id in common::ids() {
         let f = RawFmu::open(id);
         let name = format!("{id}-sets");
         let c = f.instantiate(&name);
@@ -477,7 +477,7 @@ fn forbidden_sets_after_initialization() {
 
 #[test]
 fn bad_steps_are_refused_and_the_run_goes_on() {
-    for id in IDS {
+    for id in common::ids() {
         let f = RawFmu::open(id);
         let name = format!("{id}-steps");
         let c = f.instantiate(&name);
@@ -506,7 +506,7 @@ fn bad_steps_are_refused_and_the_run_goes_on() {
 
 #[test]
 fn instantiate_refuses_a_wrong_guid_or_type_or_missing_logger() {
-    for id in IDS {
+    for id in common::ids() {
         let f = RawFmu::open(id);
         let name = CString::new(format!("{id}-inst")).unwrap();
         let wrong = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
@@ -580,7 +580,7 @@ fn instantiate_refuses_a_wrong_guid_or_type_or_missing_logger() {
 fn no_call_of_this_suite_ever_returned_fatal() {
     // Fatal is what a panic inside an FMU becomes; valid and invalid calls alike must not
     // produce it. Re-run the probes on a fresh instance of each FMU and collect statuses.
-    for id in IDS {
+    for id in common::ids() {
         let f = RawFmu::open(id);
         for (function, _, call) in probes(&f) {
             let c = f.instantiate(&format!("{id}-fatal-{function}"));

@@ -12,6 +12,10 @@ use harness::scenario::{PlantKind, Scenario, Value, paper};
 use harness::slave::{FmuArchive, Slave};
 use harness::system::lookup;
 
+fn plant(name: &str) -> PlantKind {
+    PlantKind::parse(name).expect("a plant of the catalogue")
+}
+
 fn fmu_dir() -> PathBuf {
     harness::package::packaged_fmus().expect("packaging the FMUs")
 }
@@ -36,12 +40,7 @@ fn set_real(slave: &mut dyn Slave, name: &str, value: f64) -> harness::Result<()
 
 #[test]
 fn every_packaged_fmu_loads_initializes_and_steps() {
-    for id in [
-        "fatigue_controller",
-        "plant_hydraulic",
-        "plant_dc_motor",
-        "plant_linear_motor",
-    ] {
+    for id in harness::catalogue::all().map(|f| f.model_identifier) {
         let archive = open(id);
         let committed = std::fs::read_to_string(
             Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("modelDescription/{id}.xml")),
@@ -202,7 +201,7 @@ fn the_papers_claim_through_the_fmus() {
 #[test]
 fn the_papers_claim_on_the_electromechanical_machines() {
     let out = tempfile::tempdir().unwrap();
-    for plant in [PlantKind::DcMotor, PlantKind::LinearMotor] {
+    for plant in PlantKind::all().filter(|p| p.name() != "hydraulic") {
         let mut with = paper();
         with.plant = plant;
         let mut without = with.clone();
@@ -322,11 +321,11 @@ fn sensor_noise_shows_how_each_estimator_is_conditioned() {
         .unwrap()
         .summary
     };
-    let paper_model = noisy(PlantKind::Hydraulic, 1, 5.0);
-    let command_model = noisy(PlantKind::Hydraulic, 2, 5.0);
+    let paper_model = noisy(plant("hydraulic"), 1, 5.0);
+    let command_model = noisy(plant("hydraulic"), 2, 5.0);
     // 5 N on the DC motor's force side is 5 / N_gear on its torque.
     let geared = noisy(
-        PlantKind::DcMotor,
+        plant("dc-motor"),
         1,
         5.0 / (2.0 * std::f64::consts::PI / 5e-3 * 10.0),
     );

@@ -39,7 +39,10 @@ fn alone(id: &str, amplitude: f64) -> Vec<u64> {
 
 #[test]
 fn two_instances_interleaved_in_one_process() {
-    for id in ["plant_hydraulic", "plant_dc_motor", "plant_linear_motor"] {
+    for id in harness::catalogue::PLANTS
+        .iter()
+        .map(|p| p.fmu.model_identifier)
+    {
         let (ref_a, ref_b) = (alone(id, 1.0), alone(id, -3.0));
         let f = RawFmu::open(id);
         let a = f.instantiate(&format!("{id}-a"));

@@ -93,3 +93,47 @@ fn the_readme_lists_every_variable() {
         );
     }
 }
+
+/// The catalogue lists exactly the models there are, each plant with an `actuator` code the
+/// controller accepts, and every committed description belongs to one of them.
+#[test]
+fn the_catalogue_matches_the_models() {
+    let models = [
+        Controller::info().model_identifier,
+        HydraulicPlant::info().model_identifier,
+        DcMotorPlant::info().model_identifier,
+        LinearMotorPlant::info().model_identifier,
+    ];
+    let listed: Vec<&str> = harness::catalogue::all()
+        .map(|f| f.model_identifier)
+        .collect();
+    assert_eq!(listed, models);
+    let actuator = Controller::variables()
+        .iter()
+        .find(|v| v.name == "actuator")
+        .unwrap();
+    for plant in harness::catalogue::PLANTS {
+        assert!(
+            actuator.check_integer(plant.actuator).is_ok(),
+            "{}: actuator {}",
+            plant.name,
+            plant.actuator
+        );
+    }
+    let mut committed: Vec<String> = std::fs::read_dir(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("modelDescription"),
+    )
+    .unwrap()
+    .filter_map(|e| e.ok())
+    .filter_map(|e| {
+        e.file_name()
+            .to_str()?
+            .strip_suffix(".xml")
+            .map(String::from)
+    })
+    .collect();
+    committed.sort();
+    let mut expected: Vec<String> = listed.iter().map(|s| s.to_string()).collect();
+    expected.sort();
+    assert_eq!(committed, expected);
+}

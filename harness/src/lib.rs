@@ -4,6 +4,7 @@
 //! by variable name) -> the fixed-step algorithm -> observers ([`observe`]) -> files. The
 //! harness knows the FMUs only through their modelDescription and the FMI API.
 
+pub mod catalogue;
 pub mod error;
 pub mod fmi2;
 pub mod observe;

@@ -102,7 +102,8 @@ impl RunArgs {
         if let Some(p) = &self.plant {
             s.plant = PlantKind::parse(p).ok_or_else(|| {
                 harness::HarnessError::Invalid(format!(
-                    "--plant {p:?}: expected hydraulic, dc-motor or linear-motor"
+                    "--plant {p:?}: expected {}",
+                    harness::catalogue::plant_names()
                 ))
             })?;
         }

@@ -8,27 +8,8 @@ use std::process::Command;
 
 use model_description::ModelDescription;
 
+use crate::catalogue;
 use crate::error::{HarnessError, Result};
-
-/// The FMUs of the project: (cargo package, modelIdentifier, folder copied into resources/).
-pub const FMUS: &[(&str, &str, Option<&str>)] = &[
-    ("fmu-controller", "fatigue_controller", None),
-    (
-        "fmu-plant-hydraulic",
-        "plant_hydraulic",
-        Some("resources/plants"),
-    ),
-    (
-        "fmu-plant-dc-motor",
-        "plant_dc_motor",
-        Some("resources/plants"),
-    ),
-    (
-        "fmu-plant-linear-motor",
-        "plant_linear_motor",
-        Some("resources/plants"),
-    ),
-];
 
 /// The workspace root (the harness crate's parent folder).
 pub fn workspace_root() -> PathBuf {
@@ -46,8 +27,8 @@ pub fn build_libraries(root: &Path, quiet: bool) -> Result<PathBuf> {
     if quiet {
         cmd.arg("-q");
     }
-    for (package, _, _) in FMUS {
-        cmd.args(["-p", package]);
+    for fmu in catalogue::all() {
+        cmd.args(["-p", fmu.cargo_package]);
     }
     let status = cmd
         .status()
@@ -85,11 +66,12 @@ pub fn packaged_fmus() -> Result<PathBuf> {
 /// Write `<out>/<id>.fmu` for every FMU from the built libraries in `lib_dir`.
 pub fn package_all(root: &Path, lib_dir: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(out).map_err(|e| HarnessError::io(out, e))?;
-    FMUS.iter()
-        .map(|(_, id, resources)| {
+    catalogue::all()
+        .map(|fmu| {
+            let id = fmu.model_identifier;
             let xml_path = root.join("modelDescription").join(format!("{id}.xml"));
             let lib = lib_dir.join(format!("lib{id}.so"));
-            let resources = resources.map(|r| root.join(r));
+            let resources = fmu.resources.map(|r| root.join(r));
             write_fmu(
                 &xml_path,
                 &lib,

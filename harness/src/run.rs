@@ -172,7 +172,7 @@ fn execute(
             fmu_path(
                 &scenario.controller_fmu,
                 &options.fmu_dir,
-                "fatigue_controller",
+                crate::catalogue::CONTROLLER.model_identifier,
             ),
             fmu_path(
                 &scenario.plant_fmu,

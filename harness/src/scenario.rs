@@ -31,51 +31,67 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::catalogue::{self, PlantEntry};
 use crate::error::{HarnessError, Result};
 
-/// The three machines of the paper.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum PlantKind {
-    Hydraulic,
-    DcMotor,
-    LinearMotor,
+/// A machine of the catalogue (`catalogue.toml`): its plant FMU and the controller's
+/// `actuator` code for it. Written in scenario files by its name.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct PlantKind(&'static PlantEntry);
+
+impl std::fmt::Debug for PlantKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "PlantKind({})", self.0.name)
+    }
+}
+
+impl Default for PlantKind {
+    /// The first machine of the catalogue: the paper's servo-hydraulic one.
+    fn default() -> Self {
+        Self(&catalogue::PLANTS[0])
+    }
 }
 
 impl PlantKind {
     pub fn parse(text: &str) -> Option<Self> {
-        match text {
-            "hydraulic" => Some(Self::Hydraulic),
-            "dc-motor" => Some(Self::DcMotor),
-            "linear-motor" => Some(Self::LinearMotor),
-            _ => None,
-        }
+        catalogue::plant(text).map(Self)
+    }
+
+    /// Every machine of the catalogue.
+    pub fn all() -> impl Iterator<Item = Self> {
+        catalogue::PLANTS.iter().map(Self)
     }
 
     pub fn name(self) -> &'static str {
-        match self {
-            Self::Hydraulic => "hydraulic",
-            Self::DcMotor => "dc-motor",
-            Self::LinearMotor => "linear-motor",
-        }
+        self.0.name
     }
 
     /// The plant FMU's modelIdentifier.
     pub fn model_identifier(self) -> &'static str {
-        match self {
-            Self::Hydraulic => "plant_hydraulic",
-            Self::DcMotor => "plant_dc_motor",
-            Self::LinearMotor => "plant_linear_motor",
-        }
+        self.0.fmu.model_identifier
     }
 
     /// The controller's `actuator` parameter for this plant (Eq. 15-17).
     pub fn actuator_code(self) -> i32 {
-        match self {
-            Self::Hydraulic => 1,
-            Self::DcMotor => 2,
-            Self::LinearMotor => 3,
-        }
+        self.0.actuator
+    }
+}
+
+impl Serialize for PlantKind {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(self.0.name)
+    }
+}
+
+impl<'de> Deserialize<'de> for PlantKind {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        Self::parse(&name).ok_or_else(|| {
+            serde::de::Error::custom(format!(
+                "unknown plant {name:?}: expected {}",
+                catalogue::plant_names()
+            ))
+        })
     }
 }
 
@@ -202,7 +218,7 @@ pub fn paper() -> Scenario {
     Scenario {
         name: "paper-fig3".into(),
         description: "Fig. 3 of the paper: f = 1 Hz, A_d = 3 kN, B_d = 5 kN, K_sp 3.5e7 -> 3.5e6 N/m over 200 cycles".into(),
-        plant: PlantKind::Hydraulic,
+        plant: PlantKind::default(),
         duration: Duration::Cycles(200.0),
         step_s: 1e-3,
         algorithm: Algorithm::GaussSeidel,
@@ -267,7 +283,7 @@ impl Scenario {
                     .unwrap_or_else(|| "scenario".into())
             }),
             description: file.description.unwrap_or_default(),
-            plant: run.plant.unwrap_or(PlantKind::Hydraulic),
+            plant: run.plant.unwrap_or_default(),
             duration,
             step_s: run.step.unwrap_or(1e-3),
             algorithm: run.algorithm.unwrap_or_default(),
@@ -406,7 +422,7 @@ K_sp_profile = 0
 "#,
         )
         .unwrap();
-        assert_eq!(s.plant, PlantKind::DcMotor);
+        assert_eq!(s.plant.name(), "dc-motor");
         assert_eq!(s.duration, Duration::Seconds(10.0));
         assert_eq!(s.algorithm, Algorithm::Jacobi);
         assert_eq!(s.plant_fmu, Some(PathBuf::from("/tmp/p.fmu")));

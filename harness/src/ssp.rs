@@ -12,6 +12,8 @@ use crate::error::{HarnessError, Result};
 use crate::scenario::{Scenario, Value};
 use crate::slave::FmuArchive;
 
+const CONTROLLER_ID: &str = crate::catalogue::CONTROLLER.model_identifier;
+
 /// The outputs exposed as connectors.
 const EXPOSED: &[&str] = &["u", "y_ref", "e0", "K_sp_hat", "y", "mu", "z", "K_sp"];
 
@@ -86,7 +88,7 @@ generationTool=\"harness export-ssp\">\n  <ssd:System name=\"fatigue_test\" desc
     let plant_source = format!("resources/{}.fmu", scenario.plant.model_identifier());
     for ((name, md), values) in components.iter().zip(values) {
         let source = if *name == "controller" {
-            "resources/fatigue_controller.fmu".to_string()
+            format!("resources/{CONTROLLER_ID}.fmu")
         } else {
             plant_source.clone()
         };
@@ -158,7 +160,7 @@ pub fn export(scenario: &Scenario, fmu_dir: &Path, out: &Path) -> Result<PathBuf
     let controller_path = scenario
         .controller_fmu
         .clone()
-        .unwrap_or_else(|| fmu_dir.join("fatigue_controller.fmu"));
+        .unwrap_or_else(|| fmu_dir.join(format!("{CONTROLLER_ID}.fmu")));
     let plant_path = scenario
         .plant_fmu
         .clone()
@@ -177,7 +179,7 @@ pub fn export(scenario: &Scenario, fmu_dir: &Path, out: &Path) -> Result<PathBuf
     )?;
     let mut entries = vec![("SystemStructure.ssd".to_string(), ssd.into_bytes())];
     for (path, name) in [
-        (&controller_path, "fatigue_controller.fmu".to_string()),
+        (&controller_path, format!("{CONTROLLER_ID}.fmu")),
         (
             &plant_path,
             format!("{}.fmu", scenario.plant.model_identifier()),

@@ -14,12 +14,12 @@ pub const OK: fmi2Status = b::fmi2Status_fmi2OK;
 pub const ERROR: fmi2Status = b::fmi2Status_fmi2Error;
 pub const FATAL: fmi2Status = b::fmi2Status_fmi2Fatal;
 
-pub const IDS: [&str; 4] = [
-    "fatigue_controller",
-    "plant_hydraulic",
-    "plant_dc_motor",
-    "plant_linear_motor",
-];
+/// Every FMU's modelIdentifier, from the catalogue.
+pub fn ids() -> Vec<&'static str> {
+    harness::catalogue::all()
+        .map(|f| f.model_identifier)
+        .collect()
+}
 
 /// One unpacked FMU with its library loaded.
 pub struct RawFmu {

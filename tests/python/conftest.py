@@ -1,14 +1,18 @@
 """Shared fixtures: the packaged FMUs and the Rust harness binary, built by scripts/test.sh."""
 
 import pathlib
+import tomllib
 
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "target" / "fmu"
 HARNESS = ROOT / "target" / "release" / "harness"
-FMUS = ["fatigue_controller", "plant_hydraulic", "plant_dc_motor", "plant_linear_motor"]
-PLANTS = {"hydraulic": "plant_hydraulic", "dc-motor": "plant_dc_motor", "linear-motor": "plant_linear_motor"}
+# The project's FMUs, from the one catalogue.
+CATALOGUE = tomllib.loads((ROOT / "catalogue.toml").read_text())
+FMUS = [CATALOGUE["controller"]["model_identifier"]] + [p["model_identifier"] for p in CATALOGUE["plant"]]
+PLANTS = {p["name"]: p["model_identifier"] for p in CATALOGUE["plant"]}
+ACTUATOR = {p["name"]: p["actuator"] for p in CATALOGUE["plant"]}
 
 
 def fmu_path(identifier: str) -> pathlib.Path:

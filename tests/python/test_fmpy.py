@@ -10,7 +10,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
-from conftest import FMUS, PLANTS, fmu_path
+from conftest import ACTUATOR, FMUS, PLANTS, fmu_path
 
 
 @pytest.mark.parametrize("identifier", FMUS)
@@ -42,7 +42,6 @@ def test_the_hydraulic_plant_alone_holds_its_force_through_the_oil_column():
 
 
 # The controller's `actuator` parameter per plant (selects v and K_sp_hat of Eq. 15-17).
-ACTUATOR = {"hydraulic": 1, "dc-motor": 2, "linear-motor": 3}
 
 
 class Instance:
@@ -87,7 +86,7 @@ def test_fmpy_loop_matches_the_rust_master(tmp_path, harness_binary, plant_kind)
     rust_u = rows[:, header.index("u")]
     assert len(rust_y) == steps + 1
 
-    controller = Instance("fatigue_controller", "controller", tmp_path)
+    controller = Instance(FMUS[0], "controller", tmp_path)
     plant = Instance(PLANTS[plant_kind], "plant", tmp_path)
     for inst in (controller, plant):
         inst.fmu.setupExperiment(startTime=0.0, stopTime=steps * h)
