@@ -5,6 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+if [ ! -x target/release/harness ]; then
+  echo "main: first build of the harness and the four FMUs (about 4 minutes on a new machine)"
+fi
+cargo build --release -p harness
 cargo run --release -q -p harness -- package
 plants=$(python3 -c 'import tomllib; print(" ".join(p["name"] for p in tomllib.load(open("catalogue.toml", "rb"))["plant"]))')
 for plant in $plants; do

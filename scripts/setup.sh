@@ -4,11 +4,26 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+if [ "$(id -u)" -eq 0 ]; then SUDO=""; else SUDO="sudo"; fi
+
+# apt, waiting (up to 10 minutes) while another apt or dpkg process holds its locks.
+apt_wait() {
+  local tries=0
+  until $SUDO env DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=600 "$@"; do
+    tries=$((tries + 1))
+    if [ "$tries" -ge 60 ]; then
+      echo "setup: apt-get $* kept failing (is another package manager still running?)" >&2
+      return 1
+    fi
+    echo "setup: apt-get $1 failed; waiting for the package manager's lock ($tries/60)" >&2
+    sleep 10
+  done
+}
+
 if ! dpkg -s libclang-dev >/dev/null 2>&1; then
   echo "setup: installing libclang-dev (needed by the fmi-sys crate's bindgen)"
-  if [ "$(id -u)" -eq 0 ]; then SUDO=""; else SUDO="sudo"; fi
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev >/dev/null
+  apt_wait update -qq
+  apt_wait install -y -qq libclang-dev >/dev/null
 fi
 
 if [ "${1:-}" = "--python" ]; then

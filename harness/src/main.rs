@@ -114,6 +114,30 @@ impl RunArgs {
             s.controller
                 .insert("estimator_on".into(), Value::Bool(false));
         }
+        // Flag values are checked here, so that a message names the flag, not the scenario.
+        let positive = |flag: &str, value: Option<f64>, unit: &str| match value {
+            Some(v) if !(v.is_finite() && v > 0.0) => Err(harness::HarnessError::Invalid(format!(
+                "{flag} {v}: must be a positive number{unit}"
+            ))),
+            _ => Ok(()),
+        };
+        positive("--stop-time", self.stop_time, " of seconds")?;
+        positive("--cycles", self.cycles, " of load cycles")?;
+        positive("--step", self.step, " of seconds")?;
+        positive("--output-interval", self.output_interval, " of seconds")?;
+        // A later refusal of the duration or step (not a whole number of steps, say) names
+        // the flags along with the scenario they changed.
+        let flags: Vec<String> = [
+            ("--stop-time", self.stop_time),
+            ("--cycles", self.cycles),
+            ("--step", self.step),
+        ]
+        .iter()
+        .filter_map(|(flag, v)| v.map(|v| format!("{flag} {v}")))
+        .collect();
+        if !flags.is_empty() {
+            s.source = PathBuf::from(format!("{} with {}", s.source.display(), flags.join(" ")));
+        }
         if let Some(t) = self.stop_time {
             s.duration = Duration::Seconds(t);
         }
@@ -125,6 +149,21 @@ impl RunArgs {
         }
         if let Some(i) = self.output_interval {
             s.output_interval_s = Some(i);
+        }
+        if let (Some(i), true) = (
+            s.output_interval_s,
+            self.output_interval.is_some() || self.step.is_some(),
+        ) && let Some(problem) = harness::scenario::output_interval_problem(i, s.step_s)
+        {
+            let flag = if self.output_interval.is_some() {
+                format!("--output-interval {i}")
+            } else {
+                format!(
+                    "--step {} with the scenario's output_interval = {i} s",
+                    s.step_s
+                )
+            };
+            return Err(harness::HarnessError::Invalid(format!("{flag}: {problem}")));
         }
         if self.jacobi {
             s.algorithm = Algorithm::Jacobi;
@@ -152,7 +191,7 @@ fn verdict_line(label: &str, r: &RunReport) -> String {
     let s = &r.summary;
     let mut line = format!(
         "{label:<22} ISO 12108 {:<4}  cycles evaluated {:>6}  failed {:>6}  max peak error {:>8.4} %  max range error {:>8.4} %  final K_sp {:.4e}  K_sp_hat {:.4e}  -> {}",
-        if s.iso12108_pass { "PASS" } else { "FAIL" },
+        s.verdict.label(),
         s.cycles_evaluated,
         s.cycles_failed,
         s.max_peak_error_pct,
@@ -161,13 +200,16 @@ fn verdict_line(label: &str, r: &RunReport) -> String {
         s.final_k_sp_hat,
         r.out_dir.display()
     );
-    if let (Some(reason), Some(cycle)) = (&s.stop_reason, s.stopped_in_cycle) {
-        line.push_str(&format!("\n{:<22} stopped in cycle {cycle}: {reason}", ""));
+    if let Some(reason) = &s.verdict_reason {
+        line.push_str(&format!("\n{:<22} {reason}", ""));
     }
     line
 }
 
-fn execute(cli: Cli) -> harness::Result<()> {
+/// The exit status of a finished command (bad input exits 2 from `main`).
+type Status = u8;
+
+fn execute(cli: Cli) -> harness::Result<Status> {
     match cli.command {
         Command::Package { out, no_build } => {
             let root = package::workspace_root();
@@ -182,13 +224,13 @@ fn execute(cli: Cli) -> harness::Result<()> {
             for path in package::package_all(&root, &lib_dir, &out)? {
                 println!("{}", path.display());
             }
-            Ok(())
+            Ok(0)
         }
         Command::Run(args) => {
             if let Some(dir) = &args.resume {
                 let report = harness::run::resume(dir, &args.options(dir.clone()))?;
                 println!("{}", verdict_line(&report.summary.scenario, &report));
-                return Ok(());
+                return Ok(report.summary.verdict.exit_status());
             }
             let s = args.scenario()?;
             let out = args.out.clone().unwrap_or_else(|| {
@@ -203,9 +245,14 @@ fn execute(cli: Cli) -> harness::Result<()> {
             });
             let report = run(&s, &args.options(out))?;
             println!("{}", verdict_line(&s.name, &report));
-            Ok(())
+            Ok(report.summary.verdict.exit_status())
         }
         Command::ExportSsp(args) => {
+            if args.resume.is_some() {
+                return Err(harness::HarnessError::Invalid(
+                    "export-ssp --resume: an SSP archive describes a system, not a run to continue; drop --resume".into(),
+                ));
+            }
             let s = args.scenario()?;
             let out = args.out.clone().unwrap_or_else(|| {
                 PathBuf::from("out").join(format!("{}-{}.ssp", s.name, s.plant.name()))
@@ -218,7 +265,7 @@ fn execute(cli: Cli) -> harness::Result<()> {
                 "{}",
                 harness::ssp::export(&s, &args.fmu_dir, &out)?.display()
             );
-            Ok(())
+            Ok(0)
         }
         Command::Paper(args) => {
             if args.no_estimator {
@@ -226,19 +273,38 @@ fn execute(cli: Cli) -> harness::Result<()> {
                     "paper runs with and without the estimator itself; drop --no-estimator".into(),
                 ));
             }
+            if args.resume.is_some() {
+                return Err(harness::HarnessError::Invalid(
+                    "paper --resume: resume each of its run folders with `harness run --resume DIR` (DIR/with-estimator, DIR/without-estimator)".into(),
+                ));
+            }
             let with = args.scenario()?;
             let mut without = with.clone();
             without
                 .controller
                 .insert("estimator_on".into(), Value::Bool(false));
+            // The paper's claim is a claim about its scenario; any other scenario is compared,
+            // with and without the estimator, under its own name.
+            let is_papers = args.scenario.is_none()
+                && args.set.is_empty()
+                && args.stop_time.is_none()
+                && args.cycles.is_none()
+                && args.step.is_none();
             let base = args.out.clone().unwrap_or_else(|| {
-                PathBuf::from("out").join(format!("paper-{}", with.plant.name()))
+                PathBuf::from("out").join(if is_papers {
+                    format!("paper-{}", with.plant.name())
+                } else {
+                    format!("{}-{}-estimator-on-off", with.name, with.plant.name())
+                })
             });
             let a = run(&with, &args.options(base.join("with-estimator")))?;
             let b = run(&without, &args.options(base.join("without-estimator")))?;
             println!("{}: {}", with.name, with.description);
             println!("{}", verdict_line("with estimator", &a));
             println!("{}", verdict_line("without estimator", &b));
+            if !is_papers {
+                return Ok(a.summary.verdict.exit_status());
+            }
             let claim = a.summary.iso12108_pass && !b.summary.iso12108_pass;
             println!(
                 "paper's claim (estimator keeps every cycle within +-2 %, fixed K_sp_nom does not): {}",
@@ -248,7 +314,7 @@ fn execute(cli: Cli) -> harness::Result<()> {
                     "NOT reproduced"
                 }
             );
-            Ok(())
+            Ok(if claim { 0 } else { 1 })
         }
     }
 }
@@ -256,7 +322,7 @@ fn execute(cli: Cli) -> harness::Result<()> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match execute(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(status) => ExitCode::from(status),
         Err(e) => {
             // One line, whatever the message's source put in it.
             let text = e.to_string();

@@ -52,6 +52,11 @@ pub struct Summary {
     pub max_peak_error_pct: f64,
     pub max_range_error_pct: f64,
     pub iso12108_pass: bool,
+    /// The run's verdict: "pass", "fail" (a cycle outside the tolerance), "not evaluated" (no
+    /// cycle after the start ramp), "stopped" (an interlock ended the test) or "error".
+    pub verdict: Verdict,
+    /// Why the verdict is not "pass", in words.
+    pub verdict_reason: Option<String>,
     /// Why an interlock stopped the test, when one did.
     pub stop_reason: Option<String>,
     pub stopped_at_s: Option<f64>,
@@ -74,6 +79,87 @@ pub struct FmuInfo {
     pub instance: String,
     pub path: String,
     pub guid: String,
+}
+
+/// What a run concluded, with a documented exit status of `harness run`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// Every evaluated cycle within the ISO 12108 tolerance (exit 0).
+    Pass,
+    /// At least one evaluated cycle outside it (exit 1).
+    Fail,
+    /// The run ended before a cycle after the start ramp was complete (exit 1).
+    #[serde(rename = "not evaluated")]
+    NotEvaluated,
+    /// An interlock ended the test (exit 3); the cycles before it are evaluated as usual.
+    Stopped,
+    /// An FMU failed during the run (exit 4).
+    Error,
+}
+
+impl Verdict {
+    /// The process exit status `harness run` reports this verdict with.
+    pub fn exit_status(self) -> u8 {
+        match self {
+            Verdict::Pass => 0,
+            Verdict::Fail | Verdict::NotEvaluated => 1,
+            Verdict::Stopped => 3,
+            Verdict::Error => 4,
+        }
+    }
+
+    /// The headline word.
+    pub fn label(self) -> &'static str {
+        match self {
+            Verdict::Pass => "PASS",
+            Verdict::Fail => "FAIL",
+            Verdict::NotEvaluated => "NOT EVALUATED",
+            Verdict::Stopped => "STOPPED",
+            Verdict::Error => "ERROR",
+        }
+    }
+
+    /// The verdict of a run and why it is not a pass.
+    fn of(
+        stats: &CycleStats,
+        spec: &CycleSpec,
+        stop: Option<&(String, f64, u64)>,
+        error: Option<&str>,
+    ) -> (Self, Option<String>) {
+        if let Some(e) = error {
+            return (Verdict::Error, Some(e.to_string()));
+        }
+        if let Some((reason, _, cycle)) = stop {
+            return (
+                Verdict::Stopped,
+                Some(format!("stopped in cycle {cycle}: {reason}")),
+            );
+        }
+        if stats.cycles_evaluated == 0 {
+            return (
+                Verdict::NotEvaluated,
+                Some(format!(
+                    "no cycle was evaluated: the run ended within the {}-cycle start ramp (run at least {} cycles)",
+                    spec.ramp_cycles,
+                    spec.ramp_cycles + 1
+                )),
+            );
+        }
+        if stats.cycles_failed > 0 {
+            return (
+                Verdict::Fail,
+                Some(format!(
+                    "{} of {} evaluated cycles outside +-{} % (first: cycle {})",
+                    stats.cycles_failed,
+                    stats.cycles_evaluated,
+                    spec.tolerance_pct,
+                    stats.first_failed_cycle.unwrap_or_default()
+                )),
+            );
+        }
+        (Verdict::Pass, None)
+    }
 }
 
 /// Where the FMU for `identifier` is, following the scenario or the FMU folder.
@@ -282,6 +368,7 @@ fn execute(
         None => {
             std::fs::create_dir_all(&options.out_dir)
                 .map_err(|e| HarnessError::io(&options.out_dir, e))?;
+            remove_previous_outputs(&options.out_dir)?;
             let mut header = vec!["time"];
             header.extend(RESULT_COLUMNS);
             (
@@ -409,6 +496,7 @@ fn execute(
     let envelope = &envelope.envelope;
     let stats: CycleStats = monitor.stats.clone();
     let error = outcome.as_ref().err().map(|e| e.to_string());
+    let (verdict, verdict_reason) = Verdict::of(&stats, &spec, stop.as_ref(), error.as_deref());
     let summary = Summary {
         scenario: scenario.name.clone(),
         plant: scenario.plant.name().to_string(),
@@ -431,6 +519,8 @@ fn execute(
         max_peak_error_pct: stats.max_peak_error_pct,
         max_range_error_pct: stats.max_range_error_pct,
         iso12108_pass: stats.cycles_evaluated > 0 && stats.cycles_failed == 0 && outcome.is_ok(),
+        verdict,
+        verdict_reason,
         stop_reason: stop.as_ref().map(|s| s.0.clone()),
         stopped_at_s: stop.as_ref().map(|s| s.1),
         stopped_in_cycle: stop.as_ref().map(|s| s.2),
@@ -459,11 +549,7 @@ fn execute(
             scenario.plant.name(),
             if estimator_on { "on" } else { "off" },
             summary.max_range_error_pct,
-            if summary.iso12108_pass {
-                "pass"
-            } else {
-                "FAIL"
-            }
+            summary.verdict.label().to_lowercase()
         );
         write_figure(
             &options.out_dir.join("figure.png"),
@@ -589,6 +675,34 @@ pub fn simulate(
         }
     }
     outcome
+}
+
+/// Every file and folder a run writes into its output folder.
+const OUTPUTS: [&str; 7] = [
+    "results.csv",
+    "cycles.csv",
+    "summary.json",
+    "figure.png",
+    "checkpoint",
+    "checkpoint.old",
+    "checkpoint.tmp",
+];
+
+/// Remove what an earlier run left in `dir`, so a folder never mixes two runs' files (a
+/// `--no-figure` run beside an old figure.png, say). Other files are left alone.
+fn remove_previous_outputs(dir: &Path) -> Result<()> {
+    for name in OUTPUTS {
+        let path = dir.join(name);
+        let removed = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else if path.exists() {
+            std::fs::remove_file(&path)
+        } else {
+            Ok(())
+        };
+        removed.map_err(|e| HarnessError::io(&path, e))?;
+    }
+    Ok(())
 }
 
 /// Write JSON through a temporary file and a rename, so a reader never sees half a file.

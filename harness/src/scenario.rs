@@ -212,6 +212,19 @@ pub struct Scenario {
     pub source: PathBuf,
 }
 
+/// Why `interval_s` cannot be the interval between rows of results.csv for steps of `step_s`:
+/// rows are written at communication points only.
+pub fn output_interval_problem(interval_s: f64, step_s: f64) -> Option<String> {
+    let steps = (interval_s / step_s).round();
+    if interval_s < step_s * (1.0 - 1e-9) {
+        Some(format!("is shorter than the step of {step_s} s"))
+    } else if (steps * step_s - interval_s).abs() > 1e-9 * interval_s {
+        Some(format!("is not a whole number of steps of {step_s} s"))
+    } else {
+        None
+    }
+}
+
 /// The built-in scenario: the paper's Fig. 3 (docs/signals.md, the reference scenario). The FMUs' defaults are the
 /// paper's values, so no parameter needs setting.
 pub fn paper() -> Scenario {
@@ -317,10 +330,13 @@ impl Scenario {
             }
             _ => {}
         }
-        if let Some(i) = self.output_interval_s
-            && !(i.is_finite() && i > 0.0)
-        {
-            return bad(format!("output_interval = {i} s must be a positive number"));
+        if let Some(i) = self.output_interval_s {
+            if !(i.is_finite() && i > 0.0) {
+                return bad(format!("output_interval = {i} s must be a positive number"));
+            }
+            if let Some(message) = output_interval_problem(i, self.step_s) {
+                return bad(format!("output_interval = {i} s {message}"));
+            }
         }
         let l = &self.limits;
         for (name, value) in [

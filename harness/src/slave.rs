@@ -40,8 +40,8 @@ pub struct FmuArchive {
     api: Api,
     guid: CString,
     resource_uri: CString,
-    /// The unpacked archive (the binary and resources/); removed with the archive.
-    _unpacked: tempfile::TempDir,
+    /// Where the archive is unpacked (shared by every run of the same archive contents).
+    pub unpacked: PathBuf,
 }
 
 impl std::fmt::Debug for FmuArchive {
@@ -56,6 +56,73 @@ fn fmu_error(path: &Path, message: impl Into<String>) -> HarnessError {
     HarnessError::Fmu {
         path: path.to_path_buf(),
         message: message.into(),
+    }
+}
+
+/// Where unpacked FMUs are kept: `$XDG_CACHE_HOME/fatigue-fmi/unpacked` (or
+/// `~/.cache/...`), the temporary directory only where there is no home.
+fn unpack_root() -> PathBuf {
+    let cache = std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .filter(|p| p.is_absolute())
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+        .unwrap_or_else(std::env::temp_dir);
+    cache.join("fatigue-fmi").join("unpacked")
+}
+
+/// Unpack an FMU once per distinct content into a folder named by its hash, and reuse it: a
+/// run killed at any moment leaves nothing behind but that one folder (or a half-unpacked
+/// `.tmp-*` one, removed by the next unpack), and a sweep of thousands of runs unpacks each
+/// FMU once. Unpacked into a temporary sibling and renamed into place, so a reader never sees
+/// half a folder.
+fn unpack_cached(path: &Path, zip: &mut zip::ZipArchive<std::fs::File>) -> Result<PathBuf> {
+    use std::hash::{Hash, Hasher};
+    let bytes = std::fs::read(path).map_err(|e| fmu_error(path, format!("cannot read: {e}")))?;
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    bytes.hash(&mut hasher);
+    let root = unpack_root();
+    let dir = root.join(format!("{:016x}-{}", hasher.finish(), bytes.len()));
+    if dir.join("modelDescription.xml").is_file() {
+        return Ok(dir);
+    }
+    std::fs::create_dir_all(&root)
+        .map_err(|e| fmu_error(path, format!("cannot create {}: {e}", root.display())))?;
+    remove_stale_partial_unpacks(&root);
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    let tmp = root.join(format!(".tmp-{}-{nanos}", std::process::id()));
+    zip.extract(&tmp)
+        .map_err(|e| fmu_error(path, format!("cannot unpack into {}: {e}", tmp.display())))?;
+    if std::fs::rename(&tmp, &dir).is_err() {
+        // Another process unpacked the same FMU meanwhile: use its folder.
+        let _ = std::fs::remove_dir_all(&tmp);
+        if !dir.join("modelDescription.xml").is_file() {
+            return Err(fmu_error(
+                path,
+                format!("cannot move the unpacked FMU to {}", dir.display()),
+            ));
+        }
+    }
+    Ok(dir)
+}
+
+/// Remove `.tmp-*` folders of unpacks that were killed (older than ten minutes).
+fn remove_stale_partial_unpacks(root: &Path) {
+    let Ok(entries) = std::fs::read_dir(root) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let stale = entry.file_name().to_string_lossy().starts_with(".tmp-")
+            && entry
+                .metadata()
+                .and_then(|m| m.modified())
+                .ok()
+                .and_then(|t| t.elapsed().ok())
+                .is_some_and(|age| age.as_secs() > 600);
+        if stale {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
     }
 }
 
@@ -110,14 +177,9 @@ impl FmuArchive {
                 format!("the archive has no binary {binary} for this platform"),
             ));
         }
-        let unpacked = tempfile::Builder::new()
-            .prefix("fatigue-fmu-")
-            .tempdir()
-            .map_err(|e| fmu_error(path, format!("cannot create a folder to unpack into: {e}")))?;
-        zip.extract(unpacked.path())
-            .map_err(|e| fmu_error(path, format!("cannot unpack: {e}")))?;
-        let api = Api::load(&unpacked.path().join(&binary)).map_err(|e| fmu_error(path, e))?;
-        let resources = unpacked.path().join("resources");
+        let unpacked = unpack_cached(path, &mut zip)?;
+        let api = Api::load(&unpacked.join(&binary)).map_err(|e| fmu_error(path, e))?;
+        let resources = unpacked.join("resources");
         let resource_uri = format!("file://{}", resources.display());
         let to_c = |s: String, what: &str| {
             CString::new(s).map_err(|_| fmu_error(path, format!("the {what} contains a NUL byte")))
@@ -128,7 +190,7 @@ impl FmuArchive {
             resource_uri: to_c(resource_uri, "resource path")?,
             description,
             api,
-            _unpacked: unpacked,
+            unpacked,
         })
     }
 

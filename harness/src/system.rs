@@ -103,18 +103,10 @@ pub fn lookup<'m>(
     name: &str,
 ) -> Result<(usize, &'m model_description::ScalarVariable)> {
     md.variable(name).ok_or_else(|| {
-        let mut close: Vec<&str> = md
-            .model_variables
-            .variables
-            .iter()
-            .map(|v| v.name.as_str())
-            .filter(|n| {
-                n.eq_ignore_ascii_case(name)
-                    || n.to_lowercase().contains(&name.to_lowercase())
-                    || name.to_lowercase().contains(&n.to_lowercase())
-            })
-            .collect();
-        close.truncate(5);
+        let close = closest_names(
+            md.model_variables.variables.iter().map(|v| v.name.as_str()),
+            name,
+        );
         HarnessError::UnknownVariable {
             instance: instance.to_string(),
             name: name.to_string(),
@@ -125,6 +117,35 @@ pub fn lookup<'m>(
             },
         }
     })
+}
+
+/// The names a mistyped `name` most likely meant: by edit distance (at most a third of the
+/// name's length, at least 1), case-insensitively; at most three, the closest first.
+pub fn closest_names<'n>(names: impl Iterator<Item = &'n str>, name: &str) -> Vec<&'n str> {
+    let wanted = name.to_lowercase();
+    let limit = (wanted.chars().count() / 3).max(1);
+    let mut close: Vec<(usize, &str)> = names
+        .map(|n| (edit_distance(&n.to_lowercase(), &wanted), n))
+        .filter(|(d, _)| *d <= limit)
+        .collect();
+    close.sort();
+    close.into_iter().take(3).map(|(_, n)| n).collect()
+}
+
+/// Levenshtein distance (insertions, deletions, substitutions) between two strings.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let substitution = diagonal + usize::from(ca != cb);
+            diagonal = row[j + 1];
+            row[j + 1] = substitution.min(row[j] + 1).min(row[j + 1] + 1);
+        }
+    }
+    row[b.len()]
 }
 
 impl<'a> System<'a> {
@@ -506,5 +527,22 @@ pub fn set_parameter(slave: &mut dyn Slave, name: &str, value: &Value) -> Result
             Value::Text(s) => slave.set_string(&vr, &[s.as_str()]),
             _ => Err(wrong_type("String")),
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_typo_suggests_the_name_it_meant() {
+        let names = ["kappa_p", "kappa_d", "kappa", "P", "K", "P0", "lambda"];
+        assert_eq!(
+            closest_names(names.into_iter(), "kapa_p"),
+            ["kappa_p", "kappa_d"]
+        );
+        assert_eq!(closest_names(names.into_iter(), "Lambda"), ["lambda"]);
+        assert!(closest_names(names.into_iter(), "stiffness").is_empty());
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
     }
 }

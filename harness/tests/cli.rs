@@ -108,10 +108,11 @@ fn an_invalid_value() {
         &["--fmu-dir", &fmu_dir(), "--set", "plant.sqrt_flow=3"],
         &["plant.sqrt_flow", "not a valid Boolean"],
     );
-    assert_refused(&["--fmu-dir", &fmu_dir(), "--step", "0"], &["step = 0"]);
+    // Flag values are blamed on the flag, not on the scenario they change.
+    assert_refused(&["--fmu-dir", &fmu_dir(), "--step", "0"], &["--step 0"]);
     assert_refused(
         &["--fmu-dir", &fmu_dir(), "--stop-time", "-5"],
-        &["stop_time = -5"],
+        &["--stop-time -5"],
     );
     // Refused by the FMU itself at initialization, with its reason.
     assert_refused(
@@ -211,7 +212,8 @@ fn a_killed_run_resumes_to_the_same_files() {
         .arg(out);
         c
     };
-    assert!(base(&reference).status().unwrap().success());
+    // The accelerated test ends when the specimen fails: an interlock stop, exit status 3.
+    assert_eq!(base(&reference).status().unwrap().code(), Some(3));
 
     let mut child = base(&killed)
         .args(["--checkpoint-every", "100"])
@@ -244,8 +246,9 @@ fn a_killed_run_resumes_to_the_same_files() {
         .arg(&killed)
         .output()
         .unwrap();
-    assert!(
-        resumed.status.success(),
+    assert_eq!(
+        resumed.status.code(),
+        Some(3),
         "{}",
         String::from_utf8_lossy(&resumed.stderr)
     );
@@ -368,4 +371,154 @@ fn a_malformed_scenario_file() {
         &["--scenario", &p, "--fmu-dir", &fmu_dir()],
         &[&p, "force_maximum"],
     );
+}
+
+/// `harness run` with `args` into a fresh folder: (exit status, stdout, the folder).
+fn run_out(args: &[&str]) -> (Option<i32>, String, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let output = harness_cmd()
+        .arg("run")
+        .args(["--quiet", "--fmu-dir", &fmu_dir(), "--out"])
+        .arg(dir.path().join("o"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        output.status.code(),
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        dir,
+    )
+}
+
+#[test]
+fn the_verdict_has_its_own_exit_status_and_says_why() {
+    // Within the start ramp nothing is evaluated: not a pass, and the reason says so.
+    let (code, stdout, dir) = run_out(&["--cycles", "2", "--no-figure"]);
+    assert_eq!(code, Some(1), "{stdout}");
+    assert!(stdout.contains("ISO 12108 NOT EVALUATED"), "{stdout}");
+    assert!(stdout.contains("3-cycle start ramp"), "{stdout}");
+    let summary = std::fs::read_to_string(dir.path().join("o/summary.json")).unwrap();
+    assert!(
+        summary.contains("\"verdict\": \"not evaluated\""),
+        "{summary}"
+    );
+
+    // An interlock stop is not headlined as a pass.
+    let (_d, path) = scenario("[limits]\nforce_max = 7000.0\n");
+    let (code, stdout, _dir) = run_out(&[
+        "--scenario",
+        path.to_str().unwrap(),
+        "--cycles",
+        "6",
+        "--no-figure",
+    ]);
+    assert_eq!(code, Some(3), "{stdout}");
+    assert!(stdout.contains("ISO 12108 STOPPED"), "{stdout}");
+    assert!(stdout.contains("force limit"), "{stdout}");
+
+    // A pass exits 0.
+    let (code, stdout, _dir) = run_out(&["--cycles", "5", "--no-figure"]);
+    assert_eq!(code, Some(0), "{stdout}");
+    assert!(stdout.contains("ISO 12108 PASS"), "{stdout}");
+}
+
+#[test]
+fn a_run_into_a_used_folder_leaves_no_file_of_the_earlier_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let run_into = |extra: &[&str]| {
+        let status = harness_cmd()
+            .args([
+                "run",
+                "--quiet",
+                "--cycles",
+                "4",
+                "--fmu-dir",
+                &fmu_dir(),
+                "--out",
+            ])
+            .arg(&out)
+            .args(extra)
+            .status()
+            .unwrap();
+        assert!(status.success());
+    };
+    run_into(&[]);
+    assert!(out.join("figure.png").is_file());
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    run_into(&["--no-figure"]);
+    assert!(
+        !out.join("figure.png").exists(),
+        "a figure of the earlier run"
+    );
+    assert!(
+        out.join("notes.txt").is_file(),
+        "a file the run did not write was removed"
+    );
+}
+
+#[test]
+fn flag_values_are_refused_naming_the_flag() {
+    let d = fmu_dir();
+    assert_refused(
+        &["--fmu-dir", &d, "--output-interval", "0.0005"],
+        &["--output-interval 0.0005", "shorter than the step"],
+    );
+    assert_refused(
+        &["--fmu-dir", &d, "--output-interval", "0.0025"],
+        &["--output-interval 0.0025", "not a whole number of steps"],
+    );
+    assert_refused(
+        &["--fmu-dir", &d, "--step", "0.0007"],
+        &["with --step 0.0007", "not a whole number of steps"],
+    );
+    assert_refused(
+        &["--fmu-dir", &d, "--set", "controller.kapa_p=80"],
+        &["kapa_p", "did you mean kappa_p"],
+    );
+}
+
+#[test]
+fn paper_and_export_ssp_refuse_resume() {
+    for command in ["paper", "export-ssp"] {
+        let dir = tempfile::tempdir().unwrap();
+        let output = harness_cmd()
+            .args([command, "--resume"])
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(output.status.code(), Some(2), "{command}");
+        assert!(String::from_utf8_lossy(&output.stderr).contains("--resume"));
+    }
+}
+
+#[test]
+fn runs_unpack_each_fmu_once_and_leave_nothing_in_the_temporary_directory() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cache = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    for k in 0..3 {
+        let status = harness_cmd()
+            .env("TMPDIR", tmp.path())
+            .env("XDG_CACHE_HOME", cache.path())
+            .args([
+                "run",
+                "--quiet",
+                "--no-figure",
+                "--cycles",
+                "4",
+                "--fmu-dir",
+                &fmu_dir(),
+            ])
+            .arg("--out")
+            .arg(out.path().join(k.to_string()))
+            .status()
+            .unwrap();
+        assert!(status.success());
+    }
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
+    let unpacked = std::fs::read_dir(cache.path().join("fatigue-fmi/unpacked"))
+        .unwrap()
+        .count();
+    assert_eq!(unpacked, 2, "one folder per FMU (controller, plant)");
 }
