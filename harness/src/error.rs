@@ -24,6 +24,15 @@ pub enum HarnessError {
         message: String,
     },
 
+    /// A call refused while the FMU initializes: its parameters (set by the scenario) are what
+    /// it refused.
+    #[error("{instance}: initialization refused ({function} in initialization mode){}", log_suffix(.log))]
+    Initialization {
+        instance: String,
+        function: &'static str,
+        log: Vec<String>,
+    },
+
     #[error("{instance}: {function} failed at t = {time_s} s with {status}{}", log_suffix(.log))]
     Call {
         instance: String,

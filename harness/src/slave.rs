@@ -229,6 +229,7 @@ impl FmuArchive {
             archive: self,
             component,
             time_s: 0.0,
+            initializing: false,
             state: std::ptr::null_mut(),
             _callbacks: callbacks,
             log,
@@ -266,6 +267,8 @@ pub struct FmiSlave<'a> {
     archive: &'a FmuArchive,
     component: Component,
     time_s: f64,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+    initializing: bool,
     /// The one FMU state slot (updated in place on every save).
     state: FmuState,
     _callbacks: Box<fmi_sys::fmi2::fmi2CallbackFunctions>,
@@ -306,6 +309,11 @@ impl FmiSlave<'_> {
     fn check(&self, function: &'static str, status: Status) -> Result<()> {
         match status {
             fmi2::OK | fmi2::WARNING => Ok(()),
+            _ if self.initializing => Err(HarnessError::Initialization {
+                instance: self.name.clone(),
+                function,
+                log: self.log.take(),
+            }),
             _ => Err(HarnessError::Call {
                 instance: self.name.clone(),
                 function,
@@ -377,13 +385,16 @@ impl Slave for FmiSlave<'_> {
     fn enter_initialization_mode(&mut self) -> Result<()> {
         // SAFETY: a live component of this library.
         let status = unsafe { (self.archive.api.enter_initialization_mode)(self.component) };
+        self.initializing = true;
         self.check("fmi2EnterInitializationMode", status)
     }
 
     fn exit_initialization_mode(&mut self) -> Result<()> {
         // SAFETY: a live component of this library.
         let status = unsafe { (self.archive.api.exit_initialization_mode)(self.component) };
-        self.check("fmi2ExitInitializationMode", status)
+        let checked = self.check("fmi2ExitInitializationMode", status);
+        self.initializing = false;
+        checked
     }
 
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {

@@ -476,6 +476,22 @@ fn flag_values_are_refused_naming_the_flag() {
         &["--fmu-dir", &d, "--set", "controller.kapa_p=80"],
         &["kapa_p", "did you mean kappa_p"],
     );
+    // A missing table: at initialization, with the name the user gave.
+    assert_refused(
+        &[
+            "--fmu-dir",
+            &d,
+            "--set",
+            "plant.K_sp_profile=2",
+            "--set",
+            "plant.K_sp_table=missing.csv",
+        ],
+        &[
+            "initialization refused",
+            "K_sp_table",
+            "\"missing.csv\" not found",
+        ],
+    );
 }
 
 #[test]

@@ -151,12 +151,33 @@ impl SpecimenParams {
                 None => given,
             }
         };
-        let table = Table::load(&path)?;
+        // Errors name the parameter and the file as the user gave it; the resolved path of a
+        // relative name (inside the unpacked FMU) only as where it was looked for.
+        let name = self.table_path.trim();
+        let where_ = if path.as_path() == Path::new(name) {
+            String::new()
+        } else {
+            format!(" (looked for at {})", path.display())
+        };
+        if !path.is_file() {
+            return Err(invalid(
+                "K_sp_table",
+                format!(
+                    "file {name:?} not found{where_}; give an absolute path or a file in the FMU's resources folder"
+                ),
+            ));
+        }
+        let table = Table::load(&path).map_err(|e| match e {
+            ModelError::Resource { reason, .. } => {
+                invalid("K_sp_table", format!("file {name:?}{where_}: {reason}"))
+            }
+            other => other,
+        })?;
         if table.y.iter().any(|&k| k <= 0.0) {
-            return Err(ModelError::Resource {
-                path: path.display().to_string(),
-                reason: "every K_sp in the table must be positive".into(),
-            });
+            return Err(invalid(
+                "K_sp_table",
+                format!("file {name:?}: every K_sp in the table must be positive"),
+            ));
         }
         Ok(table)
     }
