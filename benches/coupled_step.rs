@@ -1,18 +1,22 @@
-//! Coupled steps of the paper scenario (200 s at 1 ms, K_sp falling every step): through the
-//! FMUs (the harness's master and its FMI importer) against the same models stepped
-//! in-process without FMI, in one run. A second group steps past the stiffness ramp, where the
-//! plant's step is cheapest, to show the FMI call overhead alone.
+//! Coupled steps of the paper scenario (200 s at 1 ms, K_sp falling every step), in one run:
+//! through the FMUs (the harness's master and its FMI importer), the same master over the
+//! models in-process (`master_in_process`: what the FMI boundary costs it), and the models
+//! stepped directly without any master (`in_process`). A second group steps past the
+//! stiffness ramp, where the plant's step is cheapest, to show the FMI call overhead alone.
 //!
 //! The FMUs are packaged from the current sources first.
 
 // Test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use controller_model::Controller;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use fatigue_fmi::in_process::PaperLoop;
+use harness::in_process::InProcessSlave;
 use harness::scenario::Algorithm;
 use harness::slave::{FmuArchive, Slave};
 use harness::system::System;
+use plant_physics::HydraulicPlant;
 
 const H: f64 = 1e-3;
 const PAPER_STEPS: u64 = 200_000;
@@ -29,6 +33,19 @@ fn system<'a>(controller: &'a FmuArchive, plant: &'a FmuArchive) -> System<'a> {
     let slaves: Vec<Box<dyn Slave + 'a>> = vec![
         Box::new(controller.instantiate("controller").expect("instantiate")),
         Box::new(plant.instantiate("plant").expect("instantiate")),
+    ];
+    let mut system = System::new(slaves, Algorithm::GaussSeidel).expect("connect");
+    system
+        .initialize(0.0, None, |_| Ok(()))
+        .expect("initialize");
+    system
+}
+
+/// The harness's master over the same models in-process (no shared library, no C ABI).
+fn in_process_system() -> System<'static> {
+    let slaves: Vec<Box<dyn Slave>> = vec![
+        Box::new(InProcessSlave::<Controller>::new("controller", None).expect("instantiate")),
+        Box::new(InProcessSlave::<HydraulicPlant>::new("plant", None).expect("instantiate")),
     ];
     let mut system = System::new(slaves, Algorithm::GaussSeidel).expect("connect");
     system
@@ -57,6 +74,12 @@ fn paper_scenario(c: &mut Criterion) {
                 l.step().expect("step");
             }
             l.plant.force_n()
+        })
+    });
+    group.bench_function("master_in_process", |b| {
+        b.iter(|| {
+            let mut s = in_process_system();
+            fmi_steps(&mut s, 0, PAPER_STEPS);
         })
     });
     group.bench_function("fmi", |b| {

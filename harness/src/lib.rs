@@ -7,6 +7,8 @@
 pub mod catalogue;
 pub mod error;
 pub mod fmi2;
+#[cfg(feature = "in-process")]
+pub mod in_process;
 pub mod observe;
 pub mod package;
 pub mod plot;

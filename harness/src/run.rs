@@ -15,6 +15,8 @@ use crate::plot::{FigureSignals, write_figure};
 
 pub mod checkpoint;
 pub mod pipeline;
+#[cfg(all(test, feature = "in-process"))]
+mod tests;
 use crate::scenario::{Algorithm, Duration, Scenario, Value};
 use crate::slave::FmuArchive;
 use crate::system::{System, set_parameter};

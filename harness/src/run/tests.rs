@@ -1,0 +1,240 @@
+//! The master's own code — `System`, the run loop, observers, interlocks and checkpoints —
+//! over in-process slaves: no packaged FMU needed.
+
+// Test code: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use controller_model::Controller;
+use plant_physics::HydraulicPlant;
+
+use super::pipeline::{
+    CycleObserver, EnvelopeObserver, Interlocks, Observer, RESULT_COLUMNS, ResultsWriter,
+    TransferSlots,
+};
+use super::{Plan, simulate};
+use crate::in_process::InProcessSlave;
+use crate::observe::{CsvWriter, CycleMonitor, CycleSpec, Envelope};
+use crate::scenario::{Algorithm, Limits};
+use crate::slave::Slave;
+use crate::system::System;
+
+const H: f64 = 1e-3;
+
+fn system(algorithm: Algorithm) -> System<'static> {
+    let slaves: Vec<Box<dyn Slave>> = vec![
+        Box::new(InProcessSlave::<Controller>::new("controller", None).unwrap()),
+        Box::new(InProcessSlave::<HydraulicPlant>::new("plant", None).unwrap()),
+    ];
+    let mut s = System::new(slaves, algorithm).unwrap();
+    s.initialize(0.0, None, |_| Ok(())).unwrap();
+    s
+}
+
+fn spec() -> CycleSpec {
+    CycleSpec {
+        frequency_hz: 1.0,
+        desired_peak_n: 8000.0,
+        desired_range_n: 6000.0,
+        ramp_cycles: 3,
+        tolerance_pct: 2.0,
+    }
+}
+
+/// The observers of a run, writing into `dir`.
+struct Observers {
+    cycles: CycleObserver,
+    interlocks: Interlocks,
+    results: ResultsWriter,
+    envelope: EnvelopeObserver,
+}
+
+impl Observers {
+    fn new(system: &System, dir: &std::path::Path, limits: &Limits) -> Self {
+        let mut header = vec!["time"];
+        header.extend(RESULT_COLUMNS);
+        let (results, cycles) = (dir.join("results.csv"), dir.join("cycles.csv"));
+        Self {
+            cycles: CycleObserver::new(
+                CycleMonitor::new(
+                    spec(),
+                    0.0,
+                    Some(CsvWriter::create(&cycles, &["cycle"]).unwrap()),
+                ),
+                &cycles,
+            ),
+            interlocks: Interlocks::new(system, limits).unwrap(),
+            results: ResultsWriter::new(
+                system,
+                CsvWriter::create(&results, &header).unwrap(),
+                &results,
+                10,
+            )
+            .unwrap(),
+            envelope: EnvelopeObserver::new(Envelope::new(0.0, 10.0, 100, RESULT_COLUMNS.len())),
+        }
+    }
+
+    fn all(&mut self) -> Vec<&mut dyn Observer> {
+        vec![
+            &mut self.cycles,
+            &mut self.interlocks,
+            &mut self.results,
+            &mut self.envelope,
+        ]
+    }
+}
+
+fn plan(first_step: u64, steps: u64) -> Plan {
+    Plan {
+        first_step,
+        steps,
+        step_s: H,
+        frequency_hz: 1.0,
+    }
+}
+
+#[test]
+fn inputs_are_connected_to_the_outputs_of_the_same_name() {
+    let s = system(Algorithm::GaussSeidel);
+    let mut names: Vec<&str> = s.connections.iter().map(|c| c.name.as_str()).collect();
+    names.sort_unstable();
+    assert_eq!(names, ["mu", "u", "y"]);
+}
+
+#[test]
+fn gauss_seidel_delivers_the_u_computed_from_this_points_y_and_jacobi_the_previous_one() {
+    let mut gs = system(Algorithm::GaussSeidel);
+    let mut jacobi = system(Algorithm::Jacobi);
+    let u_port = |s: &System| s.real_port("controller", "u").unwrap();
+    for n in 0..2000u32 {
+        let t = f64::from(n) * H;
+        gs.propagate().unwrap();
+        jacobi.propagate().unwrap();
+        let slots = (
+            TransferSlots::new(&gs).unwrap(),
+            TransferSlots::new(&jacobi).unwrap(),
+        );
+        // Gauss-Seidel: the controller's u, read after y was set, is the u delivered.
+        let port = u_port(&gs);
+        assert_eq!(slots.0.read(&gs).u, gs.get(port).unwrap());
+        if n == 1500 {
+            // Jacobi delivered the u of before this point's y: reading u now differs.
+            let port = u_port(&jacobi);
+            assert_ne!(slots.1.read(&jacobi).u, jacobi.get(port).unwrap());
+        }
+        gs.step(t, H).unwrap();
+        jacobi.step(t, H).unwrap();
+    }
+}
+
+#[test]
+fn an_interlock_stops_the_run_at_the_point_it_trips_and_the_last_row_is_written() {
+    let mut s = system(Algorithm::GaussSeidel);
+    let dir = tempfile::tempdir().unwrap();
+    let limits = Limits {
+        force_max: Some(7000.0),
+        ..Limits::default()
+    };
+    let mut o = Observers::new(&s, dir.path(), &limits);
+    let slots = TransferSlots::new(&s).unwrap();
+    let outcome = simulate(
+        &mut s,
+        &slots,
+        &plan(0, 10_000),
+        &mut o.all(),
+        &mut |_, _, _| panic!("no checkpoint was asked for"),
+    );
+    assert!(outcome.error.is_none(), "{:?}", outcome.error);
+    let (reason, t, cycle) = outcome.stop.unwrap();
+    assert!(reason.contains("force limit"), "{reason}");
+    // The reference passes 7 kN on the way up of cycle 1 (amplitude ramping in over 3).
+    assert_eq!(cycle, (t + 1e-9).floor() as u64);
+    assert!(t > 1.0 && t < 3.0, "{t}");
+    let text = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(last[0], t, "the stopping point is the last row");
+    assert!(last[2] > 7000.0);
+}
+
+#[test]
+fn a_run_continued_from_saved_states_ends_where_the_uninterrupted_one_does() {
+    let steps = 6000;
+    let final_row = |text: String| text.lines().last().unwrap().to_string();
+    // Uninterrupted.
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = system(Algorithm::GaussSeidel);
+    let mut o = Observers::new(&s, dir.path(), &Limits::default());
+    let slots = TransferSlots::new(&s).unwrap();
+    let outcome = simulate(
+        &mut s,
+        &slots,
+        &plan(0, steps),
+        &mut o.all(),
+        &mut |_, _, _| Ok(()),
+    );
+    assert!(outcome.error.is_none());
+    let reference = final_row(std::fs::read_to_string(dir.path().join("results.csv")).unwrap());
+
+    // To step 2500, the states saved; then new slaves restored from them go on.
+    let dir = tempfile::tempdir().unwrap();
+    let mut first = system(Algorithm::GaussSeidel);
+    let mut o = Observers::new(&first, dir.path(), &Limits::default());
+    let slots = TransferSlots::new(&first).unwrap();
+    let _ = simulate(
+        &mut first,
+        &slots,
+        &plan(0, 2500),
+        &mut o.all(),
+        &mut |_, _, _| Ok(()),
+    );
+    // simulate's last point (2500) is not stepped; continue from there.
+    let states: Vec<Vec<u8>> = first
+        .slaves
+        .iter_mut()
+        .map(|slave| slave.save_state().unwrap())
+        .collect();
+    let observer_states: Vec<Vec<u8>> = o
+        .all()
+        .into_iter()
+        .filter_map(|observer| observer.save().unwrap())
+        .collect();
+    let mut second = system(Algorithm::GaussSeidel);
+    for (slave, state) in second.slaves.iter_mut().zip(&states) {
+        slave.restore_state(state).unwrap();
+    }
+    // The continued run's observers write their own folder, holding the files as they were
+    // at the save (their states record those files' lengths).
+    let dir2 = tempfile::tempdir().unwrap();
+    let mut o2 = Observers::new(&second, dir2.path(), &Limits::default());
+    drop(o);
+    for file in ["results.csv", "cycles.csv"] {
+        std::fs::copy(dir.path().join(file), dir2.path().join(file)).unwrap();
+    }
+    for (observer, state) in [
+        &mut o2.cycles as &mut dyn Observer,
+        &mut o2.results,
+        &mut o2.envelope,
+    ]
+    .into_iter()
+    .zip(&observer_states)
+    {
+        observer.restore(state).unwrap();
+    }
+    let slots = TransferSlots::new(&second).unwrap();
+    let outcome = simulate(
+        &mut second,
+        &slots,
+        &plan(2500, steps),
+        &mut o2.all(),
+        &mut |_, _, _| Ok(()),
+    );
+    assert!(outcome.error.is_none(), "{:?}", outcome.error);
+    let continued = final_row(std::fs::read_to_string(dir2.path().join("results.csv")).unwrap());
+    assert_eq!(continued, reference);
+}
