@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use controller_model::Controller;
 use model_api::{Model, ModelEnv};
-use plant_physics::mechanics::{PROFILE_COMPLIANCE_RAMP, PROFILE_CONSTANT, PROFILE_CRACK_GROWTH};
+use plant_physics::load_train::{PROFILE_COMPLIANCE_RAMP, PROFILE_CONSTANT, PROFILE_CRACK_GROWTH};
 use plant_physics::{DcMotorPlant, HydraulicPlant, LinearMotorPlant};
 
 const H: f64 = 1e-3;

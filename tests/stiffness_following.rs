@@ -9,7 +9,7 @@
 use controller_model::{ACTUATOR_DC_MOTOR, ACTUATOR_HYDRAULIC, ACTUATOR_LINEAR_MOTOR, Controller};
 use fatigue_fmi::in_process::ClosedLoop;
 use model_api::Model;
-use plant_physics::mechanics::PROFILE_CRACK_GROWTH;
+use plant_physics::load_train::PROFILE_CRACK_GROWTH;
 use plant_physics::{DcMotorPlant, HydraulicPlant, LinearMotorPlant};
 
 const H: f64 = 1e-3;

@@ -16,11 +16,12 @@
 //! Without backlash the plant is linear and stepped exactly (matrix exponential); with
 //! backlash with RK4 substeps.
 
-use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Variable};
+use model_api::{DefaultExperiment, ModelError, ModelInfo, Variable};
 use serde::{Deserialize, Serialize};
 
-use crate::linalg::{StiffnessZoh, rk4};
-use crate::mechanics::{LoadTrain, SpecimenParams};
+use crate::linalg::StiffnessZoh;
+use crate::load_train::SpecimenParams;
+use crate::plant::{Actuator, Plant};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DcMotorParams {
@@ -91,16 +92,8 @@ pub fn dead_zone(relative_m: f64, half_width_m: f64) -> f64 {
     }
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct DcMotorPlant {
-    pub motor: DcMotorParams,
-    pub specimen: SpecimenParams,
-    /// Input: drive command in V.
-    pub u: f64,
-    state: [f64; 7],
-    pub load: LoadTrain,
-    zoh: StiffnessZoh<5, 2>,
-}
+/// The rotary DC-motor machine: [`DcMotorParams`] on the common [`Plant`] skeleton.
+pub type DcMotorPlant = Plant<DcMotorParams, 7>;
 
 static INFO: ModelInfo = ModelInfo {
     model_identifier: "plant_dc_motor",
@@ -120,83 +113,72 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Drive command (speed reference K_w u)"),
     V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
     V::output("mu", "N.m", |m| m.load.measured_actuator(m.torque_n_m())).describe("Motor torque tau_m = k_i i_a from the measured armature current"),
-    V::output("z", "m", |m| m.state[Z]).describe("Actuator (load-side) displacement"),
-    V::output("motor_speed", "rad/s", |m| m.state[W]).describe("Motor speed"),
-    V::output("armature_current", "A", |m| m.state[I]).describe("Armature current i_a"),
+    V::output("z", "m", |m| m.state()[Z]).describe("Actuator (load-side) displacement"),
+    V::output("motor_speed", "rad/s", |m| m.state()[W]).describe("Motor speed"),
+    V::output("armature_current", "A", |m| m.state()[I]).describe("Armature current i_a"),
     V::output("armature_voltage", "V", |m| m.voltage()).describe("Armature voltage commanded by the velocity PI"),
-    V::parameter("K", "m/(s.V)", 1.0 / 5000.0, |m| m.motor.velocity_gain_m_per_s_v, |m, v| m.motor.velocity_gain_m_per_s_v = v)
+    V::parameter("K", "m/(s.V)", 1.0 / 5000.0, |m| m.actuator.velocity_gain_m_per_s_v, |m, v| m.actuator.velocity_gain_m_per_s_v = v)
         .positive()
         .describe("Velocity gain K = K_w / N of the drive (Eq. 9)"),
-    V::parameter("tau_ref", "s", 0.01, |m| m.motor.reference_filter_s, |m, v| m.motor.reference_filter_s = v)
+    V::parameter("tau_ref", "s", 0.01, |m| m.actuator.reference_filter_s, |m, v| m.actuator.reference_filter_s = v)
         .positive()
         .describe("Time constant of the drive's speed reference filter; the tau of Eq. 9"),
-    V::parameter("kp_speed", "V.s/rad", 1.0, |m| m.motor.kp_v_s_per_rad, |m, v| m.motor.kp_v_s_per_rad = v)
+    V::parameter("kp_speed", "V.s/rad", 1.0, |m| m.actuator.kp_v_s_per_rad, |m, v| m.actuator.kp_v_s_per_rad = v)
         .min(0.0)
         .describe("Proportional gain of the velocity PI"),
-    V::parameter("ki_speed", "V/rad", 4000.0, |m| m.motor.ki_v_per_rad, |m, v| m.motor.ki_v_per_rad = v)
+    V::parameter("ki_speed", "V/rad", 4000.0, |m| m.actuator.ki_v_per_rad, |m, v| m.actuator.ki_v_per_rad = v)
         .positive()
         .describe("Integral gain of the velocity PI (sets the drive's position stiffness N^2 k_i ki_speed / R)"),
-    V::parameter("R", "Ohm", 1.0, |m| m.motor.resistance_ohm, |m, v| m.motor.resistance_ohm = v)
+    V::parameter("R", "Ohm", 1.0, |m| m.actuator.resistance_ohm, |m, v| m.actuator.resistance_ohm = v)
         .positive()
         .describe("Armature resistance"),
-    V::parameter("L", "H", 1e-4, |m| m.motor.inductance_h, |m, v| m.motor.inductance_h = v)
+    V::parameter("L", "H", 1e-4, |m| m.actuator.inductance_h, |m, v| m.actuator.inductance_h = v)
         .positive()
         .describe("Armature inductance"),
-    V::parameter("k_i", "N.m/A", 0.5, |m| m.motor.torque_constant_n_m_per_a, |m, v| m.motor.torque_constant_n_m_per_a = v)
+    V::parameter("k_i", "N.m/A", 0.5, |m| m.actuator.torque_constant_n_m_per_a, |m, v| m.actuator.torque_constant_n_m_per_a = v)
         .positive()
         .describe("Torque constant"),
-    V::parameter("k_e", "V.s/rad", 0.5, |m| m.motor.back_emf_v_s_per_rad, |m, v| m.motor.back_emf_v_s_per_rad = v)
+    V::parameter("k_e", "V.s/rad", 0.5, |m| m.actuator.back_emf_v_s_per_rad, |m, v| m.actuator.back_emf_v_s_per_rad = v)
         .min(0.0)
         .describe("Back-EMF constant"),
-    V::parameter("J_m", "kg.m2", 1e-4, |m| m.motor.rotor_inertia_kg_m2, |m, v| m.motor.rotor_inertia_kg_m2 = v)
+    V::parameter("J_m", "kg.m2", 1e-4, |m| m.actuator.rotor_inertia_kg_m2, |m, v| m.actuator.rotor_inertia_kg_m2 = v)
         .positive()
         .describe("Rotor inertia (with the gearbox's input side)"),
-    V::parameter("B_m", "N.m.s/rad", 1e-3, |m| m.motor.rotor_damping_n_m_s_per_rad, |m, v| m.motor.rotor_damping_n_m_s_per_rad = v)
+    V::parameter("B_m", "N.m.s/rad", 1e-3, |m| m.actuator.rotor_damping_n_m_s_per_rad, |m, v| m.actuator.rotor_damping_n_m_s_per_rad = v)
         .min(0.0)
         .describe("Viscous friction of the rotor"),
-    V::parameter("N_gear", "1/m", 2.0 * std::f64::consts::PI / 5e-3 * 10.0, |m| m.motor.ratio_rad_per_m, |m, v| m.motor.ratio_rad_per_m = v)
+    V::parameter("N_gear", "1/m", 2.0 * std::f64::consts::PI / 5e-3 * 10.0, |m| m.actuator.ratio_rad_per_m, |m, v| m.actuator.ratio_rad_per_m = v)
         .positive()
         .describe("Transmission ratio N = theta / z in rad/m (10:1 gearbox on a 5 mm lead screw)"),
-    V::parameter("backlash", "m", 0.0, |m| m.motor.backlash_m, |m, v| m.motor.backlash_m = v)
+    V::parameter("backlash", "m", 0.0, |m| m.actuator.backlash_m, |m, v| m.actuator.backlash_m = v)
         .min(0.0)
         .describe("Total backlash of gearbox and screw, referred to the load side (0 = rigid)"),
-    V::parameter("k_mesh", "N/m", 1e9, |m| m.motor.mesh_stiffness_n_per_m, |m, v| m.motor.mesh_stiffness_n_per_m = v)
+    V::parameter("k_mesh", "N/m", 1e9, |m| m.actuator.mesh_stiffness_n_per_m, |m, v| m.actuator.mesh_stiffness_n_per_m = v)
         .positive()
         .describe("With backlash: contact stiffness of the engaged transmission, load side"),
-    V::parameter("c_mesh", "N.s/m", 2e4, |m| m.motor.mesh_damping_n_s_per_m, |m, v| m.motor.mesh_damping_n_s_per_m = v)
+    V::parameter("c_mesh", "N.s/m", 2e4, |m| m.actuator.mesh_damping_n_s_per_m, |m, v| m.actuator.mesh_damping_n_s_per_m = v)
         .min(0.0)
         .describe("With backlash: contact damping of the engaged transmission"),
-    V::parameter("max_substep", "s", 2e-5, |m| m.motor.max_substep_s, |m, v| m.motor.max_substep_s = v)
+    V::parameter("max_substep", "s", 2e-5, |m| m.actuator.max_substep_s, |m, v| m.actuator.max_substep_s = v)
         .range(1e-8, 1.0)
         .describe("Largest RK4 substep with backlash (the rigid plant is stepped exactly)"),
 );
 
 impl DcMotorPlant {
-    /// Step with the exact discretization rebuilt whenever K_sp changes (the reference the
-    /// stiffness-following discretization is tested against).
-    pub fn use_exact_discretization_every_step(&mut self) {
-        self.zoh.set_rebuild_every_step(true);
-    }
-
-    pub fn force_n(&self) -> f64 {
-        self.load.specimen().stiffness_n_per_m() * self.state[Z]
-    }
-
     pub fn torque_n_m(&self) -> f64 {
-        self.motor.torque_constant_n_m_per_a * self.state[I]
+        self.actuator.torque_constant_n_m_per_a * self.state()[I]
     }
 
     fn voltage(&self) -> f64 {
-        let x = &self.state;
-        self.motor.kp_v_s_per_rad * (x[WF] - x[W]) + self.motor.ki_v_per_rad * x[XI]
+        let x = self.state();
+        self.actuator.kp_v_s_per_rad * (x[WF] - x[W]) + self.actuator.ki_v_per_rad * x[XI]
     }
+}
 
+impl DcMotorParams {
     /// The rigid plant, states [w_f, xi, i, w, theta], inputs [u, 1].
-    fn rigid_system(
-        m: &DcMotorParams,
-        s: &SpecimenParams,
-        k_sp: f64,
-    ) -> ([[f64; 5]; 5], [[f64; 2]; 5]) {
+    fn rigid_system(&self, s: &SpecimenParams, k_sp: f64) -> ([[f64; 5]; 5], [[f64; 2]; 5]) {
+        let m = self;
         let n = m.ratio_rad_per_m;
         let j = m.rotor_inertia_kg_m2 + s.moving_mass_kg / (n * n);
         let b = m.rotor_damping_n_m_s_per_rad + s.damping_n_s_per_m / (n * n);
@@ -229,11 +211,53 @@ impl DcMotorPlant {
         ];
         (a, bw)
     }
+}
+
+impl Actuator<7> for DcMotorParams {
+    /// The exact step of the rigid plant's five states.
+    type Zoh = StiffnessZoh<5, 2>;
+
+    const DISPLACEMENT: usize = Z;
+
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
+
+    fn variables() -> &'static [Variable<DcMotorPlant>] {
+        VARIABLES
+    }
+
+    fn equilibrium(&self, specimen: &SpecimenParams, k_sp: f64) -> Result<[f64; 7], ModelError> {
+        let m = self;
+        let n = m.ratio_rad_per_m;
+        // At rest holding the preload and the weight: the transmission carries F0 = y0 + M g.
+        let load = specimen.preload_n + specimen.weight_n();
+        let z0 = specimen.preload_n / k_sp;
+        let engaged_offset = if m.backlash_m > 0.0 {
+            load / m.mesh_stiffness_n_per_m + 0.5 * m.backlash_m * load.signum()
+        } else {
+            0.0
+        };
+        let current = load / (n * m.torque_constant_n_m_per_a);
+        let integral = m.resistance_ohm * current / m.ki_v_per_rad;
+        Ok([
+            0.0,
+            integral,
+            current,
+            0.0,
+            n * (z0 + engaged_offset),
+            z0,
+            0.0,
+        ])
+    }
+
+    fn nonlinear_substep(&self) -> Option<f64> {
+        (self.backlash_m > 0.0).then_some(self.max_substep_s)
+    }
 
     /// The plant with backlash: two masses coupled through the dead band.
-    fn backlash_derivatives(&self, x: &[f64; 7], u: f64, k_sp: f64) -> [f64; 7] {
-        let m = &self.motor;
-        let s = &self.specimen;
+    fn derivatives(&self, s: &SpecimenParams, x: &[f64; 7], u: f64, k_sp: f64) -> [f64; 7] {
+        let m = self;
         let n = m.ratio_rad_per_m;
         let relative = x[TH] / n - x[Z];
         let half = 0.5 * m.backlash_m;
@@ -260,125 +284,43 @@ impl DcMotorPlant {
                 - s.gravity_m_per_s2,
         ]
     }
-}
 
-impl Model for DcMotorPlant {
-    fn info() -> &'static ModelInfo {
-        &INFO
-    }
-
-    fn variables() -> &'static [Variable<Self>] {
-        VARIABLES
-    }
-
-    fn new(env: &ModelEnv) -> Self {
-        let specimen = SpecimenParams::default();
-        let load = LoadTrain::new(&specimen, env);
-        let mut plant = Self {
-            motor: DcMotorParams::default(),
-            specimen,
-            u: 0.0,
-            state: [0.0; 7],
-            load,
-            zoh: StiffnessZoh::default(),
-        };
-        let _ = plant.initialize(0.0);
-        plant
-    }
-
-    fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
-        let k_sp = self.load.initialize(&self.specimen, start_time_s)?;
-        let m = &self.motor;
-        let n = m.ratio_rad_per_m;
-        // At rest holding the preload and the weight: the transmission carries F0 = y0 + M g.
-        let load = self.specimen.preload_n + self.specimen.weight_n();
-        let z0 = self.specimen.preload_n / k_sp;
-        let engaged_offset = if m.backlash_m > 0.0 {
-            load / m.mesh_stiffness_n_per_m + 0.5 * m.backlash_m * load.signum()
-        } else {
-            0.0
-        };
-        let current = load / (n * m.torque_constant_n_m_per_a);
-        let integral = m.resistance_ohm * current / m.ki_v_per_rad;
-        self.state = [
-            0.0,
-            integral,
-            current,
-            0.0,
-            n * (z0 + engaged_offset),
-            z0,
-            0.0,
-        ];
-        self.zoh.invalidate();
-        Ok(())
-    }
-
-    fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
-        let k_mid = self.load.stiffness_for_step(time_s, step_s);
-        let n = self.motor.ratio_rad_per_m;
-        if self.motor.backlash_m > 0.0 {
-            let steps = crate::linalg::substeps(step_s, self.motor.max_substep_s).ok_or_else(|| ModelError::Numerical {
-                time_s,
-                reason: format!(
-                    "a step of {step_s} s needs more than {} RK4 substeps of max_substep = {} s; use a shorter communication step",
-                    crate::linalg::MAX_SUBSTEPS,
-                    self.motor.max_substep_s
-                ),
-            })?;
-            let dt = step_s / steps as f64;
-            let u = self.u;
-            let mut x = self.state;
-            for _ in 0..steps {
-                x = rk4(&x, dt, |x| self.backlash_derivatives(x, u, k_mid));
-            }
-            self.state = x;
-        } else {
-            let (motor, specimen) = (&self.motor, &self.specimen);
-            let x5 = [
-                self.state[WF],
-                self.state[XI],
-                self.state[I],
-                self.state[W],
-                self.state[TH],
-            ];
-            let next = self
-                .zoh
-                .step::<7>(
-                    k_mid,
-                    step_s,
-                    |k| Self::rigid_system(motor, specimen, k),
-                    &x5,
-                    &[self.u, 1.0],
-                )
-                .ok_or_else(|| ModelError::Numerical {
-                    time_s,
-                    reason: "the step's matrix exponential failed".into(),
-                })?;
-            self.state = [
-                next[0],
-                next[1],
-                next[2],
-                next[3],
-                next[4],
-                next[4] / n,
-                next[3] / n,
-            ];
-        }
-        let force = k_mid * self.state[Z];
-        self.load
-            .finish_step(time_s + step_s, step_s, force, &self.state)
+    /// The rigid plant: the exact step of [w_f, xi, i, w, theta]; z and z' follow from theta
+    /// and w through the transmission.
+    fn linear_step(
+        &self,
+        specimen: &SpecimenParams,
+        zoh: &mut Self::Zoh,
+        k_sp: f64,
+        h: f64,
+        x: &[f64; 7],
+        u: f64,
+    ) -> Option<[f64; 7]> {
+        let n = self.ratio_rad_per_m;
+        let x5 = [x[WF], x[XI], x[I], x[W], x[TH]];
+        let next = zoh.step::<7>(k_sp, h, |k| self.rigid_system(specimen, k), &x5, &[u, 1.0])?;
+        Some([
+            next[0],
+            next[1],
+            next[2],
+            next[3],
+            next[4],
+            next[4] / n,
+            next[3] / n,
+        ])
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mechanics::PROFILE_CONSTANT;
+    use crate::load_train::PROFILE_CONSTANT;
+    use model_api::{Model, ModelEnv};
 
     fn plant(backlash_m: f64) -> DcMotorPlant {
         let mut p = DcMotorPlant::new(&ModelEnv::default());
         p.specimen.profile = PROFILE_CONSTANT;
-        p.motor.backlash_m = backlash_m;
+        p.actuator.backlash_m = backlash_m;
         p.initialize(0.0).unwrap();
         p
     }
@@ -405,7 +347,7 @@ mod tests {
                 p.force_n()
             );
             // Holding torque: (y0 + M g) / N.
-            assert!((p.torque_n_m() - 5147.15 / p.motor.ratio_rad_per_m).abs() < 1e-9);
+            assert!((p.torque_n_m() - 5147.15 / p.actuator.ratio_rad_per_m).abs() < 1e-9);
         }
     }
 

@@ -13,11 +13,12 @@
 //! tau y'' + y' = K K_sp u with tau = tau_v. The linear flow law is stepped exactly (matrix
 //! exponential over the step, refreshed as K_sp changes); the square-root law with RK4 substeps.
 
-use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Variable};
+use model_api::{DefaultExperiment, ModelError, ModelInfo, Variable};
 use serde::{Deserialize, Serialize};
 
-use crate::linalg::{StiffnessZoh, rk4};
-use crate::mechanics::{LoadTrain, SpecimenParams};
+use crate::linalg::StiffnessZoh;
+use crate::load_train::SpecimenParams;
+use crate::plant::{Actuator, Plant};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HydraulicParams {
@@ -72,17 +73,8 @@ const FH: usize = 1;
 const Z: usize = 2;
 const ZD: usize = 3;
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct HydraulicPlant {
-    pub hydraulic: HydraulicParams,
-    pub specimen: SpecimenParams,
-    /// Input: servo-valve command in V.
-    pub u: f64,
-    state: [f64; 4],
-    pub load: LoadTrain,
-    /// The exact step of the linear law, for the current K_sp and h.
-    zoh: StiffnessZoh<4, 2>,
-}
+/// The servo-hydraulic machine: [`HydraulicParams`] on the common [`Plant`] skeleton.
+pub type HydraulicPlant = Plant<HydraulicParams, 4>;
 
 static INFO: ModelInfo = ModelInfo {
     model_identifier: "plant_hydraulic",
@@ -101,64 +93,43 @@ type V = Variable<HydraulicPlant>;
 static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Servo-valve command"),
     V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
-    V::output("mu", "N", |m| m.load.measured_actuator(m.state[FH])).describe("Hydraulic force F_H = A P_L from the chamber pressures"),
-    V::output("z", "m", |m| m.state[Z]).describe("Actuator displacement (LVDT)"),
-    V::output("P_L", "Pa", |m| m.state[FH] / m.hydraulic.piston_area_m2).describe("Load pressure P_a - P_b"),
-    V::output("x_v", "V", |m| m.state[XV]).describe("Servo-valve spool position in command units"),
-    V::output("z_dot", "m/s", |m| m.state[ZD]).describe("Actuator velocity"),
-    V::parameter("tau_v", "s", 0.01, |m| m.hydraulic.valve_time_constant_s, |m, v| m.hydraulic.valve_time_constant_s = v)
+    V::output("mu", "N", |m| m.load.measured_actuator(m.state()[FH])).describe("Hydraulic force F_H = A P_L from the chamber pressures"),
+    V::output("z", "m", |m| m.state()[Z]).describe("Actuator displacement (LVDT)"),
+    V::output("P_L", "Pa", |m| m.state()[FH] / m.actuator.piston_area_m2).describe("Load pressure P_a - P_b"),
+    V::output("x_v", "V", |m| m.state()[XV]).describe("Servo-valve spool position in command units"),
+    V::output("z_dot", "m/s", |m| m.state()[ZD]).describe("Actuator velocity"),
+    V::parameter("tau_v", "s", 0.01, |m| m.actuator.valve_time_constant_s, |m, v| m.actuator.valve_time_constant_s = v)
         .positive()
         .describe("Servo-valve time constant; equals the tau of Eq. 9"),
-    V::parameter("K", "m/(s.V)", 1.0 / 5000.0, |m| m.hydraulic.velocity_gain_m_per_s_v, |m, v| m.hydraulic.velocity_gain_m_per_s_v = v)
+    V::parameter("K", "m/(s.V)", 1.0 / 5000.0, |m| m.actuator.velocity_gain_m_per_s_v, |m, v| m.actuator.velocity_gain_m_per_s_v = v)
         .positive()
         .describe("Velocity gain K = K_q / A of valve and cylinder (Eq. 9)"),
-    V::parameter("A", "m2", 1.2e-3, |m| m.hydraulic.piston_area_m2, |m, v| m.hydraulic.piston_area_m2 = v)
+    V::parameter("A", "m2", 1.2e-3, |m| m.actuator.piston_area_m2, |m, v| m.actuator.piston_area_m2 = v)
         .positive()
         .describe("Effective piston area"),
-    V::parameter("P_s", "Pa", 21e6, |m| m.hydraulic.supply_pressure_pa, |m, v| m.hydraulic.supply_pressure_pa = v)
+    V::parameter("P_s", "Pa", 21e6, |m| m.actuator.supply_pressure_pa, |m, v| m.actuator.supply_pressure_pa = v)
         .positive()
         .describe("Supply pressure (square-root flow law and the preload check)"),
-    V::parameter("V_t", "m3", 2e-5, |m| m.hydraulic.oil_volume_m3, |m, v| m.hydraulic.oil_volume_m3 = v)
+    V::parameter("V_t", "m3", 2e-5, |m| m.actuator.oil_volume_m3, |m, v| m.actuator.oil_volume_m3 = v)
         .positive()
         .describe("Total compressed oil volume of both chambers"),
-    V::parameter("beta", "Pa", 1.4e9, |m| m.hydraulic.bulk_modulus_pa, |m, v| m.hydraulic.bulk_modulus_pa = v)
+    V::parameter("beta", "Pa", 1.4e9, |m| m.actuator.bulk_modulus_pa, |m, v| m.actuator.bulk_modulus_pa = v)
         .positive()
         .describe("Effective bulk modulus of the oil"),
-    V::parameter("C_tl", "m3/(s.Pa)", 0.0, |m| m.hydraulic.leakage_m3_per_s_pa, |m, v| m.hydraulic.leakage_m3_per_s_pa = v)
+    V::parameter("C_tl", "m3/(s.Pa)", 0.0, |m| m.actuator.leakage_m3_per_s_pa, |m, v| m.actuator.leakage_m3_per_s_pa = v)
         .min(0.0)
         .describe("Total leakage coefficient across the piston"),
-    V::boolean_parameter("sqrt_flow", false, |m| m.hydraulic.square_root_flow, |m, v| m.hydraulic.square_root_flow = v)
+    V::boolean_parameter("sqrt_flow", false, |m| m.actuator.square_root_flow, |m, v| m.actuator.square_root_flow = v)
         .describe("Use the square-root flow law Q_L = K_q x_v sqrt(1 - sign(x_v) P_L/P_s) instead of Q_L = K_q x_v"),
-    V::parameter("max_substep", "s", 2e-5, |m| m.hydraulic.max_substep_s, |m, v| m.hydraulic.max_substep_s = v)
+    V::parameter("max_substep", "s", 2e-5, |m| m.actuator.max_substep_s, |m, v| m.actuator.max_substep_s = v)
         .range(1e-8, 1.0)
         .describe("Largest RK4 substep for the square-root flow law (the linear law is stepped exactly)"),
 );
 
-impl HydraulicPlant {
-    /// Step with the exact discretization rebuilt whenever K_sp changes (the reference the
-    /// stiffness-following discretization is tested against).
-    pub fn use_exact_discretization_every_step(&mut self) {
-        self.zoh.set_rebuild_every_step(true);
-    }
-
-    pub fn force_n(&self) -> f64 {
-        self.load.specimen().stiffness_n_per_m() * self.state[Z]
-    }
-
-    pub fn stiffness_n_per_m(&self) -> f64 {
-        self.load.specimen().stiffness_n_per_m()
-    }
-
-    pub fn hydraulic_force_n(&self) -> f64 {
-        self.state[FH]
-    }
-
+impl HydraulicParams {
     /// x' = A x + B [u, 1] for the linear flow law.
-    fn linear_system(
-        h: &HydraulicParams,
-        s: &SpecimenParams,
-        k_sp: f64,
-    ) -> ([[f64; 4]; 4], [[f64; 2]; 4]) {
+    fn linear_system(&self, s: &SpecimenParams, k_sp: f64) -> ([[f64; 4]; 4], [[f64; 2]; 4]) {
+        let h = self;
         let c = h.force_per_volume();
         let tau = h.valve_time_constant_s;
         let m = s.moving_mass_kg;
@@ -181,62 +152,26 @@ impl HydraulicPlant {
         ];
         (a, b)
     }
-
-    /// The nonlinear right-hand side (square-root flow law).
-    fn derivatives(&self, x: &[f64; 4], u: f64, k_sp: f64) -> [f64; 4] {
-        let h = &self.hydraulic;
-        let s = &self.specimen;
-        let p_l = x[FH] / h.piston_area_m2;
-        let ratio = 1.0 - x[XV].signum() * p_l / h.supply_pressure_pa;
-        let flow = h.flow_gain() * x[XV] * ratio.max(0.0).sqrt();
-        let net = flow - h.piston_area_m2 * x[ZD] - h.leakage_m3_per_s_pa * p_l;
-        [
-            (u - x[XV]) / h.valve_time_constant_s,
-            h.force_per_volume() * net,
-            x[ZD],
-            (x[FH] - s.damping_n_s_per_m * x[ZD] - k_sp * x[Z]) / s.moving_mass_kg
-                - s.gravity_m_per_s2,
-        ]
-    }
-
-    fn numerical(time_s: f64, reason: &str) -> ModelError {
-        ModelError::Numerical {
-            time_s,
-            reason: reason.to_string(),
-        }
-    }
 }
 
-impl Model for HydraulicPlant {
+impl Actuator<4> for HydraulicParams {
+    /// The exact step of the linear law, for the current K_sp and h.
+    type Zoh = StiffnessZoh<4, 2>;
+
+    const DISPLACEMENT: usize = Z;
+
     fn info() -> &'static ModelInfo {
         &INFO
     }
 
-    fn variables() -> &'static [Variable<Self>] {
+    fn variables() -> &'static [Variable<HydraulicPlant>] {
         VARIABLES
     }
 
-    fn new(env: &ModelEnv) -> Self {
-        let specimen = SpecimenParams::default();
-        let load = LoadTrain::new(&specimen, env);
-        let mut plant = Self {
-            hydraulic: HydraulicParams::default(),
-            specimen,
-            u: 0.0,
-            state: [0.0; 4],
-            load,
-            zoh: StiffnessZoh::default(),
-        };
-        // Outputs are meaningful before initialization: the default equilibrium.
-        let _ = plant.initialize(0.0);
-        plant
-    }
-
-    fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
-        let k_sp = self.load.initialize(&self.specimen, start_time_s)?;
-        let h = &self.hydraulic;
+    fn equilibrium(&self, specimen: &SpecimenParams, k_sp: f64) -> Result<[f64; 4], ModelError> {
+        let h = self;
         // At rest in equilibrium with the preload: K z0 = y0, F_H0 = y0 + M g.
-        let force0 = self.specimen.preload_n + self.specimen.weight_n();
+        let force0 = specimen.preload_n + specimen.weight_n();
         let p_l0 = force0 / h.piston_area_m2;
         if p_l0.abs() >= h.supply_pressure_pa {
             return Err(ModelError::InvalidParameter {
@@ -254,55 +189,56 @@ impl Model for HydraulicPlant {
             1.0
         };
         let spool0 = h.leakage_m3_per_s_pa * p_l0 / (h.flow_gain() * flow_factor);
-        self.state = [spool0, force0, self.specimen.preload_n / k_sp, 0.0];
-        self.zoh.invalidate();
-        Ok(())
+        Ok([spool0, force0, specimen.preload_n / k_sp, 0.0])
     }
 
-    fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
-        let k_mid = self.load.stiffness_for_step(time_s, step_s);
-        if self.hydraulic.square_root_flow {
-            let n = crate::linalg::substeps(step_s, self.hydraulic.max_substep_s).ok_or_else(|| ModelError::Numerical {
-                time_s,
-                reason: format!(
-                    "a step of {step_s} s needs more than {} RK4 substeps of max_substep = {} s; use a shorter communication step",
-                    crate::linalg::MAX_SUBSTEPS,
-                    self.hydraulic.max_substep_s
-                ),
-            })?;
-            let dt = step_s / n as f64;
-            let u = self.u;
-            let mut x = self.state;
-            for _ in 0..n {
-                x = rk4(&x, dt, |x| self.derivatives(x, u, k_mid));
-            }
-            self.state = x;
-        } else {
-            let (hydraulic, specimen) = (&self.hydraulic, &self.specimen);
-            self.state = self
-                .zoh
-                .step::<6>(
-                    k_mid,
-                    step_s,
-                    |k| Self::linear_system(hydraulic, specimen, k),
-                    &self.state,
-                    &[self.u, 1.0],
-                )
-                .ok_or_else(|| Self::numerical(time_s, "the step's matrix exponential failed"))?;
-        }
-        let force = k_mid * self.state[Z];
-        self.load
-            .finish_step(time_s + step_s, step_s, force, &self.state)
+    fn nonlinear_substep(&self) -> Option<f64> {
+        self.square_root_flow.then_some(self.max_substep_s)
+    }
+
+    /// The nonlinear right-hand side (square-root flow law).
+    fn derivatives(&self, s: &SpecimenParams, x: &[f64; 4], u: f64, k_sp: f64) -> [f64; 4] {
+        let h = self;
+        let p_l = x[FH] / h.piston_area_m2;
+        let ratio = 1.0 - x[XV].signum() * p_l / h.supply_pressure_pa;
+        let flow = h.flow_gain() * x[XV] * ratio.max(0.0).sqrt();
+        let net = flow - h.piston_area_m2 * x[ZD] - h.leakage_m3_per_s_pa * p_l;
+        [
+            (u - x[XV]) / h.valve_time_constant_s,
+            h.force_per_volume() * net,
+            x[ZD],
+            (x[FH] - s.damping_n_s_per_m * x[ZD] - k_sp * x[Z]) / s.moving_mass_kg
+                - s.gravity_m_per_s2,
+        ]
+    }
+
+    fn linear_step(
+        &self,
+        specimen: &SpecimenParams,
+        zoh: &mut Self::Zoh,
+        k_sp: f64,
+        h: f64,
+        x: &[f64; 4],
+        u: f64,
+    ) -> Option<[f64; 4]> {
+        zoh.step::<6>(k_sp, h, |k| self.linear_system(specimen, k), x, &[u, 1.0])
+    }
+}
+
+impl HydraulicPlant {
+    pub fn hydraulic_force_n(&self) -> f64 {
+        self.state()[FH]
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use model_api::{Model, ModelEnv};
 
     fn plant() -> HydraulicPlant {
         let mut p = HydraulicPlant::new(&ModelEnv::default());
-        p.specimen.profile = crate::mechanics::PROFILE_CONSTANT;
+        p.specimen.profile = crate::load_train::PROFILE_CONSTANT;
         p.initialize(0.0).unwrap();
         p
     }
@@ -323,7 +259,7 @@ mod tests {
         // with K_sp_eff = K_sp k_oil / (K_sp + k_oil) for the finite oil stiffness.
         let mut p = plant();
         let k_sp = p.stiffness_n_per_m();
-        let k_oil = p.hydraulic.oil_stiffness_n_per_m();
+        let k_oil = p.actuator.oil_stiffness_n_per_m();
         let u = 0.5;
         p.u = u;
         let h = 1e-3;
@@ -345,17 +281,15 @@ mod tests {
     #[test]
     fn rk4_substeps_agree_with_the_exact_step_for_the_linear_law() {
         let mut exact = plant();
-        let mut rk = plant();
         exact.u = 1.0;
-        rk.u = 1.0;
+        let (actuator, specimen) = (exact.actuator.clone(), exact.specimen.clone());
+        let k = exact.stiffness_n_per_m();
+        let (a, b) = actuator.linear_system(&specimen, k);
+        let mut x = *exact.state();
         for n in 0..100 {
-            let t = f64::from(n) * 1e-3;
-            exact.do_step(t, 1e-3).unwrap();
-            let k = rk.load.stiffness_for_step(t, 1e-3);
-            let mut x = rk.state;
+            exact.do_step(f64::from(n) * 1e-3, 1e-3).unwrap();
             for _ in 0..100 {
-                x = rk4(&x, 1e-5, |x| {
-                    let (a, b) = HydraulicPlant::linear_system(&rk.hydraulic, &rk.specimen, k);
+                x = crate::linalg::rk4(&x, 1e-5, |x| {
                     let mut d = crate::linalg::mul_vec(&a, x);
                     for i in 0..4 {
                         d[i] += b[i][0] + b[i][1];
@@ -363,16 +297,15 @@ mod tests {
                     d
                 });
             }
-            rk.state = x;
         }
-        assert!((exact.force_n() - rk.force_n()).abs() < 1e-6 * exact.force_n().abs());
+        assert!((exact.force_n() - k * x[Z]).abs() < 1e-6 * exact.force_n().abs());
     }
 
     #[test]
     fn square_root_law_lowers_the_flow_under_load() {
         let mut lin = plant();
         let mut sq = plant();
-        sq.hydraulic.square_root_flow = true;
+        sq.actuator.square_root_flow = true;
         sq.initialize(0.0).unwrap();
         lin.u = 1.0;
         sq.u = 1.0;

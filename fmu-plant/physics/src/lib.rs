@@ -7,10 +7,12 @@ pub mod electrical;
 pub mod hydraulic;
 pub mod linalg;
 pub mod linear_motor;
-pub mod mechanics;
+pub mod load_train;
+pub mod plant;
 pub mod sensors;
 pub mod specimen;
 
 pub use dc_motor::DcMotorPlant;
 pub use hydraulic::HydraulicPlant;
 pub use linear_motor::LinearMotorPlant;
+pub use plant::{Actuator, Plant};

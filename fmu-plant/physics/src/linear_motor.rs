@@ -15,12 +15,13 @@
 //! The integral term is a position servo of stiffness K_f k_i >> K_sp, so u -> y follows Eq. 9
 //! with the filter's tau. Stepped exactly (matrix exponential over the step).
 
-use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Variable};
+use model_api::{DefaultExperiment, ModelError, ModelInfo, Variable};
 use serde::{Deserialize, Serialize};
 
 use crate::electrical::{clarke, inverse_clarke, inverse_park, park};
 use crate::linalg::StiffnessZoh;
-use crate::mechanics::{LoadTrain, SpecimenParams};
+use crate::load_train::SpecimenParams;
+use crate::plant::{Actuator, Plant};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LinearMotorParams {
@@ -52,16 +53,8 @@ const IQ: usize = 2;
 const Z: usize = 3;
 const ZD: usize = 4;
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct LinearMotorPlant {
-    pub motor: LinearMotorParams,
-    pub specimen: SpecimenParams,
-    /// Input: drive command in V.
-    pub u: f64,
-    state: [f64; 5],
-    pub load: LoadTrain,
-    zoh: StiffnessZoh<5, 2>,
-}
+/// The linear-motor machine: [`LinearMotorParams`] on the common [`Plant`] skeleton.
+pub type LinearMotorPlant = Plant<LinearMotorParams, 5>;
 
 static INFO: ModelInfo = ModelInfo {
     model_identifier: "plant_linear_motor",
@@ -81,53 +74,43 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Drive command (velocity reference K u)"),
     V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
     V::output("mu", "N", |m| m.load.measured_actuator(m.motor_force_n())).describe("Motor force F_L = K_f i_q, i_q from the phase currents by Clarke and Park"),
-    V::output("z", "m", |m| m.state[Z]).describe("Carriage displacement (linear encoder)"),
-    V::output("z_dot", "m/s", |m| m.state[ZD]).describe("Carriage velocity"),
+    V::output("z", "m", |m| m.state()[Z]).describe("Carriage displacement (linear encoder)"),
+    V::output("z_dot", "m/s", |m| m.state()[ZD]).describe("Carriage velocity"),
     V::output("i_a", "A", |m| m.phase_currents().0).describe("Phase current a"),
     V::output("i_b", "A", |m| m.phase_currents().1).describe("Phase current b"),
     V::output("i_c", "A", |m| m.phase_currents().2).describe("Phase current c"),
-    V::output("i_q", "A", |m| m.state[IQ]).describe("q-axis current of the drive"),
-    V::parameter("K", "m/(s.V)", 1.0 / 5000.0, |m| m.motor.velocity_gain_m_per_s_v, |m, v| m.motor.velocity_gain_m_per_s_v = v)
+    V::output("i_q", "A", |m| m.state()[IQ]).describe("q-axis current of the drive"),
+    V::parameter("K", "m/(s.V)", 1.0 / 5000.0, |m| m.actuator.velocity_gain_m_per_s_v, |m, v| m.actuator.velocity_gain_m_per_s_v = v)
         .positive()
         .describe("Velocity gain of the drive (Eq. 9)"),
-    V::parameter("tau_ref", "s", 0.01, |m| m.motor.reference_filter_s, |m, v| m.motor.reference_filter_s = v)
+    V::parameter("tau_ref", "s", 0.01, |m| m.actuator.reference_filter_s, |m, v| m.actuator.reference_filter_s = v)
         .positive()
         .describe("Time constant of the drive's velocity reference filter; the tau of Eq. 9"),
-    V::parameter("kp_speed", "A.s/m", 2000.0, |m| m.motor.kp_a_s_per_m, |m, v| m.motor.kp_a_s_per_m = v)
+    V::parameter("kp_speed", "A.s/m", 2000.0, |m| m.actuator.kp_a_s_per_m, |m, v| m.actuator.kp_a_s_per_m = v)
         .min(0.0)
         .describe("Proportional gain of the velocity PI (q-axis current per velocity error)"),
-    V::parameter("ki_speed", "A/m", 1e7, |m| m.motor.ki_a_per_m, |m, v| m.motor.ki_a_per_m = v)
+    V::parameter("ki_speed", "A/m", 1e7, |m| m.actuator.ki_a_per_m, |m, v| m.actuator.ki_a_per_m = v)
         .positive()
         .describe("Integral gain of the velocity PI (the drive's position stiffness is K_f ki_speed)"),
-    V::parameter("tau_i", "s", 5e-5, |m| m.motor.current_loop_s, |m, v| m.motor.current_loop_s = v)
+    V::parameter("tau_i", "s", 5e-5, |m| m.actuator.current_loop_s, |m, v| m.actuator.current_loop_s = v)
         .positive()
         .describe("Time constant of the closed dq current loop (first-order equivalent)"),
-    V::parameter("K_f", "N/A", 120.0, |m| m.motor.force_constant_n_per_a, |m, v| m.motor.force_constant_n_per_a = v)
+    V::parameter("K_f", "N/A", 120.0, |m| m.actuator.force_constant_n_per_a, |m, v| m.actuator.force_constant_n_per_a = v)
         .positive()
         .describe("Force constant F_L = K_f i_q"),
-    V::parameter("tau_p", "m", 0.03, |m| m.motor.pole_pitch_m, |m, v| m.motor.pole_pitch_m = v)
+    V::parameter("tau_p", "m", 0.03, |m| m.actuator.pole_pitch_m, |m, v| m.actuator.pole_pitch_m = v)
         .positive()
         .describe("Pole pitch: the electrical angle is pi z / tau_p"),
 );
 
 impl LinearMotorPlant {
-    /// Step with the exact discretization rebuilt whenever K_sp changes (the reference the
-    /// stiffness-following discretization is tested against).
-    pub fn use_exact_discretization_every_step(&mut self) {
-        self.zoh.set_rebuild_every_step(true);
-    }
-
-    pub fn force_n(&self) -> f64 {
-        self.load.specimen().stiffness_n_per_m() * self.state[Z]
-    }
-
     fn electrical_angle(&self) -> f64 {
-        std::f64::consts::PI * self.state[Z] / self.motor.pole_pitch_m
+        std::f64::consts::PI * self.state()[Z] / self.actuator.pole_pitch_m
     }
 
     /// Phase currents of the drive (i_d = 0).
     pub fn phase_currents(&self) -> (f64, f64, f64) {
-        let (alpha, beta) = inverse_park(0.0, self.state[IQ], self.electrical_angle());
+        let (alpha, beta) = inverse_park(0.0, self.state()[IQ], self.electrical_angle());
         inverse_clarke(alpha, beta)
     }
 
@@ -136,14 +119,13 @@ impl LinearMotorPlant {
         let (a, b, c) = self.phase_currents();
         let (alpha, beta) = clarke(a, b, c);
         let (_d, q) = park(alpha, beta, self.electrical_angle());
-        self.motor.force_constant_n_per_a * q
+        self.actuator.force_constant_n_per_a * q
     }
+}
 
-    fn system(
-        m: &LinearMotorParams,
-        s: &SpecimenParams,
-        k_sp: f64,
-    ) -> ([[f64; 5]; 5], [[f64; 2]; 5]) {
+impl LinearMotorParams {
+    fn system(&self, s: &SpecimenParams, k_sp: f64) -> ([[f64; 5]; 5], [[f64; 2]; 5]) {
+        let m = self;
         let (tau, ti, mass) = (m.reference_filter_s, m.current_loop_s, s.moving_mass_kg);
         let a = [
             [-1.0 / tau, 0.0, 0.0, 0.0, 0.0],
@@ -175,71 +157,59 @@ impl LinearMotorPlant {
     }
 }
 
-impl Model for LinearMotorPlant {
+impl Actuator<5> for LinearMotorParams {
+    type Zoh = StiffnessZoh<5, 2>;
+
+    const DISPLACEMENT: usize = Z;
+
     fn info() -> &'static ModelInfo {
         &INFO
     }
 
-    fn variables() -> &'static [Variable<Self>] {
+    fn variables() -> &'static [Variable<LinearMotorPlant>] {
         VARIABLES
     }
 
-    fn new(env: &ModelEnv) -> Self {
-        let specimen = SpecimenParams::default();
-        let load = LoadTrain::new(&specimen, env);
-        let mut plant = Self {
-            motor: LinearMotorParams::default(),
-            specimen,
-            u: 0.0,
-            state: [0.0; 5],
-            load,
-            zoh: StiffnessZoh::default(),
-        };
-        let _ = plant.initialize(0.0);
-        plant
-    }
-
-    fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
-        let k_sp = self.load.initialize(&self.specimen, start_time_s)?;
-        let current = (self.specimen.preload_n + self.specimen.weight_n())
-            / self.motor.force_constant_n_per_a;
-        self.state = [
+    fn equilibrium(&self, specimen: &SpecimenParams, k_sp: f64) -> Result<[f64; 5], ModelError> {
+        let current = (specimen.preload_n + specimen.weight_n()) / self.force_constant_n_per_a;
+        Ok([
             0.0,
-            current / self.motor.ki_a_per_m,
+            current / self.ki_a_per_m,
             current,
-            self.specimen.preload_n / k_sp,
+            specimen.preload_n / k_sp,
             0.0,
-        ];
-        self.zoh.invalidate();
-        Ok(())
+        ])
     }
 
-    fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
-        let k_mid = self.load.stiffness_for_step(time_s, step_s);
-        let (motor, specimen) = (&self.motor, &self.specimen);
-        self.state = self
-            .zoh
-            .step::<7>(
-                k_mid,
-                step_s,
-                |k| Self::system(motor, specimen, k),
-                &self.state,
-                &[self.u, 1.0],
-            )
-            .ok_or_else(|| ModelError::Numerical {
-                time_s,
-                reason: "the step's matrix exponential failed".into(),
-            })?;
-        let force = k_mid * self.state[Z];
-        self.load
-            .finish_step(time_s + step_s, step_s, force, &self.state)
+    /// The plant is linear: x' = A x + B [u, 1] (RK4 is not used by the stepping; this serves
+    /// tools and tests).
+    fn derivatives(&self, s: &SpecimenParams, x: &[f64; 5], u: f64, k_sp: f64) -> [f64; 5] {
+        let (a, b) = self.system(s, k_sp);
+        let mut d = crate::linalg::mul_vec(&a, x);
+        for (di, bi) in d.iter_mut().zip(&b) {
+            *di += bi[0] * u + bi[1];
+        }
+        d
+    }
+
+    fn linear_step(
+        &self,
+        specimen: &SpecimenParams,
+        zoh: &mut Self::Zoh,
+        k_sp: f64,
+        h: f64,
+        x: &[f64; 5],
+        u: f64,
+    ) -> Option<[f64; 5]> {
+        zoh.step::<7>(k_sp, h, |k| self.system(specimen, k), x, &[u, 1.0])
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mechanics::PROFILE_CONSTANT;
+    use crate::load_train::PROFILE_CONSTANT;
+    use model_api::{Model, ModelEnv};
 
     #[test]
     fn starts_at_rest_and_measures_its_force_through_the_transforms() {
@@ -251,7 +221,7 @@ mod tests {
         }
         assert!((p.force_n() - 5000.0).abs() < 1e-3, "{}", p.force_n());
         // F_L from the phase currents equals K_f i_q and carries the preload plus weight.
-        assert!((p.motor_force_n() - 120.0 * p.state[IQ]).abs() < 1e-9);
+        assert!((p.motor_force_n() - 120.0 * p.state()[IQ]).abs() < 1e-9);
         assert!((p.motor_force_n() - 5147.15).abs() < 1e-3);
         let (a, b, c) = p.phase_currents();
         assert!((a + b + c).abs() < 1e-9);

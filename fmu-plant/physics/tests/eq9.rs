@@ -6,7 +6,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use model_api::{Model, ModelEnv};
-use plant_physics::mechanics::PROFILE_CONSTANT;
+use plant_physics::load_train::PROFILE_CONSTANT;
 use plant_physics::{DcMotorPlant, HydraulicPlant, LinearMotorPlant};
 
 const K: f64 = 1.0 / 5000.0;

@@ -1,0 +1,212 @@
+//! The plant skeleton: what every testing machine does the same way, written once. An
+//! [`Actuator`] supplies only its machine's parameters and equations — the linear system and
+//! its exact step, the nonlinear right-hand side, the equilibrium at the preload, its variable
+//! rows — and [`Plant`] implements the model contract for it: initialization, stepping with
+//! the stiffness-following discretization or RK4 substeps (and their errors), the specimen and
+//! the sensors.
+
+use model_api::{Model, ModelEnv, ModelError, ModelInfo, Variable};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::linalg::{MAX_SUBSTEPS, StiffnessZoh, rk4, substeps};
+use crate::load_train::{LoadTrain, SpecimenParams};
+
+/// The exact discretization an actuator keeps between steps (a [`StiffnessZoh`] of its linear
+/// state's size).
+pub trait Discretization:
+    Clone + std::fmt::Debug + Default + Serialize + DeserializeOwned + 'static
+{
+    /// Forget what was built for earlier parameters (after a re-initialization).
+    fn invalidate(&mut self);
+    /// Rebuild the exponential whenever the stiffness changes (the accuracy tests' reference).
+    fn set_rebuild_every_step(&mut self, on: bool);
+}
+
+impl<const N: usize, const M: usize> Discretization for StiffnessZoh<N, M> {
+    fn invalidate(&mut self) {
+        StiffnessZoh::invalidate(self);
+    }
+
+    fn set_rebuild_every_step(&mut self, on: bool) {
+        StiffnessZoh::set_rebuild_every_step(self, on);
+    }
+}
+
+/// One machine's actuator with its inner loop: parameters, state of `N` values, equations.
+pub trait Actuator<const N: usize>:
+    Clone + std::fmt::Debug + PartialEq + Default + Serialize + DeserializeOwned + 'static
+{
+    /// What the exact step keeps between steps.
+    type Zoh: Discretization;
+
+    /// Index of the actuator displacement z in the state: the specimen force is K_sp z.
+    const DISPLACEMENT: usize;
+
+    fn info() -> &'static ModelInfo;
+
+    /// The plant's variable table (its own rows and `plant_variables!`'s).
+    fn variables() -> &'static [Variable<Plant<Self, N>>];
+
+    /// At rest holding the preload: the state where the specimen carries `preload_n` at
+    /// stiffness `k_sp`; an error names the parameter that makes it impossible.
+    fn equilibrium(&self, specimen: &SpecimenParams, k_sp: f64) -> Result<[f64; N], ModelError>;
+
+    /// The largest RK4 substep while a nonlinearity is on (the square-root flow law, the
+    /// backlash); `None` where the exact linear step applies.
+    fn nonlinear_substep(&self) -> Option<f64> {
+        None
+    }
+
+    /// The right-hand side x' = f(x, u) at stiffness `k_sp`, for the RK4 substeps.
+    fn derivatives(&self, specimen: &SpecimenParams, x: &[f64; N], u: f64, k_sp: f64) -> [f64; N];
+
+    /// The exact step of the linear dynamics from `x` over `h` with `u` held, at `k_sp`.
+    /// `None` if the exponential fails.
+    fn linear_step(
+        &self,
+        specimen: &SpecimenParams,
+        zoh: &mut Self::Zoh,
+        k_sp: f64,
+        h: f64,
+        x: &[f64; N],
+        u: f64,
+    ) -> Option<[f64; N]>;
+}
+
+/// A testing machine: an actuator on the load train and specimen.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct Plant<A: Actuator<N>, const N: usize> {
+    pub actuator: A,
+    pub specimen: SpecimenParams,
+    /// Input: the actuator drive's command in V.
+    pub u: f64,
+    #[serde(with = "serde_array")]
+    state: [f64; N],
+    pub load: LoadTrain,
+    zoh: A::Zoh,
+}
+
+impl<A: Actuator<N>, const N: usize> Plant<A, N> {
+    /// The state, in the actuator's order.
+    pub fn state(&self) -> &[f64; N] {
+        &self.state
+    }
+
+    /// The specimen force K_sp z, N.
+    pub fn force_n(&self) -> f64 {
+        self.load.specimen().stiffness_n_per_m() * self.state[A::DISPLACEMENT]
+    }
+
+    pub fn stiffness_n_per_m(&self) -> f64 {
+        self.load.specimen().stiffness_n_per_m()
+    }
+
+    /// Step with the exact discretization rebuilt whenever K_sp changes (the reference the
+    /// stiffness-following discretization is tested against).
+    pub fn use_exact_discretization_every_step(&mut self) {
+        self.zoh.set_rebuild_every_step(true);
+    }
+}
+
+impl<A: Actuator<N>, const N: usize> Model for Plant<A, N> {
+    fn info() -> &'static ModelInfo {
+        A::info()
+    }
+
+    fn variables() -> &'static [Variable<Self>] {
+        A::variables()
+    }
+
+    fn new(env: &ModelEnv) -> Self {
+        let specimen = SpecimenParams::default();
+        let load = LoadTrain::new(&specimen, env);
+        let mut plant = Self {
+            actuator: A::default(),
+            specimen,
+            u: 0.0,
+            state: [0.0; N],
+            load,
+            zoh: A::Zoh::default(),
+        };
+        // Outputs are meaningful before initialization: the default equilibrium.
+        let _ = plant.initialize(0.0);
+        plant
+    }
+
+    fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
+        let k_sp = self.load.initialize(&self.specimen, start_time_s)?;
+        self.state = self.actuator.equilibrium(&self.specimen, k_sp)?;
+        self.zoh.invalidate();
+        Ok(())
+    }
+
+    fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
+        let k_sp = self.load.stiffness_for_step(time_s, step_s);
+        let (actuator, specimen, u) = (&self.actuator, &self.specimen, self.u);
+        self.state = match actuator.nonlinear_substep() {
+            Some(max_substep_s) => {
+                let n = substeps(step_s, max_substep_s).ok_or_else(|| ModelError::Numerical {
+                    time_s,
+                    reason: format!(
+                        "a step of {step_s} s needs more than {MAX_SUBSTEPS} RK4 substeps of max_substep = {max_substep_s} s; use a shorter communication step"
+                    ),
+                })?;
+                let dt = step_s / n as f64;
+                let mut x = self.state;
+                for _ in 0..n {
+                    x = rk4(&x, dt, |x| actuator.derivatives(specimen, x, u, k_sp));
+                }
+                x
+            }
+            None => actuator
+                .linear_step(specimen, &mut self.zoh, k_sp, step_s, &self.state, u)
+                .ok_or_else(|| ModelError::Numerical {
+                    time_s,
+                    reason: "the step's matrix exponential failed".into(),
+                })?,
+        };
+        let force = k_sp * self.state[A::DISPLACEMENT];
+        self.load
+            .finish_step(time_s + step_s, step_s, force, &self.state)
+    }
+}
+
+/// serde for a state array of any length (serde implements arrays only up to 32 elements,
+/// and not for a const-generic length).
+mod serde_array {
+    use serde::de::{Error, SeqAccess, Visitor};
+    use serde::ser::SerializeTuple;
+    use serde::{Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer, const N: usize>(x: &[f64; N], s: S) -> Result<S::Ok, S::Error> {
+        let mut t = s.serialize_tuple(N)?;
+        for v in x {
+            t.serialize_element(v)?;
+        }
+        t.end()
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>, const N: usize>(
+        d: D,
+    ) -> Result<[f64; N], D::Error> {
+        struct V<const N: usize>;
+        impl<'de, const N: usize> Visitor<'de> for V<N> {
+            type Value = [f64; N];
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                write!(f, "{N} numbers")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut x = [0.0; N];
+                for (k, slot) in x.iter_mut().enumerate() {
+                    *slot = seq
+                        .next_element()?
+                        .ok_or_else(|| A::Error::invalid_length(k, &self))?;
+                }
+                Ok(x)
+            }
+        }
+        d.deserialize_tuple(N, V::<N>)
+    }
+}
