@@ -85,14 +85,7 @@ impl<M: Model> InProcessSlave<M> {
     }
 
     fn lengths(&self, function: &'static str, vrs: usize, values: usize) -> Result<()> {
-        if vrs == values {
-            Ok(())
-        } else {
-            Err(HarnessError::Invalid(format!(
-                "{}: {function} with {vrs} value references but {values} values",
-                self.name
-            )))
-        }
+        crate::slave::matching_lengths(&self.name, function, vrs, values)
     }
 }
 

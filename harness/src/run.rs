@@ -10,7 +10,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::error::{HarnessError, Result};
-use crate::observe::{CYCLES_HEADER, CsvWriter, CycleMonitor, CycleSpec, CycleStats, Envelope};
+use crate::observe::{CycleSpec, CycleStats};
 use crate::plot::{FigureSignals, write_figure};
 
 pub mod checkpoint;
@@ -21,8 +21,7 @@ use crate::scenario::{Algorithm, Duration, Scenario, Value};
 use crate::slave::FmuArchive;
 use crate::system::{System, set_parameter};
 use pipeline::{
-    Checkpointer, CycleObserver, EnvelopeObserver, Flow, Interlocks, Observer, Point, Progress,
-    RESULT_COLUMNS, ResultsWriter, TransferSlots,
+    Checkpointer, Flow, Observer, Point, Progress, Recording, RecordingSpec, TransferSlots,
 };
 
 /// Buckets of the figure's envelope.
@@ -362,40 +361,35 @@ fn execute(
     ];
 
     // Input is good: from here on the output folder is written.
-    let results_path = options.out_dir.join("results.csv");
-    let cycles_path = options.out_dir.join("cycles.csv");
-    let (results_writer, cycles_writer) = match &resume_from {
-        // Placeholders until the checkpoint's observer states restore the real files.
-        Some(_) => (None, None),
+    let recording_spec = RecordingSpec {
+        out_dir: options.out_dir.clone(),
+        cycles: spec,
+        limits: &scenario.limits,
+        decimation,
+        envelope: (0.0, stop_s, FIGURE_BUCKETS),
+    };
+    let mut first_step = 0;
+    let mut recording = match resume_from {
+        Some(point) => {
+            for (slave, state) in system
+                .slaves
+                .iter_mut()
+                .zip([&point.controller_state, &point.plant_state])
+            {
+                slave.restore_state(state)?;
+            }
+            let mut recording = Recording::reopen(&system, &recording_spec)?;
+            recording.restore(&point.observers)?;
+            first_step = point.meta.step;
+            recording
+        }
         None => {
             std::fs::create_dir_all(&options.out_dir)
                 .map_err(|e| HarnessError::io(&options.out_dir, e))?;
             remove_previous_outputs(&options.out_dir)?;
-            let mut header = vec!["time"];
-            header.extend(RESULT_COLUMNS);
-            (
-                Some(CsvWriter::create(&results_path, &header)?),
-                Some(CsvWriter::create(&cycles_path, &CYCLES_HEADER)?),
-            )
+            Recording::create(&system, &recording_spec)?
         }
     };
-    let mut cycles = CycleObserver::new(CycleMonitor::new(spec, 0.0, cycles_writer), &cycles_path);
-    let mut interlocks = Interlocks::new(&system, &scenario.limits)?;
-    let mut results = ResultsWriter::new(
-        &system,
-        match results_writer {
-            Some(w) => w,
-            None => CsvWriter::reopen(&results_path)?,
-        },
-        &results_path,
-        decimation,
-    )?;
-    let mut envelope = EnvelopeObserver::new(Envelope::new(
-        0.0,
-        stop_s,
-        FIGURE_BUCKETS,
-        RESULT_COLUMNS.len(),
-    ));
     let mut progress = options.progress.then(|| {
         Progress::new(
             steps,
@@ -403,33 +397,7 @@ fn execute(
         )
     });
     let mut checkpointer = checkpoint_steps.map(|every| Checkpointer::new(every, steps));
-
-    let mut first_step = 0;
-    if let Some(point) = resume_from {
-        for (slave, state) in system
-            .slaves
-            .iter_mut()
-            .zip([&point.controller_state, &point.plant_state])
-        {
-            slave.restore_state(state)?;
-        }
-        let observers: [&mut dyn Observer; 3] = [&mut cycles, &mut results, &mut envelope];
-        if point.observers.len() != observers.len() {
-            return Err(HarnessError::Invalid(format!(
-                "{}: the checkpoint holds {} observer states, this run has {}",
-                options.out_dir.display(),
-                point.observers.len(),
-                observers.len()
-            )));
-        }
-        for (observer, bytes) in observers.into_iter().zip(&point.observers) {
-            observer.restore(bytes)?;
-        }
-        first_step = point.meta.step;
-    }
-
-    let mut observers: Vec<&mut dyn Observer> =
-        vec![&mut cycles, &mut interlocks, &mut results, &mut envelope];
+    let mut observers = recording.observers();
     if let Some(p) = progress.as_mut() {
         observers.push(p);
     }
@@ -494,8 +462,8 @@ fn execute(
         Some(e) => Err(e),
         None => Ok(()),
     };
-    let monitor = &cycles.monitor;
-    let envelope = &envelope.envelope;
+    let monitor = &recording.cycles.monitor;
+    let envelope = &recording.envelope.envelope;
     let stats: CycleStats = monitor.stats.clone();
     let error = outcome.as_ref().err().map(|e| e.to_string());
     let (verdict, verdict_reason) = Verdict::of(&stats, &spec, stop.as_ref(), error.as_deref());

@@ -32,6 +32,22 @@ pub trait Slave {
     fn restore_state(&mut self, bytes: &[u8]) -> Result<()>;
 }
 
+/// A call's value references and values must be as many (refused before the FMU sees it).
+pub(crate) fn matching_lengths(
+    instance: &str,
+    function: &'static str,
+    vrs: usize,
+    values: usize,
+) -> Result<()> {
+    if vrs == values {
+        Ok(())
+    } else {
+        Err(HarnessError::Invalid(format!(
+            "{instance}: {function} with {vrs} value references but {values} values"
+        )))
+    }
+}
+
 /// An opened .fmu archive: checked structure, its modelDescription (parsed once), the archive
 /// unpacked into a temporary folder removed on drop, and the binary's FMI functions.
 pub struct FmuArchive {
@@ -325,14 +341,7 @@ impl FmiSlave<'_> {
     }
 
     fn lengths(&self, function: &'static str, vrs: usize, values: usize) -> Result<()> {
-        if vrs == values {
-            Ok(())
-        } else {
-            Err(HarnessError::Invalid(format!(
-                "{}: {function} with {vrs} value references but {values} values",
-                self.name
-            )))
-        }
+        matching_lengths(&self.name, function, vrs, values)
     }
 
     fn state_api(&self, function: &'static str) -> Result<fmi2::StateApi> {

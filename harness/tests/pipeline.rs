@@ -9,11 +9,8 @@ use std::path::Path;
 use std::rc::Rc;
 
 use harness::Result;
-use harness::observe::{CsvWriter, CycleMonitor, CycleSpec, Envelope};
-use harness::run::pipeline::{
-    CycleObserver, EnvelopeObserver, Flow, Interlocks, Observer, Point, RESULT_COLUMNS,
-    ResultsWriter, TransferSlots,
-};
+use harness::observe::CycleSpec;
+use harness::run::pipeline::{Flow, Observer, Point, Recording, RecordingSpec, TransferSlots};
 use harness::run::{Plan, simulate};
 use harness::scenario::{Algorithm, Limits};
 use harness::slave::{FmuArchive, Slave};
@@ -84,39 +81,18 @@ const STEPS: u64 = 5000;
 const DECIMATION: u64 = 10;
 
 /// The run's observers writing into `dir`.
-struct Standard {
-    cycles: CycleObserver,
-    interlocks: Interlocks,
-    results: ResultsWriter,
-    envelope: EnvelopeObserver,
-}
-
-impl Standard {
-    fn new(system: &System, dir: &Path, limits: &Limits) -> Self {
-        let results_path = dir.join("results.csv");
-        let cycles_path = dir.join("cycles.csv");
-        let mut header = vec!["time"];
-        header.extend(RESULT_COLUMNS);
-        Self {
-            cycles: CycleObserver::new(
-                CycleMonitor::new(
-                    spec(),
-                    0.0,
-                    Some(CsvWriter::create(&cycles_path, &["cycle"]).unwrap()),
-                ),
-                &cycles_path,
-            ),
-            interlocks: Interlocks::new(system, limits).unwrap(),
-            results: ResultsWriter::new(
-                system,
-                CsvWriter::create(&results_path, &header).unwrap(),
-                &results_path,
-                DECIMATION,
-            )
-            .unwrap(),
-            envelope: EnvelopeObserver::new(Envelope::new(0.0, 5.0, 100, RESULT_COLUMNS.len())),
-        }
-    }
+fn recording(system: &System, dir: &Path, limits: &Limits) -> Recording {
+    Recording::create(
+        system,
+        &RecordingSpec {
+            out_dir: dir.to_path_buf(),
+            cycles: spec(),
+            limits,
+            decimation: DECIMATION,
+            envelope: (0.0, 5.0, 100),
+        },
+    )
+    .unwrap()
 }
 
 fn no_checkpoint(_: &mut System, _: u64, _: &mut [&mut dyn Observer]) -> Result<()> {
@@ -165,7 +141,7 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
             .initialize(0.0, Some(STEPS as f64 * H), |_| Ok(()))
             .unwrap();
         let dir = tempfile::tempdir().unwrap();
-        let mut o = Standard::new(&system, dir.path(), &limits);
+        let mut o = recording(&system, dir.path(), &limits);
         let slots = TransferSlots::new(&system).unwrap();
         let plan = Plan {
             first_step: 0,
@@ -174,12 +150,7 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
             frequency_hz: 1.0,
         };
         calls.set(0);
-        let mut observers: Vec<&mut dyn Observer> = vec![
-            &mut o.cycles,
-            &mut o.interlocks,
-            &mut o.results,
-            &mut o.envelope,
-        ];
+        let mut observers = o.observers();
         let outcome = simulate(
             &mut system,
             &slots,
@@ -245,7 +216,7 @@ fn with_jacobi_the_recorded_u_is_the_one_the_plant_received() {
         .initialize(0.0, Some(STEPS as f64 * H), |_| Ok(()))
         .unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let mut o = Standard::new(&system, dir.path(), &Limits::default());
+    let mut o = recording(&system, dir.path(), &Limits::default());
     let (rows, differs) = (Rc::new(Cell::new(0)), Rc::new(Cell::new(0)));
     let mut probe = AppliedU {
         rows: rows.clone(),
@@ -260,13 +231,8 @@ fn with_jacobi_the_recorded_u_is_the_one_the_plant_received() {
         step_s: H,
         frequency_hz: 1.0,
     };
-    let mut observers: Vec<&mut dyn Observer> = vec![
-        &mut o.cycles,
-        &mut o.interlocks,
-        &mut o.results,
-        &mut probe,
-        &mut o.envelope,
-    ];
+    let mut observers = o.observers();
+    observers.insert(3, &mut probe);
     let outcome = simulate(
         &mut system,
         &slots,

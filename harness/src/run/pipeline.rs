@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::error::{HarnessError, Result};
-use crate::observe::{CsvWriter, CycleMonitor, CycleRecord, Envelope};
+use crate::observe::{CYCLES_HEADER, CsvWriter, CycleMonitor, CycleRecord, CycleSpec, Envelope};
 use crate::scenario::Limits;
 use crate::system::{Port, System, TransferSlot};
 
@@ -523,5 +523,111 @@ impl Observer for Checkpointer {
         } else {
             Flow::Continue
         })
+    }
+}
+
+/// The observers every run has, in pipeline order: the cycle monitor (cycles.csv), the
+/// interlocks, the results writer (results.csv) and the figure's envelope.
+#[derive(Debug)]
+pub struct Recording {
+    pub cycles: CycleObserver,
+    pub interlocks: Interlocks,
+    pub results: ResultsWriter,
+    pub envelope: EnvelopeObserver,
+}
+
+/// What a [`Recording`] is made of.
+#[derive(Debug, Clone)]
+pub struct RecordingSpec<'l> {
+    pub out_dir: PathBuf,
+    pub cycles: CycleSpec,
+    pub limits: &'l Limits,
+    /// Steps between rows of results.csv.
+    pub decimation: u64,
+    /// The figure's time span and bucket count.
+    pub envelope: (f64, f64, usize),
+}
+
+impl Recording {
+    /// New files in `spec.out_dir` (which must exist): results.csv and cycles.csv with their
+    /// headers.
+    pub fn create(system: &System, spec: &RecordingSpec) -> Result<Self> {
+        let mut header = vec!["time"];
+        header.extend(RESULT_COLUMNS);
+        let results = CsvWriter::create(&spec.out_dir.join("results.csv"), &header)?;
+        let cycles = CsvWriter::create(&spec.out_dir.join("cycles.csv"), &CYCLES_HEADER)?;
+        Self::with(system, spec, results, Some(cycles))
+    }
+
+    /// The files of a run in `spec.out_dir` as they are, for [`Recording::restore`].
+    pub fn reopen(system: &System, spec: &RecordingSpec) -> Result<Self> {
+        let results = CsvWriter::reopen(&spec.out_dir.join("results.csv"))?;
+        Self::with(system, spec, results, None)
+    }
+
+    fn with(
+        system: &System,
+        spec: &RecordingSpec,
+        results: CsvWriter,
+        cycles: Option<CsvWriter>,
+    ) -> Result<Self> {
+        let (start, stop, buckets) = spec.envelope;
+        Ok(Self {
+            cycles: CycleObserver::new(
+                CycleMonitor::new(spec.cycles, 0.0, cycles),
+                &spec.out_dir.join("cycles.csv"),
+            ),
+            interlocks: Interlocks::new(system, spec.limits)?,
+            results: ResultsWriter::new(
+                system,
+                results,
+                &spec.out_dir.join("results.csv"),
+                spec.decimation,
+            )?,
+            envelope: EnvelopeObserver::new(Envelope::new(
+                start,
+                stop,
+                buckets,
+                RESULT_COLUMNS.len(),
+            )),
+        })
+    }
+
+    /// The four, in pipeline order.
+    pub fn observers(&mut self) -> Vec<&mut dyn Observer> {
+        vec![
+            &mut self.cycles,
+            &mut self.interlocks,
+            &mut self.results,
+            &mut self.envelope,
+        ]
+    }
+
+    /// The saved states of the stateful ones (what [`Recording::restore`] takes).
+    pub fn save(&mut self) -> Result<Vec<Vec<u8>>> {
+        let mut states = Vec::new();
+        for observer in self.observers() {
+            if let Some(state) = observer.save()? {
+                states.push(state);
+            }
+        }
+        Ok(states)
+    }
+
+    /// Continue from [`Recording::save`]'s states (cycle monitor, results writer, envelope).
+    pub fn restore(&mut self, states: &[Vec<u8>]) -> Result<()> {
+        let stateful: [&mut dyn Observer; 3] =
+            [&mut self.cycles, &mut self.results, &mut self.envelope];
+        if states.len() != stateful.len() {
+            return Err(HarnessError::Invalid(format!(
+                "a checkpoint with {} observer states; a run has {}",
+                states.len(),
+                stateful.len()
+            )));
+        }
+        for (observer, bytes) in stateful.into_iter().zip(states) {
+            observer.restore(bytes)?;
+        }
+        Ok(())
     }
 }

@@ -7,13 +7,10 @@
 use controller_model::Controller;
 use plant_physics::HydraulicPlant;
 
-use super::pipeline::{
-    CycleObserver, EnvelopeObserver, Interlocks, Observer, RESULT_COLUMNS, ResultsWriter,
-    TransferSlots,
-};
+use super::pipeline::{Recording, RecordingSpec, TransferSlots};
 use super::{Plan, simulate};
 use crate::in_process::InProcessSlave;
-use crate::observe::{CsvWriter, CycleMonitor, CycleSpec, Envelope};
+use crate::observe::CycleSpec;
 use crate::scenario::{Algorithm, Limits};
 use crate::slave::Slave;
 use crate::system::System;
@@ -41,47 +38,18 @@ fn spec() -> CycleSpec {
 }
 
 /// The observers of a run, writing into `dir`.
-struct Observers {
-    cycles: CycleObserver,
-    interlocks: Interlocks,
-    results: ResultsWriter,
-    envelope: EnvelopeObserver,
-}
-
-impl Observers {
-    fn new(system: &System, dir: &std::path::Path, limits: &Limits) -> Self {
-        let mut header = vec!["time"];
-        header.extend(RESULT_COLUMNS);
-        let (results, cycles) = (dir.join("results.csv"), dir.join("cycles.csv"));
-        Self {
-            cycles: CycleObserver::new(
-                CycleMonitor::new(
-                    spec(),
-                    0.0,
-                    Some(CsvWriter::create(&cycles, &["cycle"]).unwrap()),
-                ),
-                &cycles,
-            ),
-            interlocks: Interlocks::new(system, limits).unwrap(),
-            results: ResultsWriter::new(
-                system,
-                CsvWriter::create(&results, &header).unwrap(),
-                &results,
-                10,
-            )
-            .unwrap(),
-            envelope: EnvelopeObserver::new(Envelope::new(0.0, 10.0, 100, RESULT_COLUMNS.len())),
-        }
-    }
-
-    fn all(&mut self) -> Vec<&mut dyn Observer> {
-        vec![
-            &mut self.cycles,
-            &mut self.interlocks,
-            &mut self.results,
-            &mut self.envelope,
-        ]
-    }
+fn recording(system: &System, dir: &std::path::Path, limits: &Limits) -> Recording {
+    Recording::create(
+        system,
+        &RecordingSpec {
+            out_dir: dir.to_path_buf(),
+            cycles: spec(),
+            limits,
+            decimation: 10,
+            envelope: (0.0, 10.0, 100),
+        },
+    )
+    .unwrap()
 }
 
 fn plan(first_step: u64, steps: u64) -> Plan {
@@ -135,13 +103,13 @@ fn an_interlock_stops_the_run_at_the_point_it_trips_and_the_last_row_is_written(
         force_max: Some(7000.0),
         ..Limits::default()
     };
-    let mut o = Observers::new(&s, dir.path(), &limits);
+    let mut o = recording(&s, dir.path(), &limits);
     let slots = TransferSlots::new(&s).unwrap();
     let outcome = simulate(
         &mut s,
         &slots,
         &plan(0, 10_000),
-        &mut o.all(),
+        &mut o.observers(),
         &mut |_, _, _| panic!("no checkpoint was asked for"),
     );
     assert!(outcome.error.is_none(), "{:?}", outcome.error);
@@ -169,13 +137,13 @@ fn a_run_continued_from_saved_states_ends_where_the_uninterrupted_one_does() {
     // Uninterrupted.
     let dir = tempfile::tempdir().unwrap();
     let mut s = system(Algorithm::GaussSeidel);
-    let mut o = Observers::new(&s, dir.path(), &Limits::default());
+    let mut o = recording(&s, dir.path(), &Limits::default());
     let slots = TransferSlots::new(&s).unwrap();
     let outcome = simulate(
         &mut s,
         &slots,
         &plan(0, steps),
-        &mut o.all(),
+        &mut o.observers(),
         &mut |_, _, _| Ok(()),
     );
     assert!(outcome.error.is_none());
@@ -184,13 +152,13 @@ fn a_run_continued_from_saved_states_ends_where_the_uninterrupted_one_does() {
     // To step 2500, the states saved; then new slaves restored from them go on.
     let dir = tempfile::tempdir().unwrap();
     let mut first = system(Algorithm::GaussSeidel);
-    let mut o = Observers::new(&first, dir.path(), &Limits::default());
+    let mut o = recording(&first, dir.path(), &Limits::default());
     let slots = TransferSlots::new(&first).unwrap();
     let _ = simulate(
         &mut first,
         &slots,
         &plan(0, 2500),
-        &mut o.all(),
+        &mut o.observers(),
         &mut |_, _, _| Ok(()),
     );
     // simulate's last point (2500) is not stepped; continue from there.
@@ -199,11 +167,7 @@ fn a_run_continued_from_saved_states_ends_where_the_uninterrupted_one_does() {
         .iter_mut()
         .map(|slave| slave.save_state().unwrap())
         .collect();
-    let observer_states: Vec<Vec<u8>> = o
-        .all()
-        .into_iter()
-        .filter_map(|observer| observer.save().unwrap())
-        .collect();
+    let observer_states = o.save().unwrap();
     let mut second = system(Algorithm::GaussSeidel);
     for (slave, state) in second.slaves.iter_mut().zip(&states) {
         slave.restore_state(state).unwrap();
@@ -211,27 +175,18 @@ fn a_run_continued_from_saved_states_ends_where_the_uninterrupted_one_does() {
     // The continued run's observers write their own folder, holding the files as they were
     // at the save (their states record those files' lengths).
     let dir2 = tempfile::tempdir().unwrap();
-    let mut o2 = Observers::new(&second, dir2.path(), &Limits::default());
+    let mut o2 = recording(&second, dir2.path(), &Limits::default());
     drop(o);
     for file in ["results.csv", "cycles.csv"] {
         std::fs::copy(dir.path().join(file), dir2.path().join(file)).unwrap();
     }
-    for (observer, state) in [
-        &mut o2.cycles as &mut dyn Observer,
-        &mut o2.results,
-        &mut o2.envelope,
-    ]
-    .into_iter()
-    .zip(&observer_states)
-    {
-        observer.restore(state).unwrap();
-    }
+    o2.restore(&observer_states).unwrap();
     let slots = TransferSlots::new(&second).unwrap();
     let outcome = simulate(
         &mut second,
         &slots,
         &plan(2500, steps),
-        &mut o2.all(),
+        &mut o2.observers(),
         &mut |_, _, _| Ok(()),
     );
     assert!(outcome.error.is_none(), "{:?}", outcome.error);
