@@ -13,6 +13,7 @@ use std::ffi::CString;
 
 use common::{ERROR, FATAL, OK, RawFmu, fmi2Component, fmi2Status};
 use fmi_sys::fmi2 as b;
+use model_description::{Causality, Variability};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum State {
@@ -56,7 +57,7 @@ fn first_of(f: &RawFmu, kind: &str, causality: Option<&str>) -> Option<u32> {
                 model_description::VariableKind::Boolean(_) => "Boolean",
                 model_description::VariableKind::String(_) => "String",
             };
-            k == kind && causality.is_none_or(|c| v.causality() == c)
+            k == kind && causality.is_none_or(|c| v.causality().name() == c)
         })
         .map(|v| v.value_reference)
 }
@@ -445,8 +446,8 @@ fn forbidden_sets_after_initialization() {
             .variables
             .iter()
             .find(|v| {
-                v.causality() == "parameter"
-                    && v.variability() == "fixed"
+                v.causality() == Causality::Parameter
+                    && v.variability() == Variability::Fixed
                     && matches!(v.kind, model_description::VariableKind::Real(_))
             })
             .unwrap()

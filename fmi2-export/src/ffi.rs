@@ -170,8 +170,21 @@ pub fn get_version() -> *const c_char {
     c"2.0".as_ptr()
 }
 
+/// The model's GUID (a hash of its generated modelDescription), computed once per library:
+/// `cache` is the library's own cell (see `export_fmi2!`), so a master that instantiates a
+/// thousand times does not regenerate the description a thousand times.
+pub fn cached_guid<M: Model>(
+    cache: &'static std::sync::OnceLock<Result<String, String>>,
+) -> Result<&'static str, &'static str> {
+    match cache.get_or_init(|| model_description::guid::<M>().map_err(|e| e.to_string())) {
+        Ok(g) => Ok(g.as_str()),
+        Err(e) => Err(e.as_str()),
+    }
+}
+
 /// # Safety
 /// Pointers as in `fmi2Instantiate`.
+#[allow(clippy::too_many_arguments)]
 pub unsafe fn instantiate<M: Model>(
     instance_name: FmiString,
     fmu_type: FmuType,
@@ -180,6 +193,7 @@ pub unsafe fn instantiate<M: Model>(
     functions: *const CallbackFunctions,
     _visible: Boolean,
     logging_on: Boolean,
+    guid_cache: &'static std::sync::OnceLock<Result<String, String>>,
 ) -> Component {
     if functions.is_null() {
         return std::ptr::null_mut();
@@ -215,8 +229,8 @@ pub unsafe fn instantiate<M: Model>(
                 M::info().model_identifier
             ));
         }
-        let expected = match model_description::guid::<M>() {
-            Ok(g) => g,
+        let expected = match cached_guid::<M>(guid_cache) {
+            Ok(g) => g.to_string(),
             Err(e) => return refuse(format!("cannot compute the GUID: {e}")),
         };
         // SAFETY: as above.

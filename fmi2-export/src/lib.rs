@@ -58,6 +58,9 @@ macro_rules! export_fmi2 {
                 visible: Boolean,
                 logging_on: Boolean,
             ) -> Component {
+                /// This library's GUID, computed at the first instantiation.
+                static GUID: ::std::sync::OnceLock<::std::result::Result<String, String>> =
+                    ::std::sync::OnceLock::new();
                 unsafe {
                     $crate::ffi::instantiate::<$model>(
                         instance_name,
@@ -67,6 +70,7 @@ macro_rules! export_fmi2 {
                         functions,
                         visible,
                         logging_on,
+                        &GUID,
                     )
                 }
             }

@@ -8,6 +8,8 @@ use std::path::{Path, PathBuf};
 
 use model_description::{ModelDescription, VariableKind};
 
+use model_description::Causality;
+
 use crate::error::{HarnessError, Result};
 use crate::scenario::{Scenario, Value};
 use crate::slave::FmuArchive;
@@ -100,14 +102,14 @@ generationTool=\"harness export-ssp\">\n  <ssd:System name=\"fatigue_test\" desc
         // The connected signals and the ones a user watches: a master reads every output
         // connector at every step, so the list is kept short.
         for v in md.model_variables.variables.iter().filter(|v| {
-            v.causality() == "input"
-                || (v.causality() == "output" && EXPOSED.contains(&v.name.as_str()))
+            v.causality() == Causality::Input
+                || (v.causality() == Causality::Output && EXPOSED.contains(&v.name.as_str()))
         }) {
             let _ = writeln!(
                 xml,
                 "          <ssd:Connector name=\"{}\" kind=\"{}\">{}</ssd:Connector>",
                 escape(&v.name),
-                v.causality(),
+                v.causality().name(),
                 connector_type(&v.kind)
             );
         }
@@ -132,12 +134,12 @@ generationTool=\"harness export-ssp\">\n  <ssd:System name=\"fatigue_test\" desc
             .model_variables
             .variables
             .iter()
-            .filter(|v| v.causality() == "input")
+            .filter(|v| v.causality() == Causality::Input)
         {
             for (from, from_md) in components.iter().filter(|c| c.0 != *to) {
                 if from_md
                     .variable(&input.name)
-                    .is_some_and(|(_, v)| v.causality() == "output")
+                    .is_some_and(|(_, v)| v.causality() == Causality::Output)
                 {
                     let _ = writeln!(
                         xml,

@@ -7,7 +7,7 @@
 //! output first, which delays feedthrough paths by one step. Then every slave steps from t_n to
 //! t_n + h with its inputs held. Time is kept as integer ticks, t_n = t_0 + n h.
 
-use model_description::ModelDescription;
+use model_description::{Causality, ModelDescription, Variability};
 
 use crate::error::{HarnessError, Result};
 use crate::scenario::{Algorithm, Value};
@@ -76,7 +76,7 @@ fn direct_dependencies(md: &ModelDescription, output_index: usize) -> Vec<usize>
             .variables
             .iter()
             .enumerate()
-            .filter(|(_, v)| v.causality() == "input")
+            .filter(|(_, v)| v.causality() == Causality::Input)
             .map(|(i, _)| i)
             .collect::<Vec<_>>()
     };
@@ -159,7 +159,7 @@ impl<'a> System<'a> {
                 .model_variables
                 .variables
                 .iter()
-                .filter(|v| v.causality() == "input")
+                .filter(|v| v.causality() == Causality::Input)
             {
                 let sources: Vec<(usize, u32)> = slaves
                     .iter()
@@ -168,7 +168,7 @@ impl<'a> System<'a> {
                     .filter_map(|(from, s)| {
                         s.description()
                             .variable(&input.name)
-                            .filter(|(_, v)| v.causality() == "output")
+                            .filter(|(_, v)| v.causality() == Causality::Output)
                             .map(|(_, v)| (from, v.value_reference))
                     })
                     .collect();
@@ -229,7 +229,8 @@ impl<'a> System<'a> {
                         .variables
                         .iter()
                         .position(|v| {
-                            v.value_reference == o.value_reference && v.causality() == "output"
+                            v.value_reference == o.value_reference
+                                && v.causality() == Causality::Output
                         })
                         .unwrap_or(usize::MAX);
                     let deps = if index == usize::MAX {
@@ -473,13 +474,13 @@ pub fn set_parameter(slave: &mut dyn Slave, name: &str, value: &Value) -> Result
         name: name.to_string(),
         message,
     };
-    if !matches!(v.causality(), "parameter" | "input") {
+    if !matches!(v.causality(), Causality::Parameter | Causality::Input) {
         return Err(invalid(format!(
             "is an {} and cannot be set",
-            v.causality()
+            v.causality().name()
         )));
     }
-    if v.variability() == "constant" {
+    if v.variability() == Variability::Constant {
         return Err(invalid("is a constant and cannot be set".into()));
     }
     let vr = [v.value_reference];

@@ -7,12 +7,13 @@
 
 use std::path::PathBuf;
 
-use serde::{Serialize, de::DeserializeOwned};
+use serde::{Deserialize, Serialize, de::DeserializeOwned};
 
 pub mod units;
 
-/// FMI 2.0 causality of a variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// FMI 2.0 causality of a variable (written in modelDescription.xml as the standard spells it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
 pub enum Causality {
     Parameter,
     CalculatedParameter,
@@ -22,7 +23,8 @@ pub enum Causality {
 }
 
 /// FMI 2.0 variability of a variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
 pub enum Variability {
     Constant,
     Fixed,
@@ -32,11 +34,49 @@ pub enum Variability {
 }
 
 /// FMI 2.0 `initial` attribute.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
 pub enum Initial {
     Exact,
     Approx,
     Calculated,
+}
+
+impl Causality {
+    /// The name modelDescription.xml uses.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+        }
+    }
+}
+
+impl Variability {
+    /// The name modelDescription.xml uses.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Variability::Constant => "constant",
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+impl Initial {
+    /// The name modelDescription.xml uses.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Initial::Exact => "exact",
+            Initial::Approx => "approx",
+            Initial::Calculated => "calculated",
+        }
+    }
 }
 
 /// The FMI base type of a variable.

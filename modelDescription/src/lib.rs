@@ -4,7 +4,8 @@
 //! The committed files `modelDescription/<modelIdentifier>.xml` are produced by [`generate_xml`];
 //! a workspace test fails when a file and the code disagree.
 
-use model_api::{Access, BaseType, Causality, Initial, Model, Variability, units};
+use model_api::{Access, BaseType, Model, units};
+pub use model_api::{Causality, Initial, Variability};
 use serde::{Deserialize, Serialize};
 
 /// The tool name written into every generated description.
@@ -211,28 +212,28 @@ pub struct ScalarVariable {
         default,
         skip_serializing_if = "Option::is_none"
     )]
-    pub causality: Option<String>,
+    pub causality: Option<Causality>,
     #[serde(
         rename = "@variability",
         default,
         skip_serializing_if = "Option::is_none"
     )]
-    pub variability: Option<String>,
+    pub variability: Option<Variability>,
     #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
-    pub initial: Option<String>,
+    pub initial: Option<Initial>,
     #[serde(rename = "$value")]
     pub kind: VariableKind,
 }
 
 impl ScalarVariable {
     /// The causality, with the standard's default ("local") where the attribute is absent.
-    pub fn causality(&self) -> &str {
-        self.causality.as_deref().unwrap_or("local")
+    pub fn causality(&self) -> Causality {
+        self.causality.unwrap_or(Causality::Local)
     }
 
     /// The variability, with the standard's default ("continuous") where absent.
-    pub fn variability(&self) -> &str {
-        self.variability.as_deref().unwrap_or("continuous")
+    pub fn variability(&self) -> Variability {
+        self.variability.unwrap_or(Variability::Continuous)
     }
 }
 
@@ -370,34 +371,6 @@ impl ModelDescription {
     }
 }
 
-fn causality_str(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-    }
-}
-
-fn variability_str(v: Variability) -> &'static str {
-    match v {
-        Variability::Constant => "constant",
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
-fn initial_str(i: Initial) -> &'static str {
-    match i {
-        Initial::Exact => "exact",
-        Initial::Approx => "approx",
-        Initial::Calculated => "calculated",
-    }
-}
-
 /// Build the description of model `M` from its variable table, with the GUID filled in.
 pub fn generate<M: Model>() -> Result<ModelDescription, DescriptionError> {
     let mut md = generate_without_guid::<M>()?;
@@ -458,7 +431,7 @@ fn generate_without_guid<M: Model>() -> Result<ModelDescription, DescriptionErro
         };
         let initial = match (v.causality, v.initial()) {
             // Parameters: "exact" is the only choice, written for clarity.
-            (_, Some(init)) => Some(initial_str(init).to_string()),
+            (_, Some(init)) => Some(init),
             (_, None) => None,
         };
         variables.push(ScalarVariable {
@@ -466,8 +439,8 @@ fn generate_without_guid<M: Model>() -> Result<ModelDescription, DescriptionErro
             value_reference: u32::try_from(i)
                 .map_err(|_| DescriptionError::Write("too many variables".into()))?,
             description: (!v.description.is_empty()).then(|| v.description.to_string()),
-            causality: Some(causality_str(v.causality).to_string()),
-            variability: Some(variability_str(v.variability).to_string()),
+            causality: Some(v.causality),
+            variability: Some(v.variability),
             initial,
             kind,
         });
@@ -690,9 +663,21 @@ mod tests {
 </fmiModelDescription>"#;
         let md = ModelDescription::parse(xml).unwrap();
         let (_, x) = md.variable("x").unwrap();
-        assert_eq!(x.causality(), "local");
-        assert_eq!(x.variability(), "continuous");
+        assert_eq!(x.causality(), Causality::Local);
+        assert_eq!(x.variability(), Variability::Continuous);
         assert_eq!(x.value_reference, 7);
         assert!(ModelDescription::parse("<notxml").is_err());
+    }
+
+    #[test]
+    fn an_unknown_causality_is_refused_when_parsed() {
+        let xml = r#"<fmiModelDescription fmiVersion="2.0" modelName="m" guid="g">
+  <ModelVariables>
+    <ScalarVariable name="x" valueReference="0" causality="inptu"><Real/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure/>
+</fmiModelDescription>"#;
+        let e = ModelDescription::parse(xml).unwrap_err();
+        assert!(e.to_string().contains("inptu"), "{e}");
     }
 }
