@@ -1,12 +1,12 @@
 //! The committed `modelDescription/<modelIdentifier>.xml` files are what the code generates:
-//! the variable tables are the one source of truth. Regenerate after a change with
-//! `UPDATE_MODEL_DESCRIPTIONS=1 cargo test --test model_descriptions`.
+//! the variable tables (and the models' defaults, for start values) are the one source of
+//! truth. Regenerate after a change with `cargo run --bin write-model-descriptions`.
 
 // Test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use controller_model::Controller;
-use model_api::{Access, Model, ModelEnv};
+use model_api::Model;
 use model_description::{ModelDescription, generate_xml};
 use plant_physics::{DcMotorPlant, HydraulicPlant, LinearMotorPlant};
 
@@ -16,13 +16,10 @@ fn check<M: Model>() {
         .join("modelDescription")
         .join(format!("{id}.xml"));
     let generated = generate_xml::<M>().expect("the variable table generates a description");
-    if std::env::var_os("UPDATE_MODEL_DESCRIPTIONS").is_some() {
-        std::fs::write(&path, &generated).expect("write the description");
-    }
     let committed = std::fs::read_to_string(&path).unwrap_or_default();
     assert!(
         committed == generated,
-        "{} differs from what the code generates; run UPDATE_MODEL_DESCRIPTIONS=1 cargo test --test model_descriptions",
+        "{} differs from what the code generates; run `cargo run --bin write-model-descriptions`",
         path.display()
     );
     // The parse of the committed file names the same variables, in value-reference order.
@@ -38,41 +35,24 @@ fn check<M: Model>() {
     }
 }
 
-/// Every start value written in the table is what a new model holds.
-fn starts_match_defaults<M: Model>() {
-    let m = M::new(&ModelEnv::default());
-    for v in M::variables().iter().filter(|v| v.has_start()) {
-        match &v.access {
-            Access::Real { get, start, .. } => assert_eq!(get(&m), *start, "{}", v.name),
-            Access::Integer { get, start, .. } => assert_eq!(get(&m), *start, "{}", v.name),
-            Access::Boolean { get, start, .. } => assert_eq!(get(&m), *start, "{}", v.name),
-            Access::String { get, start, .. } => assert_eq!(get(&m), *start, "{}", v.name),
-        }
-    }
-}
-
 #[test]
 fn controller_description_is_current() {
     check::<Controller>();
-    starts_match_defaults::<Controller>();
 }
 
 #[test]
 fn hydraulic_description_is_current() {
     check::<HydraulicPlant>();
-    starts_match_defaults::<HydraulicPlant>();
 }
 
 #[test]
 fn dc_motor_description_is_current() {
     check::<DcMotorPlant>();
-    starts_match_defaults::<DcMotorPlant>();
 }
 
 #[test]
 fn linear_motor_description_is_current() {
     check::<LinearMotorPlant>();
-    starts_match_defaults::<LinearMotorPlant>();
 }
 
 #[test]

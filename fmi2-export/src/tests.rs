@@ -38,18 +38,17 @@ static VARS: [V; 8] = [
     V::parameter(
         "T",
         "s",
-        0.1,
         |m| m.time_constant_s,
         |m, v| m.time_constant_s = v,
     )
     .positive(),
-    V::parameter("k", "1", 2.0, |m| m.gain, |m, v| m.gain = v).tunable(),
-    V::input("u", "1", 0.0, |m| m.u, |m, v| m.u = v),
+    V::parameter("k", "1", |m| m.gain, |m, v| m.gain = v).tunable(),
+    V::input("u", "1", |m| m.u, |m, v| m.u = v),
     V::output("y", "1", |m| m.x),
     V::output("w", "1", |m| m.w).depends_on(&["u"]),
     V::integer_output("steps", |m| m.steps),
-    V::boolean_parameter("enabled", true, |m| m.enabled, |m, v| m.enabled = v),
-    V::string_parameter("label", "lag", |m| &m.label, |m, v| m.label = v.to_string()),
+    V::boolean_parameter("enabled", |m| m.enabled, |m, v| m.enabled = v),
+    V::string_parameter("label", |m| &m.label, |m, v| m.label = v.to_string()),
 ];
 
 impl Model for Lag {

@@ -93,32 +93,28 @@ pub enum Access<M> {
     Real {
         get: fn(&M) -> f64,
         set: Option<fn(&mut M, f64)>,
-        start: f64,
     },
     Integer {
         get: fn(&M) -> i32,
         set: Option<fn(&mut M, i32)>,
-        start: i32,
     },
     Boolean {
         get: fn(&M) -> bool,
         set: Option<fn(&mut M, bool)>,
-        start: bool,
     },
     String {
         get: fn(&M) -> &str,
         set: Option<fn(&mut M, &str)>,
-        start: &'static str,
     },
 }
 
 impl<M> std::fmt::Debug for Access<M> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Access::Real { start, .. } => write!(f, "Real(start={start})"),
-            Access::Integer { start, .. } => write!(f, "Integer(start={start})"),
-            Access::Boolean { start, .. } => write!(f, "Boolean(start={start})"),
-            Access::String { start, .. } => write!(f, "String(start={start:?})"),
+            Access::Real { set, .. } => write!(f, "Real(settable={})", set.is_some()),
+            Access::Integer { set, .. } => write!(f, "Integer(settable={})", set.is_some()),
+            Access::Boolean { set, .. } => write!(f, "Boolean(settable={})", set.is_some()),
+            Access::String { set, .. } => write!(f, "String(settable={})", set.is_some()),
         }
     }
 }
@@ -161,11 +157,11 @@ pub struct Variable<M> {
 }
 
 impl<M> Variable<M> {
-    /// A fixed real parameter with a start value.
+    /// A fixed real parameter; its start value is the model's default (what `Model::new`
+    /// holds), declared once there.
     pub const fn parameter(
         name: &'static str,
         unit: &'static str,
-        start: f64,
         get: fn(&M) -> f64,
         set: fn(&mut M, f64),
     ) -> Self {
@@ -176,7 +172,6 @@ impl<M> Variable<M> {
             Access::Real {
                 get,
                 set: Some(set),
-                start,
             },
         )
         .unit(unit)
@@ -185,7 +180,6 @@ impl<M> Variable<M> {
     /// A fixed integer parameter (selectors such as the actuator type).
     pub const fn integer_parameter(
         name: &'static str,
-        start: i32,
         get: fn(&M) -> i32,
         set: fn(&mut M, i32),
     ) -> Self {
@@ -196,7 +190,6 @@ impl<M> Variable<M> {
             Access::Integer {
                 get,
                 set: Some(set),
-                start,
             },
         )
     }
@@ -204,7 +197,6 @@ impl<M> Variable<M> {
     /// A fixed boolean parameter (switches).
     pub const fn boolean_parameter(
         name: &'static str,
-        start: bool,
         get: fn(&M) -> bool,
         set: fn(&mut M, bool),
     ) -> Self {
@@ -215,7 +207,6 @@ impl<M> Variable<M> {
             Access::Boolean {
                 get,
                 set: Some(set),
-                start,
             },
         )
     }
@@ -223,7 +214,6 @@ impl<M> Variable<M> {
     /// A fixed string parameter (file paths).
     pub const fn string_parameter(
         name: &'static str,
-        start: &'static str,
         get: fn(&M) -> &str,
         set: fn(&mut M, &str),
     ) -> Self {
@@ -234,16 +224,14 @@ impl<M> Variable<M> {
             Access::String {
                 get,
                 set: Some(set),
-                start,
             },
         )
     }
 
-    /// A continuous real input with a start value.
+    /// A continuous real input; its start value is the model's default.
     pub const fn input(
         name: &'static str,
         unit: &'static str,
-        start: f64,
         get: fn(&M) -> f64,
         set: fn(&mut M, f64),
     ) -> Self {
@@ -254,7 +242,6 @@ impl<M> Variable<M> {
             Access::Real {
                 get,
                 set: Some(set),
-                start,
             },
         )
         .unit(unit)
@@ -266,11 +253,7 @@ impl<M> Variable<M> {
             name,
             Causality::Output,
             Variability::Continuous,
-            Access::Real {
-                get,
-                set: None,
-                start: 0.0,
-            },
+            Access::Real { get, set: None },
         )
         .unit(unit)
     }
@@ -281,11 +264,7 @@ impl<M> Variable<M> {
             name,
             Causality::Output,
             Variability::Discrete,
-            Access::Integer {
-                get,
-                set: None,
-                start: 0,
-            },
+            Access::Integer { get, set: None },
         )
     }
 
@@ -295,11 +274,7 @@ impl<M> Variable<M> {
             name,
             Causality::Output,
             Variability::Discrete,
-            Access::Boolean {
-                get,
-                set: None,
-                start: false,
-            },
+            Access::Boolean { get, set: None },
         )
     }
 
@@ -516,7 +491,7 @@ mod tests {
     type V = Variable<Dummy>;
 
     fn mass() -> V {
-        V::parameter("M", "kg", 1.0, |m| m.mass_kg, |m, v| m.mass_kg = v).positive()
+        V::parameter("M", "kg", |m| m.mass_kg, |m, v| m.mass_kg = v).positive()
     }
 
     #[test]
@@ -555,7 +530,7 @@ mod tests {
         let o = V::output("y", "N", |m| m.mass_kg);
         assert_eq!(o.initial(), Some(Initial::Calculated));
         assert!(!o.has_start());
-        let i = V::input("u", "V", 0.0, |m| m.mass_kg, |m, v| m.mass_kg = v);
+        let i = V::input("u", "V", |m| m.mass_kg, |m, v| m.mass_kg = v);
         assert_eq!(i.initial(), None);
         assert!(i.has_start());
     }

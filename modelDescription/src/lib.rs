@@ -393,6 +393,7 @@ pub fn guid<M: Model>() -> Result<String, DescriptionError> {
 fn generate_without_guid<M: Model>() -> Result<ModelDescription, DescriptionError> {
     let info = M::info();
     let vars = M::variables();
+    let defaults = M::new(&model_api::ModelEnv::default());
     let mut unit_names: Vec<&str> = Vec::new();
     let mut variables = Vec::with_capacity(vars.len());
     for (i, v) in vars.iter().enumerate() {
@@ -410,23 +411,25 @@ fn generate_without_guid<M: Model>() -> Result<ModelDescription, DescriptionErro
                 unit_names.push(unit);
             }
         }
+        // Start values are what a new model holds: declared once, in the model's defaults.
+        let start = v.has_start();
         let kind = match &v.access {
-            Access::Real { start, .. } => VariableKind::Real(RealAttributes {
+            Access::Real { get, .. } => VariableKind::Real(RealAttributes {
                 unit: v.unit.map(str::to_string),
                 min: v.min,
                 max: v.max,
-                start: v.has_start().then_some(*start),
+                start: start.then(|| get(&defaults)),
             }),
-            Access::Integer { start, .. } => VariableKind::Integer(IntegerAttributes {
+            Access::Integer { get, .. } => VariableKind::Integer(IntegerAttributes {
                 min: v.min.map(|m| m as i32),
                 max: v.max.map(|m| m as i32),
-                start: v.has_start().then_some(*start),
+                start: start.then(|| get(&defaults)),
             }),
-            Access::Boolean { start, .. } => VariableKind::Boolean(BooleanAttributes {
-                start: v.has_start().then_some(*start),
+            Access::Boolean { get, .. } => VariableKind::Boolean(BooleanAttributes {
+                start: start.then(|| get(&defaults)),
             }),
-            Access::String { start, .. } => VariableKind::String(StringAttributes {
-                start: v.has_start().then(|| start.to_string()),
+            Access::String { get, .. } => VariableKind::String(StringAttributes {
+                start: start.then(|| get(&defaults).to_string()),
             }),
         };
         let initial = match (v.causality, v.initial()) {
@@ -595,12 +598,12 @@ mod tests {
 
     type V = Variable<Gain>;
     static VARS: [V; 4] = [
-        V::parameter("k", "N/m", 2.0, |m| m.k, |m, v| m.k = v).positive(),
-        V::input("u", "m", 0.0, |m| m.u, |m, v| m.u = v),
+        V::parameter("k", "N/m", |m| m.k, |m, v| m.k = v).positive(),
+        V::input("u", "m", |m| m.u, |m, v| m.u = v),
         V::output("y", "N", |m| m.y)
             .depends_on(&["u"])
             .describe("force"),
-        V::boolean_parameter("on", true, |m| m.on, |m, v| m.on = v),
+        V::boolean_parameter("on", |m| m.on, |m, v| m.on = v),
     ];
 
     impl Model for Gain {

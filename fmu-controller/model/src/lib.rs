@@ -257,8 +257,8 @@ static INFO: ModelInfo = ModelInfo {
 type V = Variable<Controller>;
 
 static VARIABLES: &[V] = &[
-    V::input("y", "N", 5000.0, |m| m.y, |m, v| m.y = v).describe("Measured specimen force (load cell)"),
-    V::input("mu", "N", 5147.15, |m| m.mu, |m, v| m.mu = v)
+    V::input("y", "N", |m| m.y, |m, v| m.y = v).describe("Measured specimen force (load cell)"),
+    V::input("mu", "N", |m| m.mu, |m, v| m.mu = v)
         .describe("Measured actuator force F_H or F_L in N, or motor torque tau_m in N.m for the DC motor"),
     V::output("u", "V", |m| m.u)
         .depends_on(&["y", "mu"])
@@ -274,88 +274,88 @@ static VARIABLES: &[V] = &[
     V::output("phi", "1", |m| m.estimator.last_regression().0).describe("Last regressor phi, normalized to an amplitude of about 1 at the test frequency"),
     V::integer_output("cycle", |m| m.cycle_index()).describe("Index of the current load cycle, from 0"),
     V::integer_output("covariance_resets", |m| m.estimator.resets() as i32).describe("Number of covariance resets so far"),
-    V::parameter("f", "Hz", 1.0, |m| m.params.frequency_hz, |m, v| m.params.frequency_hz = v)
+    V::parameter("f", "Hz", |m| m.params.frequency_hz, |m, v| m.params.frequency_hz = v)
         .positive()
         .describe("Test frequency"),
-    V::parameter("A_d", "N", 3000.0, |m| m.params.amplitude_n, |m, v| m.params.amplitude_n = v)
+    V::parameter("A_d", "N", |m| m.params.amplitude_n, |m, v| m.params.amplitude_n = v)
         .min(0.0)
         .describe("Desired force amplitude"),
-    V::parameter("B_d", "N", 5000.0, |m| m.params.mean_n, |m, v| m.params.mean_n = v).describe("Desired mean force (the preload)"),
-    V::parameter("ramp_cycles", "1", 3.0, |m| m.params.ramp_cycles, |m, v| m.params.ramp_cycles = v)
+    V::parameter("B_d", "N", |m| m.params.mean_n, |m, v| m.params.mean_n = v).describe("Desired mean force (the preload)"),
+    V::parameter("ramp_cycles", "1", |m| m.params.ramp_cycles, |m, v| m.params.ramp_cycles = v)
         .min(0.0)
         .describe("Cycles over which the amplitude rises smoothly from 0 (ISO 12108 smooth start)"),
-    V::parameter("K", "m/(s.V)", 1.0 / 5000.0, |m| m.params.velocity_gain_m_per_s_v, |m, v| m.params.velocity_gain_m_per_s_v = v)
+    V::parameter("K", "m/(s.V)", |m| m.params.velocity_gain_m_per_s_v, |m, v| m.params.velocity_gain_m_per_s_v = v)
         .positive()
         .describe("Gain of the actuator's inner loop, Eq. 9: K_m = K K_sp"),
-    V::parameter("tau", "s", 0.01, |m| m.params.tau_s, |m, v| m.params.tau_s = v)
+    V::parameter("tau", "s", |m| m.params.tau_s, |m, v| m.params.tau_s = v)
         .positive()
         .describe("Time constant of the actuator's inner loop, Eq. 9"),
-    V::parameter("kappa_p", "1/s", 50.0, |m| m.params.kappa_p_per_s, |m, v| m.params.kappa_p_per_s = v)
+    V::parameter("kappa_p", "1/s", |m| m.params.kappa_p_per_s, |m, v| m.params.kappa_p_per_s = v)
         .positive()
         .describe("Proportional gain of the error equation tau e'' + (1 + kappa_d) e' + kappa_p e = 0"),
-    V::parameter("kappa_d", "1", 0.0, |m| m.params.kappa_d, |m, v| m.params.kappa_d = v)
+    V::parameter("kappa_d", "1", |m| m.params.kappa_d, |m, v| m.params.kappa_d = v)
         .min(0.0)
         .describe("Derivative gain of the error equation"),
-    V::parameter("T_f", "s", 2e-3, |m| m.params.derivative_filter_s, |m, v| m.params.derivative_filter_s = v)
+    V::parameter("T_f", "s", |m| m.params.derivative_filter_s, |m, v| m.params.derivative_filter_s = v)
         .positive()
         .describe("Time constant of the filtered derivative of y used for e0'"),
-    V::parameter("u_max", "V", 1000.0, |m| m.params.u_max_v, |m, v| m.params.u_max_v = v)
+    V::parameter("u_max", "V", |m| m.params.u_max_v, |m, v| m.params.u_max_v = v)
         .positive()
         .describe("Saturation of the control input"),
-    V::integer_parameter("actuator", 1, |m| m.params.actuator, |m, v| m.params.actuator = v)
+    V::integer_parameter("actuator", |m| m.params.actuator, |m, v| m.params.actuator = v)
         .range(1.0, 3.0)
         .describe("Machine type, selects v and K_sp_hat of Eq. 15-17 and 26-28: 1 = hydraulic, 2 = DC motor, 3 = linear motor"),
-    V::parameter("M_sp", "kg", 15.0, |m| m.params.moving_mass_kg, |m, v| m.params.moving_mass_kg = v)
+    V::parameter("M_sp", "kg", |m| m.params.moving_mass_kg, |m, v| m.params.moving_mass_kg = v)
         .positive()
         .describe("Moving mass (as in the plant)"),
-    V::parameter("B_sp", "N.s/m", 2.0e3, |m| m.params.damping_n_s_per_m, |m, v| m.params.damping_n_s_per_m = v)
+    V::parameter("B_sp", "N.s/m", |m| m.params.damping_n_s_per_m, |m, v| m.params.damping_n_s_per_m = v)
         .min(0.0)
         .describe("Viscous damping of the moving parts (as in the plant)"),
-    V::parameter("g", "m/s2", 9.81, |m| m.params.gravity_m_per_s2, |m, v| m.params.gravity_m_per_s2 = v)
+    V::parameter("g", "m/s2", |m| m.params.gravity_m_per_s2, |m, v| m.params.gravity_m_per_s2 = v)
         .min(0.0)
         .describe("Gravitational acceleration"),
-    V::parameter("N_gear", "1/m", 2.0 * std::f64::consts::PI / 5e-3 * 10.0, |m| m.params.gear_ratio_rad_per_m, |m, v| m.params.gear_ratio_rad_per_m = v)
+    V::parameter("N_gear", "1/m", |m| m.params.gear_ratio_rad_per_m, |m, v| m.params.gear_ratio_rad_per_m = v)
         .positive()
         .describe("DC motor: transmission ratio N = theta_motor / z in rad/m (gearbox times screw)"),
-    V::parameter("J_m", "kg.m2", 1e-4, |m| m.params.motor_inertia_kg_m2, |m, v| m.params.motor_inertia_kg_m2 = v)
+    V::parameter("J_m", "kg.m2", |m| m.params.motor_inertia_kg_m2, |m, v| m.params.motor_inertia_kg_m2 = v)
         .positive()
         .describe("DC motor: rotor inertia"),
-    V::parameter("B_m", "N.m.s/rad", 1e-3, |m| m.params.motor_damping_n_m_s_per_rad, |m, v| m.params.motor_damping_n_m_s_per_rad = v)
+    V::parameter("B_m", "N.m.s/rad", |m| m.params.motor_damping_n_m_s_per_rad, |m, v| m.params.motor_damping_n_m_s_per_rad = v)
         .min(0.0)
         .describe("DC motor: viscous friction"),
-    V::boolean_parameter("estimator_on", true, |m| m.params.estimator_on, |m, v| m.params.estimator_on = v)
+    V::boolean_parameter("estimator_on", |m| m.params.estimator_on, |m, v| m.params.estimator_on = v)
         .describe("Use the on-line stiffness estimate; false = fixed K_sp_nom"),
-    V::integer_parameter("estimator_model", 1, |m| m.params.estimator_model, |m, v| m.params.estimator_model = v)
+    V::integer_parameter("estimator_model", |m| m.params.estimator_model, |m, v| m.params.estimator_model = v)
         .range(1.0, 2.0)
         .describe("1 = the paper's actuator-force model (Eq. 14-21, needs mu); 2 = command-to-force model (Eq. 9)"),
-    V::parameter("K_sp_nom", "N/m", 0.9 * 3.5e7, |m| m.params.stiffness_nominal_n_per_m, |m, v| m.params.stiffness_nominal_n_per_m = v)
+    V::parameter("K_sp_nom", "N/m", |m| m.params.stiffness_nominal_n_per_m, |m, v| m.params.stiffness_nominal_n_per_m = v)
         .positive()
         .describe("Nominal specimen stiffness: the estimator's start value, the fixed value when it is off"),
-    V::parameter("K_sp_min", "N/m", 1e5, |m| m.params.stiffness_min_n_per_m, |m, v| m.params.stiffness_min_n_per_m = v)
+    V::parameter("K_sp_min", "N/m", |m| m.params.stiffness_min_n_per_m, |m, v| m.params.stiffness_min_n_per_m = v)
         .positive()
         .describe("Lower projection bound of K_sp_hat (keeps the law's division safe, assumption A0)"),
-    V::parameter("K_sp_max", "N/m", 1e9, |m| m.params.stiffness_max_n_per_m, |m, v| m.params.stiffness_max_n_per_m = v)
+    V::parameter("K_sp_max", "N/m", |m| m.params.stiffness_max_n_per_m, |m, v| m.params.stiffness_max_n_per_m = v)
         .positive()
         .describe("Upper projection bound of K_sp_hat"),
-    V::parameter("lambda", "rad/s", 20.0, |m| m.params.lambda_rad_s, |m, v| m.params.lambda_rad_s = v)
+    V::parameter("lambda", "rad/s", |m| m.params.lambda_rad_s, |m, v| m.params.lambda_rad_s = v)
         .positive()
         .describe("Pole of the estimator filter Lambda(s) = (s + lambda)^2"),
-    V::parameter("kappa", "1", 0.1, |m| m.params.kappa, |m, v| m.params.kappa = v)
+    V::parameter("kappa", "1", |m| m.params.kappa, |m, v| m.params.kappa = v)
         .positive()
         .describe("Normalization m^2 = 1 + kappa phi^2 P (Eq. 25); with a large P the adaptation time constant is about kappa seconds"),
-    V::parameter("P0", "1", 1e6, |m| m.params.p0, |m, v| m.params.p0 = v)
+    V::parameter("P0", "1", |m| m.params.p0, |m, v| m.params.p0 = v)
         .positive()
         .describe("Initial and reset covariance, for the regressor normalized to |phi| of about 1 at the test frequency"),
-    V::parameter("reset_period_cycles", "1", 1.0, |m| m.params.reset_period_cycles, |m, v| m.params.reset_period_cycles = v)
+    V::parameter("reset_period_cycles", "1", |m| m.params.reset_period_cycles, |m, v| m.params.reset_period_cycles = v)
         .min(0.0)
         .describe("Covariance reset period in load cycles (0 = never)"),
-    V::parameter("P_floor", "1", 0.0, |m| m.params.p_floor, |m, v| m.params.p_floor = v)
+    V::parameter("P_floor", "1", |m| m.params.p_floor, |m, v| m.params.p_floor = v)
         .min(0.0)
         .describe("Reset the covariance when P falls below this (0 = never)"),
-    V::parameter("forgetting", "1/s", 0.0, |m| m.params.forgetting_per_s, |m, v| m.params.forgetting_per_s = v)
+    V::parameter("forgetting", "1/s", |m| m.params.forgetting_per_s, |m, v| m.params.forgetting_per_s = v)
         .min(0.0)
         .describe("Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 (0 = none)"),
-    V::parameter("P_max", "1", 1e6, |m| m.params.p_max, |m, v| m.params.p_max = v)
+    V::parameter("P_max", "1", |m| m.params.p_max, |m, v| m.params.p_max = v)
         .positive()
         .describe("Upper bound on P with forgetting"),
 ];

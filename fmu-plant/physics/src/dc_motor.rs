@@ -110,56 +110,56 @@ static INFO: ModelInfo = ModelInfo {
 type V = Variable<DcMotorPlant>;
 
 static VARIABLES: &[V] = &crate::plant_variables!(V;
-    V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Drive command (speed reference K_w u)"),
+    V::input("u", "V", |m| m.u, |m, v| m.u = v).describe("Drive command (speed reference K_w u)"),
     V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
     V::output("mu", "N.m", |m| m.load.measured_actuator(m.torque_n_m())).describe("Motor torque tau_m = k_i i_a from the measured armature current"),
     V::output("z", "m", |m| m.state()[Z]).describe("Actuator (load-side) displacement"),
     V::output("motor_speed", "rad/s", |m| m.state()[W]).describe("Motor speed"),
     V::output("armature_current", "A", |m| m.state()[I]).describe("Armature current i_a"),
     V::output("armature_voltage", "V", |m| m.voltage()).describe("Armature voltage commanded by the velocity PI"),
-    V::parameter("K", "m/(s.V)", 1.0 / 5000.0, |m| m.actuator.velocity_gain_m_per_s_v, |m, v| m.actuator.velocity_gain_m_per_s_v = v)
+    V::parameter("K", "m/(s.V)", |m| m.actuator.velocity_gain_m_per_s_v, |m, v| m.actuator.velocity_gain_m_per_s_v = v)
         .positive()
         .describe("Velocity gain K = K_w / N of the drive (Eq. 9)"),
-    V::parameter("tau_ref", "s", 0.01, |m| m.actuator.reference_filter_s, |m, v| m.actuator.reference_filter_s = v)
+    V::parameter("tau_ref", "s", |m| m.actuator.reference_filter_s, |m, v| m.actuator.reference_filter_s = v)
         .positive()
         .describe("Time constant of the drive's speed reference filter; the tau of Eq. 9"),
-    V::parameter("kp_speed", "V.s/rad", 1.0, |m| m.actuator.kp_v_s_per_rad, |m, v| m.actuator.kp_v_s_per_rad = v)
+    V::parameter("kp_speed", "V.s/rad", |m| m.actuator.kp_v_s_per_rad, |m, v| m.actuator.kp_v_s_per_rad = v)
         .min(0.0)
         .describe("Proportional gain of the velocity PI"),
-    V::parameter("ki_speed", "V/rad", 4000.0, |m| m.actuator.ki_v_per_rad, |m, v| m.actuator.ki_v_per_rad = v)
+    V::parameter("ki_speed", "V/rad", |m| m.actuator.ki_v_per_rad, |m, v| m.actuator.ki_v_per_rad = v)
         .positive()
         .describe("Integral gain of the velocity PI (sets the drive's position stiffness N^2 k_i ki_speed / R)"),
-    V::parameter("R", "Ohm", 1.0, |m| m.actuator.resistance_ohm, |m, v| m.actuator.resistance_ohm = v)
+    V::parameter("R", "Ohm", |m| m.actuator.resistance_ohm, |m, v| m.actuator.resistance_ohm = v)
         .positive()
         .describe("Armature resistance"),
-    V::parameter("L", "H", 1e-4, |m| m.actuator.inductance_h, |m, v| m.actuator.inductance_h = v)
+    V::parameter("L", "H", |m| m.actuator.inductance_h, |m, v| m.actuator.inductance_h = v)
         .positive()
         .describe("Armature inductance"),
-    V::parameter("k_i", "N.m/A", 0.5, |m| m.actuator.torque_constant_n_m_per_a, |m, v| m.actuator.torque_constant_n_m_per_a = v)
+    V::parameter("k_i", "N.m/A", |m| m.actuator.torque_constant_n_m_per_a, |m, v| m.actuator.torque_constant_n_m_per_a = v)
         .positive()
         .describe("Torque constant"),
-    V::parameter("k_e", "V.s/rad", 0.5, |m| m.actuator.back_emf_v_s_per_rad, |m, v| m.actuator.back_emf_v_s_per_rad = v)
+    V::parameter("k_e", "V.s/rad", |m| m.actuator.back_emf_v_s_per_rad, |m, v| m.actuator.back_emf_v_s_per_rad = v)
         .min(0.0)
         .describe("Back-EMF constant"),
-    V::parameter("J_m", "kg.m2", 1e-4, |m| m.actuator.rotor_inertia_kg_m2, |m, v| m.actuator.rotor_inertia_kg_m2 = v)
+    V::parameter("J_m", "kg.m2", |m| m.actuator.rotor_inertia_kg_m2, |m, v| m.actuator.rotor_inertia_kg_m2 = v)
         .positive()
         .describe("Rotor inertia (with the gearbox's input side)"),
-    V::parameter("B_m", "N.m.s/rad", 1e-3, |m| m.actuator.rotor_damping_n_m_s_per_rad, |m, v| m.actuator.rotor_damping_n_m_s_per_rad = v)
+    V::parameter("B_m", "N.m.s/rad", |m| m.actuator.rotor_damping_n_m_s_per_rad, |m, v| m.actuator.rotor_damping_n_m_s_per_rad = v)
         .min(0.0)
         .describe("Viscous friction of the rotor"),
-    V::parameter("N_gear", "1/m", 2.0 * std::f64::consts::PI / 5e-3 * 10.0, |m| m.actuator.ratio_rad_per_m, |m, v| m.actuator.ratio_rad_per_m = v)
+    V::parameter("N_gear", "1/m", |m| m.actuator.ratio_rad_per_m, |m, v| m.actuator.ratio_rad_per_m = v)
         .positive()
         .describe("Transmission ratio N = theta / z in rad/m (10:1 gearbox on a 5 mm lead screw)"),
-    V::parameter("backlash", "m", 0.0, |m| m.actuator.backlash_m, |m, v| m.actuator.backlash_m = v)
+    V::parameter("backlash", "m", |m| m.actuator.backlash_m, |m, v| m.actuator.backlash_m = v)
         .min(0.0)
         .describe("Total backlash of gearbox and screw, referred to the load side (0 = rigid)"),
-    V::parameter("k_mesh", "N/m", 1e9, |m| m.actuator.mesh_stiffness_n_per_m, |m, v| m.actuator.mesh_stiffness_n_per_m = v)
+    V::parameter("k_mesh", "N/m", |m| m.actuator.mesh_stiffness_n_per_m, |m, v| m.actuator.mesh_stiffness_n_per_m = v)
         .positive()
         .describe("With backlash: contact stiffness of the engaged transmission, load side"),
-    V::parameter("c_mesh", "N.s/m", 2e4, |m| m.actuator.mesh_damping_n_s_per_m, |m, v| m.actuator.mesh_damping_n_s_per_m = v)
+    V::parameter("c_mesh", "N.s/m", |m| m.actuator.mesh_damping_n_s_per_m, |m, v| m.actuator.mesh_damping_n_s_per_m = v)
         .min(0.0)
         .describe("With backlash: contact damping of the engaged transmission"),
-    V::parameter("max_substep", "s", 2e-5, |m| m.actuator.max_substep_s, |m, v| m.actuator.max_substep_s = v)
+    V::parameter("max_substep", "s", |m| m.actuator.max_substep_s, |m, v| m.actuator.max_substep_s = v)
         .range(1e-8, 1.0)
         .describe("Largest RK4 substep with backlash (the rigid plant is stepped exactly)"),
 );

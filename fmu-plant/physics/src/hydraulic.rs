@@ -91,37 +91,37 @@ static INFO: ModelInfo = ModelInfo {
 type V = Variable<HydraulicPlant>;
 
 static VARIABLES: &[V] = &crate::plant_variables!(V;
-    V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Servo-valve command"),
+    V::input("u", "V", |m| m.u, |m, v| m.u = v).describe("Servo-valve command"),
     V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
     V::output("mu", "N", |m| m.load.measured_actuator(m.state()[FH])).describe("Hydraulic force F_H = A P_L from the chamber pressures"),
     V::output("z", "m", |m| m.state()[Z]).describe("Actuator displacement (LVDT)"),
     V::output("P_L", "Pa", |m| m.state()[FH] / m.actuator.piston_area_m2).describe("Load pressure P_a - P_b"),
     V::output("x_v", "V", |m| m.state()[XV]).describe("Servo-valve spool position in command units"),
     V::output("z_dot", "m/s", |m| m.state()[ZD]).describe("Actuator velocity"),
-    V::parameter("tau_v", "s", 0.01, |m| m.actuator.valve_time_constant_s, |m, v| m.actuator.valve_time_constant_s = v)
+    V::parameter("tau_v", "s", |m| m.actuator.valve_time_constant_s, |m, v| m.actuator.valve_time_constant_s = v)
         .positive()
         .describe("Servo-valve time constant; equals the tau of Eq. 9"),
-    V::parameter("K", "m/(s.V)", 1.0 / 5000.0, |m| m.actuator.velocity_gain_m_per_s_v, |m, v| m.actuator.velocity_gain_m_per_s_v = v)
+    V::parameter("K", "m/(s.V)", |m| m.actuator.velocity_gain_m_per_s_v, |m, v| m.actuator.velocity_gain_m_per_s_v = v)
         .positive()
         .describe("Velocity gain K = K_q / A of valve and cylinder (Eq. 9)"),
-    V::parameter("A", "m2", 1.2e-3, |m| m.actuator.piston_area_m2, |m, v| m.actuator.piston_area_m2 = v)
+    V::parameter("A", "m2", |m| m.actuator.piston_area_m2, |m, v| m.actuator.piston_area_m2 = v)
         .positive()
         .describe("Effective piston area"),
-    V::parameter("P_s", "Pa", 21e6, |m| m.actuator.supply_pressure_pa, |m, v| m.actuator.supply_pressure_pa = v)
+    V::parameter("P_s", "Pa", |m| m.actuator.supply_pressure_pa, |m, v| m.actuator.supply_pressure_pa = v)
         .positive()
         .describe("Supply pressure (square-root flow law and the preload check)"),
-    V::parameter("V_t", "m3", 2e-5, |m| m.actuator.oil_volume_m3, |m, v| m.actuator.oil_volume_m3 = v)
+    V::parameter("V_t", "m3", |m| m.actuator.oil_volume_m3, |m, v| m.actuator.oil_volume_m3 = v)
         .positive()
         .describe("Total compressed oil volume of both chambers"),
-    V::parameter("beta", "Pa", 1.4e9, |m| m.actuator.bulk_modulus_pa, |m, v| m.actuator.bulk_modulus_pa = v)
+    V::parameter("beta", "Pa", |m| m.actuator.bulk_modulus_pa, |m, v| m.actuator.bulk_modulus_pa = v)
         .positive()
         .describe("Effective bulk modulus of the oil"),
-    V::parameter("C_tl", "m3/(s.Pa)", 0.0, |m| m.actuator.leakage_m3_per_s_pa, |m, v| m.actuator.leakage_m3_per_s_pa = v)
+    V::parameter("C_tl", "m3/(s.Pa)", |m| m.actuator.leakage_m3_per_s_pa, |m, v| m.actuator.leakage_m3_per_s_pa = v)
         .min(0.0)
         .describe("Total leakage coefficient across the piston"),
-    V::boolean_parameter("sqrt_flow", false, |m| m.actuator.square_root_flow, |m, v| m.actuator.square_root_flow = v)
+    V::boolean_parameter("sqrt_flow", |m| m.actuator.square_root_flow, |m, v| m.actuator.square_root_flow = v)
         .describe("Use the square-root flow law Q_L = K_q x_v sqrt(1 - sign(x_v) P_L/P_s) instead of Q_L = K_q x_v"),
-    V::parameter("max_substep", "s", 2e-5, |m| m.actuator.max_substep_s, |m, v| m.actuator.max_substep_s = v)
+    V::parameter("max_substep", "s", |m| m.actuator.max_substep_s, |m, v| m.actuator.max_substep_s = v)
         .range(1e-8, 1.0)
         .describe("Largest RK4 substep for the square-root flow law (the linear law is stepped exactly)"),
 );

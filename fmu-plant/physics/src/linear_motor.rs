@@ -71,7 +71,7 @@ static INFO: ModelInfo = ModelInfo {
 type V = Variable<LinearMotorPlant>;
 
 static VARIABLES: &[V] = &crate::plant_variables!(V;
-    V::input("u", "V", 0.0, |m| m.u, |m, v| m.u = v).describe("Drive command (velocity reference K u)"),
+    V::input("u", "V", |m| m.u, |m, v| m.u = v).describe("Drive command (velocity reference K u)"),
     V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
     V::output("mu", "N", |m| m.load.measured_actuator(m.motor_force_n())).describe("Motor force F_L = K_f i_q, i_q from the phase currents by Clarke and Park"),
     V::output("z", "m", |m| m.state()[Z]).describe("Carriage displacement (linear encoder)"),
@@ -80,25 +80,25 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::output("i_b", "A", |m| m.phase_currents().1).describe("Phase current b"),
     V::output("i_c", "A", |m| m.phase_currents().2).describe("Phase current c"),
     V::output("i_q", "A", |m| m.state()[IQ]).describe("q-axis current of the drive"),
-    V::parameter("K", "m/(s.V)", 1.0 / 5000.0, |m| m.actuator.velocity_gain_m_per_s_v, |m, v| m.actuator.velocity_gain_m_per_s_v = v)
+    V::parameter("K", "m/(s.V)", |m| m.actuator.velocity_gain_m_per_s_v, |m, v| m.actuator.velocity_gain_m_per_s_v = v)
         .positive()
         .describe("Velocity gain of the drive (Eq. 9)"),
-    V::parameter("tau_ref", "s", 0.01, |m| m.actuator.reference_filter_s, |m, v| m.actuator.reference_filter_s = v)
+    V::parameter("tau_ref", "s", |m| m.actuator.reference_filter_s, |m, v| m.actuator.reference_filter_s = v)
         .positive()
         .describe("Time constant of the drive's velocity reference filter; the tau of Eq. 9"),
-    V::parameter("kp_speed", "A.s/m", 2000.0, |m| m.actuator.kp_a_s_per_m, |m, v| m.actuator.kp_a_s_per_m = v)
+    V::parameter("kp_speed", "A.s/m", |m| m.actuator.kp_a_s_per_m, |m, v| m.actuator.kp_a_s_per_m = v)
         .min(0.0)
         .describe("Proportional gain of the velocity PI (q-axis current per velocity error)"),
-    V::parameter("ki_speed", "A/m", 1e7, |m| m.actuator.ki_a_per_m, |m, v| m.actuator.ki_a_per_m = v)
+    V::parameter("ki_speed", "A/m", |m| m.actuator.ki_a_per_m, |m, v| m.actuator.ki_a_per_m = v)
         .positive()
         .describe("Integral gain of the velocity PI (the drive's position stiffness is K_f ki_speed)"),
-    V::parameter("tau_i", "s", 5e-5, |m| m.actuator.current_loop_s, |m, v| m.actuator.current_loop_s = v)
+    V::parameter("tau_i", "s", |m| m.actuator.current_loop_s, |m, v| m.actuator.current_loop_s = v)
         .positive()
         .describe("Time constant of the closed dq current loop (first-order equivalent)"),
-    V::parameter("K_f", "N/A", 120.0, |m| m.actuator.force_constant_n_per_a, |m, v| m.actuator.force_constant_n_per_a = v)
+    V::parameter("K_f", "N/A", |m| m.actuator.force_constant_n_per_a, |m, v| m.actuator.force_constant_n_per_a = v)
         .positive()
         .describe("Force constant F_L = K_f i_q"),
-    V::parameter("tau_p", "m", 0.03, |m| m.actuator.pole_pitch_m, |m, v| m.actuator.pole_pitch_m = v)
+    V::parameter("tau_p", "m", |m| m.actuator.pole_pitch_m, |m, v| m.actuator.pole_pitch_m = v)
         .positive()
         .describe("Pole pitch: the electrical angle is pi z / tau_p"),
 );

@@ -522,77 +522,77 @@ macro_rules! plant_variables {
             .describe("Crack length a (0 for the constant and cycle-table profiles)"),
         <$V>::boolean_output("specimen_failed", |m| m.load.specimen().failed())
             .describe("The specimen has failed: a/W reached aW_fail, or K_sp fell to K_sp_fail"),
-        <$V>::parameter("M_sp", "kg", 15.0, |m| m.specimen.moving_mass_kg, |m, v| m.specimen.moving_mass_kg = v)
+        <$V>::parameter("M_sp", "kg", |m| m.specimen.moving_mass_kg, |m, v| m.specimen.moving_mass_kg = v)
             .positive()
             .describe("Moving mass of the load train (piston or carriage, grips, specimen half)"),
-        <$V>::parameter("B_sp", "N.s/m", 2.0e3, |m| m.specimen.damping_n_s_per_m, |m, v| m.specimen.damping_n_s_per_m = v)
+        <$V>::parameter("B_sp", "N.s/m", |m| m.specimen.damping_n_s_per_m, |m, v| m.specimen.damping_n_s_per_m = v)
             .min(0.0)
             .describe("Viscous damping of the moving parts"),
-        <$V>::parameter("g", "m/s2", 9.81, |m| m.specimen.gravity_m_per_s2, |m, v| m.specimen.gravity_m_per_s2 = v)
+        <$V>::parameter("g", "m/s2", |m| m.specimen.gravity_m_per_s2, |m, v| m.specimen.gravity_m_per_s2 = v)
             .min(0.0)
             .describe("Gravitational acceleration acting on the moving mass"),
-        <$V>::parameter("y_start", "N", 5.0e3, |m| m.specimen.preload_n, |m, v| m.specimen.preload_n = v)
+        <$V>::parameter("y_start", "N", |m| m.specimen.preload_n, |m, v| m.specimen.preload_n = v)
             .describe("Specimen force at the start (preload; the plant starts at rest in equilibrium)"),
-        <$V>::integer_parameter("K_sp_profile", 1, |m| m.specimen.profile, |m, v| m.specimen.profile = v)
+        <$V>::integer_parameter("K_sp_profile", |m| m.specimen.profile, |m, v| m.specimen.profile = v)
             .range(0.0, 3.0)
             .describe("Specimen stiffness over the run: 0 = constant K_sp_const, 1 = a/W ramp on the C(T) compliance curve, 2 = table of cycles -> K_sp, 3 = Paris-law crack growth"),
-        <$V>::parameter("K_sp_const", "N/m", 3.5e7, |m| m.specimen.stiffness_constant_n_per_m, |m, v| m.specimen.stiffness_constant_n_per_m = v)
+        <$V>::parameter("K_sp_const", "N/m", |m| m.specimen.stiffness_constant_n_per_m, |m, v| m.specimen.stiffness_constant_n_per_m = v)
             .positive()
             .describe("Specimen stiffness of profile 0"),
-        <$V>::parameter("K_sp_start", "N/m", 3.5e7, |m| m.specimen.stiffness_start_n_per_m, |m, v| m.specimen.stiffness_start_n_per_m = v)
+        <$V>::parameter("K_sp_start", "N/m", |m| m.specimen.stiffness_start_n_per_m, |m, v| m.specimen.stiffness_start_n_per_m = v)
             .positive()
             .describe("Profiles 1, 3: stiffness at aW_start (the compliance curve is mapped affinely onto K_sp_start, K_sp_end)"),
-        <$V>::parameter("K_sp_end", "N/m", 3.5e6, |m| m.specimen.stiffness_end_n_per_m, |m, v| m.specimen.stiffness_end_n_per_m = v)
+        <$V>::parameter("K_sp_end", "N/m", |m| m.specimen.stiffness_end_n_per_m, |m, v| m.specimen.stiffness_end_n_per_m = v)
             .positive()
             .describe("Profiles 1, 3: stiffness at aW_end"),
-        <$V>::parameter("aW_start", "1", 0.62, |m| m.specimen.a_over_w_start, |m, v| m.specimen.a_over_w_start = v)
+        <$V>::parameter("aW_start", "1", |m| m.specimen.a_over_w_start, |m, v| m.specimen.a_over_w_start = v)
             .range(0.2, 0.975)
             .describe("Profiles 1, 3: crack length over specimen width at the start"),
-        <$V>::parameter("aW_end", "1", 0.87, |m| m.specimen.a_over_w_end, |m, v| m.specimen.a_over_w_end = v)
+        <$V>::parameter("aW_end", "1", |m| m.specimen.a_over_w_end, |m, v| m.specimen.a_over_w_end = v)
             .range(0.2, 0.975)
             .describe("Profiles 1, 3: a/W where the stiffness is K_sp_end (profile 1: the end of the ramp)"),
-        <$V>::parameter("profile_cycles", "1", 200.0, |m| m.specimen.profile_cycles, |m, v| m.specimen.profile_cycles = v)
+        <$V>::parameter("profile_cycles", "1", |m| m.specimen.profile_cycles, |m, v| m.specimen.profile_cycles = v)
             .positive()
             .describe("Profile 1: load cycles over which a/W rises linearly from aW_start to aW_end"),
-        <$V>::parameter("f_cycle", "Hz", 1.0, |m| m.specimen.cycle_frequency_hz, |m, v| m.specimen.cycle_frequency_hz = v)
+        <$V>::parameter("f_cycle", "Hz", |m| m.specimen.cycle_frequency_hz, |m, v| m.specimen.cycle_frequency_hz = v)
             .positive()
             .describe("Loading frequency used to count cycles (cycles = f_cycle t)"),
-        <$V>::parameter("E", "Pa", 205e9, |m| m.specimen.youngs_modulus_pa, |m, v| m.specimen.youngs_modulus_pa = v)
+        <$V>::parameter("E", "Pa", |m| m.specimen.youngs_modulus_pa, |m, v| m.specimen.youngs_modulus_pa = v)
             .positive()
             .describe("Young's modulus of the specimen material"),
-        <$V>::parameter("nu", "1", 0.0, |m| m.specimen.poisson_ratio, |m, v| m.specimen.poisson_ratio = v)
+        <$V>::parameter("nu", "1", |m| m.specimen.poisson_ratio, |m, v| m.specimen.poisson_ratio = v)
             .range(0.0, 0.499)
             .describe("Poisson's ratio for E' = E/(1-nu^2); 0 = plane stress, E' = E"),
-        <$V>::parameter("B_specimen", "m", 12.5e-3, |m| m.specimen.thickness_m, |m, v| m.specimen.thickness_m = v)
+        <$V>::parameter("B_specimen", "m", |m| m.specimen.thickness_m, |m, v| m.specimen.thickness_m = v)
             .positive()
             .describe("C(T) specimen thickness B"),
-        <$V>::parameter("W_specimen", "m", 50e-3, |m| m.specimen.width_m, |m, v| m.specimen.width_m = v)
+        <$V>::parameter("W_specimen", "m", |m| m.specimen.width_m, |m, v| m.specimen.width_m = v)
             .positive()
             .describe("C(T) specimen width W"),
-        <$V>::string_parameter("K_sp_table", "", |m| &m.specimen.table_path, |m, v| m.specimen.table_path = v.to_string())
+        <$V>::string_parameter("K_sp_table", |m| &m.specimen.table_path, |m, v| m.specimen.table_path = v.to_string())
             .describe("CSV table (header, two columns): 'cycles,K_sp' for profile 2, 'crack_length,K_sp' for profile 3 (empty: C(T) compliance); absolute, or relative to the FMU's resources folder"),
-        <$V>::parameter("C_paris", "1", 6.9e-12, |m| m.specimen.paris_c, |m, v| m.specimen.paris_c = v)
+        <$V>::parameter("C_paris", "1", |m| m.specimen.paris_c, |m, v| m.specimen.paris_c = v)
             .positive()
             .describe("Profile 3: Paris coefficient C in m/cycle for dK in MPa sqrt(m) (ferritic-pearlitic steel in air, Barsom)"),
-        <$V>::parameter("m_paris", "1", 3.0, |m| m.specimen.paris_m, |m, v| m.specimen.paris_m = v)
+        <$V>::parameter("m_paris", "1", |m| m.specimen.paris_m, |m, v| m.specimen.paris_m = v)
             .positive()
             .describe("Profile 3: Paris exponent m"),
-        <$V>::parameter("acceleration", "1", 1.0, |m| m.specimen.acceleration, |m, v| m.specimen.acceleration = v)
+        <$V>::parameter("acceleration", "1", |m| m.specimen.acceleration, |m, v| m.specimen.acceleration = v)
             .positive()
             .describe("Profile 3: factor on the crack growth rate, to shorten a test"),
-        <$V>::parameter("aW_fail", "1", 0.95, |m| m.specimen.a_over_w_fail, |m, v| m.specimen.a_over_w_fail = v)
+        <$V>::parameter("aW_fail", "1", |m| m.specimen.a_over_w_fail, |m, v| m.specimen.a_over_w_fail = v)
             .range(0.2, 0.975)
             .describe("Profile 3: a/W at which the specimen has failed (the crack stops there)"),
-        <$V>::parameter("K_sp_fail", "N/m", 0.0, |m| m.specimen.stiffness_fail_n_per_m, |m, v| m.specimen.stiffness_fail_n_per_m = v)
+        <$V>::parameter("K_sp_fail", "N/m", |m| m.specimen.stiffness_fail_n_per_m, |m, v| m.specimen.stiffness_fail_n_per_m = v)
             .min(0.0)
             .describe("Failure when K_sp falls to this value (0 = off)"),
-        <$V>::parameter("noise_y", "N", 0.0, |m| m.load.sensor_params.force_noise, |m, v| m.load.sensor_params.force_noise = v)
+        <$V>::parameter("noise_y", "N", |m| m.load.sensor_params.force_noise, |m, v| m.load.sensor_params.force_noise = v)
             .min(0.0)
             .describe("Standard deviation of white load-cell noise on y, one sample per communication step"),
-        <$V>::parameter("noise_mu", "", 0.0, |m| m.load.sensor_params.actuator_noise, |m, v| m.load.sensor_params.actuator_noise = v)
+        <$V>::parameter("noise_mu", "", |m| m.load.sensor_params.actuator_noise, |m, v| m.load.sensor_params.actuator_noise = v)
             .min(0.0)
             .describe("Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)"),
-        <$V>::integer_parameter("noise_seed", 1, |m| m.load.sensor_params.seed, |m, v| m.load.sensor_params.seed = v)
+        <$V>::integer_parameter("noise_seed", |m| m.load.sensor_params.seed, |m, v| m.load.sensor_params.seed = v)
             .describe("Seed of the noise generator (runs repeat exactly)"),
         ]
     };
