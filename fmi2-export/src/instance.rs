@@ -554,6 +554,18 @@ impl<M: Model> Instance<M> {
         }
         self.clock.advance(step_s);
         self.outputs_stale = true;
+        if self.logger.wants(Category::Events) {
+            let (logger, time) = (&self.logger, self.clock.now());
+            self.model.drain_events(&mut |message| {
+                logger.log(
+                    crate::types::OK,
+                    Category::Events,
+                    &format!("t = {time} s: {message}"),
+                );
+            });
+        } else {
+            self.model.drain_events(&mut |_| {});
+        }
         Ok(())
     }
 

@@ -115,7 +115,7 @@ impl Logger {
         Ok(())
     }
 
-    fn wants(&self, category: Category) -> bool {
+    pub fn wants(&self, category: Category) -> bool {
         match category {
             Category::StatusError | Category::StatusFatal | Category::StatusWarning => true,
             Category::Events | Category::Calls => {

@@ -137,9 +137,20 @@ const KEPT_MESSAGES: usize = 64;
 #[derive(Debug, Default)]
 pub struct InstanceLog {
     messages: Mutex<Vec<(String, String)>>,
+    /// Keep fmi2OK messages too (the `logEvents` and `logCalls` categories), not only the
+    /// warnings and errors that explain a refused call.
+    informational: bool,
 }
 
 impl InstanceLog {
+    /// A log that keeps every message, informational ones included.
+    pub fn keeping_all() -> Self {
+        Self {
+            informational: true,
+            ..Self::default()
+        }
+    }
+
     fn push(&self, instance: String, message: String) {
         if let Ok(mut m) = self.messages.lock()
             && m.len() < KEPT_MESSAGES
@@ -225,8 +236,9 @@ extern "C" fn harness_fmi2_log_message(
                 text(message),
             )
         };
-        // Warnings and worse explain a failed call; informational messages are dropped.
-        if status == OK || status == PENDING {
+        // Warnings and worse explain a failed call; informational messages are kept only
+        // where the log asked for them.
+        if (status == OK || status == PENDING) && !log.informational {
             return;
         }
         log.push(instance, message);

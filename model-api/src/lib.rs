@@ -466,6 +466,11 @@ pub trait Model: Clone + Serialize + DeserializeOwned + 'static {
     fn update_outputs(&mut self) {}
     /// Advance from `time_s` to `time_s + step_s` with the inputs held.
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError>;
+    /// Hand what happened in the model since the last call (the `logEvents` category: an
+    /// estimator's covariance reset, a projection onto its bounds) to `log`, one message each,
+    /// and forget it. Called after each step; the FMI layer passes messages on only while the
+    /// importer enabled that category.
+    fn drain_events(&mut self, _log: &mut dyn FnMut(&str)) {}
 }
 
 /// floor(x) as an integer, without a call into libm (x86-64 without SSE4.1 has no floor

@@ -59,7 +59,7 @@ impl RawFmu {
             unsafe { b::Fmi2Binding::new(dir.path().join(format!("binaries/linux64/{id}.so"))) }
                 .unwrap();
         let resources = CString::new(format!("file://{}/resources", dir.path().display())).unwrap();
-        let log = Box::new(harness::fmi2::InstanceLog::default());
+        let log = Box::new(harness::fmi2::InstanceLog::keeping_all());
         let callbacks = Box::new(b::fmi2CallbackFunctions {
             allocateMemory: None,
             freeMemory: None,

@@ -171,9 +171,26 @@ pub struct Estimator {
     resets: u32,
     last_phi: f64,
     last_eps: f64,
+    /// What happened since the events were last taken (for the `logEvents` category).
+    #[serde(skip)]
+    events: EstimatorEvents,
+}
+
+/// Counts of the estimator's events since they were last taken.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct EstimatorEvents {
+    /// Covariance resets (periodic or at the floor).
+    pub resets: u32,
+    /// Updates that theta's projection onto [theta_min, theta_max] cut short.
+    pub projections: u32,
 }
 
 impl Estimator {
+    /// The events since the last call, and forget them.
+    pub fn take_events(&mut self) -> EstimatorEvents {
+        std::mem::take(&mut self.events)
+    }
+
     pub fn new(settings: EstimatorSettings, theta0: f64) -> Self {
         Self {
             settings,
@@ -185,6 +202,7 @@ impl Estimator {
             previous: None,
             since_reset_s: 0.0,
             resets: 0,
+            events: EstimatorEvents::default(),
             last_phi: 0.0,
             last_eps: 0.0,
         }
@@ -280,7 +298,11 @@ impl Estimator {
             p_new = p_new.min(s.p_max);
         }
         // theta' = -P phi eps / m^2, with P at the step's end: unconditionally stable.
-        self.theta = (self.theta - h_s * p_new * phi * eps / m2).clamp(s.theta_min, s.theta_max);
+        let unbounded = self.theta - h_s * p_new * phi * eps / m2;
+        self.theta = unbounded.clamp(s.theta_min, s.theta_max);
+        if self.theta != unbounded {
+            self.events.projections += 1;
+        }
         self.p = p_new;
         self.last_phi = phi;
         self.last_eps = eps;
@@ -293,6 +315,7 @@ impl Estimator {
             self.p = s.p0;
             self.since_reset_s = 0.0;
             self.resets += 1;
+            self.events.resets += 1;
         }
     }
 }

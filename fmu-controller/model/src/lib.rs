@@ -465,6 +465,26 @@ impl Model for Controller {
         self.e0 = e0;
     }
 
+    fn drain_events(&mut self, log: &mut dyn FnMut(&str)) {
+        let events = self.estimator.take_events();
+        if events.resets > 0 {
+            log(&format!(
+                "estimator covariance reset to P0 = {} (resets so far: {}); K_sp_hat = {:.6e} N/m",
+                self.estimator.settings.p0,
+                self.estimator.resets(),
+                self.stiffness_estimate()
+            ));
+        }
+        if events.projections > 0 {
+            log(&format!(
+                "estimate held at its bound (K_sp_min, K_sp_max) = ({}, {}) N/m: K_sp_hat = {:.6e} N/m",
+                self.params.stiffness_min_n_per_m,
+                self.params.stiffness_max_n_per_m,
+                self.stiffness_estimate()
+            ));
+        }
+    }
+
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
         if self.params.estimator_on {
             let v = self.actuator_signal();

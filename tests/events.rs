@@ -1,0 +1,77 @@
+//! The controller logs the events its `logEvents` category promises — covariance resets and
+//! projections onto the stiffness bounds — through the importer's logger, and only while the
+//! importer enabled that category.
+
+// Test code: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use common::{OK, RawFmu};
+
+/// Step a controller alone for 2.5 s (the estimator resets its covariance every cycle of 1 s)
+/// with `categories` enabled, and return what it logged.
+fn logged(categories: &[&std::ffi::CStr], k_sp_max: Option<f64>) -> Vec<String> {
+    let f = RawFmu::open("fatigue_controller");
+    let name = format!("events-{}-{k_sp_max:?}", categories.len());
+    let c = f.instantiate(&name);
+    let pointers: Vec<*const std::ffi::c_char> = categories.iter().map(|c| c.as_ptr()).collect();
+    unsafe {
+        assert_eq!(
+            f.lib
+                .fmi2SetDebugLogging(c, 1, pointers.len(), pointers.as_ptr()),
+            OK
+        );
+        if let Some(max) = k_sp_max {
+            // A bound below the nominal start: every update is held at it.
+            for (n, v) in [("K_sp_max", max), ("K_sp_nom", max)] {
+                let vr = f.vr(n);
+                assert_eq!(f.lib.fmi2SetReal(c, &vr, 1, &v), OK);
+            }
+        }
+    }
+    f.initialize(c);
+    let (y, mu) = (f.vr("y"), f.vr("mu"));
+    for n in 0..2500u32 {
+        let t = f64::from(n) * 1e-3;
+        let force = 5000.0 + 3000.0 * (t * std::f64::consts::TAU).sin();
+        unsafe {
+            assert_eq!(f.lib.fmi2SetReal(c, &y, 1, &force), OK);
+            assert_eq!(f.lib.fmi2SetReal(c, &mu, 1, &(force + 147.15)), OK);
+            assert_eq!(f.lib.fmi2DoStep(c, t, 1e-3, 1), OK);
+        }
+    }
+    let messages = f.messages(&name);
+    f.free(c);
+    messages
+}
+
+#[test]
+fn covariance_resets_are_logged_under_log_events() {
+    let messages = logged(&[c"logEvents"], None);
+    let resets: Vec<&String> = messages
+        .iter()
+        .filter(|m| m.contains("covariance reset"))
+        .collect();
+    // Resets at t = 1 s and 2 s.
+    assert_eq!(resets.len(), 2, "{messages:?}");
+    assert!(
+        resets[0].starts_with("t = 1 s") || resets[0].contains("t = 1"),
+        "{}",
+        resets[0]
+    );
+}
+
+#[test]
+fn projections_are_logged_and_nothing_without_the_category() {
+    let messages = logged(&[c"logEvents"], Some(2e7));
+    assert!(
+        messages.iter().any(|m| m.contains("held at its bound")),
+        "{messages:?}"
+    );
+    let quiet = logged(&[c"logStatusError"], None);
+    assert!(
+        quiet.iter().all(|m| !m.contains("covariance reset")),
+        "{quiet:?}"
+    );
+}
