@@ -49,8 +49,67 @@ pub enum HarnessError {
         source: std::io::Error,
     },
 
-    #[error("{0}")]
-    Invalid(String),
+    /// A command-line flag's value (or the scenario it changes) cannot be used.
+    #[error("{flag}: {message}")]
+    Flag { flag: String, message: String },
+
+    /// A command given options that do not go together.
+    #[error("{command}: {message}")]
+    Usage {
+        command: &'static str,
+        message: String,
+    },
+
+    #[error("no FMU instance named {0:?}")]
+    NoInstance(String),
+
+    #[error("input {instance}.{input} is not connected")]
+    NotConnected { instance: String, input: String },
+
+    #[error(
+        "input {instance}.{input} could be fed by {sources} outputs of that name; the connection is ambiguous"
+    )]
+    AmbiguousConnection {
+        instance: String,
+        input: String,
+        sources: usize,
+    },
+
+    #[error("algebraic loop through the direct dependencies of {}; use the Jacobi algorithm", .outputs.join(", "))]
+    AlgebraicLoop { outputs: Vec<String> },
+
+    /// A call the master refused before the FMU saw it (value counts, NUL bytes).
+    #[error("{instance}: {function}: {message}")]
+    Arguments {
+        instance: String,
+        function: &'static str,
+        message: String,
+    },
+
+    #[error("{}: not a usable checkpoint: {message}", path.display())]
+    Checkpoint { path: PathBuf, message: String },
+
+    #[error("{}: no checkpoint to resume from (run with --checkpoint-every N)", .0.display())]
+    NoCheckpoint(PathBuf),
+
+    #[error("checkpoint state of the {observer}: {message}")]
+    CheckpointState {
+        observer: &'static str,
+        message: String,
+    },
+
+    /// Building or packaging the FMUs failed.
+    #[error("packaging: {0}")]
+    Package(String),
+
+    #[error("{}: cannot draw the figure: {message}", path.display())]
+    Figure { path: PathBuf, message: String },
+
+    #[error("{model}: cannot describe the model: {message}")]
+    Description { model: String, message: String },
+
+    #[error("cannot write JSON: {0}")]
+    Json(#[from] serde_json::Error),
 }
 
 fn log_suffix(log: &[String]) -> String {

@@ -38,8 +38,9 @@ impl<M: Model> InProcessSlave<M> {
     /// A new instance named `name`, its modelDescription generated from the model's table (as
     /// the committed one is), `resource_dir` standing in for the FMU's resources folder.
     pub fn new(name: &str, resource_dir: Option<std::path::PathBuf>) -> Result<Self> {
-        let invalid = |e: model_description::DescriptionError| {
-            HarnessError::Invalid(format!("{}: {e}", M::info().model_identifier))
+        let invalid = |e: model_description::DescriptionError| HarnessError::Description {
+            model: M::info().model_identifier.to_string(),
+            message: e.to_string(),
         };
         let xml = generate_xml::<M>().map_err(invalid)?;
         let description = ModelDescription::parse(&xml).map_err(invalid)?;

@@ -100,11 +100,9 @@ impl RunArgs {
             None => paper(),
         };
         if let Some(p) = &self.plant {
-            s.plant = PlantKind::parse(p).ok_or_else(|| {
-                harness::HarnessError::Invalid(format!(
-                    "--plant {p:?}: expected {}",
-                    harness::catalogue::plant_names()
-                ))
+            s.plant = PlantKind::parse(p).ok_or_else(|| harness::HarnessError::Flag {
+                flag: format!("--plant {p:?}"),
+                message: format!("expected {}", harness::catalogue::plant_names()),
             })?;
         }
         for assignment in &self.set {
@@ -116,9 +114,10 @@ impl RunArgs {
         }
         // Flag values are checked here, so that a message names the flag, not the scenario.
         let positive = |flag: &str, value: Option<f64>, unit: &str| match value {
-            Some(v) if !(v.is_finite() && v > 0.0) => Err(harness::HarnessError::Invalid(format!(
-                "{flag} {v}: must be a positive number{unit}"
-            ))),
+            Some(v) if !(v.is_finite() && v > 0.0) => Err(harness::HarnessError::Flag {
+                flag: format!("{flag} {v}"),
+                message: format!("must be a positive number{unit}"),
+            }),
             _ => Ok(()),
         };
         positive("--stop-time", self.stop_time, " of seconds")?;
@@ -163,7 +162,10 @@ impl RunArgs {
                     s.step_s
                 )
             };
-            return Err(harness::HarnessError::Invalid(format!("{flag}: {problem}")));
+            return Err(harness::HarnessError::Flag {
+                flag,
+                message: problem,
+            });
         }
         if self.jacobi {
             s.algorithm = Algorithm::Jacobi;
@@ -249,9 +251,10 @@ fn execute(cli: Cli) -> harness::Result<Status> {
         }
         Command::ExportSsp(args) => {
             if args.resume.is_some() {
-                return Err(harness::HarnessError::Invalid(
-                    "export-ssp --resume: an SSP archive describes a system, not a run to continue; drop --resume".into(),
-                ));
+                return Err(harness::HarnessError::Usage {
+                    command: "export-ssp",
+                    message: "--resume: an SSP archive describes a system, not a run to continue; drop --resume".into(),
+                });
             }
             let s = args.scenario()?;
             let out = args.out.clone().unwrap_or_else(|| {
@@ -269,14 +272,17 @@ fn execute(cli: Cli) -> harness::Result<Status> {
         }
         Command::Paper(args) => {
             if args.no_estimator {
-                return Err(harness::HarnessError::Invalid(
-                    "paper runs with and without the estimator itself; drop --no-estimator".into(),
-                ));
+                return Err(harness::HarnessError::Usage {
+                    command: "paper",
+                    message: "runs with and without the estimator itself; drop --no-estimator"
+                        .into(),
+                });
             }
             if args.resume.is_some() {
-                return Err(harness::HarnessError::Invalid(
-                    "paper --resume: resume each of its run folders with `harness run --resume DIR` (DIR/with-estimator, DIR/without-estimator)".into(),
-                ));
+                return Err(harness::HarnessError::Usage {
+                    command: "paper",
+                    message: "--resume: resume each of its run folders with `harness run --resume DIR` (DIR/with-estimator, DIR/without-estimator)".into(),
+                });
             }
             let with = args.scenario()?;
             let mut without = with.clone();

@@ -36,10 +36,12 @@ impl CsvWriter {
             .map_err(|e| HarnessError::io(path, e))?
             .len();
         if actual < len {
-            return Err(HarnessError::Invalid(format!(
-                "{}: {actual} bytes, shorter than the {len} bytes the checkpoint recorded",
-                path.display()
-            )));
+            return Err(HarnessError::Checkpoint {
+                path: path.to_path_buf(),
+                message: format!(
+                    "{actual} bytes, shorter than the {len} bytes the checkpoint recorded"
+                ),
+            });
         }
         file.set_len(len).map_err(|e| HarnessError::io(path, e))?;
         let mut file = file;

@@ -32,9 +32,9 @@ pub fn build_libraries(root: &Path, quiet: bool) -> Result<PathBuf> {
     }
     let status = cmd
         .status()
-        .map_err(|e| HarnessError::Invalid(format!("cannot run {cargo}: {e}")))?;
+        .map_err(|e| HarnessError::Package(format!("cannot run {cargo}: {e}")))?;
     if !status.success() {
-        return Err(HarnessError::Invalid(format!(
+        return Err(HarnessError::Package(format!(
             "cargo build of the FMU libraries failed ({status})"
         )));
     }
@@ -60,7 +60,7 @@ pub fn packaged_fmus() -> Result<PathBuf> {
                 .map_err(|e| e.to_string())
         })
         .clone()
-        .map_err(HarnessError::Invalid)
+        .map_err(HarnessError::Package)
 }
 
 /// Write `<out>/<id>.fmu` for every FMU from the built libraries in `lib_dir`.
@@ -131,7 +131,7 @@ pub fn write_zip(dest: &Path, entries: &[(String, Vec<u8>)]) -> Result<()> {
     let mut zip = zip::ZipWriter::new(file);
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
-    let zerr = |e: zip::result::ZipError| HarnessError::Invalid(format!("{}: {e}", tmp.display()));
+    let zerr = |e: zip::result::ZipError| HarnessError::Package(format!("{}: {e}", tmp.display()));
     for (name, data) in entries {
         zip.start_file(name.as_str(), options).map_err(zerr)?;
         zip.write_all(data).map_err(|e| HarnessError::io(&tmp, e))?;

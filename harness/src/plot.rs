@@ -54,7 +54,10 @@ fn range_of(series: &[&[(f64, f64, f64, f64)]]) -> (f64, f64) {
 }
 
 fn draw_error<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> HarnessError + '_ {
-    move |e| HarnessError::Invalid(format!("{}: cannot draw the figure: {e:?}", path.display()))
+    move |e| HarnessError::Figure {
+        path: path.to_path_buf(),
+        message: format!("{e:?}"),
+    }
 }
 
 /// Write the figure as a PNG.

@@ -342,9 +342,11 @@ fn execute(
         Some(c) => {
             let n = (c / frequency_hz / h).round();
             if !(c > 0.0 && n >= 1.0 && (n * h * frequency_hz - c).abs() < 1e-9 * c.max(1.0)) {
-                return Err(HarnessError::Invalid(format!(
-                    "--checkpoint-every {c}: must be a positive number of cycles that is a whole number of steps"
-                )));
+                return Err(HarnessError::Flag {
+                    flag: format!("--checkpoint-every {c}"),
+                    message: "must be a positive number of cycles that is a whole number of steps"
+                        .into(),
+                });
             }
             Some(n as u64)
         }
@@ -677,8 +679,7 @@ fn remove_previous_outputs(dir: &Path) -> Result<()> {
 
 /// Write JSON through a temporary file and a rename, so a reader never sees half a file.
 pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
-    let text =
-        serde_json::to_string_pretty(value).map_err(|e| HarnessError::Invalid(e.to_string()))?;
+    let text = serde_json::to_string_pretty(value)?;
     let tmp = path.with_extension("json.tmp");
     std::fs::write(&tmp, text + "\n").map_err(|e| HarnessError::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| HarnessError::io(path, e))

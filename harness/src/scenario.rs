@@ -383,10 +383,9 @@ impl Scenario {
 
     /// Set a controller or plant parameter from a `--set instance.name=value` override.
     pub fn apply_override(&mut self, assignment: &str) -> Result<()> {
-        let bad = || {
-            HarnessError::Invalid(format!(
-                "--set {assignment:?}: expected controller.NAME=VALUE or plant.NAME=VALUE"
-            ))
+        let bad = || HarnessError::Flag {
+            flag: format!("--set {assignment:?}"),
+            message: "expected controller.NAME=VALUE or plant.NAME=VALUE".into(),
         };
         let (key, value) = assignment.split_once('=').ok_or_else(bad)?;
         let (instance, name) = key.trim().split_once('.').ok_or_else(bad)?;

@@ -42,9 +42,11 @@ pub(crate) fn matching_lengths(
     if vrs == values {
         Ok(())
     } else {
-        Err(HarnessError::Invalid(format!(
-            "{instance}: {function} with {vrs} value references but {values} values"
-        )))
+        Err(HarnessError::Arguments {
+            instance: instance.to_string(),
+            function,
+            message: format!("{vrs} value references but {values} values"),
+        })
     }
 }
 
@@ -494,11 +496,10 @@ impl Slave for FmiSlave<'_> {
         let strings = values
             .iter()
             .map(|s| {
-                CString::new(*s).map_err(|_| {
-                    HarnessError::Invalid(format!(
-                        "{}: a string value contains a NUL byte",
-                        self.name
-                    ))
+                CString::new(*s).map_err(|_| HarnessError::Arguments {
+                    instance: self.name.clone(),
+                    function: "fmi2SetString",
+                    message: "a string value contains a NUL byte".into(),
                 })
             })
             .collect::<Result<Vec<_>>>()?;

@@ -186,12 +186,11 @@ impl<'a> System<'a> {
                         },
                     }),
                     _ => {
-                        return Err(HarnessError::Invalid(format!(
-                            "input {}.{} could be fed by {} outputs of that name; the connection is ambiguous",
-                            slave.instance_name(),
-                            input.name,
-                            sources.len()
-                        )));
+                        return Err(HarnessError::AmbiguousConnection {
+                            instance: slave.instance_name().to_string(),
+                            input: input.name.clone(),
+                            sources: sources.len(),
+                        });
                     }
                 }
             }
@@ -268,10 +267,7 @@ impl<'a> System<'a> {
                                     })
                                 })
                                 .collect();
-                            return Err(HarnessError::Invalid(format!(
-                                "algebraic loop through the direct dependencies of {}; use the Jacobi algorithm",
-                                names.join(", ")
-                            )));
+                            return Err(HarnessError::AlgebraicLoop { outputs: names });
                         }
                     }
                 }
@@ -395,13 +391,14 @@ impl<'a> System<'a> {
     pub fn transfer_slot(&self, instance: &str, name: &str) -> Result<TransferSlot> {
         let to = self
             .index_of(instance)
-            .ok_or_else(|| HarnessError::Invalid(format!("no FMU instance named {instance:?}")))?;
+            .ok_or_else(|| HarnessError::NoInstance(instance.to_string()))?;
         let connection = self
             .connections
             .iter()
             .find(|c| c.to.slave == to && c.name == name)
-            .ok_or_else(|| {
-                HarnessError::Invalid(format!("input {instance}.{name} is not connected"))
+            .ok_or_else(|| HarnessError::NotConnected {
+                instance: instance.to_string(),
+                input: name.to_string(),
             })?;
         self.schedule
             .iter()
@@ -420,8 +417,9 @@ impl<'a> System<'a> {
                     })
                     .flatten()
             })
-            .ok_or_else(|| {
-                HarnessError::Invalid(format!("input {instance}.{name} has no transfer"))
+            .ok_or_else(|| HarnessError::NotConnected {
+                instance: instance.to_string(),
+                input: name.to_string(),
             })
     }
 
@@ -440,7 +438,7 @@ impl<'a> System<'a> {
     pub fn real_port(&self, instance: &str, name: &str) -> Result<Port> {
         let slave = self
             .index_of(instance)
-            .ok_or_else(|| HarnessError::Invalid(format!("no FMU instance named {instance:?}")))?;
+            .ok_or_else(|| HarnessError::NoInstance(instance.to_string()))?;
         let md = self.slaves[slave].description();
         let (_, v) = lookup(md, instance, name)?;
         if !matches!(v.kind, model_description::VariableKind::Real(_)) {

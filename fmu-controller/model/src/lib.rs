@@ -95,21 +95,20 @@ impl Default for ControllerParams {
     }
 }
 
-impl ControllerParams {
-    /// The paper's mapping between theta and K_sp (Eq. 15-17, 26-28): K_sp = scale * theta.
-    /// For the DC motor J and B are exact (J = M/N^2 + J_m, B = B_sp/N^2 + B_m).
-    fn actuator_terms(&self) -> Result<(f64, f64), ModelError> {
-        let n = self.gear_ratio_rad_per_m;
-        match self.actuator {
-            ACTUATOR_HYDRAULIC | ACTUATOR_LINEAR_MOTOR => Ok((
-                self.moving_mass_kg,
-                self.damping_n_s_per_m / self.moving_mass_kg,
-            )),
-            ACTUATOR_DC_MOTOR => {
-                let j = self.moving_mass_kg / (n * n) + self.motor_inertia_kg_m2;
-                let b = self.damping_n_s_per_m / (n * n) + self.motor_damping_n_m_s_per_rad;
-                Ok((j * n * n, b / j))
-            }
+/// The machine the controller drives: the `actuator` parameter, parsed at initialization.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Machine {
+    Hydraulic,
+    DcMotor,
+    LinearMotor,
+}
+
+impl Machine {
+    pub fn from_code(code: i32) -> Result<Self, ModelError> {
+        match code {
+            ACTUATOR_HYDRAULIC => Ok(Machine::Hydraulic),
+            ACTUATOR_DC_MOTOR => Ok(Machine::DcMotor),
+            ACTUATOR_LINEAR_MOTOR => Ok(Machine::LinearMotor),
             other => Err(ModelError::InvalidParameter {
                 name: "actuator".into(),
                 reason: format!(
@@ -118,12 +117,22 @@ impl ControllerParams {
             }),
         }
     }
+}
 
-    /// K_sp per unit of theta for the selected regression.
-    fn stiffness_per_theta(&self) -> Result<f64, ModelError> {
-        match self.estimator_model {
-            MODEL_ACTUATOR_FORCE => Ok(self.actuator_terms()?.0),
-            MODEL_COMMAND_TO_FORCE => Ok(1.0 / self.velocity_gain_m_per_s_v),
+/// The parametric model the estimator identifies: the `estimator_model` parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EstimatorModel {
+    /// The paper's, Eq. 14-21 (needs mu).
+    ActuatorForce,
+    /// u -> y through Eq. 9.
+    CommandToForce,
+}
+
+impl EstimatorModel {
+    pub fn from_code(code: i32) -> Result<Self, ModelError> {
+        match code {
+            MODEL_ACTUATOR_FORCE => Ok(EstimatorModel::ActuatorForce),
+            MODEL_COMMAND_TO_FORCE => Ok(EstimatorModel::CommandToForce),
             other => Err(ModelError::InvalidParameter {
                 name: "estimator_model".into(),
                 reason: format!(
@@ -132,12 +141,39 @@ impl ControllerParams {
             }),
         }
     }
+}
+
+impl ControllerParams {
+    /// The paper's mapping between theta and K_sp (Eq. 15-17, 26-28): K_sp = scale * theta.
+    /// For the DC motor J and B are exact (J = M/N^2 + J_m, B = B_sp/N^2 + B_m).
+    fn actuator_terms(&self) -> Result<(f64, f64), ModelError> {
+        let n = self.gear_ratio_rad_per_m;
+        Ok(match Machine::from_code(self.actuator)? {
+            Machine::Hydraulic | Machine::LinearMotor => (
+                self.moving_mass_kg,
+                self.damping_n_s_per_m / self.moving_mass_kg,
+            ),
+            Machine::DcMotor => {
+                let j = self.moving_mass_kg / (n * n) + self.motor_inertia_kg_m2;
+                let b = self.damping_n_s_per_m / (n * n) + self.motor_damping_n_m_s_per_rad;
+                (j * n * n, b / j)
+            }
+        })
+    }
+
+    /// K_sp per unit of theta for the selected regression.
+    fn stiffness_per_theta(&self) -> Result<f64, ModelError> {
+        match EstimatorModel::from_code(self.estimator_model)? {
+            EstimatorModel::ActuatorForce => Ok(self.actuator_terms()?.0),
+            EstimatorModel::CommandToForce => Ok(1.0 / self.velocity_gain_m_per_s_v),
+        }
+    }
 
     fn estimator_settings(&self) -> Result<(EstimatorSettings, f64), ModelError> {
         let scale = self.stiffness_per_theta()?;
-        let regression = match self.estimator_model {
-            MODEL_COMMAND_TO_FORCE => Regression::CommandToForce { tau_s: self.tau_s },
-            _ => Regression::ActuatorForce {
+        let regression = match EstimatorModel::from_code(self.estimator_model)? {
+            EstimatorModel::CommandToForce => Regression::CommandToForce { tau_s: self.tau_s },
+            EstimatorModel::ActuatorForce => Regression::ActuatorForce {
                 a1_per_s: self.actuator_terms()?.1,
             },
         };
@@ -228,6 +264,8 @@ pub struct Controller {
     pub y: f64,
     pub mu: f64,
     estimator: Estimator,
+    /// The `actuator` parameter as parsed at initialization.
+    machine: Machine,
     stiffness_per_theta: f64,
     start_time_s: f64,
     time_s: f64,
@@ -389,9 +427,9 @@ impl Controller {
     fn actuator_signal(&self) -> f64 {
         let p = &self.params;
         let weight = p.moving_mass_kg * p.gravity_m_per_s2;
-        match p.actuator {
-            ACTUATOR_DC_MOTOR => p.gear_ratio_rad_per_m * self.mu - weight,
-            _ => self.mu - weight,
+        match self.machine {
+            Machine::DcMotor => p.gear_ratio_rad_per_m * self.mu - weight,
+            Machine::Hydraulic | Machine::LinearMotor => self.mu - weight,
         }
     }
 
@@ -420,6 +458,7 @@ impl Model for Controller {
         let (settings, scale) = params.estimator_settings().unwrap_or_default();
         let mut c = Self {
             estimator: Estimator::new(settings, params.stiffness_nominal_n_per_m / scale),
+            machine: Machine::from_code(params.actuator).unwrap_or(Machine::Hydraulic),
             stiffness_per_theta: scale,
             params,
             y: 5000.0,
@@ -439,6 +478,7 @@ impl Model for Controller {
     fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
         self.params.validate()?;
         let (settings, scale) = self.params.estimator_settings()?;
+        self.machine = Machine::from_code(self.params.actuator)?;
         self.stiffness_per_theta = scale;
         self.estimator = Estimator::new(settings, self.params.stiffness_nominal_n_per_m / scale);
         self.start_time_s = start_time_s;

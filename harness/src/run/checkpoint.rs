@@ -41,10 +41,10 @@ pub struct Point {
 }
 
 fn corrupt(path: &Path, what: impl std::fmt::Display) -> HarnessError {
-    HarnessError::Invalid(format!(
-        "{}: not a usable checkpoint: {what}",
-        path.display()
-    ))
+    HarnessError::Checkpoint {
+        path: path.to_path_buf(),
+        message: what.to_string(),
+    }
 }
 
 pub fn write(
@@ -92,10 +92,7 @@ pub fn read(out_dir: &Path) -> Result<Point> {
         if old.join("checkpoint.json").is_file() {
             dir = old;
         } else {
-            return Err(HarnessError::Invalid(format!(
-                "{}: no checkpoint to resume from (run with --checkpoint-every N)",
-                out_dir.display()
-            )));
+            return Err(HarnessError::NoCheckpoint(out_dir.to_path_buf()));
         }
     }
     let read = |name: &str| {

@@ -107,8 +107,11 @@ pub trait Observer {
     }
 }
 
-fn state_error(observer: &str, e: impl std::fmt::Display) -> HarnessError {
-    HarnessError::Invalid(format!("checkpoint state of the {observer}: {e}"))
+fn state_error(observer: &'static str, e: impl std::fmt::Display) -> HarnessError {
+    HarnessError::CheckpointState {
+        observer,
+        message: e.to_string(),
+    }
 }
 
 /// Per-cycle ISO 12108 evaluation of the transferred force, into cycles.csv.
@@ -180,7 +183,7 @@ impl Interlocks {
         let failed_flag = if limits.stop_on_specimen_failure.unwrap_or(true) {
             let plant = system
                 .index_of("plant")
-                .ok_or_else(|| HarnessError::Invalid("no plant instance".into()))?;
+                .ok_or_else(|| HarnessError::NoInstance("plant".into()))?;
             // Plants without the flag simply have no such interlock.
             system.slaves[plant]
                 .description()
@@ -619,11 +622,14 @@ impl Recording {
         let stateful: [&mut dyn Observer; 3] =
             [&mut self.cycles, &mut self.results, &mut self.envelope];
         if states.len() != stateful.len() {
-            return Err(HarnessError::Invalid(format!(
-                "a checkpoint with {} observer states; a run has {}",
-                states.len(),
-                stateful.len()
-            )));
+            return Err(HarnessError::CheckpointState {
+                observer: "observers",
+                message: format!(
+                    "{} observer states; a run has {}",
+                    states.len(),
+                    stateful.len()
+                ),
+            });
         }
         for (observer, bytes) in stateful.into_iter().zip(states) {
             observer.restore(bytes)?;
