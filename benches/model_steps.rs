@@ -73,7 +73,7 @@ fn main() {
     let controller = time_per_step(|n| {
         c.y = 5000.0 + 3000.0 * (f64::from(n) * H * std::f64::consts::TAU).sin();
         c.mu = c.y + 147.0;
-        c.update_outputs();
+        c.update_outputs(time);
         black_box(c.control());
         c.do_step(time, H).unwrap();
         time += H;

@@ -93,7 +93,7 @@ pub mod in_process {
             let t = self.steps as f64 * self.step_s;
             self.controller.y = (self.y)(&self.plant);
             self.controller.mu = (self.mu)(&self.plant);
-            self.controller.update_outputs();
+            self.controller.update_outputs(t);
             (self.set_u)(&mut self.plant, self.controller.control());
             self.controller.do_step(t, self.step_s)?;
             self.plant.do_step(t, self.step_s)?;

@@ -294,7 +294,7 @@ impl<M: Model> Instance<M> {
             }
         }
         self.model.initialize(self.clock.start_s)?;
-        self.model.update_outputs();
+        self.model.update_outputs(self.clock.now());
         self.outputs_stale = false;
         Ok(())
     }
@@ -333,7 +333,7 @@ impl<M: Model> Instance<M> {
             // In initialization mode the outputs follow from the parameters set so far.
             Phase::InitializationMode => self.initialize_model(),
             Phase::StepComplete | Phase::StepFailed => {
-                self.model.update_outputs();
+                self.model.update_outputs(self.clock.now());
                 self.outputs_stale = false;
                 Ok(())
             }

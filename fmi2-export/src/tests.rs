@@ -81,7 +81,7 @@ impl Model for Lag {
         self.steps = 0;
         Ok(())
     }
-    fn update_outputs(&mut self) {
+    fn update_outputs(&mut self, _time_s: f64) {
         self.w = self.gain * self.u;
     }
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {

@@ -462,8 +462,10 @@ pub trait Model: Clone + Serialize + DeserializeOwned + 'static {
     fn new(env: &ModelEnv) -> Self;
     /// Validate parameters beyond their bounds and compute the initial state from them.
     fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError>;
-    /// Recompute the outputs that depend directly on inputs (called lazily after input sets).
-    fn update_outputs(&mut self) {}
+    /// Recompute the outputs at the communication point `time_s` (called lazily after input
+    /// sets, and after initialization). The environment keeps the time: a model needs no
+    /// clock of its own.
+    fn update_outputs(&mut self, _time_s: f64) {}
     /// Advance from `time_s` to `time_s + step_s` with the inputs held.
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError>;
     /// Hand what happened in the model since the last call (the `logEvents` category: an

@@ -268,7 +268,8 @@ pub struct Controller {
     machine: Machine,
     stiffness_per_theta: f64,
     start_time_s: f64,
-    time_s: f64,
+    /// The load cycle at the last output update (the `cycle` output).
+    cycle: i32,
     /// Filtered backward difference of y: the rate estimate and the sample it was taken at.
     rate_estimate_n_per_s: f64,
     /// The previous sample of y, the step since it, and the rate filter's factor
@@ -415,12 +416,9 @@ impl Controller {
         self.y_ref
     }
 
-    fn elapsed_s(&self) -> f64 {
-        self.time_s - self.start_time_s
-    }
-
+    /// The load cycle at the last output update.
     pub fn cycle_index(&self) -> i32 {
-        (self.elapsed_s() * self.params.frequency_hz).floor() as i32
+        self.cycle
     }
 
     /// The actuator signal v of Eq. 15-17 from the measured mu.
@@ -464,14 +462,14 @@ impl Model for Controller {
             y: 5000.0,
             mu: 5147.15,
             start_time_s: 0.0,
-            time_s: 0.0,
+            cycle: 0,
             rate_estimate_n_per_s: 0.0,
             previous_force: None,
             u: 0.0,
             y_ref: 0.0,
             e0: 0.0,
         };
-        c.update_outputs();
+        c.update_outputs(0.0);
         c
     }
 
@@ -482,16 +480,17 @@ impl Model for Controller {
         self.stiffness_per_theta = scale;
         self.estimator = Estimator::new(settings, self.params.stiffness_nominal_n_per_m / scale);
         self.start_time_s = start_time_s;
-        self.time_s = start_time_s;
         self.rate_estimate_n_per_s = 0.0;
         self.previous_force = None;
-        self.update_outputs();
+        self.update_outputs(start_time_s);
         Ok(())
     }
 
-    fn update_outputs(&mut self) {
+    fn update_outputs(&mut self, time_s: f64) {
         let p = &self.params;
-        let r = p.reference().at(self.elapsed_s());
+        let elapsed_s = time_s - self.start_time_s;
+        self.cycle = (elapsed_s * p.frequency_hz).floor() as i32;
+        let r = p.reference().at(elapsed_s);
         let e0 = r.force_n - self.y;
         let e0_rate = r.rate_n_per_s - self.force_rate_estimate();
         let k_m = p.velocity_gain_m_per_s_v * self.stiffness_estimate();
@@ -525,7 +524,7 @@ impl Model for Controller {
         }
     }
 
-    fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
+    fn do_step(&mut self, _time_s: f64, step_s: f64) -> Result<(), ModelError> {
         if self.params.estimator_on {
             let v = self.actuator_signal();
             self.estimator.update(self.y, v, self.u, step_s);
@@ -536,8 +535,6 @@ impl Model for Controller {
             _ => (-step_s / self.params.derivative_filter_s).exp(),
         };
         self.previous_force = Some((self.y, step_s, factor));
-        // The FMI layer's clock is drift-free; accumulating h here would not be.
-        self.time_s = time_s + step_s;
         Ok(())
     }
 }

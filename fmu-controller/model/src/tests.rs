@@ -36,7 +36,7 @@ fn last_cycle_error(c: &mut Controller, plant: &mut Eq9Plant, seconds: f64) -> V
         let t = k as f64 * h;
         c.y = plant.y;
         c.mu = plant.y + c.params.moving_mass_kg * c.params.gravity_m_per_s2;
-        c.update_outputs();
+        c.update_outputs(t);
         if t >= seconds - 1.0 {
             out.push((t, c.e0));
         }

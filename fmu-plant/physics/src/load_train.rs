@@ -278,7 +278,6 @@ pub struct Specimen {
     cycle_frequency_hz: f64,
     width_m: f64,
     start_time_s: f64,
-    time_s: f64,
     a_over_w: f64,
     a_over_w_fail: f64,
     stiffness_fail_n_per_m: f64,
@@ -310,7 +309,6 @@ impl Specimen {
             cycle_frequency_hz: params.cycle_frequency_hz,
             width_m: params.width_m,
             start_time_s,
-            time_s: start_time_s,
             a_over_w: params.a_over_w_start,
             a_over_w_fail: params.a_over_w_fail,
             stiffness_fail_n_per_m: params.stiffness_fail_n_per_m,
@@ -334,7 +332,6 @@ impl Specimen {
             cycle_frequency_hz: 1.0,
             width_m: 1.0,
             start_time_s: 0.0,
-            time_s: 0.0,
             a_over_w: 0.0,
             a_over_w_fail: 1.0,
             stiffness_fail_n_per_m: 0.0,
@@ -406,7 +403,10 @@ impl Specimen {
                 self.failed = true;
             }
         }
-        self.time_s = end_time_s;
+        if let StiffnessProfile::Ramp(r) = &self.profile {
+            // The ramp's crack follows the cycles (the crack_length output).
+            self.a_over_w = r.a_over_w(self.cycles_at(end_time_s));
+        }
         self.stiffness_n_per_m = match self.end_of_step.take() {
             Some((t, k)) if t == end_time_s => k,
             _ => self.stiffness_at(end_time_s),
@@ -425,8 +425,9 @@ impl Specimen {
     /// The crack length in m where the profile knows one (0 for constant and table profiles).
     pub fn crack_length_m(&self) -> f64 {
         match &self.profile {
-            StiffnessProfile::Ramp(r) => r.a_over_w(self.cycles_at(self.time_s)) * self.width_m,
-            StiffnessProfile::CrackGrowth(_) => self.a_over_w * self.width_m,
+            StiffnessProfile::Ramp(_) | StiffnessProfile::CrackGrowth(_) => {
+                self.a_over_w * self.width_m
+            }
             _ => 0.0,
         }
     }
