@@ -361,11 +361,6 @@ impl FmiSlave<'_> {
     pub fn raw(&self) -> (&Api, Component) {
         (&self.archive.api, self.component)
     }
-
-    /// The messages this instance logged since the last failed call.
-    pub fn messages(&self) -> Vec<String> {
-        self.log.take()
-    }
 }
 
 impl Slave for FmiSlave<'_> {
