@@ -24,6 +24,13 @@ echo
 echo "== scenarios/carbon-steel-130k.toml end to end"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
+# The test ends when the specimen fails: an interlock stop, exit status 3.
+status=0
 /usr/bin/time -f "wall %e s, peak RSS %M KB" \
-  target/release/harness run --scenario scenarios/carbon-steel-130k.toml --out "$out/run" --quiet --no-figure
+  target/release/harness run --scenario scenarios/carbon-steel-130k.toml --out "$out/run" --quiet --no-figure \
+  || status=$?
+if [ "$status" -ne 0 ] && [ "$status" -ne 3 ]; then
+  echo "bench: the 130k run failed (exit $status)" >&2
+  exit "$status"
+fi
 python3 -c "import json,sys; s=json.load(open(sys.argv[1])); print(f\"{s['steps']} steps, {s['wall_s'] / s['steps'] * 1e6:.3f} µs per coupled step\")" "$out/run/summary.json"
