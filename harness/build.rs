@@ -31,6 +31,8 @@ struct Plant {
     actuator: i32,
     resources: Option<String>,
     title: String,
+    #[serde(default)]
+    shared: std::collections::BTreeMap<String, String>,
 }
 
 fn main() {
@@ -67,8 +69,17 @@ fn main() {
     for p in &catalogue.plant {
         let _ = writeln!(
             code,
-            "    PlantEntry {{ name: {:?}, actuator: {}, fmu: FmuEntry {{ model_identifier: {:?}, cargo_package: {:?}, resources: {:?}, title: {:?} }} }},",
-            p.name, p.actuator, p.model_identifier, p.cargo_package, p.resources, p.title
+            "    PlantEntry {{ name: {:?}, actuator: {}, shared: &{:?}, fmu: FmuEntry {{ model_identifier: {:?}, cargo_package: {:?}, resources: {:?}, title: {:?} }} }},",
+            p.name,
+            p.actuator,
+            p.shared
+                .iter()
+                .map(|(c, q)| (c.as_str(), q.as_str()))
+                .collect::<Vec<_>>(),
+            p.model_identifier,
+            p.cargo_package,
+            p.resources,
+            p.title
         );
     }
     code.push_str("];\n");

@@ -117,3 +117,30 @@ fn the_catalogue_matches_the_models() {
     expected.sort();
     assert_eq!(committed, expected);
 }
+
+/// Every quantity the controller shares with a plant (the catalogue's `shared` pairs) has the
+/// same start value in both committed descriptions: the FMUs agree before anything is set.
+#[test]
+fn shared_quantities_start_equal_in_controller_and_plant() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("modelDescription");
+    let read = |id: &str| {
+        ModelDescription::parse(&std::fs::read_to_string(dir.join(format!("{id}.xml"))).unwrap())
+            .unwrap()
+    };
+    let start = |md: &ModelDescription, name: &str| match &md.variable(name).unwrap().1.kind {
+        model_description::VariableKind::Real(r) => r.start.unwrap(),
+        other => panic!("{name}: {other:?}"),
+    };
+    let controller = read(harness::catalogue::CONTROLLER.model_identifier);
+    for plant in harness::catalogue::PLANTS {
+        let md = read(plant.fmu.model_identifier);
+        for (c, p) in plant.shared {
+            assert_eq!(
+                start(&controller, c),
+                start(&md, p),
+                "{}: controller.{c} and plant.{p}",
+                plant.name
+            );
+        }
+    }
+}

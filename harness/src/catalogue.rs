@@ -19,6 +19,8 @@ pub struct FmuEntry {
 pub struct PlantEntry {
     pub name: &'static str,
     pub actuator: i32,
+    /// (controller parameter, plant parameter) pairs that are one physical quantity.
+    pub shared: &'static [(&'static str, &'static str)],
     pub fmu: FmuEntry,
 }
 

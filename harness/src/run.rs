@@ -253,6 +253,8 @@ fn execute(
     resume_from: Option<checkpoint::Point>,
 ) -> Result<RunReport> {
     let started = Instant::now();
+    // One test definition: each shared quantity set on both FMUs from its one value.
+    let scenario = &scenario.with_shared_quantities()?;
     let (controller_path, plant_path) = match &resume_from {
         Some(p) => (p.meta.controller_fmu.clone(), p.meta.plant_fmu.clone()),
         None => (

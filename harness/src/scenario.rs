@@ -71,6 +71,11 @@ impl PlantKind {
         self.0.fmu.model_identifier
     }
 
+    /// (controller parameter, plant parameter) pairs that describe one physical quantity.
+    pub fn shared_quantities(self) -> &'static [(&'static str, &'static str)] {
+        self.0.shared
+    }
+
     /// The controller's `actuator` parameter for this plant (Eq. 15-17).
     pub fn actuator_code(self) -> i32 {
         self.0.actuator
@@ -116,6 +121,21 @@ pub enum Value {
     Text(String),
 }
 
+impl Value {
+    /// The same number (an integer and a float compare by value), or the same value.
+    pub fn same_number(&self, other: &Value) -> bool {
+        let number = |v: &Value| match v {
+            Value::Integer(i) => Some(*i as f64),
+            Value::Float(x) => Some(*x),
+            _ => None,
+        };
+        match (number(self), number(other)) {
+            (Some(a), Some(b)) => a == b,
+            _ => self == other,
+        }
+    }
+}
+
 impl std::fmt::Display for Value {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
@@ -158,6 +178,8 @@ struct ScenarioFile {
     controller: BTreeMap<String, Value>,
     #[serde(default)]
     plant: BTreeMap<String, Value>,
+    #[serde(default)]
+    mismatch: BTreeMap<String, Value>,
     #[serde(default)]
     limits: Limits,
 }
@@ -206,6 +228,10 @@ pub struct Scenario {
     pub plant_fmu: Option<PathBuf>,
     pub controller: BTreeMap<String, Value>,
     pub plant_parameters: BTreeMap<String, Value>,
+    /// Controller-side values of shared quantities that deliberately differ from the plant's
+    /// (a model mismatch, for robustness studies): `[mismatch]` in a scenario file.
+    #[serde(default)]
+    pub mismatch: BTreeMap<String, Value>,
     #[serde(default)]
     pub limits: Limits,
     /// Where the scenario came from (for error messages).
@@ -240,6 +266,7 @@ pub fn paper() -> Scenario {
         plant_fmu: None,
         controller: BTreeMap::new(),
         plant_parameters: BTreeMap::new(),
+        mismatch: BTreeMap::new(),
         limits: Limits::default(),
         source: PathBuf::from("<built-in paper scenario>"),
     }
@@ -305,11 +332,60 @@ impl Scenario {
             plant_fmu: resolve(file.fmus.plant),
             controller: file.controller,
             plant_parameters: file.plant,
+            mismatch: file.mismatch,
             limits: file.limits,
             source: path.to_path_buf(),
         };
         scenario.check()?;
         Ok(scenario)
+    }
+
+    /// The scenario with each quantity the controller and the plant both describe (the test
+    /// frequency, the mean force, the machine constants the estimator models: the plant's
+    /// `shared` pairs in the catalogue) set on both sides from the one value given. Two
+    /// different values are refused, unless the controller's is listed under `[mismatch]`.
+    pub fn with_shared_quantities(&self) -> Result<Scenario> {
+        let mut s = self.clone();
+        let bad = |m: String| Err(scenario_error(&self.source, m));
+        let shared = self.plant.shared_quantities();
+        for name in self.mismatch.keys() {
+            if !shared.iter().any(|(c, _)| c == name) {
+                let names: Vec<&str> = shared.iter().map(|(c, _)| *c).collect();
+                return bad(format!(
+                    "[mismatch] {name}: not a quantity the controller shares with the {} plant ({})",
+                    self.plant.name(),
+                    names.join(", ")
+                ));
+            }
+        }
+        for &(c, p) in shared {
+            let (cv, pv) = (self.controller.get(c), self.plant_parameters.get(p));
+            if let Some(m) = self.mismatch.get(c) {
+                if cv.is_some_and(|v| !v.same_number(m)) {
+                    return bad(format!(
+                        "controller.{c} is set in [controller] and in [mismatch]; give it once"
+                    ));
+                }
+                s.controller.insert(c.to_string(), m.clone());
+                continue;
+            }
+            match (cv, pv) {
+                (Some(a), Some(b)) if !a.same_number(b) => {
+                    return bad(format!(
+                        "controller.{c} = {} and plant.{p} = {} are one quantity; give it once, or list the controller's under [mismatch] for a model mismatch",
+                        a, b
+                    ));
+                }
+                (Some(a), None) => {
+                    s.plant_parameters.insert(p.to_string(), a.clone());
+                }
+                (None, Some(b)) => {
+                    s.controller.insert(c.to_string(), b.clone());
+                }
+                _ => {}
+            }
+        }
+        Ok(s)
     }
 
     /// Check the numbers that do not need the FMUs.
@@ -415,6 +491,60 @@ mod tests {
 
     fn parse(text: &str) -> Result<Scenario> {
         Scenario::parse(text, Path::new("/tmp/s.toml"))
+    }
+
+    #[test]
+    fn a_shared_quantity_given_once_is_set_on_both_sides() {
+        let s = Scenario::parse(
+            "[controller]\nf = 2.0\n[plant]\nM_sp = 20.0\n",
+            Path::new("s.toml"),
+        )
+        .unwrap()
+        .with_shared_quantities()
+        .unwrap();
+        assert_eq!(s.plant_parameters.get("f_cycle"), Some(&Value::Float(2.0)));
+        assert_eq!(s.controller.get("M_sp"), Some(&Value::Float(20.0)));
+        // Applying it again changes nothing (a resumed run re-applies it).
+        let again = s.with_shared_quantities().unwrap();
+        assert_eq!(again.controller, s.controller);
+        assert_eq!(again.plant_parameters, s.plant_parameters);
+    }
+
+    #[test]
+    fn two_values_of_one_quantity_are_refused_unless_a_mismatch_is_declared() {
+        let conflict = Scenario::parse(
+            "[controller]\nf = 2.0\n[plant]\nf_cycle = 1\n",
+            Path::new("s.toml"),
+        )
+        .unwrap();
+        let e = conflict.with_shared_quantities().unwrap_err().to_string();
+        assert!(
+            e.contains("s.toml")
+                && e.contains("controller.f = 2")
+                && e.contains("plant.f_cycle = 1"),
+            "{e}"
+        );
+        assert!(e.contains("[mismatch]"), "{e}");
+        // 1 and 1.0 are the same value.
+        let same = Scenario::parse(
+            "[controller]\nf = 1\n[plant]\nf_cycle = 1.0\n",
+            Path::new("s.toml"),
+        )
+        .unwrap();
+        assert!(same.with_shared_quantities().is_ok());
+        // A declared mismatch: the controller models 18 kg, the plant keeps its own.
+        let mismatch = Scenario::parse("[mismatch]\nM_sp = 18.0\n", Path::new("s.toml"))
+            .unwrap()
+            .with_shared_quantities()
+            .unwrap();
+        assert_eq!(mismatch.controller.get("M_sp"), Some(&Value::Float(18.0)));
+        assert!(!mismatch.plant_parameters.contains_key("M_sp"));
+        let again = mismatch.with_shared_quantities().unwrap();
+        assert!(!again.plant_parameters.contains_key("M_sp"));
+        // Only shared quantities can be mismatched.
+        let unknown = Scenario::parse("[mismatch]\nkappa_p = 3.0\n", Path::new("s.toml")).unwrap();
+        let e = unknown.with_shared_quantities().unwrap_err().to_string();
+        assert!(e.contains("[mismatch] kappa_p"), "{e}");
     }
 
     #[test]

@@ -159,6 +159,8 @@ generationTool=\"harness export-ssp\">\n  <ssd:System name=\"fatigue_test\" desc
 
 /// Write `out` (.ssp) for the scenario, with the FMUs from `fmu_dir` (or the scenario's paths).
 pub fn export(scenario: &Scenario, fmu_dir: &Path, out: &Path) -> Result<PathBuf> {
+    // The archive carries the values a run sets: each shared quantity on both FMUs.
+    let scenario = &scenario.with_shared_quantities()?;
     let controller_path = scenario
         .controller_fmu
         .clone()

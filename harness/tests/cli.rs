@@ -538,3 +538,28 @@ fn runs_unpack_each_fmu_once_and_leave_nothing_in_the_temporary_directory() {
         .count();
     assert_eq!(unpacked, 2, "one folder per FMU (controller, plant)");
 }
+
+#[test]
+fn a_test_defined_once_sets_both_fmus_and_refuses_two_values() {
+    let d = fmu_dir();
+    assert_refused(
+        &[
+            "--fmu-dir",
+            &d,
+            "--set",
+            "controller.f=2",
+            "--set",
+            "plant.f_cycle=1",
+        ],
+        &["controller.f = 2", "plant.f_cycle = 1", "[mismatch]"],
+    );
+    // The test frequency given once: the plant counts cycles at 2 Hz too, so its stiffness
+    // profile (200 cycles) ends after 100 s, where the controller's cycle 200 begins.
+    let (code, stdout, dir) = run_out(&["--set", "controller.f=2", "--no-figure"]);
+    assert_eq!(code, Some(0), "{stdout}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("o/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["stop_time_s"], 100.0);
+    assert!((summary["final_K_sp"].as_f64().unwrap() / 3.5e6 - 1.0).abs() < 1e-9);
+}
