@@ -22,6 +22,7 @@ use crate::slave::FmuArchive;
 use crate::system::{System, set_parameter};
 use pipeline::{
     Checkpointer, Flow, Observer, Point, Progress, Recording, RecordingSpec, TransferSlots,
+    WaveformSchedule,
 };
 
 /// Buckets of the figure's envelope.
@@ -371,6 +372,17 @@ fn execute(
         limits: &scenario.limits,
         decimation,
         envelope: (0.0, stop_s, FIGURE_BUCKETS),
+        waveforms: Some((
+            match &scenario.waveform_cycles {
+                Some(cycles) => {
+                    let mut cycles = cycles.clone();
+                    cycles.sort_unstable();
+                    WaveformSchedule::Cycles(cycles)
+                }
+                None => WaveformSchedule::Series125,
+            },
+            frequency_hz,
+        )),
     };
     let mut first_step = 0;
     let mut recording = match resume_from {
@@ -391,6 +403,10 @@ fn execute(
             std::fs::create_dir_all(&options.out_dir)
                 .map_err(|e| HarnessError::io(&options.out_dir, e))?;
             remove_previous_outputs(&options.out_dir)?;
+            write_json(
+                &options.out_dir.join("units.json"),
+                &units(&controller_fmu, &plant_fmu),
+            )?;
             Recording::create(&system, &recording_spec)?
         }
     };
@@ -651,10 +667,62 @@ pub fn simulate(
     outcome
 }
 
+/// The unit of a real variable as its modelDescription gives it ("1" where it has none).
+fn unit_of(archive: &FmuArchive, name: &str) -> String {
+    match archive.description.variable(name).map(|(_, v)| &v.kind) {
+        Some(model_description::VariableKind::Real(r)) => {
+            r.unit.clone().unwrap_or_else(|| "1".into())
+        }
+        _ => "1".into(),
+    }
+}
+
+/// `units.json`: the unit of every column of the run's CSV files, per file (a sidecar, so the
+/// CSV files stay plain for every reader, fmpy's `read_csv` among them).
+fn units(
+    controller: &FmuArchive,
+    plant: &FmuArchive,
+) -> std::collections::BTreeMap<&'static str, std::collections::BTreeMap<String, String>> {
+    let source = |column: &str| match column {
+        "y" | "K_sp" | "mu" => unit_of(plant, column),
+        _ => unit_of(controller, column),
+    };
+    let mut results = vec![("time".to_string(), "s".to_string())];
+    results.extend(
+        pipeline::RESULT_COLUMNS
+            .iter()
+            .map(|c| (c.to_string(), source(c))),
+    );
+    let mut waveforms = vec![("cycle".to_string(), "1".to_string())];
+    waveforms.extend(results.iter().cloned());
+    let cycles: std::collections::BTreeMap<String, String> = crate::observe::CYCLES_HEADER
+        .iter()
+        .map(|c| {
+            let unit = if c.ends_with("_N") {
+                "N"
+            } else if c.ends_with("_pct") {
+                "%"
+            } else {
+                "1"
+            };
+            (c.to_string(), unit.to_string())
+        })
+        .collect();
+    [
+        ("results.csv", results.into_iter().collect()),
+        ("waveforms.csv", waveforms.into_iter().collect()),
+        ("cycles.csv", cycles),
+    ]
+    .into_iter()
+    .collect()
+}
+
 /// Every file and folder a run writes into its output folder.
-const OUTPUTS: [&str; 7] = [
+const OUTPUTS: [&str; 9] = [
     "results.csv",
     "cycles.csv",
+    "waveforms.csv",
+    "units.json",
     "summary.json",
     "figure.png",
     "checkpoint",

@@ -156,6 +156,7 @@ struct RunSection {
     step: Option<f64>,
     algorithm: Option<Algorithm>,
     output_interval: Option<f64>,
+    waveform_cycles: Option<Vec<u64>>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -224,6 +225,10 @@ pub struct Scenario {
     pub step_s: f64,
     pub algorithm: Algorithm,
     pub output_interval_s: Option<f64>,
+    /// The load cycles written at full rate to waveforms.csv (`[run] waveform_cycles`);
+    /// `None`: the 1-2-5 series 1, 2, 5, 10, 20, 50, ...
+    #[serde(default)]
+    pub waveform_cycles: Option<Vec<u64>>,
     pub controller_fmu: Option<PathBuf>,
     pub plant_fmu: Option<PathBuf>,
     pub controller: BTreeMap<String, Value>,
@@ -262,6 +267,7 @@ pub fn paper() -> Scenario {
         step_s: 1e-3,
         algorithm: Algorithm::GaussSeidel,
         output_interval_s: None,
+        waveform_cycles: None,
         controller_fmu: None,
         plant_fmu: None,
         controller: BTreeMap::new(),
@@ -328,6 +334,7 @@ impl Scenario {
             step_s: run.step.unwrap_or(1e-3),
             algorithm: run.algorithm.unwrap_or_default(),
             output_interval_s: run.output_interval,
+            waveform_cycles: run.waveform_cycles,
             controller_fmu: resolve(file.fmus.controller),
             plant_fmu: resolve(file.fmus.plant),
             controller: file.controller,

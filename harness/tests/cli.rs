@@ -159,9 +159,31 @@ fn a_short_run_writes_all_outputs() {
         .status()
         .unwrap();
     assert!(status.success());
-    for f in ["results.csv", "cycles.csv", "summary.json", "figure.png"] {
+    for f in [
+        "results.csv",
+        "cycles.csv",
+        "waveforms.csv",
+        "units.json",
+        "summary.json",
+        "figure.png",
+    ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
+    // Full-rate cycles on the 1-2-5 series (1, 2, 5 of these 6), every step of each.
+    let waveforms = std::fs::read_to_string(out.join("waveforms.csv")).unwrap();
+    let mut cycles: Vec<&str> = waveforms
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    let rows = cycles.len();
+    cycles.dedup();
+    assert_eq!(cycles, ["1", "2", "5"]);
+    assert_eq!(rows, 3000, "one row per 1 ms step of three cycles");
+    let units: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("units.json")).unwrap()).unwrap();
+    assert_eq!(units["results.csv"]["K_sp"], "N/m");
+    assert_eq!(units["cycles.csv"]["range_error_pct"], "%");
     let header = std::fs::read_to_string(out.join("results.csv")).unwrap();
     assert!(
         header.starts_with("\"time\",\"y_ref\",\"y\",\"u\",\"e0\",\"K_sp\",\"K_sp_hat\",\"mu\"\n")
@@ -252,7 +274,7 @@ fn a_killed_run_resumes_to_the_same_files() {
         "{}",
         String::from_utf8_lossy(&resumed.stderr)
     );
-    for file in ["results.csv", "cycles.csv"] {
+    for file in ["results.csv", "cycles.csv", "waveforms.csv"] {
         let a = std::fs::read(reference.join(file)).unwrap();
         let b = std::fs::read(killed.join(file)).unwrap();
         assert!(a == b, "{file} differs after the resume");

@@ -90,6 +90,7 @@ fn recording(system: &System, dir: &Path, limits: &Limits) -> Recording {
             limits,
             decimation: DECIMATION,
             envelope: (0.0, 5.0, 100),
+            waveforms: None,
         },
     )
     .unwrap()

@@ -296,16 +296,21 @@ pub struct ResultsWriter {
     writer: CsvWriter,
     path: PathBuf,
     decimation: u64,
-    /// The outputs read at output points, grouped per slave for one call each.
-    groups: Vec<(usize, Vec<u32>, Vec<usize>)>,
-    read: [f64; READ_AT_OUTPUT.len()],
+    reader: RowReader,
     next_output: u64,
     /// The last row written (time and the columns), for the summary and the envelope.
     pub last_row: Option<(f64, [f64; RESULT_COLUMNS.len()])>,
 }
 
-impl ResultsWriter {
-    pub fn new(system: &System, writer: CsvWriter, path: &Path, decimation: u64) -> Result<Self> {
+/// Reads the non-transferred results columns now, grouped per slave for one call each, and
+/// assembles a row with the transferred ones.
+#[derive(Debug)]
+pub struct RowReader {
+    groups: Vec<(usize, Vec<u32>, Vec<usize>)>,
+}
+
+impl RowReader {
+    pub fn new(system: &System) -> Result<Self> {
         let mut groups: Vec<(usize, Vec<u32>, Vec<usize>)> = Vec::new();
         for (k, (instance, name)) in READ_AT_OUTPUT.iter().enumerate() {
             let port = system.real_port(instance, name)?;
@@ -317,30 +322,36 @@ impl ResultsWriter {
                 None => groups.push((port.slave, vec![port.value_reference], vec![k])),
             }
         }
-        Ok(Self {
-            writer,
-            path: path.to_path_buf(),
-            decimation: decimation.max(1),
-            groups,
-            read: [0.0; READ_AT_OUTPUT.len()],
-            next_output: 0,
-            last_row: None,
-        })
+        Ok(Self { groups })
     }
 
-    /// Read the non-transferred columns now and assemble a row.
+    /// A row in [`RESULT_COLUMNS`] order at this point.
     pub fn row(&mut self, point: &mut Point) -> Result<[f64; RESULT_COLUMNS.len()]> {
+        let mut read = [0.0; READ_AT_OUTPUT.len()];
         let mut buffer = [0.0; READ_AT_OUTPUT.len()];
         for (slave, vrs, columns) in &self.groups {
             let values = &mut buffer[..vrs.len()];
             point.system.slaves[*slave].get_real(vrs, values)?;
             for (&k, &v) in columns.iter().zip(values.iter()) {
-                self.read[k] = v;
+                read[k] = v;
             }
         }
-        let [y_ref, e0, k_sp, k_sp_hat] = self.read;
+        let [y_ref, e0, k_sp, k_sp_hat] = read;
         let t = point.transferred;
         Ok([y_ref, t.y, t.u, e0, k_sp, k_sp_hat, t.mu])
+    }
+}
+
+impl ResultsWriter {
+    pub fn new(system: &System, writer: CsvWriter, path: &Path, decimation: u64) -> Result<Self> {
+        Ok(Self {
+            writer,
+            path: path.to_path_buf(),
+            decimation: decimation.max(1),
+            reader: RowReader::new(system)?,
+            next_output: 0,
+            last_row: None,
+        })
     }
 }
 
@@ -360,7 +371,7 @@ impl Observer for ResultsWriter {
             self.next_output += self.decimation;
         }
         if due || point.last {
-            let row = self.row(point)?;
+            let row = self.reader.row(point)?;
             self.writer.row(
                 std::iter::once(crate::observe::Cell::Real(point.time_s))
                     .chain(row.iter().map(|&v| crate::observe::Cell::Real(v))),
@@ -530,12 +541,15 @@ impl Observer for Checkpointer {
 }
 
 /// The observers every run has, in pipeline order: the cycle monitor (cycles.csv), the
-/// interlocks, the results writer (results.csv) and the figure's envelope.
+/// interlocks, the results writer (results.csv), the waveform writer (waveforms.csv) and the
+/// figure's envelope.
 #[derive(Debug)]
 pub struct Recording {
     pub cycles: CycleObserver,
     pub interlocks: Interlocks,
     pub results: ResultsWriter,
+    /// waveforms.csv, where the run keeps full-rate cycles.
+    pub waveforms: Option<WaveformWriter>,
     pub envelope: EnvelopeObserver,
 }
 
@@ -549,6 +563,9 @@ pub struct RecordingSpec<'l> {
     pub decimation: u64,
     /// The figure's time span and bucket count.
     pub envelope: (f64, f64, usize),
+    /// The cycles kept at full rate in waveforms.csv, and the test frequency that numbers
+    /// them; `None`: no waveforms.csv.
+    pub waveforms: Option<(WaveformSchedule, f64)>,
 }
 
 impl Recording {
@@ -559,13 +576,24 @@ impl Recording {
         header.extend(RESULT_COLUMNS);
         let results = CsvWriter::create(&spec.out_dir.join("results.csv"), &header)?;
         let cycles = CsvWriter::create(&spec.out_dir.join("cycles.csv"), &CYCLES_HEADER)?;
-        Self::with(system, spec, results, Some(cycles))
+        let waveforms = match spec.waveforms {
+            Some(_) => Some(CsvWriter::create(
+                &spec.out_dir.join("waveforms.csv"),
+                &waveform_header(),
+            )?),
+            None => None,
+        };
+        Self::with(system, spec, results, Some(cycles), waveforms)
     }
 
     /// The files of a run in `spec.out_dir` as they are, for [`Recording::restore`].
     pub fn reopen(system: &System, spec: &RecordingSpec) -> Result<Self> {
         let results = CsvWriter::reopen(&spec.out_dir.join("results.csv"))?;
-        Self::with(system, spec, results, None)
+        let waveforms = match spec.waveforms {
+            Some(_) => Some(CsvWriter::reopen(&spec.out_dir.join("waveforms.csv"))?),
+            None => None,
+        };
+        Self::with(system, spec, results, None, waveforms)
     }
 
     fn with(
@@ -573,6 +601,7 @@ impl Recording {
         spec: &RecordingSpec,
         results: CsvWriter,
         cycles: Option<CsvWriter>,
+        waveforms: Option<CsvWriter>,
     ) -> Result<Self> {
         let (start, stop, buckets) = spec.envelope;
         Ok(Self {
@@ -587,6 +616,16 @@ impl Recording {
                 &spec.out_dir.join("results.csv"),
                 spec.decimation,
             )?,
+            waveforms: match (waveforms, &spec.waveforms) {
+                (Some(writer), Some((schedule, frequency_hz))) => Some(WaveformWriter::new(
+                    system,
+                    writer,
+                    &spec.out_dir.join("waveforms.csv"),
+                    schedule.clone(),
+                    *frequency_hz,
+                )?),
+                _ => None,
+            },
             envelope: EnvelopeObserver::new(Envelope::new(
                 start,
                 stop,
@@ -596,14 +635,15 @@ impl Recording {
         })
     }
 
-    /// The four, in pipeline order.
+    /// All of them, in pipeline order.
     pub fn observers(&mut self) -> Vec<&mut dyn Observer> {
-        vec![
-            &mut self.cycles,
-            &mut self.interlocks,
-            &mut self.results,
-            &mut self.envelope,
-        ]
+        let mut all: Vec<&mut dyn Observer> =
+            vec![&mut self.cycles, &mut self.interlocks, &mut self.results];
+        if let Some(w) = self.waveforms.as_mut() {
+            all.push(w);
+        }
+        all.push(&mut self.envelope);
+        all
     }
 
     /// The saved states of the stateful ones (what [`Recording::restore`] takes).
@@ -617,10 +657,14 @@ impl Recording {
         Ok(states)
     }
 
-    /// Continue from [`Recording::save`]'s states (cycle monitor, results writer, envelope).
+    /// Continue from [`Recording::save`]'s states (cycle monitor, results writer, waveform
+    /// writer if any, envelope).
     pub fn restore(&mut self, states: &[Vec<u8>]) -> Result<()> {
-        let stateful: [&mut dyn Observer; 3] =
-            [&mut self.cycles, &mut self.results, &mut self.envelope];
+        let mut stateful: Vec<&mut dyn Observer> = vec![&mut self.cycles, &mut self.results];
+        if let Some(w) = self.waveforms.as_mut() {
+            stateful.push(w);
+        }
+        stateful.push(&mut self.envelope);
         if states.len() != stateful.len() {
             return Err(HarnessError::CheckpointState {
                 observer: "observers",
@@ -634,6 +678,120 @@ impl Recording {
         for (observer, bytes) in stateful.into_iter().zip(states) {
             observer.restore(bytes)?;
         }
+        Ok(())
+    }
+}
+
+/// Whether load cycle `k` (0-based) is on the 1-2-5 series 1, 2, 5, 10, 20, 50, ...: the
+/// cycles a test controller keeps at full rate by default.
+pub fn on_1_2_5_series(k: u64) -> bool {
+    let mut decade = 1u64;
+    while decade <= k {
+        if [1, 2, 5].iter().any(|m| m * decade == k) {
+            return true;
+        }
+        decade = match decade.checked_mul(10) {
+            Some(d) => d,
+            None => return false,
+        };
+    }
+    false
+}
+
+/// Which cycles waveforms.csv keeps at full rate.
+#[derive(Debug, Clone)]
+pub enum WaveformSchedule {
+    /// The 1-2-5 series.
+    Series125,
+    /// These cycles (sorted).
+    Cycles(Vec<u64>),
+}
+
+impl WaveformSchedule {
+    pub fn keeps(&self, cycle: u64) -> bool {
+        match self {
+            WaveformSchedule::Series125 => on_1_2_5_series(cycle),
+            WaveformSchedule::Cycles(c) => c.binary_search(&cycle).is_ok(),
+        }
+    }
+}
+
+/// The full-rate waveforms of the scheduled cycles, `waveforms.csv`: every point of those
+/// cycles with the cycle index and the results columns, so a 130 000-cycle run keeps its
+/// telling cycles at full rate in a few MB while results.csv stays decimated. Reads the
+/// non-transferred outputs only within those cycles (two calls a step there).
+#[derive(Debug)]
+pub struct WaveformWriter {
+    writer: CsvWriter,
+    path: PathBuf,
+    schedule: WaveformSchedule,
+    frequency_hz: f64,
+    reader: RowReader,
+}
+
+/// The header of waveforms.csv.
+pub fn waveform_header() -> Vec<&'static str> {
+    let mut header = vec!["cycle", "time"];
+    header.extend(RESULT_COLUMNS);
+    header
+}
+
+impl WaveformWriter {
+    pub fn new(
+        system: &System,
+        writer: CsvWriter,
+        path: &Path,
+        schedule: WaveformSchedule,
+        frequency_hz: f64,
+    ) -> Result<Self> {
+        Ok(Self {
+            writer,
+            path: path.to_path_buf(),
+            schedule,
+            frequency_hz,
+            reader: RowReader::new(system)?,
+        })
+    }
+}
+
+impl Observer for WaveformWriter {
+    fn name(&self) -> &'static str {
+        "waveform writer"
+    }
+
+    fn observe(&mut self, point: &mut Point) -> Result<Flow> {
+        let cycle = (point.time_s * self.frequency_hz + 1e-9).floor().max(0.0) as u64;
+        if self.schedule.keeps(cycle) {
+            let row = match point.output_row {
+                Some(row) => row,
+                None => self.reader.row(point)?,
+            };
+            self.writer.row(
+                [
+                    crate::observe::Cell::Int(cycle as i64),
+                    crate::observe::Cell::Real(point.time_s),
+                ]
+                .into_iter()
+                .chain(row.iter().map(|&v| crate::observe::Cell::Real(v))),
+            )?;
+        }
+        Ok(Flow::Continue)
+    }
+
+    fn finish(&mut self) -> Result<()> {
+        self.writer.flush()
+    }
+
+    fn save(&mut self) -> Result<Option<Vec<u8>>> {
+        let written = self.writer.written()?;
+        postcard::to_allocvec(&written)
+            .map(Some)
+            .map_err(|e| state_error(self.name(), e))
+    }
+
+    fn restore(&mut self, bytes: &[u8]) -> Result<()> {
+        let written: u64 = postcard::from_bytes(bytes).map_err(|e| state_error(self.name(), e))?;
+        self.writer = CsvWriter::resume(&self.path, written)?;
         Ok(())
     }
 }

@@ -47,6 +47,7 @@ fn recording(system: &System, dir: &std::path::Path, limits: &Limits) -> Recordi
             limits,
             decimation: 10,
             envelope: (0.0, 10.0, 100),
+            waveforms: None,
         },
     )
     .unwrap()
