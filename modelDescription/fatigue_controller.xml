@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{3b3f1a1d-bd22-2e7c-83ef-1292e65f0a3f}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{ae91dd3c-0ae8-bc58-253b-5185f2f1706c}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="fatigue_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -46,6 +46,9 @@
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -180,6 +183,30 @@
     <ScalarVariable name="P_max" valueReference="40" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="1000000"/>
     </ScalarVariable>
+    <ScalarVariable name="a_hat" valueReference="41" description="Crack length estimated by compliance: K_sp_hat on the C(T) compliance curve (aW_start .. K_sp_end, W_specimen), as ASTM E647 crack-growth tests measure it" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="dK_hat" valueReference="42" description="Stress-intensity range in MPa sqrt(m) at a_hat for the desired force range 2 A_d (C(T), B_specimen, W_specimen)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="aW_start" valueReference="43" description="C(T) curve for a_hat: crack length over width where the stiffness is K_sp_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2" max="0.975" start="0.62"/>
+    </ScalarVariable>
+    <ScalarVariable name="aW_end" valueReference="44" description="C(T) curve for a_hat: a/W where the stiffness is K_sp_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2" max="0.975" start="0.87"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_start" valueReference="45" description="C(T) curve for a_hat: stiffness at aW_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="35000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_end" valueReference="46" description="C(T) curve for a_hat: stiffness at aW_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="3500000"/>
+    </ScalarVariable>
+    <ScalarVariable name="B_specimen" valueReference="47" description="C(T) specimen thickness B, for dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.0125"/>
+    </ScalarVariable>
+    <ScalarVariable name="W_specimen" valueReference="48" description="C(T) specimen width W, for a_hat and dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.05"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -193,6 +220,8 @@
       <Unknown index="10" dependencies=""/>
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="3"/>
@@ -205,6 +234,8 @@
       <Unknown index="10"/>
       <Unknown index="11"/>
       <Unknown index="12"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -184,7 +184,7 @@ pub struct CycleMonitor {
     writer: Option<CsvWriter>,
 }
 
-pub const CYCLES_HEADER: [&str; 9] = [
+pub const CYCLES_HEADER: [&str; 11] = [
     "cycle",
     "peak_N",
     "valley_N",
@@ -194,6 +194,8 @@ pub const CYCLES_HEADER: [&str; 9] = [
     "range_error_pct",
     "ramp",
     "pass",
+    "a_hat_m",
+    "crack_length_m",
 ];
 
 impl CycleMonitor {
@@ -219,6 +221,17 @@ impl CycleMonitor {
     /// Take the force sample at time `t_s`. A cycle is complete when the first sample of the
     /// next one arrives; a cycle cut short by the end of the run is not evaluated.
     pub fn sample(&mut self, t_s: f64, force_n: f64) -> Result<Option<CycleRecord>> {
+        self.sample_with(t_s, force_n, || Ok([f64::NAN; 2]))
+    }
+
+    /// [`CycleMonitor::sample`], with the crack columns of a finished cycle's row
+    /// (`a_hat_m`, `crack_length_m`) from `crack`, called only when a cycle finishes.
+    pub fn sample_with(
+        &mut self,
+        t_s: f64,
+        force_n: f64,
+        crack: impl FnOnce() -> Result<[f64; 2]>,
+    ) -> Result<Option<CycleRecord>> {
         // The small offset puts a sample that lands on a boundary into the new cycle.
         let position = (t_s - self.start_s) * self.spec.frequency_hz + 1e-9;
         // floor without a libm call: for a non-negative position truncation is the floor.
@@ -228,7 +241,7 @@ impl CycleMonitor {
             if let Some(done) = self.current
                 && self.samples > 0
             {
-                finished = Some(self.finish_cycle(done)?);
+                finished = Some(self.finish_cycle(done, crack()?)?);
             }
             self.current = Some(index);
             self.peak = f64::NEG_INFINITY;
@@ -243,7 +256,7 @@ impl CycleMonitor {
         Ok(finished)
     }
 
-    fn finish_cycle(&mut self, index: u64) -> Result<CycleRecord> {
+    fn finish_cycle(&mut self, index: u64, crack: [f64; 2]) -> Result<CycleRecord> {
         let s = &self.spec;
         let range = self.peak - self.valley;
         let peak_error_pct = (self.peak - s.desired_peak_n) / s.desired_peak_n.abs() * 100.0;
@@ -283,6 +296,8 @@ impl CycleMonitor {
                 Cell::Fixed(range_error_pct, 6),
                 Cell::Bool(ramp),
                 Cell::Bool(pass),
+                Cell::Fixed(crack[0], 9),
+                Cell::Fixed(crack[1], 9),
             ])?;
         }
         self.last = Some(record);

@@ -255,7 +255,7 @@ fn a_killed_run_resumes_to_the_same_files() {
         "the run finished before it could be killed"
     );
 
-    for (file, columns) in [("results.csv", 8), ("cycles.csv", 9)] {
+    for (file, columns) in [("results.csv", 8), ("cycles.csv", 11)] {
         let text = std::fs::read_to_string(killed.join(file)).unwrap();
         assert!(text.ends_with('\n'), "{file} ends in the middle of a row");
         for line in text.lines() {

@@ -50,6 +50,14 @@ pub struct ControllerParams {
     pub stiffness_nominal_n_per_m: f64,
     pub stiffness_min_n_per_m: f64,
     pub stiffness_max_n_per_m: f64,
+    /// The C(T) compliance curve the crack length is read from (as the plant's: a/W and K_sp
+    /// at both ends of the mapped curve, thickness and width).
+    pub a_over_w_start: f64,
+    pub a_over_w_end: f64,
+    pub stiffness_start_n_per_m: f64,
+    pub stiffness_end_n_per_m: f64,
+    pub thickness_m: f64,
+    pub width_m: f64,
     pub lambda_rad_s: f64,
     pub kappa: f64,
     pub p0: f64,
@@ -84,6 +92,12 @@ impl Default for ControllerParams {
             stiffness_nominal_n_per_m: 0.9 * 3.5e7,
             stiffness_min_n_per_m: 1e5,
             stiffness_max_n_per_m: 1e9,
+            a_over_w_start: 0.62,
+            a_over_w_end: 0.87,
+            stiffness_start_n_per_m: 3.5e7,
+            stiffness_end_n_per_m: 3.5e6,
+            thickness_m: 12.5e-3,
+            width_m: 50e-3,
             lambda_rad_s: 20.0,
             kappa: 0.1,
             p0: 1e6,
@@ -231,6 +245,24 @@ impl ControllerParams {
                 reason,
             })
         };
+        if self.a_over_w_end <= self.a_over_w_start {
+            return refuse(
+                "aW_end",
+                format!(
+                    "{} must be greater than aW_start = {} (the crack grows)",
+                    self.a_over_w_end, self.a_over_w_start
+                ),
+            );
+        }
+        if self.stiffness_end_n_per_m >= self.stiffness_start_n_per_m {
+            return refuse(
+                "K_sp_end",
+                format!(
+                    "{} must be below K_sp_start = {}: a growing crack lowers the stiffness",
+                    self.stiffness_end_n_per_m, self.stiffness_start_n_per_m
+                ),
+            );
+        }
         if self.stiffness_max_n_per_m <= self.stiffness_min_n_per_m {
             return refuse(
                 "K_sp_max",
@@ -397,6 +429,26 @@ static VARIABLES: &[V] = &[
     V::parameter("P_max", "1", |m| m.params.p_max, |m, v| m.params.p_max = v)
         .positive()
         .describe("Upper bound on P with forgetting"),
+    V::output("a_hat", "m", |m| m.crack_length_estimate_m()).describe("Crack length estimated by compliance: K_sp_hat on the C(T) compliance curve (aW_start .. K_sp_end, W_specimen), as ASTM E647 crack-growth tests measure it"),
+    V::output("dK_hat", "1", |m| m.stress_intensity_range_estimate()).describe("Stress-intensity range in MPa sqrt(m) at a_hat for the desired force range 2 A_d (C(T), B_specimen, W_specimen)"),
+    V::parameter("aW_start", "1", |m| m.params.a_over_w_start, |m, v| m.params.a_over_w_start = v)
+        .range(0.2, 0.975)
+        .describe("C(T) curve for a_hat: crack length over width where the stiffness is K_sp_start (as the plant's)"),
+    V::parameter("aW_end", "1", |m| m.params.a_over_w_end, |m, v| m.params.a_over_w_end = v)
+        .range(0.2, 0.975)
+        .describe("C(T) curve for a_hat: a/W where the stiffness is K_sp_end (as the plant's)"),
+    V::parameter("K_sp_start", "N/m", |m| m.params.stiffness_start_n_per_m, |m, v| m.params.stiffness_start_n_per_m = v)
+        .positive()
+        .describe("C(T) curve for a_hat: stiffness at aW_start (as the plant's)"),
+    V::parameter("K_sp_end", "N/m", |m| m.params.stiffness_end_n_per_m, |m, v| m.params.stiffness_end_n_per_m = v)
+        .positive()
+        .describe("C(T) curve for a_hat: stiffness at aW_end (as the plant's)"),
+    V::parameter("B_specimen", "m", |m| m.params.thickness_m, |m, v| m.params.thickness_m = v)
+        .positive()
+        .describe("C(T) specimen thickness B, for dK_hat (as the plant's)"),
+    V::parameter("W_specimen", "m", |m| m.params.width_m, |m, v| m.params.width_m = v)
+        .positive()
+        .describe("C(T) specimen width W, for a_hat and dK_hat (as the plant's)"),
 ];
 
 impl Controller {
@@ -419,6 +471,35 @@ impl Controller {
     /// The load cycle at the last output update.
     pub fn cycle_index(&self) -> i32 {
         self.cycle
+    }
+
+    /// The C(T) compliance curve the crack length is read from.
+    fn compliance_map(&self) -> plant_physics::specimen::ComplianceMap {
+        let p = &self.params;
+        plant_physics::specimen::ComplianceMap::new(
+            p.a_over_w_start,
+            p.a_over_w_end,
+            p.stiffness_start_n_per_m,
+            p.stiffness_end_n_per_m,
+        )
+    }
+
+    /// The crack length by compliance: a/W where the curve's stiffness is K_sp_hat, times W.
+    pub fn crack_length_estimate_m(&self) -> f64 {
+        self.compliance_map().a_over_w_at(self.stiffness_estimate()) * self.params.width_m
+    }
+
+    /// The stress-intensity range at a_hat for the desired force range 2 A_d, MPa sqrt(m).
+    pub fn stress_intensity_range_estimate(&self) -> f64 {
+        let p = &self.params;
+        let specimen = plant_physics::specimen::CtSpecimen {
+            youngs_modulus_pa: 1.0,
+            poisson_ratio: 0.0,
+            thickness_m: p.thickness_m,
+            width_m: p.width_m,
+        };
+        let w = self.compliance_map().a_over_w_at(self.stiffness_estimate());
+        specimen.stress_intensity_range_mpa_sqrt_m(2.0 * p.amplitude_n, w)
     }
 
     /// The actuator signal v of Eq. 15-17 from the measured mu.

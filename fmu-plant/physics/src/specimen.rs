@@ -147,6 +147,33 @@ impl ComplianceMap {
     }
 }
 
+impl ComplianceMap {
+    /// The crack ratio a/W whose stiffness is `k` on this map: the compliance curve inverted
+    /// (bisection on the monotonic curve over the formula's range), clamped to that range.
+    pub fn a_over_w_at(&self, k: f64) -> f64 {
+        let (mut lo, mut hi) = COMPLIANCE_AW_RANGE;
+        if !(k > 0.0 && k.is_finite()) {
+            return hi;
+        }
+        // K falls as a/W grows.
+        if k >= self.stiffness_n_per_m(lo) {
+            return lo;
+        }
+        if k <= self.stiffness_n_per_m(hi) {
+            return hi;
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if self.stiffness_n_per_m(mid) > k {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+}
+
 /// K_sp along a crack-ratio ramp: a/W rises linearly in cycles over `cycles` (the paper's
 /// accelerated Fig. 2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -349,6 +376,17 @@ mod tests {
         assert!((dk - expected).abs() < 1e-12);
         // By hand: 6000 N / (12.5 mm * sqrt(50 mm)) = 2.1466e6 Pa sqrt(m), times 9.659.
         assert!((dk - 20.73).abs() < 0.01, "{dk}");
+    }
+
+    #[test]
+    fn the_compliance_curve_inverts_to_the_crack_ratio() {
+        let map = ComplianceMap::new(0.62, 0.87, 3.5e7, 3.5e6);
+        for w in [0.3, 0.62, 0.7, 0.8, 0.87, 0.95] {
+            let k = map.stiffness_n_per_m(w);
+            assert!((map.a_over_w_at(k) - w).abs() < 1e-12, "{w}");
+        }
+        assert_eq!(map.a_over_w_at(1e12), COMPLIANCE_AW_RANGE.0);
+        assert_eq!(map.a_over_w_at(1.0), COMPLIANCE_AW_RANGE.1);
     }
 
     #[test]

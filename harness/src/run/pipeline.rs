@@ -119,13 +119,20 @@ fn state_error(observer: &'static str, e: impl std::fmt::Display) -> HarnessErro
 pub struct CycleObserver {
     pub monitor: CycleMonitor,
     path: PathBuf,
+    /// The controller's crack-length estimate and the plant's crack length, read once per
+    /// finished cycle where the FMUs have them.
+    crack_ports: [Option<Port>; 2],
 }
 
 impl CycleObserver {
-    pub fn new(monitor: CycleMonitor, path: &Path) -> Self {
+    pub fn new(monitor: CycleMonitor, path: &Path, system: &System) -> Self {
         Self {
             monitor,
             path: path.to_path_buf(),
+            crack_ports: [
+                system.real_port("controller", "a_hat").ok(),
+                system.real_port("plant", "crack_length").ok(),
+            ],
         }
     }
 }
@@ -136,7 +143,18 @@ impl Observer for CycleObserver {
     }
 
     fn observe(&mut self, point: &mut Point) -> Result<Flow> {
-        point.finished_cycle = self.monitor.sample(point.time_s, point.transferred.y)?;
+        let (ports, system) = (self.crack_ports, &mut *point.system);
+        point.finished_cycle =
+            self.monitor
+                .sample_with(point.time_s, point.transferred.y, || {
+                    let mut values = [f64::NAN; 2];
+                    for (value, port) in values.iter_mut().zip(ports) {
+                        if let Some(port) = port {
+                            *value = system.get(port)?;
+                        }
+                    }
+                    Ok(values)
+                })?;
         Ok(Flow::Continue)
     }
 
@@ -608,6 +626,7 @@ impl Recording {
             cycles: CycleObserver::new(
                 CycleMonitor::new(spec.cycles, 0.0, cycles),
                 &spec.out_dir.join("cycles.csv"),
+                system,
             ),
             interlocks: Interlocks::new(system, spec.limits)?,
             results: ResultsWriter::new(
