@@ -168,10 +168,8 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
         // the cycle monitor reads a_hat and crack_length once per finished cycle (cycles 0 to
         // 4; the last point, t = 5 s, finishes cycle 4).
         let finished_cycles = 5;
-        let expected = points * (4 + interlock_calls)
-            + STEPS * 2
-            + output_points * 2
-            + finished_cycles * 2;
+        let expected =
+            points * (4 + interlock_calls) + STEPS * 2 + output_points * 2 + finished_cycles * 2;
         assert_eq!(
             calls.get(),
             expected,
