@@ -85,7 +85,7 @@ struct RunArgs {
     /// Use the Jacobi algorithm (one step of delay on feedthrough paths) instead of Gauss-Seidel.
     #[arg(long)]
     jacobi: bool,
-    /// Do not draw figure.png.
+    /// Do not draw figure.png and figure.svg.
     #[arg(long)]
     no_figure: bool,
     /// No progress bar.

@@ -1,24 +1,22 @@
-//! The four panels of the paper's Fig. 3: force, control effort, K_sp_hat against K_sp, and
-//! tracking error, drawn from the run's [`Envelope`] (min/max bands per time bucket).
+//! `figure.png` and `figure.svg`: what a lab engineer looks at after a test. Peak and valley
+//! of every cycle against the cycle number with the ISO 12108 band, a few cycles at full rate
+//! at the start, middle and end with y_ref over y, K_sp_hat against K_sp, and the peak and
+//! range error of every cycle against the ±2 % limit. Drawn from [`FigureData`], which holds
+//! min/max per bucket of cycles, so a 130 000-cycle test draws as fast as a 200-cycle one.
 
 use std::path::Path;
 use std::sync::Once;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 use crate::error::{HarnessError, Result};
-use crate::observe::Envelope;
+use crate::observe::{CycleSpec, Envelope};
+use crate::run::figure::{FigureData, RecentCycles, Window, per_cycle, stiffness, window};
 
-/// Signal positions in the envelope, as recorded by the run.
-#[derive(Debug, Clone, Copy)]
-pub struct FigureSignals {
-    pub force: usize,
-    pub control: usize,
-    pub stiffness: usize,
-    pub stiffness_estimate: usize,
-    pub error: usize,
-}
+/// Pixels (PNG) or user units (SVG).
+const SIZE: (u32, u32) = (1800, 1500);
 
 static FONT: Once = Once::new();
 
@@ -33,173 +31,522 @@ fn register_font() {
     });
 }
 
-fn range_of(series: &[&[(f64, f64, f64, f64)]]) -> (f64, f64) {
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    for s in series {
-        for &(_, a, b, _) in s.iter() {
-            if a.is_finite() && b.is_finite() {
-                lo = lo.min(a);
-                hi = hi.max(b);
-            }
-        }
-    }
-    if !lo.is_finite() || !hi.is_finite() {
-        return (-1.0, 1.0);
-    }
-    let pad = ((hi - lo) * 0.05)
-        .max(hi.abs().max(lo.abs()) * 1e-6)
-        .max(1e-12);
-    (lo - pad, hi + pad)
-}
+const BLUE: RGBColor = RGBColor(31, 119, 180);
+const ORANGE: RGBColor = RGBColor(230, 120, 20);
+const GREEN: RGBColor = RGBColor(44, 160, 44);
+const RED: RGBColor = RGBColor(200, 30, 30);
+const PURPLE: RGBColor = RGBColor(118, 70, 170);
 
-fn draw_error<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> HarnessError + '_ {
-    move |e| HarnessError::Figure {
+fn figure_error(path: &Path, e: impl std::fmt::Debug) -> HarnessError {
+    HarnessError::Figure {
         path: path.to_path_buf(),
         message: format!("{e:?}"),
     }
 }
 
-/// Write the figure as a PNG.
-pub fn write_figure(
-    path: &Path,
+/// Write the figure as `png` and as `svg`.
+pub fn write_figures(
+    png: &Path,
+    svg: &Path,
     title: &str,
-    envelope: &Envelope,
-    s: FigureSignals,
-    desired: (f64, f64),
+    data: &FigureData,
+    spec: &CycleSpec,
 ) -> Result<()> {
     register_font();
-    let err = draw_error(path);
-    let root = BitMapBackend::new(path, (1600, 1200)).into_drawing_area();
-    root.fill(&WHITE).map_err(&err)?;
+    {
+        let root = BitMapBackend::new(png, SIZE).into_drawing_area();
+        draw(&root, title, data, spec).map_err(|e| figure_error(png, e))?;
+        root.present().map_err(|e| figure_error(png, e))?;
+    }
+    let root = SVGBackend::new(svg, SIZE).into_drawing_area();
+    draw(&root, title, data, spec).map_err(|e| figure_error(svg, e))?;
+    root.present().map_err(|e| figure_error(svg, e))?;
+    Ok(())
+}
+
+type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+/// How a legend entry is drawn.
+#[derive(Clone, Copy)]
+enum Mark {
+    Line(RGBColor, u32),
+    Dashed(RGBColor),
+    Band(RGBColor),
+}
+
+/// A panel's caption and legend, drawn above its plotting area so no legend covers data;
+/// returns the area left for the chart.
+fn head<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    caption: &str,
+    legend: &[(&str, Mark)],
+) -> std::result::Result<DrawingArea<DB, Shift>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let (top, chart) = area.split_vertically(58);
+    top.draw_text(
+        caption,
+        &("sans-serif", 21).into_font().color(&BLACK),
+        (14, 4),
+    )?;
+    let font = ("sans-serif", 15).into_font().color(&BLACK);
+    let mut x = 100;
+    let y = 40;
+    for (label, mark) in legend {
+        match *mark {
+            Mark::Line(color, width) => {
+                top.draw(&PathElement::new(
+                    vec![(x, y), (x + 26, y)],
+                    color.stroke_width(width),
+                ))?;
+            }
+            Mark::Dashed(color) => {
+                for k in 0..3 {
+                    top.draw(&PathElement::new(
+                        vec![(x + k * 10, y), (x + k * 10 + 6, y)],
+                        color.stroke_width(2),
+                    ))?;
+                }
+            }
+            Mark::Band(color) => {
+                top.draw(&Rectangle::new(
+                    [(x, y - 6), (x + 26, y + 6)],
+                    color.mix(0.25).filled(),
+                ))?;
+            }
+        }
+        top.draw_text(label, &font, (x + 32, y - 8))?;
+        let (w, _) = top.estimate_text_size(label, &font)?;
+        x += 32 + w as i32 + 28;
+    }
+    Ok(chart)
+}
+
+/// `lo..hi` over `values` and `guides`, padded by `pad` of the span (never empty).
+fn span(values: impl IntoIterator<Item = f64>, guides: &[f64], pad: f64) -> (f64, f64) {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for v in values.into_iter().chain(guides.iter().copied()) {
+        if v.is_finite() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let margin = ((hi - lo) * pad)
+        .max(hi.abs().max(lo.abs()) * 1e-6)
+        .max(1e-9);
+    (lo - margin, hi + margin)
+}
+
+/// Min/max of one envelope signal: `(x, min, max, mean)` of its filled buckets, with `x`
+/// scaled by `x_scale` (seconds → cycles).
+fn series(e: &Envelope, signal: usize, x_scale: f64) -> Vec<(f64, f64, f64, f64)> {
+    e.series(signal)
+        .into_iter()
+        .map(|(x, lo, hi, mean)| (x * x_scale, lo, hi, mean))
+        .collect()
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    data: &FigureData,
+    spec: &CycleSpec,
+) -> Drawn<DB> {
+    root.fill(&WHITE)?;
     let (title_area, body) = root.split_vertically(50);
-    title_area.titled(title, ("sans-serif", 26)).map_err(&err)?;
-    let panels = body.split_evenly((2, 2));
-    let t_end = envelope.start_s + envelope.bucket_s * envelope.bucket_count() as f64;
-    let x_range = envelope.start_s..t_end.max(envelope.start_s + 1e-9);
+    title_area.titled(title, ("sans-serif", 25))?;
+    let rows = body.split_evenly((3, 1));
+    let top = rows[0].split_evenly((1, 2));
+    let middle = rows[1].split_evenly((1, data.windows.len().max(1)));
+    let bottom = rows[2].split_evenly((1, 2));
 
-    let force = envelope.series(s.force);
-    let control = envelope.series(s.control);
-    let stiffness = envelope.series(s.stiffness);
-    let estimate = envelope.series(s.stiffness_estimate);
-    let error = envelope.series(s.error);
+    let cycles =
+        data.per_cycle.start_s + data.per_cycle.bucket_s * data.per_cycle.bucket_count() as f64;
+    let x_cycles = 0.0..cycles.max(1.0);
+    let tol = spec.tolerance_pct / 100.0;
+    let peak = spec.desired_peak_n;
+    let valley = spec.desired_peak_n - spec.desired_range_n;
+    let band_peak = (peak - tol * peak.abs(), peak + tol * peak.abs());
+    let band_valley = (
+        valley - tol * spec.desired_range_n,
+        valley + tol * spec.desired_range_n,
+    );
+    let tol_label = format!("{} %", spec.tolerance_pct);
 
-    let band = |area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
-                caption: &str,
-                y_label: &str,
-                data: &[(f64, f64, f64, f64)],
-                color: RGBColor,
-                guides: &[(f64, &str)]|
-     -> Result<()> {
-        let mut lo_hi = range_of(&[data]);
-        for (g, _) in guides {
-            lo_hi.0 = lo_hi.0.min(*g);
-            lo_hi.1 = lo_hi.1.max(*g);
-        }
-        let mut chart = ChartBuilder::on(area)
-            .caption(caption, ("sans-serif", 22))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x_range.clone(), lo_hi.0..lo_hi.1)
-            .map_err(&err)?;
-        chart
-            .configure_mesh()
-            .x_desc("time [s]")
-            .y_desc(y_label)
-            .label_style(("sans-serif", 15))
-            .draw()
-            .map_err(&err)?;
-        chart
-            .draw_series(data.iter().map(|&(t, lo, hi, _)| {
-                PathElement::new(vec![(t, lo), (t, hi)], color.stroke_width(2))
-            }))
-            .map_err(&err)?;
-        for (value, label) in guides {
-            chart
-                .draw_series(LineSeries::new(
-                    [(x_range.start, *value), (x_range.end, *value)],
-                    BLACK.mix(0.6).stroke_width(1),
-                ))
-                .map_err(&err)?
-                .label(*label);
-        }
-        Ok(())
-    };
-
-    let (peak, valley) = desired;
-    let tol = 0.02 * (peak - valley);
-    band(
-        &panels[0],
-        "(a) force y [N]",
-        "N",
-        &force,
-        RGBColor(31, 119, 180),
-        &[(peak, "desired peak"), (valley, "desired valley")],
+    // Only evaluated cycles are in `per_cycle`: drawn, the start ramp would squeeze the band
+    // to a line.
+    let evaluated = |signal: usize| series(&data.per_cycle, signal, 1.0);
+    per_cycle_force(
+        &top[0],
+        &format!("(a) peak force of every cycle after the start ramp [N]: desired {peak} N"),
+        &format!("ISO 12108 band: desired peak ± {tol_label}"),
+        &evaluated(per_cycle::PEAK),
+        peak,
+        band_peak,
+        BLUE,
+        x_cycles.clone(),
     )?;
-    band(
-        &panels[1],
-        "(b) control effort u [V]",
-        "V",
-        &control,
-        RGBColor(214, 39, 40),
-        &[],
+    per_cycle_force(
+        &top[1],
+        &format!("(b) valley force of every cycle after the start ramp [N]: desired {valley} N"),
+        &format!("desired valley ± {tol_label} of the range"),
+        &evaluated(per_cycle::VALLEY),
+        valley,
+        band_valley,
+        ORANGE,
+        x_cycles.clone(),
     )?;
+    let labels = ["start", "middle", "end"];
+    for (k, (w, area)) in data.windows.iter().zip(middle.iter()).enumerate() {
+        let label = if data.windows.len() == 1 {
+            "the whole test"
+        } else {
+            labels.get(k).copied().unwrap_or("")
+        };
+        let bands = (band_peak, band_valley);
+        let last = k + 1 == data.windows.len() && k > 0;
+        if last && !w.reached() && !data.recent.cycles.is_empty() {
+            recent_window(area, &data.recent, data.frequency_hz, bands)?;
+        } else {
+            zoom_window(area, w, label, data.frequency_hz, bands)?;
+        }
+    }
+    stiffness_panel(&bottom[0], data, x_cycles.clone())?;
+    error_panel(
+        &bottom[1],
+        &evaluated(per_cycle::RANGE_ERROR),
+        &evaluated(per_cycle::PEAK_ERROR),
+        spec.tolerance_pct,
+        x_cycles,
+    )?;
+    Ok(())
+}
 
-    // (c) K_sp_hat against K_sp: bucket means as lines.
-    let (lo, hi) = range_of(&[&stiffness, &estimate]);
-    let mut chart = ChartBuilder::on(&panels[2])
-        .caption("(c) specimen stiffness [N/m]", ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x_range.clone(), lo..hi)
-        .map_err(&err)?;
+/// Peak (or valley) per cycle: min–max per bucket of cycles, the mean as a line, the desired
+/// value and the tolerance band.
+#[allow(clippy::too_many_arguments)]
+fn per_cycle_force<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    caption: &str,
+    band_label: &str,
+    data: &[(f64, f64, f64, f64)],
+    desired: f64,
+    band: (f64, f64),
+    color: RGBColor,
+    x: std::ops::Range<f64>,
+) -> Drawn<DB> {
+    let chart_area = head(
+        area,
+        caption,
+        &[
+            (
+                "measured (min-max per bucket of cycles)",
+                Mark::Line(color, 2),
+            ),
+            ("desired", Mark::Line(BLACK, 1)),
+            (band_label, Mark::Band(GREEN)),
+        ],
+    )?;
+    let (lo, hi) = span(
+        data.iter().flat_map(|p| [p.1, p.2]),
+        &[band.0, band.1],
+        0.15,
+    );
+    let mut chart = ChartBuilder::on(&chart_area)
+        .margin_left(10)
+        .margin_right(24)
+        .margin_bottom(6)
+        .x_label_area_size(42)
+        .y_label_area_size(86)
+        .build_cartesian_2d(x.clone(), lo..hi)?;
     chart
         .configure_mesh()
-        .x_desc("time [s]")
-        .y_desc("N/m")
+        .x_desc("cycle")
+        .y_desc("N")
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(("sans-serif", 15))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(x.start, band.0), (x.end, band.1)],
+        GREEN.mix(0.18).filled(),
+    )))?;
+    for edge in [band.0, band.1] {
+        chart.draw_series(DashedLineSeries::new(
+            [(x.start, edge), (x.end, edge)],
+            8,
+            5,
+            GREEN.stroke_width(1),
+        ))?;
+    }
+    chart.draw_series(LineSeries::new(
+        [(x.start, desired), (x.end, desired)],
+        BLACK.stroke_width(1),
+    ))?;
+    chart.draw_series(
+        data.iter()
+            .filter(|p| p.2 > p.1)
+            .map(|&(c, lo, hi, _)| PathElement::new(vec![(c, lo), (c, hi)], color.mix(0.5))),
+    )?;
+    chart.draw_series(LineSeries::new(
+        data.iter().map(|p| (p.0, p.3)),
+        color.stroke_width(2),
+    ))?;
+    Ok(())
+}
+
+/// A few cycles at full rate: y_ref under y.
+fn zoom_window<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    w: &Window,
+    label: &str,
+    frequency_hz: f64,
+    bands: ((f64, f64), (f64, f64)),
+) -> Drawn<DB> {
+    let last = w.first_cycle + w.cycles - 1;
+    let caption = format!("({label}) cycles {}-{last} at full rate [N]", w.first_cycle);
+    let chart_area = head(
+        area,
+        &caption,
+        &[
+            ("y (measured)", Mark::Line(BLUE, 3)),
+            ("y_ref (desired)", Mark::Dashed(BLACK)),
+            ("band", Mark::Dashed(GREEN)),
+        ],
+    )?;
+    let e = &w.signals;
+    let x0 = e.start_s * frequency_hz;
+    let x1 = (e.start_s + e.bucket_s * e.bucket_count() as f64) * frequency_hz;
+    let reference = series(e, window::Y_REF, frequency_hz);
+    let force = series(e, window::Y, frequency_hz);
+    let ((p_lo, p_hi), (v_lo, v_hi)) = bands;
+    let (lo, hi) = span(
+        reference.iter().chain(&force).flat_map(|p| [p.1, p.2]),
+        &[p_lo, p_hi, v_lo, v_hi],
+        0.06,
+    );
+    let mut chart = ChartBuilder::on(&chart_area)
+        .margin_left(10)
+        .margin_right(24)
+        .margin_bottom(6)
+        .x_label_area_size(42)
+        .y_label_area_size(74)
+        .build_cartesian_2d(x0..x1, lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("cycle")
+        .x_labels(7)
+        .x_label_formatter(&|v| format!("{v:.1}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(("sans-serif", 15))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    if force.is_empty() {
+        chart_area.draw_text(
+            "not reached: the run stopped before these cycles",
+            &("sans-serif", 18).into_font().color(&RED),
+            (110, 120),
+        )?;
+        return Ok(());
+    }
+    for edge in [p_lo, p_hi, v_lo, v_hi] {
+        chart.draw_series(DashedLineSeries::new(
+            [(x0, edge), (x1, edge)],
+            8,
+            5,
+            GREEN.stroke_width(1),
+        ))?;
+    }
+    chart.draw_series(LineSeries::new(
+        force.iter().map(|p| (p.0, p.3)),
+        BLUE.stroke_width(3),
+    ))?;
+    chart.draw_series(DashedLineSeries::new(
+        reference.iter().map(|p| (p.0, p.3)),
+        7,
+        5,
+        BLACK.stroke_width(1),
+    ))?;
+    Ok(())
+}
+
+/// The last cycles of a run that stopped before its planned end: y only (see
+/// [`RecentCycles`]).
+fn recent_window<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    recent: &RecentCycles,
+    frequency_hz: f64,
+    bands: ((f64, f64), (f64, f64)),
+) -> Drawn<DB> {
+    let (first, last) = match (recent.cycles.front(), recent.cycles.back()) {
+        (Some(a), Some(b)) => (a.0, b.0),
+        _ => return Ok(()),
+    };
+    let caption = format!("(end) cycles {first}-{last}, where the run stopped [N]");
+    let chart_area = head(
+        area,
+        &caption,
+        &[
+            ("y (measured)", Mark::Line(BLUE, 3)),
+            ("band", Mark::Dashed(GREEN)),
+        ],
+    )?;
+    let force: Vec<(f64, f64, f64, f64)> = recent
+        .cycles
+        .iter()
+        .flat_map(|(_, e)| series(e, 0, frequency_hz))
+        .collect();
+    let x0 = first as f64;
+    let x1 = force.last().map_or(x0 + 1.0, |p| p.0.max(x0 + 1e-6));
+    let ((p_lo, p_hi), (v_lo, v_hi)) = bands;
+    let (lo, hi) = span(
+        force.iter().flat_map(|p| [p.1, p.2]),
+        &[p_lo, p_hi, v_lo, v_hi],
+        0.06,
+    );
+    let mut chart = ChartBuilder::on(&chart_area)
+        .margin_left(10)
+        .margin_right(24)
+        .margin_bottom(6)
+        .x_label_area_size(42)
+        .y_label_area_size(74)
+        .build_cartesian_2d(x0..x1, lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("cycle (y_ref is recorded only in the planned windows)")
+        .x_labels(7)
+        .x_label_formatter(&|v| format!("{v:.1}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(("sans-serif", 15))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    for edge in [p_lo, p_hi, v_lo, v_hi] {
+        chart.draw_series(DashedLineSeries::new(
+            [(x0, edge), (x1, edge)],
+            8,
+            5,
+            GREEN.stroke_width(1),
+        ))?;
+    }
+    chart.draw_series(LineSeries::new(
+        force.iter().map(|p| (p.0, p.3)),
+        BLUE.stroke_width(3),
+    ))?;
+    Ok(())
+}
+
+/// K_sp and its estimate against the cycle number.
+fn stiffness_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    data: &FigureData,
+    x: std::ops::Range<f64>,
+) -> Drawn<DB> {
+    let chart_area = head(
+        area,
+        "(f) specimen stiffness [N/m]",
+        &[
+            ("K_sp (the plant's)", Mark::Line(BLACK, 4)),
+            ("K_sp_hat (the estimate the law uses)", Mark::Line(GREEN, 2)),
+        ],
+    )?;
+    let f = data.frequency_hz;
+    let truth = series(&data.stiffness, stiffness::K_SP, f);
+    let estimate = series(&data.stiffness, stiffness::K_SP_HAT, f);
+    let (lo, hi) = span(
+        truth.iter().chain(&estimate).flat_map(|p| [p.1, p.2]),
+        &[0.0],
+        0.06,
+    );
+    let mut chart = ChartBuilder::on(&chart_area)
+        .margin_left(10)
+        .margin_right(24)
+        .margin_bottom(6)
+        .x_label_area_size(42)
+        .y_label_area_size(86)
+        .build_cartesian_2d(x, lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("cycle")
+        .x_label_formatter(&|v| format!("{v:.0}"))
         .y_label_formatter(&|v| format!("{v:.2e}"))
         .label_style(("sans-serif", 15))
-        .draw()
-        .map_err(&err)?;
-    chart
-        .draw_series(LineSeries::new(
-            stiffness.iter().map(|p| (p.0, p.3)),
-            BLACK.stroke_width(3),
-        ))
-        .map_err(&err)?
-        .label("K_sp (true)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
-    chart
-        .draw_series(LineSeries::new(
-            estimate.iter().map(|p| (p.0, p.3)),
-            RGBColor(44, 160, 44).stroke_width(2),
-        ))
-        .map_err(&err)?
-        .label("K_sp_hat (used by the law)")
-        .legend(|(x, y)| {
-            PathElement::new(
-                vec![(x, y), (x + 20, y)],
-                RGBColor(44, 160, 44).stroke_width(2),
-            )
-        });
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(&err)?;
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    chart.draw_series(LineSeries::new(
+        truth.iter().map(|p| (p.0, p.3)),
+        BLACK.stroke_width(4),
+    ))?;
+    chart.draw_series(LineSeries::new(
+        estimate.iter().map(|p| (p.0, p.3)),
+        GREEN.stroke_width(2),
+    ))?;
+    Ok(())
+}
 
-    band(
-        &panels[3],
-        "(d) tracking error e0 = y_ref - y [N]",
-        "N",
-        &error,
-        RGBColor(148, 103, 189),
-        &[(tol, "2 % of range"), (-tol, "")],
+/// Peak and range error of every cycle against the tolerance.
+fn error_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    range: &[(f64, f64, f64, f64)],
+    peak: &[(f64, f64, f64, f64)],
+    tol: f64,
+    x: std::ops::Range<f64>,
+) -> Drawn<DB> {
+    let limit = format!("ISO 12108 limit ± {tol} %");
+    let chart_area = head(
+        area,
+        "(g) error of every cycle [%] (the start ramp is not evaluated)",
+        &[
+            ("range error", Mark::Line(PURPLE, 2)),
+            ("peak error", Mark::Line(ORANGE, 2)),
+            (&limit, Mark::Dashed(RED)),
+        ],
     )?;
-    root.present().map_err(&err)?;
+    let (lo, hi) = span(
+        range.iter().chain(peak).flat_map(|p| [p.1, p.2]),
+        &[-1.5 * tol, 1.5 * tol],
+        0.06,
+    );
+    let mut chart = ChartBuilder::on(&chart_area)
+        .margin_left(10)
+        .margin_right(24)
+        .margin_bottom(6)
+        .x_label_area_size(42)
+        .y_label_area_size(86)
+        .build_cartesian_2d(x.clone(), lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("cycle")
+        .y_desc("%")
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.2}"))
+        .label_style(("sans-serif", 15))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    for edge in [-tol, tol] {
+        chart.draw_series(DashedLineSeries::new(
+            [(x.start, edge), (x.end, edge)],
+            10,
+            6,
+            RED.stroke_width(2),
+        ))?;
+    }
+    chart.draw_series(LineSeries::new(
+        [(x.start, 0.0), (x.end, 0.0)],
+        BLACK.mix(0.4).stroke_width(1),
+    ))?;
+    for (s, color) in [(range, PURPLE), (peak, ORANGE)] {
+        chart.draw_series(
+            s.iter()
+                .filter(|p| p.2 > p.1)
+                .map(|&(c, lo, hi, _)| PathElement::new(vec![(c, lo), (c, hi)], color.mix(0.4))),
+        )?;
+        chart.draw_series(LineSeries::new(
+            s.iter().map(|p| (p.0, p.3)),
+            color.stroke_width(2),
+        ))?;
+    }
     Ok(())
 }

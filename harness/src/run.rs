@@ -1,5 +1,6 @@
 //! One run of a scenario: load and check the FMUs, set parameters, initialize, step, observe,
-//! and write `results.csv`, `cycles.csv`, `summary.json` and `figure.png`.
+//! and write `results.csv`, `cycles.csv`, `waveforms.csv`, `units.json`, `summary.json`,
+//! `figure.png` and `figure.svg`.
 //!
 //! Everything that can be wrong with the input (scenario, FMUs, variable names, parameter
 //! values refused at initialization) is found before the output folder is touched.
@@ -11,9 +12,10 @@ use serde::Serialize;
 
 use crate::error::{HarnessError, Result};
 use crate::observe::{CycleSpec, CycleStats};
-use crate::plot::{FigureSignals, write_figure};
+use crate::plot::write_figures;
 
 pub mod checkpoint;
+pub mod figure;
 pub mod pipeline;
 #[cfg(all(test, feature = "in-process"))]
 mod tests;
@@ -24,9 +26,6 @@ use pipeline::{
     Checkpointer, Flow, Observer, Point, Progress, Recording, RecordingSpec, TransferSlots,
     WaveformSchedule,
 };
-
-/// Buckets of the figure's envelope.
-const FIGURE_BUCKETS: usize = 2000;
 
 #[derive(Debug, Clone)]
 pub struct RunOptions {
@@ -371,7 +370,7 @@ fn execute(
         cycles: spec,
         limits: &scenario.limits,
         decimation,
-        envelope: (0.0, stop_s, FIGURE_BUCKETS),
+        figure: (stop_s, frequency_hz, h),
         waveforms: Some((
             match &scenario.waveform_cycles {
                 Some(cycles) => {
@@ -433,7 +432,7 @@ fn execute(
     let mut write_checkpoint =
         |system: &mut System, step: u64, observers: &mut [&mut dyn Observer]| -> Result<()> {
             // The stateful observers' states in pipeline order: cycle monitor, results
-            // writer, envelope (the order a resume restores them in).
+            // writer, waveform writer, figure data (the order a resume restores them in).
             let mut states = Vec::new();
             for o in observers.iter_mut() {
                 if let Some(state) = o.save()? {
@@ -483,7 +482,6 @@ fn execute(
         None => Ok(()),
     };
     let monitor = &recording.cycles.monitor;
-    let envelope = &recording.envelope.envelope;
     let stats: CycleStats = monitor.stats.clone();
     let error = outcome.as_ref().err().map(|e| e.to_string());
     let (verdict, verdict_reason) = Verdict::of(&stats, &spec, stop.as_ref(), error.as_deref());
@@ -541,21 +539,12 @@ fn execute(
             summary.max_range_error_pct,
             summary.verdict.label().to_lowercase()
         );
-        write_figure(
+        write_figures(
             &options.out_dir.join("figure.png"),
+            &options.out_dir.join("figure.svg"),
             &title,
-            envelope,
-            FigureSignals {
-                force: 1,
-                control: 2,
-                stiffness: 4,
-                stiffness_estimate: 5,
-                error: 3,
-            },
-            (
-                spec.desired_peak_n,
-                spec.desired_peak_n - spec.desired_range_n,
-            ),
+            &recording.figure.data,
+            &spec,
         )?;
     }
     outcome?;
@@ -718,13 +707,14 @@ fn units(
 }
 
 /// Every file and folder a run writes into its output folder.
-const OUTPUTS: [&str; 9] = [
+const OUTPUTS: [&str; 10] = [
     "results.csv",
     "cycles.csv",
     "waveforms.csv",
     "units.json",
     "summary.json",
     "figure.png",
+    "figure.svg",
     "checkpoint",
     "checkpoint.old",
     "checkpoint.tmp",

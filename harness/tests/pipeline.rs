@@ -89,7 +89,8 @@ fn recording(system: &System, dir: &Path, limits: &Limits) -> Recording {
             cycles: spec(),
             limits,
             decimation: DECIMATION,
-            envelope: (0.0, 5.0, 100),
+            // A 100-cycle test for the figure: its start window (cycles 0-2) is in this run.
+            figure: (100.0, 1.0, H),
             waveforms: None,
         },
     )
@@ -166,10 +167,15 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
         // Per point: get y, mu; set y, mu; get u; set u (4) and, but at the last point, two
         // doSteps; the results writer reads two groups (controller, plant) at output points;
         // the cycle monitor reads a_hat and crack_length once per finished cycle (cycles 0 to
-        // 4; the last point, t = 5 s, finishes cycle 4).
+        // 4; the last point, t = 5 s, finishes cycle 4); the figure reads y_ref in its start
+        // window (t < 3 s) where the results writer did not read it.
         let finished_cycles = 5;
-        let expected =
-            points * (4 + interlock_calls) + STEPS * 2 + output_points * 2 + finished_cycles * 2;
+        let window_points = 3000 - 3000 / DECIMATION;
+        let expected = points * (4 + interlock_calls)
+            + STEPS * 2
+            + output_points * 2
+            + finished_cycles * 2
+            + window_points;
         assert_eq!(
             calls.get(),
             expected,

@@ -4,13 +4,14 @@
 //! interval, an interlock for the signal it watches).
 //!
 //! Order in a run: cycle monitor (it publishes a finished cycle to the others), interlocks,
-//! results writer, figure envelope, progress, checkpointer.
+//! results writer, waveform writer, figure data, progress, checkpointer.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use super::figure::{FigureData, FigureObserver};
 use crate::error::{HarnessError, Result};
-use crate::observe::{CYCLES_HEADER, CsvWriter, CycleMonitor, CycleRecord, CycleSpec, Envelope};
+use crate::observe::{CYCLES_HEADER, CsvWriter, CycleMonitor, CycleRecord, CycleSpec};
 use crate::scenario::Limits;
 use crate::system::{Port, System, TransferSlot};
 
@@ -316,7 +317,7 @@ pub struct ResultsWriter {
     decimation: u64,
     reader: RowReader,
     next_output: u64,
-    /// The last row written (time and the columns), for the summary and the envelope.
+    /// The last row written (time and the columns), for the summary.
     pub last_row: Option<(f64, [f64; RESULT_COLUMNS.len()])>,
 }
 
@@ -420,58 +421,6 @@ impl Observer for ResultsWriter {
     }
 }
 
-/// The figure's min/max envelope: the transferred y, u and mu at every point; the other
-/// columns where the results writer read them (at its output points).
-#[derive(Debug)]
-pub struct EnvelopeObserver {
-    pub envelope: Envelope,
-}
-
-impl EnvelopeObserver {
-    pub fn new(envelope: Envelope) -> Self {
-        Self { envelope }
-    }
-}
-
-/// Columns of [`RESULT_COLUMNS`] that are transferred at every point.
-const TRANSFERRED_COLUMNS: [usize; 3] = [1, 2, 6];
-
-impl Observer for EnvelopeObserver {
-    fn name(&self) -> &'static str {
-        "figure envelope"
-    }
-
-    fn observe(&mut self, point: &mut Point) -> Result<Flow> {
-        let t = point.transferred;
-        let e = &mut self.envelope;
-        let Some(bucket) = e.bucket(point.time_s) else {
-            return Ok(Flow::Continue);
-        };
-        for (column, value) in TRANSFERRED_COLUMNS.into_iter().zip([t.y, t.u, t.mu]) {
-            e.add_at(bucket, column, value);
-        }
-        if let Some(row) = &point.output_row {
-            for (column, &value) in row.iter().enumerate() {
-                if !TRANSFERRED_COLUMNS.contains(&column) {
-                    e.add_at(bucket, column, value);
-                }
-            }
-        }
-        Ok(Flow::Continue)
-    }
-
-    fn save(&mut self) -> Result<Option<Vec<u8>>> {
-        postcard::to_allocvec(&self.envelope)
-            .map(Some)
-            .map_err(|e| state_error(self.name(), e))
-    }
-
-    fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        self.envelope = postcard::from_bytes(bytes).map_err(|e| state_error(self.name(), e))?;
-        Ok(())
-    }
-}
-
 /// A progress bar on stderr for runs longer than a second.
 #[derive(Debug)]
 pub struct Progress {
@@ -560,7 +509,7 @@ impl Observer for Checkpointer {
 
 /// The observers every run has, in pipeline order: the cycle monitor (cycles.csv), the
 /// interlocks, the results writer (results.csv), the waveform writer (waveforms.csv) and the
-/// figure's envelope.
+/// figure's data.
 #[derive(Debug)]
 pub struct Recording {
     pub cycles: CycleObserver,
@@ -568,7 +517,7 @@ pub struct Recording {
     pub results: ResultsWriter,
     /// waveforms.csv, where the run keeps full-rate cycles.
     pub waveforms: Option<WaveformWriter>,
-    pub envelope: EnvelopeObserver,
+    pub figure: FigureObserver,
 }
 
 /// What a [`Recording`] is made of.
@@ -579,8 +528,8 @@ pub struct RecordingSpec<'l> {
     pub limits: &'l Limits,
     /// Steps between rows of results.csv.
     pub decimation: u64,
-    /// The figure's time span and bucket count.
-    pub envelope: (f64, f64, usize),
+    /// The figure's planned test: stop time (s), test frequency (Hz), step (s).
+    pub figure: (f64, f64, f64),
     /// The cycles kept at full rate in waveforms.csv, and the test frequency that numbers
     /// them; `None`: no waveforms.csv.
     pub waveforms: Option<(WaveformSchedule, f64)>,
@@ -621,7 +570,7 @@ impl Recording {
         cycles: Option<CsvWriter>,
         waveforms: Option<CsvWriter>,
     ) -> Result<Self> {
-        let (start, stop, buckets) = spec.envelope;
+        let (stop_s, frequency_hz, step_s) = spec.figure;
         Ok(Self {
             cycles: CycleObserver::new(
                 CycleMonitor::new(spec.cycles, 0.0, cycles),
@@ -645,12 +594,7 @@ impl Recording {
                 )?),
                 _ => None,
             },
-            envelope: EnvelopeObserver::new(Envelope::new(
-                start,
-                stop,
-                buckets,
-                RESULT_COLUMNS.len(),
-            )),
+            figure: FigureObserver::new(system, FigureData::new(stop_s, frequency_hz, step_s))?,
         })
     }
 
@@ -661,7 +605,7 @@ impl Recording {
         if let Some(w) = self.waveforms.as_mut() {
             all.push(w);
         }
-        all.push(&mut self.envelope);
+        all.push(&mut self.figure);
         all
     }
 
@@ -677,13 +621,13 @@ impl Recording {
     }
 
     /// Continue from [`Recording::save`]'s states (cycle monitor, results writer, waveform
-    /// writer if any, envelope).
+    /// writer if any, figure data).
     pub fn restore(&mut self, states: &[Vec<u8>]) -> Result<()> {
         let mut stateful: Vec<&mut dyn Observer> = vec![&mut self.cycles, &mut self.results];
         if let Some(w) = self.waveforms.as_mut() {
             stateful.push(w);
         }
-        stateful.push(&mut self.envelope);
+        stateful.push(&mut self.figure);
         if states.len() != stateful.len() {
             return Err(HarnessError::CheckpointState {
                 observer: "observers",

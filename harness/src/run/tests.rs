@@ -46,7 +46,7 @@ fn recording(system: &System, dir: &std::path::Path, limits: &Limits) -> Recordi
             cycles: spec(),
             limits,
             decimation: 10,
-            envelope: (0.0, 10.0, 100),
+            figure: (10.0, 1.0, H),
             waveforms: None,
         },
     )
@@ -193,4 +193,60 @@ fn a_run_continued_from_saved_states_ends_where_the_uninterrupted_one_does() {
     assert!(outcome.error.is_none(), "{:?}", outcome.error);
     let continued = final_row(std::fs::read_to_string(dir2.path().join("results.csv")).unwrap());
     assert_eq!(continued, reference);
+}
+
+#[test]
+fn the_figure_holds_the_evaluated_cycles_and_the_windows_at_full_rate() {
+    let mut s = system(Algorithm::GaussSeidel);
+    let dir = tempfile::tempdir().unwrap();
+    let mut o = recording(&s, dir.path(), &Limits::default());
+    let slots = TransferSlots::new(&s).unwrap();
+    // 6 of the 10 planned cycles: the end window (cycles 7-9) is not reached.
+    let outcome = simulate(
+        &mut s,
+        &slots,
+        &plan(0, 6000),
+        &mut o.observers(),
+        &mut |_, _, _| Ok(()),
+    );
+    assert!(outcome.error.is_none(), "{:?}", outcome.error);
+    let data = &o.figure.data;
+    // Per cycle: cycles 3, 4 and 5 (the ramp's 0-2 are not evaluated), the peaks cycles.csv has.
+    let peaks = data.per_cycle.series(super::figure::per_cycle::PEAK);
+    let cycles_csv = std::fs::read_to_string(dir.path().join("cycles.csv")).unwrap();
+    let csv_peaks: Vec<(f64, f64)> = cycles_csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (f[0], f[1])
+        })
+        .filter(|(cycle, _)| *cycle >= 3.0)
+        .collect();
+    assert_eq!(peaks.len(), csv_peaks.len());
+    for (bucket, (cycle, peak)) in peaks.iter().zip(&csv_peaks) {
+        assert_eq!(bucket.0, cycle + 0.5);
+        assert!((bucket.2 - peak).abs() < 1e-4, "{bucket:?} against {peak}");
+    }
+    // The start and middle windows saw the reference at full rate: after the ramp it swings
+    // between B_d - A_d and B_d + A_d.
+    let [start, middle, end] = &data.windows[..] else {
+        panic!("three windows")
+    };
+    assert!(start.reached() && middle.reached() && !end.reached());
+    let reference = middle.signals.series(super::figure::window::Y_REF);
+    let top = reference.iter().map(|p| p.2).fold(f64::MIN, f64::max);
+    let bottom = reference.iter().map(|p| p.1).fold(f64::MAX, f64::min);
+    assert!((7999.9..=8000.0).contains(&top), "{top}");
+    assert!((2000.0..=2000.1).contains(&bottom), "{bottom}");
+    // The recent cycles end at the last point.
+    let recent: Vec<u64> = data.recent.cycles.iter().map(|c| c.0).collect();
+    assert_eq!(recent, [4, 5, 6]);
+    // Both files are drawn.
+    let (png, svg) = (dir.path().join("figure.png"), dir.path().join("figure.svg"));
+    crate::plot::write_figures(&png, &svg, "test", data, &spec()).unwrap();
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("ISO 12108 limit"));
+    assert!(text.contains("where the run stopped"));
 }

@@ -1,0 +1,274 @@
+//! What `figure.png` / `figure.svg` are drawn from, collected during the run in memory that
+//! does not grow with its length: per-cycle peak, valley and errors bucketed over the cycle
+//! number, the stiffness and its estimate over time, and a few cycles at full rate at the
+//! start, middle and end of the planned test.
+
+use serde::{Deserialize, Serialize};
+
+use super::pipeline::{Flow, Observer, Point, RESULT_COLUMNS};
+use crate::error::{HarnessError, Result};
+use crate::observe::Envelope;
+use crate::system::{Port, System};
+
+/// Signals of [`FigureData::per_cycle`], over the cycle number.
+pub mod per_cycle {
+    pub const PEAK: usize = 0;
+    pub const VALLEY: usize = 1;
+    pub const PEAK_ERROR: usize = 2;
+    pub const RANGE_ERROR: usize = 3;
+    pub const COUNT: usize = 4;
+}
+
+/// Signals of [`FigureData::stiffness`], over time.
+pub mod stiffness {
+    pub const K_SP: usize = 0;
+    pub const K_SP_HAT: usize = 1;
+    pub const COUNT: usize = 2;
+}
+
+/// Signals of a [`Window`], over time.
+pub mod window {
+    pub const Y_REF: usize = 0;
+    pub const Y: usize = 1;
+    pub const COUNT: usize = 2;
+}
+
+/// Buckets over the cycle number and over time (a figure is about 1 500 pixels wide).
+const BUCKETS: usize = 1500;
+/// Load cycles in one zoomed window.
+pub const WINDOW_CYCLES: u64 = 3;
+
+/// A few whole cycles kept at (up to) full rate: y_ref and y.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Window {
+    pub first_cycle: u64,
+    pub cycles: u64,
+    /// y_ref and y over the window's time span.
+    pub signals: Envelope,
+}
+
+impl Window {
+    fn new(first_cycle: u64, cycles: u64, frequency_hz: f64, step_s: f64) -> Self {
+        let start = first_cycle as f64 / frequency_hz;
+        let stop = (first_cycle + cycles) as f64 / frequency_hz;
+        // No more buckets than steps: at full rate each sample is its own bucket.
+        let buckets = (((stop - start) / step_s).round() as usize).clamp(1, BUCKETS);
+        Self {
+            first_cycle,
+            cycles,
+            signals: Envelope::new(start, stop, buckets, window::COUNT),
+        }
+    }
+
+    fn contains(&self, time_s: f64) -> bool {
+        let e = &self.signals;
+        time_s >= e.start_s && time_s < e.start_s + e.bucket_s * e.bucket_count() as f64
+    }
+
+    /// Whether the run got into this window.
+    pub fn reached(&self) -> bool {
+        !self.signals.series(window::Y).is_empty()
+    }
+}
+
+/// The first cycles of the zoomed windows for a test of `cycles` planned load cycles: the
+/// start, the middle and the end, each [`WINDOW_CYCLES`] long (fewer where the test is short).
+pub fn window_starts(cycles: u64) -> Vec<u64> {
+    let n = WINDOW_CYCLES.min(cycles.max(1));
+    let last = cycles.saturating_sub(n);
+    let mut starts = vec![0, last / 2, last];
+    starts.dedup();
+    starts
+}
+
+/// The transferred y over the last few cycles (the current one included), one envelope per
+/// cycle: the end window of a run that stopped before its planned end (an interlock, a
+/// failed specimen). y_ref is not kept here: reading it at every step of the run would cost
+/// an FMI call a step.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RecentCycles {
+    frequency_hz: f64,
+    buckets: usize,
+    /// Oldest first; each spans one cycle.
+    pub cycles: std::collections::VecDeque<(u64, Envelope)>,
+}
+
+impl RecentCycles {
+    fn new(frequency_hz: f64, step_s: f64) -> Self {
+        Self {
+            frequency_hz,
+            buckets: ((1.0 / (frequency_hz * step_s)).round() as usize).clamp(1, 500),
+            cycles: std::collections::VecDeque::new(),
+        }
+    }
+
+    fn add(&mut self, time_s: f64, y: f64) {
+        let inside = self.cycles.back().is_some_and(|(_, e)| {
+            time_s < e.start_s + e.bucket_s * e.bucket_count() as f64 && time_s >= e.start_s
+        });
+        if !inside {
+            let cycle = (time_s * self.frequency_hz + 1e-9).floor().max(0.0) as u64;
+            if self.cycles.len() as u64 >= WINDOW_CYCLES {
+                self.cycles.pop_front();
+            }
+            let start = cycle as f64 / self.frequency_hz;
+            let stop = (cycle + 1) as f64 / self.frequency_hz;
+            self.cycles
+                .push_back((cycle, Envelope::new(start, stop, self.buckets, 1)));
+        }
+        if let Some((_, e)) = self.cycles.back_mut() {
+            e.add_signal(time_s, 0, y);
+        }
+    }
+}
+
+/// Everything the figure needs.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FigureData {
+    pub frequency_hz: f64,
+    /// Peak, valley and errors of the evaluated cycles (not the start ramp).
+    pub per_cycle: Envelope,
+    pub stiffness: Envelope,
+    pub windows: Vec<Window>,
+    pub recent: RecentCycles,
+}
+
+impl FigureData {
+    /// For a test of `stop_s` seconds at `frequency_hz`, stepped every `step_s`.
+    pub fn new(stop_s: f64, frequency_hz: f64, step_s: f64) -> Self {
+        let cycles = (stop_s * frequency_hz + 1e-9).floor().max(1.0) as u64;
+        let cycle_buckets = (cycles as usize).clamp(1, BUCKETS);
+        Self {
+            frequency_hz,
+            per_cycle: Envelope::new(0.0, cycles as f64, cycle_buckets, per_cycle::COUNT),
+            stiffness: Envelope::new(0.0, stop_s, BUCKETS, stiffness::COUNT),
+            windows: window_starts(cycles)
+                .into_iter()
+                .map(|first| Window::new(first, WINDOW_CYCLES.min(cycles), frequency_hz, step_s))
+                .collect(),
+            recent: RecentCycles::new(frequency_hz, step_s),
+        }
+    }
+}
+
+/// Feeds [`FigureData`]: a finished cycle from the cycle monitor, K_sp and K_sp_hat from the
+/// results writer's rows, and inside the windows y (transferred) with y_ref (read there
+/// only: one call a step in a few cycles of the test).
+#[derive(Debug)]
+pub struct FigureObserver {
+    pub data: FigureData,
+    y_ref: Port,
+}
+
+impl FigureObserver {
+    pub fn new(system: &System, data: FigureData) -> Result<Self> {
+        Ok(Self {
+            data,
+            y_ref: system.real_port("controller", "y_ref")?,
+        })
+    }
+}
+
+/// Columns of [`RESULT_COLUMNS`] the figure takes from the results writer's rows.
+const Y_REF_COLUMN: usize = 0;
+const K_SP_COLUMN: usize = 4;
+const K_SP_HAT_COLUMN: usize = 5;
+const _: () = assert!(RESULT_COLUMNS.len() == 7);
+
+impl Observer for FigureObserver {
+    fn name(&self) -> &'static str {
+        "figure data"
+    }
+
+    fn observe(&mut self, point: &mut Point) -> Result<Flow> {
+        let data = &mut self.data;
+        if let Some(record) = point.finished_cycle.filter(|r| !r.ramp) {
+            let x = record.index as f64 + 0.5;
+            for (signal, value) in [
+                (per_cycle::PEAK, record.peak_n),
+                (per_cycle::VALLEY, record.valley_n),
+                (per_cycle::PEAK_ERROR, record.peak_error_pct),
+                (per_cycle::RANGE_ERROR, record.range_error_pct),
+            ] {
+                data.per_cycle.add_signal(x, signal, value);
+            }
+        }
+        if let Some(row) = &point.output_row {
+            data.stiffness
+                .add_signal(point.time_s, stiffness::K_SP, row[K_SP_COLUMN]);
+            data.stiffness
+                .add_signal(point.time_s, stiffness::K_SP_HAT, row[K_SP_HAT_COLUMN]);
+        }
+        data.recent.add(point.time_s, point.transferred.y);
+        for w in &mut data.windows {
+            if w.contains(point.time_s) {
+                let y_ref = match &point.output_row {
+                    Some(row) => row[Y_REF_COLUMN],
+                    None => point.system.get(self.y_ref)?,
+                };
+                w.signals.add_signal(point.time_s, window::Y_REF, y_ref);
+                w.signals
+                    .add_signal(point.time_s, window::Y, point.transferred.y);
+            }
+        }
+        Ok(Flow::Continue)
+    }
+
+    fn save(&mut self) -> Result<Option<Vec<u8>>> {
+        postcard::to_allocvec(&self.data)
+            .map(Some)
+            .map_err(|e| HarnessError::CheckpointState {
+                observer: "figure data",
+                message: e.to_string(),
+            })
+    }
+
+    fn restore(&mut self, bytes: &[u8]) -> Result<()> {
+        self.data = postcard::from_bytes(bytes).map_err(|e| HarnessError::CheckpointState {
+            observer: "figure data",
+            message: e.to_string(),
+        })?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn windows_sit_at_the_start_middle_and_end_of_the_test() {
+        assert_eq!(window_starts(200), vec![0, 98, 197]);
+        assert_eq!(window_starts(130_000), vec![0, 64_998, 129_997]);
+        // A short test has one window over all of it.
+        assert_eq!(window_starts(3), vec![0]);
+        assert_eq!(window_starts(1), vec![0]);
+        assert_eq!(window_starts(5), vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn the_recent_cycles_are_the_last_three_up_to_the_current_one() {
+        let mut r = RecentCycles::new(1.0, 1e-3);
+        for n in 0..5500 {
+            let t = f64::from(n) * 1e-3;
+            r.add(t, t);
+        }
+        let kept: Vec<u64> = r.cycles.iter().map(|c| c.0).collect();
+        assert_eq!(kept, [3, 4, 5]);
+        // The current cycle holds what was seen of it: 5.000 .. 5.499 s.
+        let current = r.cycles[2].1.series(0);
+        assert_eq!(current.len(), 250);
+        assert!((current[249].2 - 5.499).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_window_keeps_every_step_up_to_its_bucket_count() {
+        // 3 cycles at 1 Hz with 1 ms steps: 3 000 samples into at most 1 500 buckets.
+        let w = Window::new(10, 3, 1.0, 1e-3);
+        assert_eq!(w.signals.bucket_count(), 1500);
+        // 3 cycles at 100 Hz with 1 ms steps: 30 samples, one bucket each.
+        let w = Window::new(10, 3, 100.0, 1e-3);
+        assert_eq!(w.signals.bucket_count(), 30);
+        assert!(w.contains(0.1) && w.contains(0.1299) && !w.contains(0.13));
+    }
+}
