@@ -109,6 +109,7 @@ fn configure<'a>(c: &mut FmiSlave<'a>, p: &mut FmiSlave<'a>, scenario: &Scenario
 /// µs per coupled step of `harness run` as a library call (all observers, files written).
 fn harness_run(scenario: &Scenario, steps: u64, out: &Path) -> f64 {
     let options = RunOptions {
+        lean: false,
         out_dir: out.to_path_buf(),
         fmu_dir: fmu_dir(),
         progress: false,

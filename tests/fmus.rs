@@ -142,6 +142,7 @@ fn options(dir: &Path, sub: &str) -> RunOptions {
         progress: false,
         figure: false,
         checkpoint_every_cycles: None,
+        lean: false,
     }
 }
 

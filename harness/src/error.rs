@@ -10,6 +10,14 @@ pub enum HarnessError {
     #[error("{}: {message}", path.display())]
     Fmu { path: PathBuf, message: String },
 
+    /// A sweep plan that cannot be run (refused before any point runs).
+    #[error("{}: {message}", path.display())]
+    Plan { path: PathBuf, message: String },
+
+    /// A sweep's output folder that does not hold what `--resume` or `--collect` needs.
+    #[error("{}: {message}", path.display())]
+    SweepFolder { path: PathBuf, message: String },
+
     #[error("{instance}: no variable named {name:?}{hint}")]
     UnknownVariable {
         instance: String,

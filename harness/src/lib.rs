@@ -16,6 +16,7 @@ pub mod run;
 pub mod scenario;
 pub mod slave;
 pub mod ssp;
+pub mod sweep;
 pub mod system;
 
 pub use error::{HarnessError, Result};

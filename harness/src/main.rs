@@ -40,6 +40,133 @@ enum Command {
     /// Write an SSP 1.0 archive of a scenario (SystemStructure.ssd, the FMUs under resources/,
     /// connections and parameter values) for other masters; --out names the .ssp file.
     ExportSsp(RunArgs),
+    /// Run a sweep plan's points (every core by default) and write DIR/points.csv, one row per
+    /// point, and DIR/map.png for a grid over numeric axes.
+    Sweep(SweepArgs),
+}
+
+#[derive(clap::Args, Debug, Clone)]
+struct SweepArgs {
+    /// The sweep plan (TOML): a base scenario and the axes.
+    #[arg(long)]
+    plan: PathBuf,
+    /// The sweep folder.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Points run at once [default: every core].
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Keep the points an earlier, interrupted sweep of the same plan finished in --out.
+    #[arg(long)]
+    resume: bool,
+    /// Keep each point's whole run folder (results.csv, waveforms.csv, figure) in DIR/runs/.
+    #[arg(long)]
+    keep_runs: bool,
+    /// Folder with the .fmu files.
+    #[arg(long, default_value_os_t = package::workspace_root().join("target/fmu"))]
+    fmu_dir: PathBuf,
+    /// Print the points as JSON lines and stop (nothing is written).
+    #[arg(long, conflicts_with_all = ["prepare", "points", "collect", "resume"])]
+    list: bool,
+    /// Only make --out hold the plan's sweep (fresh, or kept with --resume), to run its points
+    /// elsewhere with --points.
+    #[arg(long, conflicts_with_all = ["points", "collect"])]
+    prepare: bool,
+    /// Run only these points (comma-separated ids) in a prepared folder; no points.csv.
+    #[arg(long, value_delimiter = ',', conflicts_with = "collect")]
+    points: Option<Vec<usize>>,
+    /// Only assemble points.csv and the map from the rows in --out.
+    #[arg(long)]
+    collect: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn sweep(args: SweepArgs) -> harness::Result<Status> {
+    use harness::sweep;
+    let plan = sweep::Plan::load(&args.plan)?;
+    if args.list {
+        print!("{}", sweep::list(&plan)?);
+        return Ok(0);
+    }
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("out").join(format!(
+            "sweep-{}",
+            args.plan
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "plan".into())
+        ))
+    });
+    if let Some(ids) = &args.points
+        && let Some(bad) = ids.iter().find(|&&id| id >= plan.len())
+    {
+        return Err(harness::HarnessError::Flag {
+            flag: format!("--points {bad}"),
+            message: format!("the plan has points 0 to {}", plan.len() - 1),
+        });
+    }
+    if args.jobs == Some(0) {
+        return Err(harness::HarnessError::Flag {
+            flag: "--jobs 0".into(),
+            message: "must be at least 1".into(),
+        });
+    }
+    let report = if args.collect {
+        sweep::collect(&plan, &out)?
+    } else {
+        // The FMUs are opened and the plan's names checked before the folder is touched.
+        let archives = sweep::open_fmus(&plan, &args.fmu_dir)?;
+        if args.points.is_none() {
+            sweep::prepare(&plan, &out, args.resume)?;
+        } else {
+            sweep::prepare(&plan, &out, true)?;
+        }
+        if args.prepare {
+            println!("sweep: {} points prepared in {}", plan.len(), out.display());
+            return Ok(0);
+        }
+        let jobs = args.jobs.unwrap_or_else(|| {
+            std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+        });
+        sweep::run_points(
+            &plan,
+            &archives,
+            &sweep::SweepOptions {
+                out_dir: out.clone(),
+                fmu_dir: args.fmu_dir.clone(),
+                jobs,
+                keep_runs: args.keep_runs,
+                only: args.points.clone(),
+                progress: !args.quiet,
+            },
+        )?
+    };
+    println!(
+        "sweep {}: {} points ({} run now) in {:.1} s; {} not passing, {} did not run to the end",
+        args.plan.display(),
+        report.points,
+        report.ran,
+        report.wall_s,
+        report.not_passing,
+        report.errors
+    );
+    if report.ran > 0 {
+        println!(
+            "per point {:.3} s, of it start-up {:.2} ms",
+            report.mean_point_s,
+            report.mean_start_up_s * 1e3
+        );
+    }
+    match &report.points_csv {
+        Some(p) => println!("points: {}", p.display()),
+        None => println!("points: {} (not every point has a row yet)", out.display()),
+    }
+    if let Some(m) = &report.map {
+        println!("map: {}", m.display());
+    }
+    Ok(0)
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -181,6 +308,7 @@ impl RunArgs {
             progress: !self.quiet,
             figure: !self.no_figure,
             checkpoint_every_cycles: self.checkpoint_every,
+            lean: false,
         }
     }
 }
@@ -270,6 +398,7 @@ fn execute(cli: Cli) -> harness::Result<Status> {
             );
             Ok(0)
         }
+        Command::Sweep(args) => sweep(args),
         Command::Paper(args) => {
             if args.no_estimator {
                 return Err(harness::HarnessError::Usage {

@@ -20,7 +20,7 @@ const SIZE: (u32, u32) = (1800, 1500);
 
 static FONT: Once = Once::new();
 
-fn register_font() {
+pub(crate) fn register_font() {
     FONT.call_once(|| {
         // The font is compiled in, so figures look the same on every machine.
         let _ = plotters::style::register_font(

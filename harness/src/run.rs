@@ -36,6 +36,10 @@ pub struct RunOptions {
     pub figure: bool,
     /// Write a checkpoint to `<out_dir>/checkpoint/` every this many load cycles.
     pub checkpoint_every_cycles: Option<f64>,
+    /// Keep only what a sweep keeps of a point: cycles.csv and summary.json in full,
+    /// results.csv with its first and last rows, no waveforms.csv (the figure follows
+    /// `figure`).
+    pub lean: bool,
 }
 
 /// `summary.json`.
@@ -72,6 +76,9 @@ pub struct Summary {
     pub step_s: f64,
     pub stop_time_s: f64,
     pub wall_s: f64,
+    /// Of `wall_s`, the time before the first step: FMU instances, parameters,
+    /// initialization, output files.
+    pub start_up_s: f64,
     pub fmus: Vec<FmuInfo>,
 }
 
@@ -204,12 +211,20 @@ pub(crate) fn stop_time_s(scenario: &Scenario, frequency_hz: f64) -> f64 {
     }
 }
 
-/// The number of communication steps of the run.
+/// The number of communication steps of the run and its stop time. A duration in seconds
+/// must be a whole number of steps; a duration in cycles runs to the first point at or after
+/// the last cycle's end (at a test frequency whose period is not a whole number of steps,
+/// 20 cycles at 0.0316 Hz say, the end is within one step of it).
 fn step_count(scenario: &Scenario, frequency_hz: f64) -> Result<(u64, f64)> {
     let stop = stop_time_s(scenario, frequency_hz);
-    let steps = (stop / scenario.step_s).round();
+    let exact = stop / scenario.step_s;
+    let steps = match scenario.duration {
+        Duration::Cycles(_) => (exact - 1e-6).ceil().max(1.0),
+        Duration::Seconds(_) => exact.round(),
+    };
     if steps < 1.0
-        || ((steps * scenario.step_s - stop).abs() > 1e-6 * scenario.step_s.max(stop * 1e-9))
+        || ((steps * scenario.step_s - stop).abs() > 1e-6 * scenario.step_s.max(stop * 1e-9)
+            && matches!(scenario.duration, Duration::Seconds(_)))
     {
         return Err(HarnessError::Scenario {
             path: scenario.source.clone(),
@@ -229,9 +244,111 @@ pub struct RunReport {
     pub out_dir: PathBuf,
 }
 
+/// FMU archives opened once, by path: what runs instantiate from (a sweep opens each FMU
+/// once for all its points and threads).
+#[derive(Debug, Default)]
+pub struct Archives {
+    by_path: std::collections::BTreeMap<PathBuf, FmuArchive>,
+}
+
+impl Archives {
+    /// Open the FMU at `path` unless it is open already.
+    pub fn open(&mut self, path: &Path) -> Result<&FmuArchive> {
+        if !self.by_path.contains_key(path) {
+            let archive = FmuArchive::open(path)?;
+            self.by_path.insert(path.to_path_buf(), archive);
+        }
+        self.get(path)
+    }
+
+    fn get(&self, path: &Path) -> Result<&FmuArchive> {
+        self.by_path.get(path).ok_or_else(|| HarnessError::Fmu {
+            path: path.to_path_buf(),
+            message: "not opened for this run".into(),
+        })
+    }
+}
+
+/// FMU instances kept between runs and reset (fmi2Reset) for the next one, so a sweep pays
+/// fmi2Instantiate once per thread and FMU, not once per point.
+#[derive(Default)]
+pub struct Instances<'a> {
+    idle: Vec<(PathBuf, Box<dyn crate::slave::Slave + 'a>)>,
+}
+
+impl std::fmt::Debug for Instances<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Instances")
+            .field("idle", &self.idle.len())
+            .finish()
+    }
+}
+
+impl<'a> Instances<'a> {
+    /// An instance of `archive` named `name`: a kept one, reset, or a new one (also where the
+    /// kept one refuses fmi2Reset, as after an error).
+    fn take(
+        &mut self,
+        archive: &'a FmuArchive,
+        name: &str,
+    ) -> Result<Box<dyn crate::slave::Slave + 'a>> {
+        if let Some(k) = self
+            .idle
+            .iter()
+            .position(|(path, slave)| *path == archive.path && slave.instance_name() == name)
+        {
+            let (_, mut slave) = self.idle.swap_remove(k);
+            if slave.reset().is_ok() {
+                return Ok(slave);
+            }
+        }
+        Ok(Box::new(archive.instantiate(name)?))
+    }
+
+    fn give_back(&mut self, path: &Path, slave: Box<dyn crate::slave::Slave + 'a>) {
+        self.idle.push((path.to_path_buf(), slave));
+    }
+}
+
+/// The controller and plant FMU files a scenario runs (its `[fmus]`, else `fmu_dir`).
+pub fn fmu_paths(scenario: &Scenario, fmu_dir: &Path) -> (PathBuf, PathBuf) {
+    (
+        fmu_path(
+            &scenario.controller_fmu,
+            fmu_dir,
+            crate::catalogue::CONTROLLER.model_identifier,
+        ),
+        fmu_path(
+            &scenario.plant_fmu,
+            fmu_dir,
+            scenario.plant.model_identifier(),
+        ),
+    )
+}
+
 /// Run one scenario.
 pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
-    execute(scenario, options, None)
+    let (controller, plant) = fmu_paths(scenario, &options.fmu_dir);
+    let mut archives = Archives::default();
+    archives.open(&controller)?;
+    archives.open(&plant)?;
+    execute(
+        scenario,
+        options,
+        None,
+        &archives,
+        &mut Instances::default(),
+    )
+}
+
+/// Run one scenario on FMUs opened already, with instances kept from earlier runs (reset).
+pub fn run_with<'a>(
+    scenario: &Scenario,
+    options: &RunOptions,
+    archives: &'a Archives,
+    instances: &mut Instances<'a>,
+) -> Result<RunReport> {
+    execute(scenario, options, None, archives, instances)
 }
 
 /// Continue the run whose output folder is `dir` from its last checkpoint, to the same files an
@@ -244,36 +361,36 @@ pub fn resume(dir: &Path, options: &RunOptions) -> Result<RunReport> {
         ..options.clone()
     };
     let scenario = point.scenario.clone();
-    execute(&scenario, &options, Some(point))
+    let mut archives = Archives::default();
+    archives.open(&point.meta.controller_fmu)?;
+    archives.open(&point.meta.plant_fmu)?;
+    execute(
+        &scenario,
+        &options,
+        Some(point),
+        &archives,
+        &mut Instances::default(),
+    )
 }
 
-fn execute(
+fn execute<'a>(
     scenario: &Scenario,
     options: &RunOptions,
     resume_from: Option<checkpoint::Point>,
+    archives: &'a Archives,
+    instances: &mut Instances<'a>,
 ) -> Result<RunReport> {
     let started = Instant::now();
     // One test definition: each shared quantity set on both FMUs from its one value.
     let scenario = &scenario.with_shared_quantities()?;
     let (controller_path, plant_path) = match &resume_from {
         Some(p) => (p.meta.controller_fmu.clone(), p.meta.plant_fmu.clone()),
-        None => (
-            fmu_path(
-                &scenario.controller_fmu,
-                &options.fmu_dir,
-                crate::catalogue::CONTROLLER.model_identifier,
-            ),
-            fmu_path(
-                &scenario.plant_fmu,
-                &options.fmu_dir,
-                scenario.plant.model_identifier(),
-            ),
-        ),
+        None => fmu_paths(scenario, &options.fmu_dir),
     };
-    let controller_fmu = FmuArchive::open(&controller_path)?;
-    let plant_fmu = FmuArchive::open(&plant_path)?;
+    let controller_fmu = archives.get(&controller_path)?;
+    let plant_fmu = archives.get(&plant_path)?;
 
-    let frequency_hz = test_frequency_hz(scenario, &controller_fmu);
+    let frequency_hz = test_frequency_hz(scenario, controller_fmu);
     if !(frequency_hz.is_finite() && frequency_hz > 0.0) {
         return Err(HarnessError::InvalidValue {
             instance: "controller".into(),
@@ -284,12 +401,15 @@ fn execute(
     let (steps, stop_s) = step_count(scenario, frequency_hz)?;
     let h = scenario.step_s;
 
-    let controller = controller_fmu.instantiate("controller")?;
-    let plant = plant_fmu.instantiate("plant")?;
-    let mut system = System::new(
-        vec![Box::new(controller), Box::new(plant)],
-        scenario.algorithm,
-    )?;
+    let controller = instances.take(controller_fmu, "controller")?;
+    let plant = match instances.take(plant_fmu, "plant") {
+        Ok(plant) => plant,
+        Err(e) => {
+            instances.give_back(&controller_path, controller);
+            return Err(e);
+        }
+    };
+    let mut system = System::new(vec![controller, plant], scenario.algorithm)?;
     let (ci, pi) = (0, 1);
 
     system.initialize(0.0, Some(stop_s), |system| {
@@ -357,7 +477,11 @@ fn execute(
     let interval = scenario
         .output_interval_s
         .unwrap_or_else(|| h.max(stop_s / 100_000.0));
-    let decimation = ((interval / h).round() as u64).max(1);
+    let decimation = if options.lean {
+        steps
+    } else {
+        ((interval / h).round() as u64).max(1)
+    };
     let slots = TransferSlots::new(&system)?;
     let final_ports = [
         system.real_port("plant", "K_sp")?,
@@ -371,17 +495,19 @@ fn execute(
         limits: &scenario.limits,
         decimation,
         figure: (stop_s, frequency_hz, h),
-        waveforms: Some((
-            match &scenario.waveform_cycles {
-                Some(cycles) => {
-                    let mut cycles = cycles.clone();
-                    cycles.sort_unstable();
-                    WaveformSchedule::Cycles(cycles)
-                }
-                None => WaveformSchedule::Series125,
-            },
-            frequency_hz,
-        )),
+        waveforms: (!options.lean).then(|| {
+            (
+                match &scenario.waveform_cycles {
+                    Some(cycles) => {
+                        let mut cycles = cycles.clone();
+                        cycles.sort_unstable();
+                        WaveformSchedule::Cycles(cycles)
+                    }
+                    None => WaveformSchedule::Series125,
+                },
+                frequency_hz,
+            )
+        }),
     };
     let mut first_step = 0;
     let mut recording = match resume_from {
@@ -404,7 +530,7 @@ fn execute(
             remove_previous_outputs(&options.out_dir)?;
             write_json(
                 &options.out_dir.join("units.json"),
-                &units(&controller_fmu, &plant_fmu),
+                &units(controller_fmu, plant_fmu),
             )?;
             Recording::create(&system, &recording_spec)?
         }
@@ -458,6 +584,7 @@ fn execute(
                 &plant_state,
             )
         };
+    let start_up_s = started.elapsed().as_secs_f64();
     let outcome = simulate(
         &mut system,
         &slots,
@@ -474,6 +601,12 @@ fn execute(
     }
     for s in &mut system.slaves {
         let _ = s.terminate();
+    }
+    for (slave, path) in std::mem::take(&mut system.slaves)
+        .into_iter()
+        .zip([&controller_path, &plant_path])
+    {
+        instances.give_back(path, slave);
     }
     let completed_steps = outcome.completed_steps;
     let stop = outcome.stop;
@@ -520,7 +653,8 @@ fn execute(
         step_s: h,
         stop_time_s: stop_s,
         wall_s: started.elapsed().as_secs_f64(),
-        fmus: [("controller", &controller_fmu), ("plant", &plant_fmu)]
+        start_up_s,
+        fmus: [("controller", controller_fmu), ("plant", plant_fmu)]
             .iter()
             .map(|(i, a)| FmuInfo {
                 instance: i.to_string(),

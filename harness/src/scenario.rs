@@ -278,6 +278,19 @@ pub fn paper() -> Scenario {
     }
 }
 
+/// The other side's name of a quantity the controller shares with `plant`:
+/// `counterpart(hydraulic, "controller", "f")` is `f_cycle`.
+pub fn counterpart(plant: PlantKind, instance: &str, name: &str) -> Option<&'static str> {
+    plant
+        .shared_quantities()
+        .iter()
+        .find_map(|&(c, q)| match instance {
+            "controller" if c == name => Some(q),
+            "plant" if q == name => Some(c),
+            _ => None,
+        })
+}
+
 fn scenario_error(path: &Path, message: impl Into<String>) -> HarnessError {
     HarnessError::Scenario {
         path: path.to_path_buf(),
@@ -462,6 +475,23 @@ impl Scenario {
             ));
         }
         Ok(())
+    }
+
+    /// Set a controller or plant parameter as the one value of its quantity: where it is one
+    /// side of a quantity the FMUs share on this scenario's machine, the other side's value is
+    /// dropped, so this value sets both (what a sweep's axis means by `controller.f`; set the
+    /// machine first).
+    pub fn set_quantity(&mut self, instance: &str, name: &str, value: Value) {
+        if let Some(other) = counterpart(self.plant, instance, name) {
+            match instance {
+                "controller" => self.plant_parameters.remove(other),
+                _ => self.controller.remove(other),
+            };
+        }
+        match instance {
+            "controller" => self.controller.insert(name.to_string(), value),
+            _ => self.plant_parameters.insert(name.to_string(), value),
+        };
     }
 
     /// Set a controller or plant parameter from a `--set instance.name=value` override.

@@ -490,9 +490,11 @@ fn flag_values_are_refused_naming_the_flag() {
         &["--fmu-dir", &d, "--output-interval", "0.0025"],
         &["--output-interval 0.0025", "not a whole number of steps"],
     );
+    // A stop time must be a whole number of steps (a number of cycles runs to the first
+    // point past its end).
     assert_refused(
-        &["--fmu-dir", &d, "--step", "0.0007"],
-        &["with --step 0.0007", "not a whole number of steps"],
+        &["--fmu-dir", &d, "--stop-time", "1.0", "--step", "0.0007"],
+        &["--stop-time 1 --step 0.0007", "not a whole number of steps"],
     );
     assert_refused(
         &["--fmu-dir", &d, "--set", "controller.kapa_p=80"],

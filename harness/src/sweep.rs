@@ -1,0 +1,602 @@
+//! Studies over many runs: a plan's points run on every core, each a [`run_with`] on FMUs
+//! opened once and instances reset between points; one row per point in `points.csv`, and
+//! the map of a 2-D plan.
+//!
+//! The sweep folder:
+//! * `sweep.json`: the plan it runs (a resume refuses a changed plan);
+//! * `points/<id>.json`: a finished point's row, written whole (temporary file, then renamed),
+//!   so a sweep killed at any moment resumes at the points without one;
+//! * `cycles/<id>.csv`: the point's cycles.csv; `runs/<id>/`: the point's run folder, removed
+//!   once the point is done unless `--keep-runs`;
+//! * `points.csv` and `map.png` / `map.svg`, assembled from the rows once every point has one.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{HarnessError, Result};
+use crate::run::{Archives, Instances, RunOptions, fmu_paths, run_with};
+use crate::scenario::PlantKind;
+
+pub mod map;
+pub mod plan;
+
+pub use plan::{Plan, PlanPoint};
+
+/// The shortest text that reads back to the same number (as the CSV files write numbers).
+pub fn format_number(x: f64) -> String {
+    zmij::Buffer::new().format(x).to_string()
+}
+
+/// The columns of `points.csv` after `point` and the axes.
+pub const RESULT_COLUMNS: [&str; 13] = [
+    "status",
+    "verdict",
+    "iso12108_pass",
+    "cycles_evaluated",
+    "cycles_failed",
+    "max_peak_error_pct",
+    "max_range_error_pct",
+    "final_K_sp",
+    "final_K_sp_hat",
+    "stop_reason",
+    "error",
+    "steps",
+    "wall_s",
+];
+
+/// One point's row: its axis values and what its run's summary.json says.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointRow {
+    pub point: usize,
+    /// (axis name, value as points.csv shows it), in the plan's order.
+    pub axes: Vec<(String, String)>,
+    /// completed, stopped (an interlock), failed (an FMU failed during the run), or error
+    /// (the run did not start: a value an FMU refused, say).
+    pub status: String,
+    pub verdict: Option<String>,
+    pub iso12108_pass: bool,
+    pub cycles_evaluated: u64,
+    pub cycles_failed: u64,
+    pub max_peak_error_pct: Option<f64>,
+    pub max_range_error_pct: Option<f64>,
+    #[serde(rename = "final_K_sp")]
+    pub final_k_sp: Option<f64>,
+    #[serde(rename = "final_K_sp_hat")]
+    pub final_k_sp_hat: Option<f64>,
+    pub stop_reason: Option<String>,
+    pub error: Option<String>,
+    pub steps: u64,
+    pub wall_s: f64,
+}
+
+impl PointRow {
+    /// The row of a point whose run wrote `summary` (summary.json's contents).
+    pub fn from_summary(point: &PlanPoint, plan: &Plan, summary: &serde_json::Value) -> Self {
+        let text = |k: &str| summary.get(k).and_then(|v| v.as_str()).map(String::from);
+        let number = |k: &str| summary.get(k).and_then(|v| v.as_f64());
+        let count = |k: &str| summary.get(k).and_then(|v| v.as_u64()).unwrap_or(0);
+        Self {
+            point: point.id,
+            axes: axis_cells(point, plan),
+            status: text("status").unwrap_or_else(|| "failed".into()),
+            verdict: text("verdict"),
+            iso12108_pass: summary
+                .get("iso12108_pass")
+                .and_then(|v| v.as_bool())
+                .unwrap_or(false),
+            cycles_evaluated: count("cycles_evaluated"),
+            cycles_failed: count("cycles_failed"),
+            max_peak_error_pct: number("max_peak_error_pct"),
+            max_range_error_pct: number("max_range_error_pct"),
+            final_k_sp: number("final_K_sp"),
+            final_k_sp_hat: number("final_K_sp_hat"),
+            stop_reason: text("stop_reason"),
+            error: text("error"),
+            steps: count("steps"),
+            wall_s: number("wall_s").unwrap_or(0.0),
+        }
+    }
+
+    /// The row of a point that did not run.
+    pub fn not_run(point: &PlanPoint, plan: &Plan, error: String, wall_s: f64) -> Self {
+        Self {
+            point: point.id,
+            axes: axis_cells(point, plan),
+            status: "error".into(),
+            verdict: Some("error".into()),
+            iso12108_pass: false,
+            cycles_evaluated: 0,
+            cycles_failed: 0,
+            max_peak_error_pct: None,
+            max_range_error_pct: None,
+            final_k_sp: None,
+            final_k_sp_hat: None,
+            stop_reason: None,
+            error: Some(error),
+            steps: 0,
+            wall_s,
+        }
+    }
+
+    fn cells(&self) -> Vec<String> {
+        let number = |x: Option<f64>| x.map(format_number).unwrap_or_default();
+        let text = |t: &Option<String>| t.as_deref().map(quote).unwrap_or_default();
+        let mut cells = vec![self.point.to_string()];
+        cells.extend(self.axes.iter().map(|(_, v)| quote(v)));
+        cells.extend([
+            quote(&self.status),
+            text(&self.verdict),
+            self.iso12108_pass.to_string(),
+            self.cycles_evaluated.to_string(),
+            self.cycles_failed.to_string(),
+            number(self.max_peak_error_pct),
+            number(self.max_range_error_pct),
+            number(self.final_k_sp),
+            number(self.final_k_sp_hat),
+            text(&self.stop_reason),
+            text(&self.error),
+            self.steps.to_string(),
+            format_number(self.wall_s),
+        ]);
+        cells
+    }
+}
+
+fn axis_cells(point: &PlanPoint, plan: &Plan) -> Vec<(String, String)> {
+    plan.axes
+        .iter()
+        .zip(&point.values)
+        .map(|(a, v)| (a.name.clone(), v.cell()))
+        .collect()
+}
+
+/// A CSV cell: quoted where it holds a separator, a quote or a line break (RFC 4180).
+fn quote(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
+/// What `harness sweep` is asked to do.
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
+    pub out_dir: PathBuf,
+    pub fmu_dir: PathBuf,
+    /// Points run at once (threads).
+    pub jobs: usize,
+    /// Keep each point's full run folder (results.csv, waveforms.csv, figure) in `runs/`.
+    pub keep_runs: bool,
+    /// Run only these points (a distributed sweep's worker); `None`: every point.
+    pub only: Option<Vec<usize>>,
+    pub progress: bool,
+}
+
+/// How a sweep went.
+#[derive(Debug, Clone)]
+pub struct SweepReport {
+    pub points: usize,
+    /// Run by this call (the others were finished before).
+    pub ran: usize,
+    /// Points whose row says they did not pass (any status but a passing completed run).
+    pub not_passing: usize,
+    /// Points that failed to run or stopped with an error.
+    pub errors: usize,
+    pub wall_s: f64,
+    /// Mean wall time per point run, and the mean of what of it was not stepping (the
+    /// point's start-up: instances reset, parameters set, initialization, files).
+    pub mean_point_s: f64,
+    pub mean_start_up_s: f64,
+    /// `points.csv`, once every point has a row.
+    pub points_csv: Option<PathBuf>,
+    pub map: Option<PathBuf>,
+}
+
+/// `sweep.json`: which plan a sweep folder holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct SweepRecord {
+    plan: PathBuf,
+    plan_text: String,
+    points: usize,
+}
+
+fn folder_error(path: &Path, message: impl Into<String>) -> HarnessError {
+    HarnessError::SweepFolder {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+/// Write `bytes` to `path` whole: into a temporary sibling, then renamed.
+fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes).map_err(|e| HarnessError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| HarnessError::io(path, e))
+}
+
+/// The sweep's outputs in `dir`, removed before a fresh sweep (other files are left alone).
+const OUTPUTS: [&str; 7] = [
+    "sweep.json",
+    "points",
+    "cycles",
+    "runs",
+    "points.csv",
+    "map.png",
+    "map.svg",
+];
+
+/// Make `dir` hold `plan`'s sweep: fresh (the previous sweep's outputs removed) or, with
+/// `resume`, the same plan's earlier sweep as it is.
+pub fn prepare(plan: &Plan, dir: &Path, resume: bool) -> Result<()> {
+    let record = SweepRecord {
+        plan: plan.source.clone(),
+        plan_text: plan.text.clone(),
+        points: plan.len(),
+    };
+    let record_path = dir.join("sweep.json");
+    if resume {
+        let text = std::fs::read_to_string(&record_path)
+            .map_err(|_| folder_error(dir, "no sweep to resume here (sweep.json is missing)"))?;
+        let earlier: SweepRecord = serde_json::from_str(&text)
+            .map_err(|e| folder_error(&record_path, format!("not a sweep record: {e}")))?;
+        if earlier.plan_text != record.plan_text {
+            return Err(folder_error(
+                dir,
+                format!(
+                    "holds a sweep of a different plan ({}); run without --resume to start over",
+                    earlier.plan.display()
+                ),
+            ));
+        }
+    } else {
+        std::fs::create_dir_all(dir).map_err(|e| HarnessError::io(dir, e))?;
+        for name in OUTPUTS {
+            let path = dir.join(name);
+            let removed = if path.is_dir() {
+                std::fs::remove_dir_all(&path)
+            } else if path.exists() {
+                std::fs::remove_file(&path)
+            } else {
+                Ok(())
+            };
+            removed.map_err(|e| HarnessError::io(&path, e))?;
+        }
+        write_whole(
+            &record_path,
+            serde_json::to_string_pretty(&record)?.as_bytes(),
+        )?;
+    }
+    for sub in ["points", "cycles", "runs"] {
+        let path = dir.join(sub);
+        std::fs::create_dir_all(&path).map_err(|e| HarnessError::io(&path, e))?;
+    }
+    Ok(())
+}
+
+fn row_path(dir: &Path, id: usize) -> PathBuf {
+    dir.join("points").join(format!("{id}.json"))
+}
+
+/// The rows finished so far, by point id.
+fn finished_rows(plan: &Plan, dir: &Path) -> Result<Vec<Option<PointRow>>> {
+    let mut rows = vec![None; plan.len()];
+    for (id, row) in rows.iter_mut().enumerate() {
+        let path = row_path(dir, id);
+        if let Ok(text) = std::fs::read_to_string(&path) {
+            let parsed: PointRow = serde_json::from_str(&text)
+                .map_err(|e| folder_error(&path, format!("not a point's row: {e}")))?;
+            *row = Some(parsed);
+        }
+    }
+    Ok(rows)
+}
+
+/// Open every FMU the plan's points run, and check the plan's parameter names against them
+/// (before anything is written).
+pub fn open_fmus(plan: &Plan, fmu_dir: &Path) -> Result<Archives> {
+    let mut archives = Archives::default();
+    let mut described: Vec<(Option<PlantKind>, Vec<String>)> = Vec::new();
+    for point in plan.points() {
+        let scenario = plan.scenario(&point)?;
+        let (controller, plant) = fmu_paths(&scenario, fmu_dir);
+        for (side, path) in [(None, controller), (Some(scenario.plant), plant)] {
+            let archive = archives.open(&path)?;
+            if !described.iter().any(|(s, _)| *s == side) {
+                let names = archive
+                    .description
+                    .model_variables
+                    .variables
+                    .iter()
+                    .filter(|v| v.causality() == model_description::Causality::Parameter)
+                    .map(|v| v.name.clone())
+                    .collect();
+                described.push((side, names));
+            }
+        }
+    }
+    plan.check_names(|side| {
+        Ok(described
+            .iter()
+            .find(|(s, _)| *s == side)
+            .map(|(_, n)| n.clone())
+            .unwrap_or_default())
+    })?;
+    Ok(archives)
+}
+
+/// Run one point into `dir` (the sweep folder) and write its row; also the point's start-up
+/// time (everything but stepping: scenario, instances reset, parameters, initialization,
+/// files).
+fn run_point<'a>(
+    plan: &Plan,
+    point: &PlanPoint,
+    options: &SweepOptions,
+    archives: &'a Archives,
+    instances: &mut Instances<'a>,
+) -> Result<(PointRow, f64)> {
+    let started = Instant::now();
+    let dir = &options.out_dir;
+    let run_dir = dir.join("runs").join(point.id.to_string());
+    let mut run_start_up = None;
+    let row = match plan.scenario(point) {
+        Err(e) => PointRow::not_run(point, plan, e.to_string(), started.elapsed().as_secs_f64()),
+        Ok(scenario) => {
+            let run_options = RunOptions {
+                out_dir: run_dir.clone(),
+                fmu_dir: options.fmu_dir.clone(),
+                progress: false,
+                figure: options.keep_runs,
+                checkpoint_every_cycles: None,
+                lean: !options.keep_runs,
+            };
+            let outcome = run_with(&scenario, &run_options, archives, instances);
+            let summary_path = run_dir.join("summary.json");
+            // A run that started wrote summary.json (also when an FMU failed mid-run): the
+            // row is what it says.
+            let summary = std::fs::read_to_string(&summary_path)
+                .ok()
+                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+            run_start_up = summary.as_ref().map(|s| {
+                let get = |k: &str| s.get(k).and_then(|v| v.as_f64()).unwrap_or(0.0);
+                (get("wall_s"), get("start_up_s"))
+            });
+            match (summary, outcome) {
+                (Some(summary), _) => PointRow::from_summary(point, plan, &summary),
+                (None, Err(e)) => {
+                    PointRow::not_run(point, plan, e.to_string(), started.elapsed().as_secs_f64())
+                }
+                (None, Ok(_)) => {
+                    return Err(folder_error(&summary_path, "the run wrote no summary"));
+                }
+            }
+        }
+    };
+    let cycles = run_dir.join("cycles.csv");
+    if cycles.is_file() {
+        let kept = dir.join("cycles").join(format!("{}.csv", point.id));
+        let moved = if options.keep_runs {
+            std::fs::copy(&cycles, &kept).map(|_| ())
+        } else {
+            std::fs::rename(&cycles, &kept)
+        };
+        moved.map_err(|e| HarnessError::io(&kept, e))?;
+    }
+    if !options.keep_runs && run_dir.exists() {
+        std::fs::remove_dir_all(&run_dir).map_err(|e| HarnessError::io(&run_dir, e))?;
+    }
+    write_whole(
+        &row_path(dir, point.id),
+        serde_json::to_string(&row)?.as_bytes(),
+    )?;
+    let total = started.elapsed().as_secs_f64();
+    // The run's stepping is its wall time less its own start-up; the rest is start-up.
+    let start_up = match run_start_up {
+        Some((run_wall, run_start_up)) => (total - run_wall + run_start_up).max(0.0),
+        None => total,
+    };
+    Ok((row, start_up))
+}
+
+/// Run the plan's points that have no row yet in `options.out_dir` (all of them, or
+/// `options.only`), `options.jobs` at a time, then assemble points.csv and the map once every
+/// point has a row. The folder must be [`prepare`]d.
+pub fn run_points(plan: &Plan, archives: &Archives, options: &SweepOptions) -> Result<SweepReport> {
+    let started = Instant::now();
+    let dir = &options.out_dir;
+    let finished = finished_rows(plan, dir)?;
+    let wanted: Vec<PlanPoint> = plan
+        .points()
+        .into_iter()
+        .filter(|p| {
+            options
+                .only
+                .as_ref()
+                .is_none_or(|only| only.contains(&p.id))
+        })
+        .filter(|p| finished[p.id].is_none())
+        .collect();
+    let bar = progress_bar(options.progress, wanted.len(), plan.len() - wanted.len());
+    let next = AtomicUsize::new(0);
+    let done = Mutex::new((0usize, 0usize, 0.0f64, 0.0f64));
+    let first_error: Mutex<Option<HarnessError>> = Mutex::new(None);
+    let jobs = options.jobs.clamp(1, wanted.len().max(1));
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| {
+                let mut instances = Instances::default();
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(point) = wanted.get(k) else { break };
+                    if first_error.lock().map_or(true, |e| e.is_some()) {
+                        break;
+                    }
+                    let t0 = Instant::now();
+                    match run_point(plan, point, options, archives, &mut instances) {
+                        Ok((row, start_up)) => {
+                            let wall = t0.elapsed().as_secs_f64();
+                            if let Ok(mut d) = done.lock() {
+                                d.0 += 1;
+                                if !passed(&row) {
+                                    d.1 += 1;
+                                }
+                                d.2 += wall;
+                                d.3 += start_up;
+                                bar.set_message(format!("{} not passing", d.1));
+                            }
+                            bar.inc(1);
+                        }
+                        Err(e) => {
+                            if let Ok(mut slot) = first_error.lock() {
+                                slot.get_or_insert(e);
+                            }
+                        }
+                    }
+                }
+            });
+        }
+    });
+    bar.finish_and_clear();
+    if let Some(e) = first_error.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    let (ran, _, point_s, start_up) = done.into_inner().unwrap_or_default();
+    let mut report = collect_into_report(plan, dir, ran)?;
+    report.wall_s = started.elapsed().as_secs_f64();
+    if ran > 0 {
+        report.mean_point_s = point_s / ran as f64;
+        report.mean_start_up_s = start_up / ran as f64;
+    }
+    Ok(report)
+}
+
+fn passed(row: &PointRow) -> bool {
+    row.status == "completed" && row.iso12108_pass
+}
+
+fn progress_bar(shown: bool, todo: usize, finished_before: usize) -> indicatif::ProgressBar {
+    let target = if shown {
+        indicatif::ProgressDrawTarget::stderr()
+    } else {
+        indicatif::ProgressDrawTarget::hidden()
+    };
+    let bar = indicatif::ProgressBar::with_draw_target(Some(todo as u64), target);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "sweep [{bar:40}] {pos}/{len} points ({msg}) {elapsed} (eta {eta})",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_message(if finished_before > 0 {
+        format!("0 not passing; {finished_before} finished before")
+    } else {
+        "0 not passing".into()
+    });
+    bar
+}
+
+/// Assemble points.csv and the map from the rows in `dir`, if every point has one.
+fn collect_into_report(plan: &Plan, dir: &Path, ran: usize) -> Result<SweepReport> {
+    let rows = finished_rows(plan, dir)?;
+    let complete: Option<Vec<PointRow>> = rows.iter().cloned().collect();
+    let mut report = SweepReport {
+        points: plan.len(),
+        ran,
+        not_passing: rows.iter().flatten().filter(|r| !passed(r)).count(),
+        errors: rows
+            .iter()
+            .flatten()
+            .filter(|r| r.status == "error" || r.status == "failed")
+            .count(),
+        wall_s: 0.0,
+        mean_point_s: 0.0,
+        mean_start_up_s: 0.0,
+        points_csv: None,
+        map: None,
+    };
+    if let Some(rows) = complete {
+        let path = dir.join("points.csv");
+        write_whole(&path, points_csv(plan, &rows).as_bytes())?;
+        report.points_csv = Some(path);
+        report.map = map::draw(plan, &rows, dir)?;
+    }
+    Ok(report)
+}
+
+/// Assemble points.csv and the map from the rows in `dir`; every point must have one.
+pub fn collect(plan: &Plan, dir: &Path) -> Result<SweepReport> {
+    let rows = finished_rows(plan, dir)?;
+    let missing: Vec<String> = rows
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.is_none())
+        .map(|(id, _)| id.to_string())
+        .collect();
+    if !missing.is_empty() {
+        let shown: Vec<&str> = missing.iter().take(10).map(String::as_str).collect();
+        return Err(folder_error(
+            dir,
+            format!(
+                "{} of {} points have no row yet ({}{})",
+                missing.len(),
+                rows.len(),
+                shown.join(", "),
+                if missing.len() > shown.len() {
+                    ", ..."
+                } else {
+                    ""
+                }
+            ),
+        ));
+    }
+    collect_into_report(plan, dir, 0)
+}
+
+/// points.csv: a header, then one row per point by id.
+pub fn points_csv(plan: &Plan, rows: &[PointRow]) -> String {
+    let mut header = vec!["point".to_string()];
+    header.extend(plan.axes.iter().map(|a| quote(&a.name)));
+    header.extend(RESULT_COLUMNS.iter().map(|c| c.to_string()));
+    let mut text = header.join(",");
+    text.push('\n');
+    for row in rows {
+        text.push_str(&row.cells().join(","));
+        text.push('\n');
+    }
+    text
+}
+
+/// The points as JSON lines, `{"point": id, "axes": [[name, value], ...]}`: what a
+/// distributed sweep submits (and writes a row for if a point's worker dies).
+pub fn list(plan: &Plan) -> Result<String> {
+    let mut out = String::new();
+    for point in plan.points() {
+        #[derive(Serialize)]
+        struct Listed {
+            point: usize,
+            axes: Vec<(String, String)>,
+        }
+        out.push_str(&serde_json::to_string(&Listed {
+            point: point.id,
+            axes: axis_cells(&point, plan),
+        })?);
+        out.push('\n');
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_with_separators_are_quoted() {
+        assert_eq!(quote("a, b"), "\"a, b\"");
+        assert_eq!(quote("say \"x\""), "\"say \"\"x\"\"\"");
+        assert_eq!(quote("plain"), "plain");
+    }
+}
