@@ -34,3 +34,15 @@ if [ "$status" -ne 0 ] && [ "$status" -ne 3 ]; then
   exit "$status"
 fi
 python3 -c "import json,sys; s=json.load(open(sys.argv[1])); print(f\"{s['steps']} steps, {s['wall_s'] / s['steps'] * 1e6:.3f} µs per coupled step\")" "$out/run/summary.json"
+echo
+echo "== harness sweep: 40 points with --jobs 1 and --jobs 2 (benches/sweep-40.toml)"
+one=$(target/release/harness sweep --plan benches/sweep-40.toml --out "$out/sweep1" --jobs 1 --quiet)
+two=$(target/release/harness sweep --plan benches/sweep-40.toml --out "$out/sweep2" --jobs 2 --quiet)
+echo "--jobs 1: $(echo "$one" | head -2 | tr '\n' ' ')"
+echo "--jobs 2: $(echo "$two" | head -2 | tr '\n' ' ')"
+python3 - "$one" "$two" <<'PY'
+import re, sys
+wall = [float(re.search(r"in ([0-9.]+) s", t).group(1)) for t in sys.argv[1:]]
+start = [float(re.search(r"start-up ([0-9.]+) ms", t).group(1)) for t in sys.argv[1:]]
+print(f"speedup --jobs 2 over --jobs 1: {wall[0] / wall[1]:.2f}x; per-point start-up {start[0]:.2f} ms (1 job), {start[1]:.2f} ms (2 jobs)")
+PY

@@ -32,4 +32,8 @@ if [ "${1:-}" = "--python" ]; then
     python3 -m venv .venv
   fi
   .venv/bin/pip install -q --disable-pip-version-check -r tests/python/requirements.txt
+  # The Dask entry point (python -m fatigue_sweep), installed from the repository's python/.
+  if ! .venv/bin/python -c 'import fatigue_sweep' 2>/dev/null; then
+    .venv/bin/pip install -q --disable-pip-version-check -e python
+  fi
 fi

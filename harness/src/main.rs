@@ -144,7 +144,7 @@ fn sweep(args: SweepArgs) -> harness::Result<Status> {
         )?
     };
     println!(
-        "sweep {}: {} points ({} run now) in {:.1} s; {} not passing, {} did not run to the end",
+        "sweep {}: {} points ({} run now) in {:.2} s; {} not passing, {} did not run to the end",
         args.plan.display(),
         report.points,
         report.ran,

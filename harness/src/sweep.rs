@@ -212,9 +212,15 @@ fn folder_error(path: &Path, message: impl Into<String>) -> HarnessError {
     }
 }
 
-/// Write `bytes` to `path` whole: into a temporary sibling, then renamed.
+/// Write `bytes` to `path` whole: into a temporary sibling of its own (several processes of
+/// a distributed sweep write into one folder), then renamed.
 fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
+    static COUNTER: AtomicUsize = AtomicUsize::new(0);
+    let tmp = path.with_extension(format!(
+        "{}-{}.tmp",
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
     std::fs::write(&tmp, bytes).map_err(|e| HarnessError::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| HarnessError::io(path, e))
 }
@@ -403,8 +409,8 @@ fn run_point<'a>(
 }
 
 /// Run the plan's points that have no row yet in `options.out_dir` (all of them, or
-/// `options.only`), `options.jobs` at a time, then assemble points.csv and the map once every
-/// point has a row. The folder must be [`prepare`]d.
+/// `options.only`), `options.jobs` at a time, then (for all of them) assemble points.csv and
+/// the map once every point has a row. The folder must be [`prepare`]d.
 pub fn run_points(plan: &Plan, archives: &Archives, options: &SweepOptions) -> Result<SweepReport> {
     let started = Instant::now();
     let dir = &options.out_dir;
@@ -465,7 +471,22 @@ pub fn run_points(plan: &Plan, archives: &Archives, options: &SweepOptions) -> R
         return Err(e);
     }
     let (ran, _, point_s, start_up) = done.into_inner().unwrap_or_default();
-    let mut report = collect_into_report(plan, dir, ran)?;
+    let mut report = if options.only.is_some() {
+        // A worker of a distributed sweep: the sweep's driver collects once all are done.
+        SweepReport {
+            points: plan.len(),
+            ran,
+            not_passing: 0,
+            errors: 0,
+            wall_s: 0.0,
+            mean_point_s: 0.0,
+            mean_start_up_s: 0.0,
+            points_csv: None,
+            map: None,
+        }
+    } else {
+        collect_into_report(plan, dir, ran)?
+    };
     report.wall_s = started.elapsed().as_secs_f64();
     if ran > 0 {
         report.mean_point_s = point_s / ran as f64;

@@ -262,11 +262,13 @@ impl Range {
         if s >= 1.0 {
             return self.hi;
         }
-        if self.log {
+        let x = if self.log {
             (self.lo.ln() + s * (self.hi.ln() - self.lo.ln())).exp()
         } else {
             self.lo + s * (self.hi - self.lo)
-        }
+        };
+        // Twelve significant digits: a decade of a log axis is 0.1, not 0.10000000000000002.
+        format!("{x:.11e}").parse().unwrap_or(x)
     }
 }
 
@@ -779,6 +781,7 @@ mod tests {
         assert_eq!(points[0].values[2].cell(), "hydraulic");
         assert_eq!(points[1].values[2].cell(), "dc-motor");
         assert_eq!(points[2].values[1].number(), Some(0.1));
+        assert_eq!(plan.axes[1].values[3].number(), Some(10.0));
         assert_eq!(points[23].values[0].number(), Some(80.0));
         // Log spacing: 0.01, 0.1, 1, 10 (ends exact, inner values to rounding).
         let f: Vec<f64> = plan.axes[1]
