@@ -283,7 +283,9 @@ fn a_killed_run_resumes_to_the_same_files() {
         let mut v: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
                 .unwrap();
-        v.as_object_mut().unwrap().remove("wall_s");
+        let times = v.as_object_mut().unwrap();
+        times.remove("wall_s");
+        times.remove("start_up_s");
         v
     };
     assert_eq!(summary(&reference), summary(&killed));
