@@ -9,6 +9,23 @@ use harness::package;
 use harness::run::{RunOptions, RunReport, run};
 use harness::scenario::{Algorithm, Duration, PlantKind, Scenario, Value, paper};
 
+/// A line on stdout; a closed pipe (`harness sweep ... | head -1`) ends the output quietly
+/// instead of panicking.
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
+/// Text on stdout as it is (see [`out!`]).
+macro_rules! out_raw {
+    ($($t:tt)*) => {{
+        use std::io::Write;
+        let _ = write!(std::io::stdout(), $($t)*);
+    }};
+}
+
 #[derive(Parser, Debug)]
 #[command(
     name = "harness",
@@ -87,7 +104,7 @@ fn sweep(args: SweepArgs) -> harness::Result<Status> {
     use harness::sweep;
     let plan = sweep::Plan::load(&args.plan)?;
     if args.list {
-        print!("{}", sweep::list(&plan)?);
+        out_raw!("{}", sweep::list(&plan)?);
         return Ok(0);
     }
     let out = args.out.clone().unwrap_or_else(|| {
@@ -124,7 +141,7 @@ fn sweep(args: SweepArgs) -> harness::Result<Status> {
             sweep::prepare(&plan, &out, true)?;
         }
         if args.prepare {
-            println!("sweep: {} points prepared in {}", plan.len(), out.display());
+            out!("sweep: {} points prepared in {}", plan.len(), out.display());
             return Ok(0);
         }
         let jobs = args.jobs.unwrap_or_else(|| {
@@ -143,7 +160,7 @@ fn sweep(args: SweepArgs) -> harness::Result<Status> {
             },
         )?
     };
-    println!(
+    out!(
         "sweep {}: {} points ({} run now) in {:.2} s; {} not passing, {} did not run to the end",
         args.plan.display(),
         report.points,
@@ -153,18 +170,18 @@ fn sweep(args: SweepArgs) -> harness::Result<Status> {
         report.errors
     );
     if report.ran > 0 {
-        println!(
+        out!(
             "per point {:.3} s, of it start-up {:.2} ms",
             report.mean_point_s,
             report.mean_start_up_s * 1e3
         );
     }
     match &report.points_csv {
-        Some(p) => println!("points: {}", p.display()),
-        None => println!("points: {} (not every point has a row yet)", out.display()),
+        Some(p) => out!("points: {}", p.display()),
+        None => out!("points: {} (not every point has a row yet)", out.display()),
     }
     if let Some(m) = &report.map {
-        println!("map: {}", m.display());
+        out!("map: {}", m.display());
     }
     Ok(0)
 }
@@ -352,14 +369,14 @@ fn execute(cli: Cli) -> harness::Result<Status> {
                 package::build_libraries(&root, false)?
             };
             for path in package::package_all(&root, &lib_dir, &out)? {
-                println!("{}", path.display());
+                out!("{}", path.display());
             }
             Ok(0)
         }
         Command::Run(args) => {
             if let Some(dir) = &args.resume {
                 let report = harness::run::resume(dir, &args.options(dir.clone()))?;
-                println!("{}", verdict_line(&report.summary.scenario, &report));
+                out!("{}", verdict_line(&report.summary.scenario, &report));
                 return Ok(report.summary.verdict.exit_status());
             }
             let s = args.scenario()?;
@@ -374,7 +391,7 @@ fn execute(cli: Cli) -> harness::Result<Status> {
                 )
             });
             let report = run(&s, &args.options(out))?;
-            println!("{}", verdict_line(&s.name, &report));
+            out!("{}", verdict_line(&s.name, &report));
             Ok(report.summary.verdict.exit_status())
         }
         Command::ExportSsp(args) => {
@@ -392,7 +409,7 @@ fn execute(cli: Cli) -> harness::Result<Status> {
                 std::fs::create_dir_all(parent)
                     .map_err(|e| harness::HarnessError::io(parent, e))?;
             }
-            println!(
+            out!(
                 "{}",
                 harness::ssp::export(&s, &args.fmu_dir, &out)?.display()
             );
@@ -434,14 +451,14 @@ fn execute(cli: Cli) -> harness::Result<Status> {
             });
             let a = run(&with, &args.options(base.join("with-estimator")))?;
             let b = run(&without, &args.options(base.join("without-estimator")))?;
-            println!("{}: {}", with.name, with.description);
-            println!("{}", verdict_line("with estimator", &a));
-            println!("{}", verdict_line("without estimator", &b));
+            out!("{}: {}", with.name, with.description);
+            out!("{}", verdict_line("with estimator", &a));
+            out!("{}", verdict_line("without estimator", &b));
             if !is_papers {
                 return Ok(a.summary.verdict.exit_status());
             }
             let claim = a.summary.iso12108_pass && !b.summary.iso12108_pass;
-            println!(
+            out!(
                 "paper's claim (estimator keeps every cycle within +-2 %, fixed K_sp_nom does not): {}",
                 if claim {
                     "reproduced"
