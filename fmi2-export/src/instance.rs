@@ -112,8 +112,9 @@ impl From<ModelError> for Refusal {
 
 pub type CallResult<T = ()> = Result<T, Refusal>;
 
-/// Simulation time kept as anchor + n * h, so that it does not drift over 10^8 steps; a change
-/// of step size re-anchors.
+/// Simulation time kept as anchor + n * h, so that it does not drift over 10^8 steps for a
+/// master that sends n * h; it follows a master whose times differ from that (one that
+/// accumulates t += h) by re-anchoring at the master's time, as does a change of step size.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Clock {
     pub start_s: f64,
@@ -124,7 +125,7 @@ pub struct Clock {
 }
 
 impl Clock {
-    fn new(start_s: f64, stop_s: Option<f64>) -> Self {
+    pub(crate) fn new(start_s: f64, stop_s: Option<f64>) -> Self {
         Self {
             start_s,
             stop_s,
@@ -138,13 +139,30 @@ impl Clock {
         self.anchor_s + self.steps as f64 * self.step_s
     }
 
-    fn advance(&mut self, step_s: f64) {
-        if step_s != self.step_s {
-            self.anchor_s = self.now();
+    /// After a step of `step_s` from the master's time `current_s`: the clock reads
+    /// `current_s + step_s` (exactly anchor + n * h while the master's times are those).
+    pub(crate) fn advance_from(&mut self, current_s: f64, step_s: f64) {
+        if step_s != self.step_s || current_s != self.now() {
+            self.anchor_s = current_s;
             self.steps = 0;
             self.step_s = step_s;
         }
         self.steps += 1;
+    }
+
+    /// Whether a doStep from the master's `current_s` continues this clock: within half a
+    /// step of its time. A master that accumulates t += h drifts from n * h (by 1.4e-4 s over
+    /// 1.3e8 steps of 1 ms; started at 65 536 s, by 1e-6 s within 3e5 steps) and is followed;
+    /// one that is off by half a step or more (a skipped or repeated step) is refused.
+    pub fn continues_at(&self, current_s: f64, step_s: f64) -> bool {
+        current_s.is_finite() && (current_s - self.now()).abs() < 0.5 * step_s
+    }
+
+    /// Whether a step of `step_s` from `current_s` would pass the stop time (by more than a
+    /// thousandth of a step, and the rounding a t += h master accumulates: 1e-8 of the time).
+    pub fn passes_stop(&self, current_s: f64, step_s: f64) -> Option<f64> {
+        self.stop_s
+            .filter(|&stop| current_s + step_s > stop + 1e-3 * step_s + 1e-8 * stop.abs())
     }
 }
 
@@ -520,19 +538,14 @@ impl<M: Model> Instance<M> {
             )));
         }
         let now = self.clock.now();
-        // A thousandth of a step: a master that accumulates t += h stays inside it for 1e8
-        // steps, a master that is a whole step off does not.
-        let tolerance = 1e-3 * step_s;
-        if !current_s.is_finite() || (current_s - now).abs() > tolerance {
+        if !self.clock.continues_at(current_s, step_s) {
             return Err(Refusal::error(format!(
-                "currentCommunicationPoint {current_s} s is not the instance's time {now} s"
+                "currentCommunicationPoint {current_s} s is not the instance's time {now} s (half a step of {step_s} s is allowed)"
             )));
         }
-        if let Some(stop) = self.clock.stop_s
-            && now + step_s > stop + tolerance
-        {
+        if let Some(stop) = self.clock.passes_stop(current_s, step_s) {
             return Err(Refusal::error(format!(
-                "a step of {step_s} s from {now} s would pass the stop time {stop} s"
+                "a step of {step_s} s from {current_s} s would pass the stop time {stop} s"
             )));
         }
         let variables = M::variables();
@@ -541,18 +554,18 @@ impl<M: Model> Instance<M> {
                 let x = get(&self.model);
                 if !x.is_finite() {
                     return Err(Refusal::error(format!(
-                        "input {} is {x} at t = {now} s; the step was not taken",
+                        "input {} is {x} at t = {current_s} s; the step was not taken",
                         v.name
                     )));
                 }
             }
         }
         self.refresh_outputs()?;
-        if let Err(e) = self.model.do_step(now, step_s) {
+        if let Err(e) = self.model.do_step(current_s, step_s) {
             self.phase = Phase::Error;
             return Err(e.into());
         }
-        self.clock.advance(step_s);
+        self.clock.advance_from(current_s, step_s);
         self.outputs_stale = true;
         if self.logger.wants(Category::Events) {
             let (logger, time) = (&self.logger, self.clock.now());

@@ -666,3 +666,57 @@ fn platform_and_version() {
         );
     }
 }
+
+/// A master that keeps its time as t += h, as many do.
+fn accumulating_master_drift(start_s: f64, h: f64, steps: u64) -> f64 {
+    let mut clock = crate::instance::Clock::new(start_s, None);
+    let mut t = start_s;
+    for n in 0..steps {
+        assert!(
+            clock.continues_at(t, h),
+            "refused at step {n}: t = {t} s, the instance's {} s",
+            clock.now()
+        );
+        clock.advance_from(t, h);
+        t += h;
+    }
+    assert!(clock.continues_at(t, h));
+    (t - (start_s + steps as f64 * h)).abs()
+}
+
+#[test]
+fn a_master_accumulating_t_plus_h_is_followed_over_a_36_hour_test() {
+    // 1.3e8 steps of 1 ms: the sum drifts from n h by far more than the thousandth of a step
+    // the instances once allowed, and it is followed to the end.
+    let drift = accumulating_master_drift(0.0, 1e-3, 130_000_000);
+    assert!(drift > 1e-6, "drift {drift} s");
+    // Started at 65 536 s, where a step is rounded to 2^-36 s: past 1e-6 s within 3e5 steps.
+    let drift = accumulating_master_drift(65_536.0, 1e-3, 10_000_000);
+    assert!(drift > 1e-5, "drift {drift} s");
+}
+
+#[test]
+fn an_instance_follows_a_drifting_master_and_refuses_one_a_step_off() {
+    let f = Fixture::new();
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 65_536.0, 0, 0.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+        assert_eq!(fmi2ExitInitializationMode(f.c), OK);
+        let h = 1e-3;
+        let mut t = 65_536.0;
+        for _ in 0..400_000 {
+            assert_eq!(fmi2DoStep(f.c, t, h, 1), OK, "{}", f.last_message());
+            t += h;
+        }
+        assert!((t - (65_536.0 + 400_000.0 * h)).abs() > 1e-6);
+        let mut last = 0.0;
+        assert_eq!(fmi2GetRealStatus(f.c, LAST_SUCCESSFUL_TIME, &mut last), OK);
+        // The master's time, to the rounding of one addition.
+        assert!((last - t).abs() < 1e-10, "{last} against the master's {t}");
+        // A skipped step, and a repeated one, are refused.
+        assert_eq!(fmi2DoStep(f.c, t + h, h, 1), ERROR);
+        assert!(f.last_message().contains("not the instance's time"));
+        assert_eq!(fmi2DoStep(f.c, t - h, h, 1), ERROR);
+        assert_eq!(fmi2DoStep(f.c, t, h, 1), OK);
+    }
+}
