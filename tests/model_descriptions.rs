@@ -144,3 +144,61 @@ fn shared_quantities_start_equal_in_controller_and_plant() {
         }
     }
 }
+
+/// The inputs each of a description's initial unknowns (and outputs) depends on, by name;
+/// `None` where no dependencies are declared ("depends on every known").
+fn input_dependencies(md: &ModelDescription, initial: bool) -> Vec<(String, Option<Vec<String>>)> {
+    let structure = &md.model_structure;
+    let unknowns = if initial {
+        structure.initial_unknowns.as_ref()
+    } else {
+        structure.outputs.as_ref()
+    };
+    let variables = &md.model_variables.variables;
+    unknowns
+        .map(|u| &u.unknowns[..])
+        .unwrap_or_default()
+        .iter()
+        .map(|u| {
+            let name = variables[u.index as usize - 1].name.clone();
+            let inputs = u.dependency_indices().map(|deps| {
+                deps.unwrap()
+                    .into_iter()
+                    .map(|j| &variables[j as usize - 1])
+                    .filter(|v| v.causality() == model_description::Causality::Input)
+                    .map(|v| v.name.clone())
+                    .collect()
+            });
+            (name, inputs)
+        })
+        .collect()
+}
+
+#[test]
+fn a_master_sorting_by_dependencies_finds_no_loop_at_initialization_or_in_steps() {
+    let parse = |xml: String| ModelDescription::parse(&xml).unwrap();
+    let controller = parse(generate_xml::<Controller>().unwrap());
+    for plant in [
+        parse(generate_xml::<HydraulicPlant>().unwrap()),
+        parse(generate_xml::<DcMotorPlant>().unwrap()),
+        parse(generate_xml::<LinearMotorPlant>().unwrap()),
+    ] {
+        for initial in [true, false] {
+            // Every dependency is declared, and the plant's y and mu depend on no input: the
+            // loop plant y, mu -> controller u -> plant u is broken at the plant.
+            for (name, inputs) in input_dependencies(&plant, initial) {
+                let inputs = inputs.unwrap_or_else(|| panic!("plant {name}: undeclared"));
+                assert!(inputs.is_empty(), "plant {name} depends on {inputs:?}");
+            }
+            let deps = input_dependencies(&controller, initial);
+            for (name, inputs) in &deps {
+                assert!(inputs.is_some(), "controller {name}: undeclared");
+            }
+            let u = deps.iter().find(|(n, _)| n == "u").unwrap();
+            assert_eq!(
+                u.1.as_deref(),
+                Some(&["y".to_string(), "mu".to_string()][..])
+            );
+        }
+    }
+}

@@ -450,17 +450,27 @@ fn generate_without_guid<M: Model>() -> Result<ModelDescription, DescriptionErro
     }
 
     let index_of = |name: &str| vars.iter().position(|w| w.name == name);
+    // The knowns of initialization mode an initial value can depend on: the parameters set
+    // exactly (every one of them, a safe superset) and, for an output, the inputs it depends
+    // on directly. Declared, so that a master sorting by dependencies (OMSimulator does)
+    // finds no loop between the plant's initial y and the controller's u.
+    let parameters: Vec<String> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, w)| {
+            w.causality == Causality::Parameter && matches!(w.initial(), Some(Initial::Exact))
+        })
+        .map(|(j, _)| (j + 1).to_string())
+        .collect();
     let mut outputs = Vec::new();
     let mut initial_unknowns = Vec::new();
     for (i, v) in vars.iter().enumerate() {
         let index = (i + 1) as u32;
+        let mut inputs = Vec::new();
         if v.causality == Causality::Output {
-            let mut deps = Vec::new();
             for input in v.depends_on {
                 match index_of(input) {
-                    Some(j) if vars[j].causality == Causality::Input => {
-                        deps.push((j + 1).to_string())
-                    }
+                    Some(j) if vars[j].causality == Causality::Input => inputs.push(j + 1),
                     _ => {
                         return Err(DescriptionError::UnknownDependency {
                             variable: v.name.to_string(),
@@ -471,17 +481,32 @@ fn generate_without_guid<M: Model>() -> Result<ModelDescription, DescriptionErro
             }
             outputs.push(Unknown {
                 index,
-                dependencies: Some(deps.join(" ")),
+                dependencies: Some(
+                    inputs
+                        .iter()
+                        .map(|j| j.to_string())
+                        .collect::<Vec<_>>()
+                        .join(" "),
+                ),
             });
         }
         let is_initial_unknown = (v.causality == Causality::Output
             && matches!(v.initial(), Some(Initial::Approx | Initial::Calculated)))
             || v.causality == Causality::CalculatedParameter;
         if is_initial_unknown {
-            // No dependencies attribute: an initial value may depend on every parameter.
+            // In ascending index order, as the standard asks.
+            let mut deps: Vec<usize> = inputs.clone();
+            deps.extend(parameters.iter().filter_map(|p| p.parse::<usize>().ok()));
+            deps.sort_unstable();
+            deps.dedup();
             initial_unknowns.push(Unknown {
                 index,
-                dependencies: None,
+                dependencies: Some(
+                    deps.iter()
+                        .map(|j| j.to_string())
+                        .collect::<Vec<_>>()
+                        .join(" "),
+                ),
             });
         }
     }
