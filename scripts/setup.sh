@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs what the build and the tests need and a fresh machine of this kind lacks:
-# Debian's libclang-dev (bindgen in fmi-sys) and, with --python, a venv in .venv with fmpy.
+# Debian's libclang-dev (bindgen in fmi-sys), the x86_64-pc-windows-gnu Rust target and the
+# mingw-w64 cross compiler (the FMUs' win64 binaries); with --python a venv in .venv with fmpy,
+# libcosimpy, dask and this repository's fatigue_sweep; with --wine Debian's wine64 (the test
+# that runs the win64 binaries). Options combine: setup.sh --python --wine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -20,13 +23,33 @@ apt_wait() {
   done
 }
 
-if ! dpkg -s libclang-dev >/dev/null 2>&1; then
-  echo "setup: installing libclang-dev (needed by the fmi-sys crate's bindgen)"
+python=0
+wine=0
+for arg in "$@"; do
+  case "$arg" in
+    --python) python=1 ;;
+    --wine) wine=1 ;;
+    *) echo "setup: unknown option $arg (expected --python, --wine)" >&2; exit 2 ;;
+  esac
+done
+
+missing=()
+dpkg -s libclang-dev >/dev/null 2>&1 || missing+=(libclang-dev)
+dpkg -s gcc-mingw-w64-x86-64 >/dev/null 2>&1 || missing+=(gcc-mingw-w64-x86-64)
+if [ "$wine" -eq 1 ]; then
+  dpkg -s wine64 >/dev/null 2>&1 || missing+=(wine64)
+fi
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "setup: installing ${missing[*]} (bindgen for fmi-sys; the win64 cross compiler; wine for its test)"
   apt_wait update -qq
-  apt_wait install -y -qq libclang-dev >/dev/null
+  apt_wait install -y -qq "${missing[@]}" >/dev/null
+fi
+if command -v rustup >/dev/null && ! rustup target list --installed | grep -qx x86_64-pc-windows-gnu; then
+  echo "setup: adding the Rust target x86_64-pc-windows-gnu (the FMUs' win64 binaries)"
+  rustup target add x86_64-pc-windows-gnu
 fi
 
-if [ "${1:-}" = "--python" ]; then
+if [ "$python" -eq 1 ]; then
   if [ ! -x .venv/bin/python ]; then
     echo "setup: creating .venv"
     python3 -m venv .venv

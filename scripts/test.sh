@@ -3,7 +3,7 @@
 # packaged FMUs through the FMI API), and the Python checks with fmpy in .venv.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh --python
+scripts/setup.sh --python --wine
 
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -q -- -D warnings

@@ -46,9 +46,13 @@ enum Command {
         /// Folder for the .fmu files.
         #[arg(long, default_value_os_t = package::workspace_root().join("target/fmu"))]
         out: PathBuf,
-        /// Package the libraries already in target/release without running cargo build.
+        /// Package the libraries already built (target/release, target/x86_64-pc-windows-gnu/release)
+        /// without running cargo build.
         #[arg(long)]
         no_build: bool,
+        /// Linux binaries only (no cross-build of binaries/win64).
+        #[arg(long)]
+        no_win64: bool,
     },
     /// Run a scenario (the paper's Fig. 3 when no scenario file is given).
     Run(RunArgs),
@@ -358,17 +362,19 @@ type Status = u8;
 
 fn execute(cli: Cli) -> harness::Result<Status> {
     match cli.command {
-        Command::Package { out, no_build } => {
+        Command::Package {
+            out,
+            no_build,
+            no_win64,
+        } => {
             let root = package::workspace_root();
-            let lib_dir = if no_build {
-                std::env::var_os("CARGO_TARGET_DIR")
-                    .map(PathBuf::from)
-                    .unwrap_or_else(|| root.join("target"))
-                    .join("release")
+            let (linux, win) = if no_build {
+                package::library_dirs(&root)
             } else {
-                package::build_libraries(&root, false)?
+                package::build_libraries(&root, false, !no_win64)?
             };
-            for path in package::package_all(&root, &lib_dir, &out)? {
+            let win = (!no_win64).then_some(win.as_path());
+            for path in package::package_all(&root, &linux, win, &out)? {
                 out!("{}", path.display());
             }
             Ok(0)

@@ -1,6 +1,7 @@
-//! Packaging: build the FMU shared libraries in release mode and write each `.fmu` zip with
-//! `modelDescription.xml` (the committed file under `modelDescription/`),
-//! `binaries/linux64/<modelIdentifier>.so` and `resources/` where a model has any.
+//! Packaging: build the FMU shared libraries in release mode, for Linux and (cross-built with
+//! mingw-w64) for 64-bit Windows, and write each `.fmu` zip with `modelDescription.xml` (the
+//! committed file under `modelDescription/`), `binaries/linux64/<modelIdentifier>.so`,
+//! `binaries/win64/<modelIdentifier>.dll` and `resources/` where a model has any.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -19,29 +20,59 @@ pub fn workspace_root() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("."))
 }
 
-/// Build the shared libraries with cargo in release mode (`quiet`: without cargo's output).
-pub fn build_libraries(root: &Path, quiet: bool) -> Result<PathBuf> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut cmd = Command::new(&cargo);
-    cmd.current_dir(root).args(["build", "--release"]);
-    if quiet {
-        cmd.arg("-q");
-    }
-    for fmu in catalogue::all() {
-        cmd.args(["-p", fmu.cargo_package]);
-    }
-    let status = cmd
-        .status()
-        .map_err(|e| HarnessError::Package(format!("cannot run {cargo}: {e}")))?;
-    if !status.success() {
-        return Err(HarnessError::Package(format!(
-            "cargo build of the FMU libraries failed ({status})"
-        )));
-    }
-    let target = std::env::var_os("CARGO_TARGET_DIR")
+/// The Rust target the win64 binaries are built for: mingw-w64, so the DLLs need no
+/// Visual C++ runtime.
+pub const WINDOWS_TARGET: &str = "x86_64-pc-windows-gnu";
+
+fn target_dir(root: &Path) -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("target"));
-    Ok(target.join("release"))
+        .unwrap_or_else(|| root.join("target"))
+}
+
+/// Where the built libraries are: (linux64 folder, win64 folder).
+pub fn library_dirs(root: &Path) -> (PathBuf, PathBuf) {
+    let target = target_dir(root);
+    (
+        target.join("release"),
+        target.join(WINDOWS_TARGET).join("release"),
+    )
+}
+
+/// Build the shared libraries with cargo in release mode (`quiet`: without cargo's output),
+/// for this machine and, with `win64`, for 64-bit Windows; returns [`library_dirs`].
+pub fn build_libraries(root: &Path, quiet: bool, win64: bool) -> Result<(PathBuf, PathBuf)> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let targets: &[Option<&str>] = if win64 {
+        &[None, Some(WINDOWS_TARGET)]
+    } else {
+        &[None]
+    };
+    for target in targets {
+        let mut cmd = Command::new(&cargo);
+        cmd.current_dir(root).args(["build", "--release"]);
+        if let Some(t) = target {
+            cmd.args(["--target", t]);
+        }
+        if quiet {
+            cmd.arg("-q");
+        }
+        for fmu in catalogue::all() {
+            cmd.args(["-p", fmu.cargo_package]);
+        }
+        let status = cmd
+            .status()
+            .map_err(|e| HarnessError::Package(format!("cannot run {cargo}: {e}")))?;
+        if !status.success() {
+            return Err(HarnessError::Package(match target {
+                None => format!("cargo build of the FMU libraries failed ({status})"),
+                Some(t) => format!(
+                    "cargo build --target {t} of the win64 FMU libraries failed ({status}); scripts/setup.sh installs the target and the mingw-w64 linker, or package with --no-win64"
+                ),
+            }));
+        }
+    }
+    Ok(library_dirs(root))
 }
 
 /// The folder of the packaged FMUs, `<workspace>/target/fmu`, built and packaged from the
@@ -54,8 +85,8 @@ pub fn packaged_fmus() -> Result<PathBuf> {
         .get_or_init(|| {
             let root = workspace_root();
             let out = root.join("target/fmu");
-            build_libraries(&root, true)
-                .and_then(|lib_dir| package_all(&root, &lib_dir, &out))
+            build_libraries(&root, true, true)
+                .and_then(|(linux, win)| package_all(&root, &linux, Some(&win), &out))
                 .map(|_| out)
                 .map_err(|e| e.to_string())
         })
@@ -63,18 +94,26 @@ pub fn packaged_fmus() -> Result<PathBuf> {
         .map_err(HarnessError::Package)
 }
 
-/// Write `<out>/<id>.fmu` for every FMU from the built libraries in `lib_dir`.
-pub fn package_all(root: &Path, lib_dir: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+/// Write `<out>/<id>.fmu` for every FMU from the built libraries in `lib_dir` (and the
+/// win64 DLLs in `win_dir`).
+pub fn package_all(
+    root: &Path,
+    lib_dir: &Path,
+    win_dir: Option<&Path>,
+    out: &Path,
+) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(out).map_err(|e| HarnessError::io(out, e))?;
     catalogue::all()
         .map(|fmu| {
             let id = fmu.model_identifier;
             let xml_path = root.join("modelDescription").join(format!("{id}.xml"));
             let lib = lib_dir.join(format!("lib{id}.so"));
+            let dll = win_dir.map(|d| d.join(format!("{id}.dll")));
             let resources = fmu.resources.map(|r| root.join(r));
             write_fmu(
                 &xml_path,
                 &lib,
+                dll.as_deref(),
                 resources.as_deref(),
                 &out.join(format!("{id}.fmu")),
             )
@@ -82,10 +121,12 @@ pub fn package_all(root: &Path, lib_dir: &Path, out: &Path) -> Result<Vec<PathBu
         .collect()
 }
 
-/// Zip one FMU. The archive is written next to its destination and renamed into place.
+/// Zip one FMU (with the win64 DLL `windows_library` where given). The archive is written
+/// next to its destination and renamed into place.
 pub fn write_fmu(
     xml_path: &Path,
     library: &Path,
+    windows_library: Option<&Path>,
     resources: Option<&Path>,
     dest: &Path,
 ) -> Result<PathBuf> {
@@ -103,6 +144,10 @@ pub fn write_fmu(
         ("modelDescription.xml".to_string(), xml.into_bytes()),
         (format!("binaries/linux64/{id}.so"), binary),
     ];
+    if let Some(dll) = windows_library {
+        let data = std::fs::read(dll).map_err(|e| HarnessError::io(dll, e))?;
+        entries.push((format!("binaries/win64/{id}.dll"), data));
+    }
     if let Some(resources) = resources {
         let mut files: Vec<_> = std::fs::read_dir(resources)
             .map_err(|e| HarnessError::io(resources, e))?
