@@ -102,3 +102,111 @@ fn instances_on_different_threads() {
     });
     assert_eq!(results, expected);
 }
+
+/// Resident memory of this process, kB (Linux).
+fn rss_kb() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .unwrap()
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .unwrap()
+}
+
+/// One coupled-looking period on any of the FMUs: the inputs set from `t`, one step, the
+/// first output read.
+fn step_any(f: &RawFmu, c: fmi2Component, n: u32) -> u64 {
+    let h = 1e-3;
+    let t = f64::from(n) * h;
+    let wave = (2.0 * std::f64::consts::PI * t).sin();
+    let inputs: Vec<(u32, f64)> = f
+        .description
+        .model_variables
+        .variables
+        .iter()
+        .filter(|v| v.causality() == model_description::Causality::Input)
+        .map(|v| {
+            let value = match v.name.as_str() {
+                "u" => 0.5 * wave,
+                _ => 5000.0 + 3000.0 * wave,
+            };
+            (v.value_reference, value)
+        })
+        .collect();
+    let output = f
+        .description
+        .model_variables
+        .variables
+        .iter()
+        .find(|v| v.causality() == model_description::Causality::Output)
+        .unwrap()
+        .value_reference;
+    let mut out = 0.0;
+    unsafe {
+        for (vr, value) in inputs {
+            assert_eq!(f.lib.fmi2SetReal(c, &vr, 1, &value), OK);
+        }
+        assert_eq!(f.lib.fmi2DoStep(c, t, h, 1), OK);
+        assert_eq!(f.lib.fmi2GetReal(c, &output, 1, &mut out), OK);
+    }
+    out.to_bits()
+}
+
+#[test]
+fn a_thousand_instances_of_each_fmu_in_one_process() {
+    for id in common::ids() {
+        let f = RawFmu::open(id);
+        let before = rss_kb();
+        let instances: Vec<fmi2Component> = (0..1000)
+            .map(|k| {
+                let c = f.instantiate(&format!("{id}-monte-carlo-{k}"));
+                f.initialize(c);
+                c
+            })
+            .collect();
+        let per_instance_kb = (rss_kb().saturating_sub(before)) as f64 / 1000.0;
+        // Each steps the same inputs and gives the same outputs, interleaved.
+        let mut outputs = vec![Vec::new(); instances.len()];
+        for n in 0..50 {
+            for (c, out) in instances.iter().zip(outputs.iter_mut()) {
+                out.push(step_any(&f, *c, n));
+            }
+        }
+        assert!(
+            outputs.iter().all(|o| *o == outputs[0]),
+            "{id}: instances differ"
+        );
+        for c in instances {
+            f.free(c);
+        }
+        eprintln!("{id}: 1000 instances, {per_instance_kb:.1} kB of resident memory each");
+        assert!(
+            per_instance_kb < 200.0,
+            "{id}: {per_instance_kb} kB per instance"
+        );
+    }
+}
+
+#[test]
+fn a_reset_instance_reruns_the_first_run_bit_for_bit() {
+    for id in common::ids() {
+        let f = RawFmu::open(id);
+        let c = f.instantiate(&format!("{id}-reset"));
+        let run = || {
+            f.initialize(c);
+            (0..2000).map(|n| step_any(&f, c, n)).collect::<Vec<u64>>()
+        };
+        let first = run();
+        unsafe {
+            assert_eq!(f.lib.fmi2Terminate(c), OK);
+            assert_eq!(f.lib.fmi2Reset(c), OK);
+        }
+        let second = run();
+        assert_eq!(first, second, "{id}: the rerun after fmi2Reset differs");
+        // Reset straight from stepping (no terminate) also starts over.
+        unsafe { assert_eq!(f.lib.fmi2Reset(c), OK) };
+        assert_eq!(run(), first, "{id}");
+        f.free(c);
+    }
+}
