@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 if [ ! -x target/release/harness ]; then
-  echo "main: first build of the harness and the four FMUs (about 4 minutes on a new machine)"
+  echo "main: first build of the harness and the four FMUs for Linux and Windows (about 5 minutes on a new machine)"
 fi
 cargo build --release -p harness
 cargo run --release -q -p harness -- package
