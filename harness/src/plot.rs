@@ -298,7 +298,52 @@ fn per_cycle_force<DB: DrawingBackend>(
     Ok(())
 }
 
-/// A few cycles at full rate: y_ref under y.
+/// A chart of force over cycles `x` for a window, with the band edges dashed.
+fn window_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    x: std::ops::Range<f64>,
+    values: impl Iterator<Item = f64>,
+    bands: ((f64, f64), (f64, f64)),
+    x_desc: &str,
+) -> std::result::Result<
+    ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    DrawingAreaErrorKind<DB::ErrorType>,
+> {
+    let ((p_lo, p_hi), (v_lo, v_hi)) = bands;
+    let edges = [p_lo, p_hi, v_lo, v_hi];
+    let (lo, hi) = span(values, &edges, 0.06);
+    let mut chart = ChartBuilder::on(area)
+        .margin_left(10)
+        .margin_right(24)
+        .margin_bottom(6)
+        .x_label_area_size(42)
+        .y_label_area_size(74)
+        .build_cartesian_2d(x.clone(), lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .x_labels(7)
+        .x_label_formatter(&|v| format!("{v:.1}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(("sans-serif", 15))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    for edge in edges {
+        chart.draw_series(DashedLineSeries::new(
+            [(x.start, edge), (x.end, edge)],
+            8,
+            5,
+            GREEN.stroke_width(1),
+        ))?;
+    }
+    Ok(chart)
+}
+
+/// A few cycles at full rate: y_ref dashed over y.
 fn zoom_window<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     w: &Window,
@@ -322,29 +367,8 @@ fn zoom_window<DB: DrawingBackend>(
     let x1 = (e.start_s + e.bucket_s * e.bucket_count() as f64) * frequency_hz;
     let reference = series(e, window::Y_REF, frequency_hz);
     let force = series(e, window::Y, frequency_hz);
-    let ((p_lo, p_hi), (v_lo, v_hi)) = bands;
-    let (lo, hi) = span(
-        reference.iter().chain(&force).flat_map(|p| [p.1, p.2]),
-        &[p_lo, p_hi, v_lo, v_hi],
-        0.06,
-    );
-    let mut chart = ChartBuilder::on(&chart_area)
-        .margin_left(10)
-        .margin_right(24)
-        .margin_bottom(6)
-        .x_label_area_size(42)
-        .y_label_area_size(74)
-        .build_cartesian_2d(x0..x1, lo..hi)?;
-    chart
-        .configure_mesh()
-        .x_desc("cycle")
-        .x_labels(7)
-        .x_label_formatter(&|v| format!("{v:.1}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(("sans-serif", 15))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()?;
     if force.is_empty() {
+        window_chart(&chart_area, x0..x1, std::iter::empty(), bands, "cycle")?;
         chart_area.draw_text(
             "not reached: the run stopped before these cycles",
             &("sans-serif", 18).into_font().color(&RED),
@@ -352,14 +376,8 @@ fn zoom_window<DB: DrawingBackend>(
         )?;
         return Ok(());
     }
-    for edge in [p_lo, p_hi, v_lo, v_hi] {
-        chart.draw_series(DashedLineSeries::new(
-            [(x0, edge), (x1, edge)],
-            8,
-            5,
-            GREEN.stroke_width(1),
-        ))?;
-    }
+    let values = reference.iter().chain(&force).flat_map(|p| [p.1, p.2]);
+    let mut chart = window_chart(&chart_area, x0..x1, values, bands, "cycle")?;
     chart.draw_series(LineSeries::new(
         force.iter().map(|p| (p.0, p.3)),
         BLUE.stroke_width(3),
@@ -401,36 +419,13 @@ fn recent_window<DB: DrawingBackend>(
         .collect();
     let x0 = first as f64;
     let x1 = force.last().map_or(x0 + 1.0, |p| p.0.max(x0 + 1e-6));
-    let ((p_lo, p_hi), (v_lo, v_hi)) = bands;
-    let (lo, hi) = span(
+    let mut chart = window_chart(
+        &chart_area,
+        x0..x1,
         force.iter().flat_map(|p| [p.1, p.2]),
-        &[p_lo, p_hi, v_lo, v_hi],
-        0.06,
-    );
-    let mut chart = ChartBuilder::on(&chart_area)
-        .margin_left(10)
-        .margin_right(24)
-        .margin_bottom(6)
-        .x_label_area_size(42)
-        .y_label_area_size(74)
-        .build_cartesian_2d(x0..x1, lo..hi)?;
-    chart
-        .configure_mesh()
-        .x_desc("cycle (y_ref is recorded only in the planned windows)")
-        .x_labels(7)
-        .x_label_formatter(&|v| format!("{v:.1}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(("sans-serif", 15))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()?;
-    for edge in [p_lo, p_hi, v_lo, v_hi] {
-        chart.draw_series(DashedLineSeries::new(
-            [(x0, edge), (x1, edge)],
-            8,
-            5,
-            GREEN.stroke_width(1),
-        ))?;
-    }
+        bands,
+        "cycle (y_ref is recorded only in the planned windows)",
+    )?;
     chart.draw_series(LineSeries::new(
         force.iter().map(|p| (p.0, p.3)),
         BLUE.stroke_width(3),

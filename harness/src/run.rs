@@ -857,7 +857,12 @@ const OUTPUTS: [&str; 10] = [
 /// Remove what an earlier run left in `dir`, so a folder never mixes two runs' files (a
 /// `--no-figure` run beside an old figure.png, say). Other files are left alone.
 fn remove_previous_outputs(dir: &Path) -> Result<()> {
-    for name in OUTPUTS {
+    remove_outputs(dir, &OUTPUTS)
+}
+
+/// Remove the files and folders `names` in `dir` where they exist.
+pub(crate) fn remove_outputs(dir: &Path, names: &[&str]) -> Result<()> {
+    for name in names {
         let path = dir.join(name);
         let removed = if path.is_dir() {
             std::fs::remove_dir_all(&path)

@@ -261,17 +261,7 @@ pub fn prepare(plan: &Plan, dir: &Path, resume: bool) -> Result<()> {
         }
     } else {
         std::fs::create_dir_all(dir).map_err(|e| HarnessError::io(dir, e))?;
-        for name in OUTPUTS {
-            let path = dir.join(name);
-            let removed = if path.is_dir() {
-                std::fs::remove_dir_all(&path)
-            } else if path.exists() {
-                std::fs::remove_file(&path)
-            } else {
-                Ok(())
-            };
-            removed.map_err(|e| HarnessError::io(&path, e))?;
-        }
+        crate::run::remove_outputs(dir, &OUTPUTS)?;
         write_whole(
             &record_path,
             serde_json::to_string_pretty(&record)?.as_bytes(),

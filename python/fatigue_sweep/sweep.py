@@ -12,9 +12,14 @@ import time
 from pathlib import Path
 
 # A point whose worker dies is run once more; a second death reports it failed. Dask counts a
-# worker's death against every task it was running ("suspicious" tasks): with one allowed
-# failure the first death reschedules the point, the second raises KilledWorker.
-ALLOWED_FAILURES = 1
+# worker's death against every task the scheduler had given it ("suspicious" tasks): with one
+# allowed failure the first death reschedules the point, the second raises KilledWorker. A
+# worker saturation of 1 gives a single-threaded worker one point at a time, so a death counts
+# against the point it was running only, not one queued behind it.
+SCHEDULER_CONFIG = {
+    "distributed.scheduler.allowed-failures": 1,
+    "distributed.scheduler.worker-saturation": 1.0,
+}
 
 # Test seam: comma-separated point ids whose worker process exits while running them, once
 # ("ID") or on every attempt ("ID:always"). Never set outside the tests.
@@ -161,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
     import dask
     from distributed import Client, LocalCluster
 
-    with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
+    with dask.config.set(SCHEDULER_CONFIG):
         if args.local is not None:
             cluster = LocalCluster(n_workers=args.local, threads_per_worker=1, processes=True,
                                    dashboard_address=None)
