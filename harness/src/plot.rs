@@ -298,6 +298,13 @@ fn per_cycle_force<DB: DrawingBackend>(
     Ok(())
 }
 
+/// A chart over cycles and newtons.
+type ForceChart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
 /// A chart of force over cycles `x` for a window, with the band edges dashed.
 fn window_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
@@ -305,14 +312,7 @@ fn window_chart<'a, DB: DrawingBackend>(
     values: impl Iterator<Item = f64>,
     bands: ((f64, f64), (f64, f64)),
     x_desc: &str,
-) -> std::result::Result<
-    ChartContext<
-        'a,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
-    DrawingAreaErrorKind<DB::ErrorType>,
-> {
+) -> std::result::Result<ForceChart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
     let ((p_lo, p_hi), (v_lo, v_hi)) = bands;
     let edges = [p_lo, p_hi, v_lo, v_hi];
     let (lo, hi) = span(values, &edges, 0.06);
