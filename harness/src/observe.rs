@@ -249,8 +249,14 @@ impl CycleMonitor {
             self.sum = 0.0;
             self.samples = 0;
         }
-        self.peak = self.peak.max(force_n);
-        self.valley = self.valley.min(force_n);
+        // Comparisons rather than f64::max/min: the same for every number and for NaN (left
+        // out either way), without the NaN handling at every step.
+        if force_n > self.peak {
+            self.peak = force_n;
+        }
+        if force_n < self.valley {
+            self.valley = force_n;
+        }
         self.sum += force_n;
         self.samples += 1;
         Ok(finished)
@@ -368,8 +374,12 @@ impl Envelope {
             return;
         }
         if let Some(slot) = self.buckets.get_mut(bucket * self.signals + signal) {
-            slot.0 = slot.0.min(value);
-            slot.1 = slot.1.max(value);
+            if value < slot.0 {
+                slot.0 = value;
+            }
+            if value > slot.1 {
+                slot.1 = value;
+            }
             slot.2 += value;
             slot.3 += 1;
         }

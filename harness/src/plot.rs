@@ -207,7 +207,7 @@ fn draw<DB: DrawingBackend>(
         };
         let bands = (band_peak, band_valley);
         let last = k + 1 == data.windows.len() && k > 0;
-        if last && !w.reached() && !data.recent.cycles.is_empty() {
+        if last && !w.reached() && data.recent.cycles().is_some() {
             recent_window(area, &data.recent, data.frequency_hz, bands)?;
         } else {
             zoom_window(area, w, label, data.frequency_hz, bands)?;
@@ -399,9 +399,8 @@ fn recent_window<DB: DrawingBackend>(
     frequency_hz: f64,
     bands: ((f64, f64), (f64, f64)),
 ) -> Drawn<DB> {
-    let (first, last) = match (recent.cycles.front(), recent.cycles.back()) {
-        (Some(a), Some(b)) => (a.0, b.0),
-        _ => return Ok(()),
+    let Some((first, last)) = recent.cycles() else {
+        return Ok(());
     };
     let caption = format!("(end) cycles {first}-{last}, where the run stopped [N]");
     let chart_area = head(
@@ -412,24 +411,21 @@ fn recent_window<DB: DrawingBackend>(
             ("band", Mark::Dashed(GREEN)),
         ],
     )?;
-    let force: Vec<(f64, f64, f64, f64)> = recent
-        .cycles
-        .iter()
-        .flat_map(|(_, e)| series(e, 0, frequency_hz))
+    let force: Vec<(f64, f64)> = recent
+        .samples()
+        .into_iter()
+        .map(|(t, y)| (t * frequency_hz, y))
         .collect();
     let x0 = first as f64;
     let x1 = force.last().map_or(x0 + 1.0, |p| p.0.max(x0 + 1e-6));
     let mut chart = window_chart(
         &chart_area,
         x0..x1,
-        force.iter().flat_map(|p| [p.1, p.2]),
+        force.iter().map(|p| p.1),
         bands,
         "cycle (y_ref is recorded only in the planned windows)",
     )?;
-    chart.draw_series(LineSeries::new(
-        force.iter().map(|p| (p.0, p.3)),
-        BLUE.stroke_width(3),
-    ))?;
+    chart.draw_series(LineSeries::new(force, BLUE.stroke_width(3)))?;
     Ok(())
 }
 

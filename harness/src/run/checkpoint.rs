@@ -17,7 +17,8 @@ use serde::{Deserialize, Serialize};
 use crate::error::{HarnessError, Result};
 use crate::scenario::Scenario;
 
-pub const VERSION: u32 = 2;
+/// 3: the figure's data (per-cycle envelope, windows, recent cycles) replaced the time envelope.
+pub const VERSION: u32 = 3;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Meta {

@@ -60,9 +60,13 @@ impl Window {
         }
     }
 
-    fn contains(&self, time_s: f64) -> bool {
+    fn end_s(&self) -> f64 {
         let e = &self.signals;
-        time_s >= e.start_s && time_s < e.start_s + e.bucket_s * e.bucket_count() as f64
+        e.start_s + e.bucket_s * e.bucket_count() as f64
+    }
+
+    fn contains(&self, time_s: f64) -> bool {
+        time_s >= self.signals.start_s && time_s < self.end_s()
     }
 
     /// Whether the run got into this window.
@@ -81,44 +85,83 @@ pub fn window_starts(cycles: u64) -> Vec<u64> {
     starts
 }
 
-/// The transferred y over the last few cycles (the current one included), one envelope per
-/// cycle: the end window of a run that stopped before its planned end (an interlock, a
-/// failed specimen). y_ref is not kept here: reading it at every step of the run would cost
-/// an FMI call a step.
+/// The transferred y over the last few cycles (the current one included), for the end window
+/// of a run that stopped before its planned end (an interlock, a failed specimen): a ring of
+/// every `every`-th point (at most about 500 a cycle), so a point costs a countdown. y_ref is
+/// not kept here: reading it at every step of the run would cost an FMI call a step.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RecentCycles {
     frequency_hz: f64,
-    buckets: usize,
-    /// Oldest first; each spans one cycle.
-    pub cycles: std::collections::VecDeque<(u64, Envelope)>,
+    every: u32,
+    countdown: u32,
+    /// (time s, y N), a ring: `next` is where the next sample goes (the oldest once full).
+    samples: Vec<(f64, f64)>,
+    capacity: usize,
+    next: usize,
 }
 
 impl RecentCycles {
     fn new(frequency_hz: f64, step_s: f64) -> Self {
+        let per_cycle = (1.0 / (frequency_hz * step_s)).round().max(1.0);
+        let every = (per_cycle / 500.0).ceil().max(1.0);
+        // One cycle more than the window, so the window's first cycle is whole.
+        let capacity = ((WINDOW_CYCLES + 1) as f64 * (per_cycle / every).ceil()) as usize + 1;
         Self {
             frequency_hz,
-            buckets: ((1.0 / (frequency_hz * step_s)).round() as usize).clamp(1, 500),
-            cycles: std::collections::VecDeque::new(),
+            every: every as u32,
+            countdown: 0,
+            samples: Vec::with_capacity(capacity),
+            capacity,
+            next: 0,
         }
     }
 
     fn add(&mut self, time_s: f64, y: f64) {
-        let inside = self.cycles.back().is_some_and(|(_, e)| {
-            time_s < e.start_s + e.bucket_s * e.bucket_count() as f64 && time_s >= e.start_s
-        });
-        if !inside {
-            let cycle = (time_s * self.frequency_hz + 1e-9).floor().max(0.0) as u64;
-            if self.cycles.len() as u64 >= WINDOW_CYCLES {
-                self.cycles.pop_front();
-            }
-            let start = cycle as f64 / self.frequency_hz;
-            let stop = (cycle + 1) as f64 / self.frequency_hz;
-            self.cycles
-                .push_back((cycle, Envelope::new(start, stop, self.buckets, 1)));
+        if self.countdown > 0 {
+            self.countdown -= 1;
+            return;
         }
-        if let Some((_, e)) = self.cycles.back_mut() {
-            e.add_signal(time_s, 0, y);
+        self.countdown = self.every - 1;
+        if self.samples.len() < self.capacity {
+            self.samples.push((time_s, y));
+        } else {
+            self.samples[self.next] = (time_s, y);
         }
+        self.next = (self.next + 1) % self.capacity;
+    }
+
+    fn cycle_of(&self, time_s: f64) -> u64 {
+        (time_s * self.frequency_hz + 1e-9).max(0.0) as u64
+    }
+
+    /// The first and last cycle of the window: the newest sample's cycle and the ones before.
+    pub fn cycles(&self) -> Option<(u64, u64)> {
+        let newest = if self.samples.len() < self.capacity {
+            self.samples.last()
+        } else {
+            self.samples
+                .get((self.next + self.capacity - 1) % self.capacity)
+        }?;
+        let last = self.cycle_of(newest.0);
+        Some((last.saturating_sub(WINDOW_CYCLES - 1), last))
+    }
+
+    /// (time s, y N) of the window's cycles, oldest first.
+    pub fn samples(&self) -> Vec<(f64, f64)> {
+        let Some((first, _)) = self.cycles() else {
+            return Vec::new();
+        };
+        let (older, newer) = if self.samples.len() < self.capacity {
+            (&self.samples[..], &[][..])
+        } else {
+            (&self.samples[self.next..], &self.samples[..self.next])
+        };
+        older
+            .iter()
+            .chain(newer)
+            .copied()
+            .filter(|&(t, _)| self.cycle_of(t) >= first)
+            .collect()
     }
 }
 
@@ -158,6 +201,10 @@ impl FigureData {
 pub struct FigureObserver {
     pub data: FigureData,
     y_ref: Port,
+    /// The window the points are in, and the time the next one starts or this one ends: a
+    /// point outside every window costs one comparison.
+    active: Option<usize>,
+    next_event_s: f64,
 }
 
 impl FigureObserver {
@@ -165,7 +212,23 @@ impl FigureObserver {
         Ok(Self {
             data,
             y_ref: system.real_port("controller", "y_ref")?,
+            active: None,
+            next_event_s: f64::NEG_INFINITY,
         })
+    }
+
+    /// The window holding `time_s`, and when that changes next.
+    fn locate(&mut self, time_s: f64) {
+        let windows = &self.data.windows;
+        self.active = windows.iter().position(|w| w.contains(time_s));
+        self.next_event_s = match self.active {
+            Some(k) => windows[k].end_s(),
+            None => windows
+                .iter()
+                .map(|w| w.signals.start_s)
+                .filter(|&start| start > time_s)
+                .fold(f64::INFINITY, f64::min),
+        };
     }
 }
 
@@ -200,16 +263,17 @@ impl Observer for FigureObserver {
                 .add_signal(point.time_s, stiffness::K_SP_HAT, row[K_SP_HAT_COLUMN]);
         }
         data.recent.add(point.time_s, point.transferred.y);
-        for w in &mut data.windows {
-            if w.contains(point.time_s) {
-                let y_ref = match &point.output_row {
-                    Some(row) => row[Y_REF_COLUMN],
-                    None => point.system.get(self.y_ref)?,
-                };
-                w.signals.add_signal(point.time_s, window::Y_REF, y_ref);
-                w.signals
-                    .add_signal(point.time_s, window::Y, point.transferred.y);
-            }
+        if point.time_s >= self.next_event_s {
+            self.locate(point.time_s);
+        }
+        if let Some(w) = self.active.and_then(|k| self.data.windows.get_mut(k)) {
+            let y_ref = match &point.output_row {
+                Some(row) => row[Y_REF_COLUMN],
+                None => point.system.get(self.y_ref)?,
+            };
+            w.signals.add_signal(point.time_s, window::Y_REF, y_ref);
+            w.signals
+                .add_signal(point.time_s, window::Y, point.transferred.y);
         }
         Ok(Flow::Continue)
     }
@@ -228,6 +292,7 @@ impl Observer for FigureObserver {
             observer: "figure data",
             message: e.to_string(),
         })?;
+        self.next_event_s = f64::NEG_INFINITY;
         Ok(())
     }
 }
@@ -248,17 +313,19 @@ mod tests {
 
     #[test]
     fn the_recent_cycles_are_the_last_three_up_to_the_current_one() {
+        // 1 Hz at 1 ms: every second point kept, 500 a cycle.
         let mut r = RecentCycles::new(1.0, 1e-3);
         for n in 0..5500 {
             let t = f64::from(n) * 1e-3;
             r.add(t, t);
         }
-        let kept: Vec<u64> = r.cycles.iter().map(|c| c.0).collect();
-        assert_eq!(kept, [3, 4, 5]);
-        // The current cycle holds what was seen of it: 5.000 .. 5.499 s.
-        let current = r.cycles[2].1.series(0);
-        assert_eq!(current.len(), 250);
-        assert!((current[249].2 - 5.499).abs() < 1e-12);
+        assert_eq!(r.cycles(), Some((3, 5)));
+        let samples = r.samples();
+        // Cycles 3 and 4 whole, and what was seen of cycle 5: 3.000 .. 5.498 s.
+        assert_eq!(samples.len(), 1250);
+        assert_eq!(samples[0].0, 3.0);
+        assert!((samples[1249].0 - 5.498).abs() < 1e-12);
+        assert!(samples.windows(2).all(|w| w[1].0 > w[0].0));
     }
 
     #[test]

@@ -690,6 +690,9 @@ pub struct WaveformWriter {
     schedule: WaveformSchedule,
     frequency_hz: f64,
     reader: RowReader,
+    /// The cycle of the last point, whether the schedule keeps it, and a time a little before
+    /// its end up to which points need no new look (the cycle changes once per cycle).
+    current: Option<(u64, bool, f64)>,
 }
 
 /// The header of waveforms.csv.
@@ -713,7 +716,24 @@ impl WaveformWriter {
             schedule,
             frequency_hz,
             reader: RowReader::new(system)?,
+            current: None,
         })
+    }
+
+    /// The cycle of a point at `time_s` and whether it is kept. The cycle is found as the cycle
+    /// monitor finds it, anew for points near or past the last one's end.
+    fn cycle_at(&mut self, time_s: f64) -> (u64, bool) {
+        if let Some((cycle, keeps, sure_until_s)) = self.current
+            && time_s < sure_until_s
+        {
+            return (cycle, keeps);
+        }
+        // Truncation is the floor for the non-negative position (no libm call).
+        let cycle = (time_s * self.frequency_hz + 1e-9).max(0.0) as u64;
+        let keeps = self.schedule.keeps(cycle);
+        let sure_until_s = ((cycle + 1) as f64 - 1e-6) / self.frequency_hz;
+        self.current = Some((cycle, keeps, sure_until_s));
+        (cycle, keeps)
     }
 }
 
@@ -723,8 +743,8 @@ impl Observer for WaveformWriter {
     }
 
     fn observe(&mut self, point: &mut Point) -> Result<Flow> {
-        let cycle = (point.time_s * self.frequency_hz + 1e-9).floor().max(0.0) as u64;
-        if self.schedule.keeps(cycle) {
+        let (cycle, keeps) = self.cycle_at(point.time_s);
+        if keeps {
             let row = match point.output_row {
                 Some(row) => row,
                 None => self.reader.row(point)?,

@@ -240,8 +240,7 @@ fn the_figure_holds_the_evaluated_cycles_and_the_windows_at_full_rate() {
     assert!((7999.9..=8000.0).contains(&top), "{top}");
     assert!((2000.0..=2000.1).contains(&bottom), "{bottom}");
     // The recent cycles end at the last point.
-    let recent: Vec<u64> = data.recent.cycles.iter().map(|c| c.0).collect();
-    assert_eq!(recent, [4, 5, 6]);
+    assert_eq!(data.recent.cycles(), Some((4, 6)));
     // Both files are drawn.
     let (png, svg) = (dir.path().join("figure.png"), dir.path().join("figure.svg"));
     crate::plot::write_figures(&png, &svg, "test", data, &spec()).unwrap();
