@@ -246,19 +246,7 @@ pub fn prepare(plan: &Plan, dir: &Path, resume: bool) -> Result<()> {
     };
     let record_path = dir.join("sweep.json");
     if resume {
-        let text = std::fs::read_to_string(&record_path)
-            .map_err(|_| folder_error(dir, "no sweep to resume here (sweep.json is missing)"))?;
-        let earlier: SweepRecord = serde_json::from_str(&text)
-            .map_err(|e| folder_error(&record_path, format!("not a sweep record: {e}")))?;
-        if earlier.plan_text != record.plan_text {
-            return Err(folder_error(
-                dir,
-                format!(
-                    "holds a sweep of a different plan ({}); run without --resume to start over",
-                    earlier.plan.display()
-                ),
-            ));
-        }
+        check_folder(plan, dir)?;
     } else {
         std::fs::create_dir_all(dir).map_err(|e| HarnessError::io(dir, e))?;
         crate::run::remove_outputs(dir, &OUTPUTS)?;
@@ -538,8 +526,28 @@ fn collect_into_report(plan: &Plan, dir: &Path, ran: usize) -> Result<SweepRepor
     Ok(report)
 }
 
+/// Check that `dir` holds a sweep of `plan` (its sweep.json), without changing anything.
+fn check_folder(plan: &Plan, dir: &Path) -> Result<()> {
+    let record_path = dir.join("sweep.json");
+    let text = std::fs::read_to_string(&record_path)
+        .map_err(|_| folder_error(dir, "no sweep here (sweep.json is missing)"))?;
+    let earlier: SweepRecord = serde_json::from_str(&text)
+        .map_err(|e| folder_error(&record_path, format!("not a sweep record: {e}")))?;
+    if earlier.plan_text != plan.text {
+        return Err(folder_error(
+            dir,
+            format!(
+                "holds a sweep of a different plan ({}); run without --resume to start over",
+                earlier.plan.display()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Assemble points.csv and the map from the rows in `dir`; every point must have one.
 pub fn collect(plan: &Plan, dir: &Path) -> Result<SweepReport> {
+    check_folder(plan, dir)?;
     let rows = finished_rows(plan, dir)?;
     let missing: Vec<String> = rows
         .iter()
