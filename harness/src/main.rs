@@ -71,7 +71,7 @@ struct SweepArgs {
     /// The sweep plan (TOML): a base scenario and the axes.
     #[arg(long)]
     plan: PathBuf,
-    /// The sweep folder.
+    /// The sweep folder [default: out/sweep-<the plan file's name>].
     #[arg(long)]
     out: Option<PathBuf>,
     /// Points run at once [default: every core].
