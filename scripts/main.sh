@@ -17,4 +17,4 @@ for plant in $plants; do
   cargo run --release -q -p harness -- paper --plant "$plant" --out "out/paper-$plant" "$@"
 done
 echo
-echo "files: out/paper-{${plants// /,}}/{with-estimator,without-estimator}/{results.csv,cycles.csv,summary.json,figure.png}"
+echo "files: out/paper-{${plants// /,}}/{with-estimator,without-estimator}/{results.csv,cycles.csv,waveforms.csv,units.json,summary.json,figure.png,figure.svg}"

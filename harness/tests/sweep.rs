@@ -291,3 +291,25 @@ fn a_two_dimensional_plan_draws_the_map() {
     let svg = std::fs::read_to_string(out.join("map.svg")).unwrap();
     assert!(svg.contains("ISO 12108 boundary"));
 }
+
+#[test]
+fn a_sampled_plan_draws_its_points_as_a_scatter() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = write(
+        dir.path(),
+        "plan.toml",
+        "[axes]\n\"controller.f\" = { log = [0.5, 2.0], n = 2 }\n\"controller.kappa_p\" = { lin = [20.0, 80.0], n = 2 }\n\"run.cycles\" = [6]\n[sample]\nmethod = \"lhs\"\nn = 6\nseed = 2\n",
+    );
+    let out = dir.path().join("sweep");
+    let o = sweep(&plan, &out, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read_to_string(out.join("points.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        7
+    );
+    let svg = std::fs::read_to_string(out.join("map.svg")).unwrap();
+    assert!(svg.contains("6 sampled points"));
+}

@@ -15,11 +15,12 @@ use crate::error::{HarnessError, Result};
 /// The tolerance the colours and the boundary are drawn at, % (ISO 12108).
 const TOLERANCE_PCT: f64 = 2.0;
 
-/// Draw the map of a grid plan's rows into `dir`; `None` where the plan has no numeric axis
-/// with more than one value, or is sampled (its points are not on a grid).
+/// Draw the map of a plan's rows into `dir`: for a grid, the heat map or the lines; for a
+/// sample, a scatter over its first two numeric axes. `None` where the plan has no numeric
+/// axis with more than one value.
 pub fn draw(plan: &Plan, rows: &[PointRow], dir: &Path) -> Result<Option<PathBuf>> {
     if plan.sampling != Sampling::Grid {
-        return Ok(None);
+        return scatter(plan, rows, dir);
     }
     let varying: Vec<usize> = (0..plan.axes.len())
         .filter(|&k| plan.axes[k].values.len() > 1)
@@ -66,6 +67,149 @@ fn map_error(path: &Path, e: impl std::fmt::Debug) -> HarnessError {
         path: path.to_path_buf(),
         message: format!("{e:?}"),
     }
+}
+
+/// A sampled plan's points over its first two numeric axes (the first one and the largest
+/// range error if it has one), coloured by that error; the other axes are mixed in.
+fn scatter(plan: &Plan, rows: &[PointRow], dir: &Path) -> Result<Option<PathBuf>> {
+    let numeric: Vec<usize> = (0..plan.axes.len())
+        .filter(|&k| {
+            let a = &plan.axes[k];
+            a.range.is_some()
+                || (a.values.len() > 1 && a.values.iter().all(|v| v.number().is_some()))
+        })
+        .collect();
+    let Some(&x) = numeric.first() else {
+        return Ok(None);
+    };
+    let y = numeric.get(1).copied();
+    let log = |k: usize| plan.axes[k].range.is_some_and(|r| r.log);
+    // Coordinates: log10 of a log axis, so one linear chart serves every combination.
+    let coordinate = |k: usize, v: f64| if log(k) { v.log10() } else { v };
+    let value = |row: &PointRow, k: usize| row.axes.get(k).and_then(|(_, c)| c.parse::<f64>().ok());
+    let points: Vec<(f64, f64, &PointRow)> = rows
+        .iter()
+        .filter_map(|r| {
+            let px = coordinate(x, value(r, x)?);
+            let py = match y {
+                Some(y) => coordinate(y, value(r, y)?),
+                None => r.max_range_error_pct?.max(1e-3).log10(),
+            };
+            Some((px, py, r))
+        })
+        .collect();
+    let (x_log, y_log) = (log(x), y.is_none_or(log));
+    let view = Scatter {
+        title: format!(
+            "sweep {} ({} sampled points): largest range error per point; filled: passes ISO 12108 (2 %), open: fails, crossed: did not run to the end",
+            plan.source.display(),
+            rows.len()
+        ),
+        x: (
+            plan.axes[x].name.clone(),
+            x_log,
+            bounds(points.iter().map(|p| p.0)),
+        ),
+        y: (
+            y.map_or("largest range error [%]".to_string(), |y| {
+                plan.axes[y].name.clone()
+            }),
+            y_log,
+            bounds(points.iter().map(|p| p.1)),
+        ),
+        points,
+    };
+    crate::plot::register_font();
+    let png = dir.join("map.png");
+    let svg = dir.join("map.svg");
+    {
+        let root = BitMapBackend::new(&png, (1400, 1000)).into_drawing_area();
+        view.draw(&root).map_err(|e| map_error(&png, e))?;
+        root.present().map_err(|e| map_error(&png, e))?;
+    }
+    let root = SVGBackend::new(&svg, (1400, 1000)).into_drawing_area();
+    view.draw(&root).map_err(|e| map_error(&svg, e))?;
+    root.present().map_err(|e| map_error(&svg, e))?;
+    Ok(Some(png))
+}
+
+/// What a scatter map shows: per axis (name, log scale, coordinate range), the points in
+/// chart coordinates (log10 of a log axis) with their rows.
+struct Scatter<'r> {
+    title: String,
+    x: (String, bool, (f64, f64)),
+    y: (String, bool, (f64, f64)),
+    points: Vec<(f64, f64, &'r PointRow)>,
+}
+
+impl Scatter<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
+        let label = |is_log: bool, v: f64| {
+            if is_log {
+                short(10f64.powf(v))
+            } else {
+                short(v)
+            }
+        };
+        root.fill(&WHITE)?;
+        let (top, body) = root.split_vertically(60);
+        top.draw_text(
+            &self.title,
+            &("sans-serif", 17).into_font().color(&BLACK),
+            (20, 20),
+        )?;
+        let (chart_area, key) = body.split_vertically(body.dim_in_pixel().1 as i32 - 90);
+        let ((x_lo, x_hi), (y_lo, y_hi)) = (self.x.2, self.y.2);
+        let mut chart = ChartBuilder::on(&chart_area)
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(90)
+            .build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)?;
+        chart
+            .configure_mesh()
+            .x_desc(self.x.0.as_str())
+            .y_desc(self.y.0.as_str())
+            .x_label_formatter(&|v| label(self.x.1, *v))
+            .y_label_formatter(&|v| label(self.y.1, *v))
+            .label_style(("sans-serif", 15))
+            .draw()?;
+        for &(px, py, row) in &self.points {
+            let fill = match row.max_range_error_pct {
+                Some(e) if row.cycles_evaluated > 0 => colour(e),
+                _ => RGBColor(190, 190, 190),
+            };
+            if row.status != "completed" {
+                chart.draw_series(std::iter::once(Cross::new(
+                    (px, py),
+                    6,
+                    fill.stroke_width(2),
+                )))?;
+            } else if passed(row) {
+                chart.draw_series(std::iter::once(Circle::new((px, py), 6, fill.filled())))?;
+            } else {
+                chart.draw_series(std::iter::once(Circle::new(
+                    (px, py),
+                    6,
+                    fill.stroke_width(3),
+                )))?;
+            }
+        }
+        colour_key(&key)
+    }
+}
+
+/// `lo..hi` of `values`, padded by 5 % (never empty).
+fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9);
+    (lo - pad, hi + pad)
 }
 
 #[derive(Debug, Clone, Copy)]
