@@ -570,7 +570,9 @@ impl Model for Controller {
     fn update_outputs(&mut self, time_s: f64) {
         let p = &self.params;
         let elapsed_s = time_s - self.start_time_s;
-        self.cycle = (elapsed_s * p.frequency_hz).floor() as i32;
+        // floor without a libm call at every step (saturated to i32 as the cast would).
+        self.cycle = model_api::floor_i64(elapsed_s * p.frequency_hz)
+            .clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32;
         let r = p.reference().at(elapsed_s);
         let e0 = r.force_n - self.y;
         let e0_rate = r.rate_n_per_s - self.force_rate_estimate();
