@@ -5,7 +5,7 @@
 //! Gauss-Seidel reads each output after the inputs it depends on directly (ModelStructure) are
 //! set, so a feedthrough path such as y -> controller -> u sees no delay; Jacobi reads every
 //! output first, which delays feedthrough paths by one step. Then every slave steps from t_n to
-//! t_n + h with its inputs held. Time is kept as integer ticks, t_n = t_0 + n h.
+//! t_n + h with its inputs held. The master computes t_n = t_0 + n h (no accumulated drift).
 
 use model_description::{Causality, ModelDescription, Variability};
 
