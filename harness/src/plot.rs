@@ -254,22 +254,14 @@ fn per_cycle_force<DB: DrawingBackend>(
         &[band.0, band.1],
         0.15,
     );
-    let mut chart = ChartBuilder::on(&chart_area)
-        .margin_left(10)
-        .margin_right(24)
-        .margin_bottom(6)
-        .x_label_area_size(42)
-        .y_label_area_size(86)
-        .build_cartesian_2d(x.clone(), lo..hi)?;
-    chart
-        .configure_mesh()
-        .x_desc("cycle")
-        .y_desc("N")
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(("sans-serif", 15))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()?;
+    let axes = Axes {
+        x_desc: "cycle",
+        y_desc: "N",
+        x_decimals: 0,
+        y_label: whole,
+        y_area: 86,
+    };
+    let mut chart = panel_chart(&chart_area, x.clone(), lo..hi, &axes)?;
     chart.draw_series(std::iter::once(Rectangle::new(
         [(x.start, band.0), (x.end, band.1)],
         GREEN.mix(0.18).filled(),
@@ -298,6 +290,50 @@ fn per_cycle_force<DB: DrawingBackend>(
     Ok(())
 }
 
+/// How a panel's axes are labelled.
+struct Axes<'s> {
+    x_desc: &'s str,
+    y_desc: &'s str,
+    /// Decimals of the x tick labels.
+    x_decimals: usize,
+    /// The y tick label of a value.
+    y_label: fn(&f64) -> String,
+    /// Pixels for the y tick labels.
+    y_area: u32,
+}
+
+/// A panel's chart over `x` and `y` with its mesh drawn: the one layout every panel shares.
+fn panel_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    axes: &Axes,
+) -> std::result::Result<ForceChart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let mut chart = ChartBuilder::on(area)
+        .margin_left(10)
+        .margin_right(24)
+        .margin_bottom(6)
+        .x_label_area_size(42)
+        .y_label_area_size(axes.y_area)
+        .build_cartesian_2d(x, y)?;
+    let decimals = axes.x_decimals;
+    chart
+        .configure_mesh()
+        .x_desc(axes.x_desc)
+        .y_desc(axes.y_desc)
+        .x_labels(7)
+        .x_label_formatter(&|v| format!("{v:.decimals$}"))
+        .y_label_formatter(&axes.y_label)
+        .label_style(("sans-serif", 15))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    Ok(chart)
+}
+
+fn whole(v: &f64) -> String {
+    format!("{v:.0}")
+}
+
 /// A chart over cycles and newtons.
 type ForceChart<'a, DB> = ChartContext<
     'a,
@@ -316,22 +352,14 @@ fn window_chart<'a, DB: DrawingBackend>(
     let ((p_lo, p_hi), (v_lo, v_hi)) = bands;
     let edges = [p_lo, p_hi, v_lo, v_hi];
     let (lo, hi) = span(values, &edges, 0.06);
-    let mut chart = ChartBuilder::on(area)
-        .margin_left(10)
-        .margin_right(24)
-        .margin_bottom(6)
-        .x_label_area_size(42)
-        .y_label_area_size(74)
-        .build_cartesian_2d(x.clone(), lo..hi)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .x_labels(7)
-        .x_label_formatter(&|v| format!("{v:.1}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(("sans-serif", 15))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()?;
+    let axes = Axes {
+        x_desc,
+        y_desc: "",
+        x_decimals: 1,
+        y_label: whole,
+        y_area: 74,
+    };
+    let mut chart = panel_chart(area, x.clone(), lo..hi, &axes)?;
     for edge in edges {
         chart.draw_series(DashedLineSeries::new(
             [(x.start, edge), (x.end, edge)],
@@ -451,21 +479,14 @@ fn stiffness_panel<DB: DrawingBackend>(
         &[0.0],
         0.06,
     );
-    let mut chart = ChartBuilder::on(&chart_area)
-        .margin_left(10)
-        .margin_right(24)
-        .margin_bottom(6)
-        .x_label_area_size(42)
-        .y_label_area_size(86)
-        .build_cartesian_2d(x, lo..hi)?;
-    chart
-        .configure_mesh()
-        .x_desc("cycle")
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.2e}"))
-        .label_style(("sans-serif", 15))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()?;
+    let axes = Axes {
+        x_desc: "cycle",
+        y_desc: "",
+        x_decimals: 0,
+        y_label: |v| format!("{v:.2e}"),
+        y_area: 86,
+    };
+    let mut chart = panel_chart(&chart_area, x, lo..hi, &axes)?;
     chart.draw_series(LineSeries::new(
         truth.iter().map(|p| (p.0, p.3)),
         BLACK.stroke_width(4),
@@ -500,22 +521,14 @@ fn error_panel<DB: DrawingBackend>(
         &[-1.5 * tol, 1.5 * tol],
         0.06,
     );
-    let mut chart = ChartBuilder::on(&chart_area)
-        .margin_left(10)
-        .margin_right(24)
-        .margin_bottom(6)
-        .x_label_area_size(42)
-        .y_label_area_size(86)
-        .build_cartesian_2d(x.clone(), lo..hi)?;
-    chart
-        .configure_mesh()
-        .x_desc("cycle")
-        .y_desc("%")
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.2}"))
-        .label_style(("sans-serif", 15))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()?;
+    let axes = Axes {
+        x_desc: "cycle",
+        y_desc: "%",
+        x_decimals: 0,
+        y_label: |v| format!("{v:.2}"),
+        y_area: 86,
+    };
+    let mut chart = panel_chart(&chart_area, x.clone(), lo..hi, &axes)?;
     for edge in [-tol, tol] {
         chart.draw_series(DashedLineSeries::new(
             [(x.start, edge), (x.end, edge)],
