@@ -326,6 +326,10 @@ fn run_point<'a>(
     let started = Instant::now();
     let dir = &options.out_dir;
     let run_dir = dir.join("runs").join(point.id.to_string());
+    // What a killed earlier attempt left there must not be read as this run's.
+    if run_dir.exists() {
+        std::fs::remove_dir_all(&run_dir).map_err(|e| HarnessError::io(&run_dir, e))?;
+    }
     let mut run_start_up = None;
     let row = match plan.scenario(point) {
         Err(e) => PointRow::not_run(point, plan, e.to_string(), started.elapsed().as_secs_f64()),
