@@ -139,11 +139,8 @@ fn sweep(args: SweepArgs) -> harness::Result<Status> {
     } else {
         // The FMUs are opened and the plan's names checked before the folder is touched.
         let archives = sweep::open_fmus(&plan, &args.fmu_dir)?;
-        if args.points.is_none() {
-            sweep::prepare(&plan, &out, args.resume)?;
-        } else {
-            sweep::prepare(&plan, &out, true)?;
-        }
+        // A worker's --points joins the prepared sweep, as a resume does.
+        sweep::prepare(&plan, &out, args.resume || args.points.is_some())?;
         if args.prepare {
             out!("sweep: {} points prepared in {}", plan.len(), out.display());
             return Ok(0);

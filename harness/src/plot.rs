@@ -121,7 +121,7 @@ fn head<DB: DrawingBackend>(
 }
 
 /// `lo..hi` over `values` and `guides`, padded by `pad` of the span (never empty).
-fn span(values: impl IntoIterator<Item = f64>, guides: &[f64], pad: f64) -> (f64, f64) {
+pub(crate) fn span(values: impl IntoIterator<Item = f64>, guides: &[f64], pad: f64) -> (f64, f64) {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     for v in values.into_iter().chain(guides.iter().copied()) {

@@ -185,20 +185,12 @@ fn start_value(archive: &FmuArchive, name: &str) -> Option<f64> {
     }
 }
 
-fn value_as_f64(v: &Value) -> Option<f64> {
-    match v {
-        Value::Float(x) => Some(*x),
-        Value::Integer(i) => Some(*i as f64),
-        _ => None,
-    }
-}
-
 /// The controller's test frequency f: the scenario's value, else the FMU's start value.
 pub(crate) fn test_frequency_hz(scenario: &Scenario, controller: &FmuArchive) -> f64 {
     scenario
         .controller
         .get("f")
-        .and_then(value_as_f64)
+        .and_then(Value::as_f64)
         .or_else(|| start_value(controller, "f"))
         .unwrap_or(1.0)
 }
@@ -879,7 +871,18 @@ pub(crate) fn remove_outputs(dir: &Path, names: &[&str]) -> Result<()> {
 /// Write JSON through a temporary file and a rename, so a reader never sees half a file.
 pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
     let text = serde_json::to_string_pretty(value)?;
-    let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, text + "\n").map_err(|e| HarnessError::io(&tmp, e))?;
+    write_whole(path, (text + "\n").as_bytes())
+}
+
+/// Write `bytes` to `path` whole: into a temporary sibling of its own (several processes of
+/// a distributed sweep write into one folder), then renamed.
+pub(crate) fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
+    static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let tmp = path.with_extension(format!(
+        "{}-{}.tmp",
+        std::process::id(),
+        COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+    ));
+    std::fs::write(&tmp, bytes).map_err(|e| HarnessError::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| HarnessError::io(path, e))
 }

@@ -122,14 +122,18 @@ pub enum Value {
 }
 
 impl Value {
-    /// The same number (an integer and a float compare by value), or the same value.
-    pub fn same_number(&self, other: &Value) -> bool {
-        let number = |v: &Value| match v {
+    /// The value as a number, where it is one (an integer or a float).
+    pub fn as_f64(&self) -> Option<f64> {
+        match self {
             Value::Integer(i) => Some(*i as f64),
             Value::Float(x) => Some(*x),
             _ => None,
-        };
-        match (number(self), number(other)) {
+        }
+    }
+
+    /// The same number (an integer and a float compare by value), or the same value.
+    pub fn same_number(&self, other: &Value) -> bool {
+        match (self.as_f64(), other.as_f64()) {
             (Some(a), Some(b)) => a == b,
             _ => self == other,
         }

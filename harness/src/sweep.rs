@@ -18,7 +18,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
-use crate::run::{Archives, Instances, RunOptions, fmu_paths, run_with};
+use crate::run::{Archives, Instances, RunOptions, fmu_paths, run_with, write_whole};
 use crate::scenario::PlantKind;
 
 pub mod map;
@@ -178,7 +178,7 @@ pub struct SweepOptions {
 }
 
 /// How a sweep went.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct SweepReport {
     pub points: usize,
     /// Run by this call (the others were finished before).
@@ -210,19 +210,6 @@ fn folder_error(path: &Path, message: impl Into<String>) -> HarnessError {
         path: path.to_path_buf(),
         message: message.into(),
     }
-}
-
-/// Write `bytes` to `path` whole: into a temporary sibling of its own (several processes of
-/// a distributed sweep write into one folder), then renamed.
-fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
-    static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    let tmp = path.with_extension(format!(
-        "{}-{}.tmp",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    std::fs::write(&tmp, bytes).map_err(|e| HarnessError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| HarnessError::io(path, e))
 }
 
 /// The sweep's outputs in `dir`, removed before a fresh sweep (other files are left alone).
@@ -410,7 +397,7 @@ pub fn run_points(plan: &Plan, archives: &Archives, options: &SweepOptions) -> R
         .collect();
     let bar = progress_bar(options.progress, wanted.len(), plan.len() - wanted.len());
     let next = AtomicUsize::new(0);
-    let done = Mutex::new((0usize, 0usize, 0.0f64, 0.0f64));
+    let done = Mutex::new(Tally::default());
     let first_error: Mutex<Option<HarnessError>> = Mutex::new(None);
     let jobs = options.jobs.clamp(1, wanted.len().max(1));
     std::thread::scope(|scope| {
@@ -428,13 +415,13 @@ pub fn run_points(plan: &Plan, archives: &Archives, options: &SweepOptions) -> R
                         Ok((row, start_up)) => {
                             let wall = t0.elapsed().as_secs_f64();
                             if let Ok(mut d) = done.lock() {
-                                d.0 += 1;
+                                d.ran += 1;
                                 if !passed(&row) {
-                                    d.1 += 1;
+                                    d.not_passing += 1;
                                 }
-                                d.2 += wall;
-                                d.3 += start_up;
-                                bar.set_message(format!("{} not passing", d.1));
+                                d.point_s += wall;
+                                d.start_up_s += start_up;
+                                bar.set_message(format!("{} not passing", d.not_passing));
                             }
                             bar.inc(1);
                         }
@@ -452,19 +439,18 @@ pub fn run_points(plan: &Plan, archives: &Archives, options: &SweepOptions) -> R
     if let Some(e) = first_error.into_inner().ok().flatten() {
         return Err(e);
     }
-    let (ran, _, point_s, start_up) = done.into_inner().unwrap_or_default();
+    let Tally {
+        ran,
+        point_s,
+        start_up_s: start_up,
+        ..
+    } = done.into_inner().unwrap_or_default();
     let mut report = if options.only.is_some() {
         // A worker of a distributed sweep: the sweep's driver collects once all are done.
         SweepReport {
             points: plan.len(),
             ran,
-            not_passing: 0,
-            errors: 0,
-            wall_s: 0.0,
-            mean_point_s: 0.0,
-            mean_start_up_s: 0.0,
-            points_csv: None,
-            map: None,
+            ..SweepReport::default()
         }
     } else {
         collect_into_report(plan, dir, ran)?
@@ -477,7 +463,18 @@ pub fn run_points(plan: &Plan, archives: &Archives, options: &SweepOptions) -> R
     Ok(report)
 }
 
-fn passed(row: &PointRow) -> bool {
+/// What the threads of [`run_points`] count as points finish.
+#[derive(Debug, Default)]
+struct Tally {
+    ran: usize,
+    not_passing: usize,
+    /// Sums over the points run: wall time, and of it the start-up.
+    point_s: f64,
+    start_up_s: f64,
+}
+
+/// Whether a point's run completed and kept every cycle within the tolerance.
+pub(crate) fn passed(row: &PointRow) -> bool {
     row.status == "completed" && row.iso12108_pass
 }
 
@@ -515,11 +512,7 @@ fn collect_into_report(plan: &Plan, dir: &Path, ran: usize) -> Result<SweepRepor
             .flatten()
             .filter(|r| r.status == "error" || r.status == "failed")
             .count(),
-        wall_s: 0.0,
-        mean_point_s: 0.0,
-        mean_start_up_s: 0.0,
-        points_csv: None,
-        map: None,
+        ..SweepReport::default()
     };
     if let Some(rows) = complete {
         let path = dir.join("points.csv");

@@ -5,8 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::pipeline::{Flow, Observer, Point, RESULT_COLUMNS};
-use crate::error::{HarnessError, Result};
+use super::pipeline::{Flow, Observer, Point, RESULT_COLUMNS, state_error};
+use crate::error::Result;
 use crate::observe::Envelope;
 use crate::system::{Port, System};
 
@@ -281,17 +281,11 @@ impl Observer for FigureObserver {
     fn save(&mut self) -> Result<Option<Vec<u8>>> {
         postcard::to_allocvec(&self.data)
             .map(Some)
-            .map_err(|e| HarnessError::CheckpointState {
-                observer: "figure data",
-                message: e.to_string(),
-            })
+            .map_err(|e| state_error(self.name(), e))
     }
 
     fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        self.data = postcard::from_bytes(bytes).map_err(|e| HarnessError::CheckpointState {
-            observer: "figure data",
-            message: e.to_string(),
-        })?;
+        self.data = postcard::from_bytes(bytes).map_err(|e| state_error(self.name(), e))?;
         self.next_event_s = f64::NEG_INFINITY;
         Ok(())
     }

@@ -108,7 +108,7 @@ pub trait Observer {
     }
 }
 
-fn state_error(observer: &'static str, e: impl std::fmt::Display) -> HarnessError {
+pub(super) fn state_error(observer: &'static str, e: impl std::fmt::Display) -> HarnessError {
     HarnessError::CheckpointState {
         observer,
         message: e.to_string(),

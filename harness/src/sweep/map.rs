@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::PointRow;
 use super::plan::{Axis, Plan, Sampling};
+use super::{PointRow, passed};
 use crate::error::{HarnessError, Result};
 
 /// The tolerance the colours and the boundary are drawn at, % (ISO 12108).
@@ -108,14 +108,14 @@ fn scatter(plan: &Plan, rows: &[PointRow], dir: &Path) -> Result<Option<PathBuf>
         x: (
             plan.axes[x].name.clone(),
             x_log,
-            bounds(points.iter().map(|p| p.0)),
+            crate::plot::span(points.iter().map(|p| p.0), &[], 0.05),
         ),
         y: (
             y.map_or("largest range error [%]".to_string(), |y| {
                 plan.axes[y].name.clone()
             }),
             y_log,
-            bounds(points.iter().map(|p| p.1)),
+            crate::plot::span(points.iter().map(|p| p.1), &[], 0.05),
         ),
         points,
     };
@@ -198,20 +198,6 @@ impl Scatter<'_> {
     }
 }
 
-/// `lo..hi` of `values`, padded by 5 % (never empty).
-fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    let pad = ((hi - lo) * 0.05).max(1e-9);
-    (lo - pad, hi + pad)
-}
-
 #[derive(Debug, Clone, Copy)]
 enum Layout {
     Heat { x: usize, y: usize },
@@ -292,10 +278,6 @@ fn value_labels(axis: &Axis) -> Vec<String> {
         .iter()
         .map(|v| v.number().map(short).unwrap_or_else(|| v.cell()))
         .collect()
-}
-
-fn passed(row: &PointRow) -> bool {
-    row.status == "completed" && row.iso12108_pass
 }
 
 /// One line of the 1-D plot: its name and (x, error %, passed) per point.

@@ -678,20 +678,12 @@ fn get(s: &Scenario, name: &str) -> Option<f64> {
             _ => s.controller.get(other),
         }
     })?;
-    match value {
-        Value::Float(x) => Some(*x),
-        Value::Integer(i) => Some(*i as f64),
-        _ => None,
-    }
+    value.as_f64()
 }
 
 /// Set one setting on a scenario.
 fn set(s: &mut Scenario, name: &str, value: &Value) -> std::result::Result<(), String> {
-    let number = |v: &Value| match v {
-        Value::Float(x) => Some(*x),
-        Value::Integer(i) => Some(*i as f64),
-        _ => None,
-    };
+    let number = Value::as_f64;
     let need_number = || format!("{name} = {value} must be a number");
     let (instance, field) = name
         .split_once('.')
