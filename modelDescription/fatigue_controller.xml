@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{78563ba5-f64d-a660-05e8-85b0e2551adc}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{74deb625-67a4-e2c8-6e94-698dd5a30a42}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="fatigue_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -43,9 +43,6 @@
     </Unit>
     <Unit name="N.m.s/rad">
       <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
-    </Unit>
-    <Unit name="rad/s">
-      <BaseUnit s="-1" rad="1"/>
     </Unit>
     <Unit name="m">
       <BaseUnit m="1"/>
@@ -150,8 +147,8 @@
     <ScalarVariable name="estimator_on" valueReference="29" description="Use the on-line stiffness estimate; false = fixed K_sp_nom" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator_model" valueReference="30" description="1 = the paper's actuator-force model (Eq. 14-21, needs mu); 2 = command-to-force model (Eq. 9)" causality="parameter" variability="fixed" initial="exact">
-      <Integer min="1" max="2" start="1"/>
+    <ScalarVariable name="estimator_model" valueReference="30" description="0 = by machine (1 on the hydraulic and linear-motor machines, 2 on the DC motor); 1 = the paper's actuator-force model (Eq. 14-21, needs mu); 2 = command-to-force model (Eq. 9)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="2" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="K_sp_nom" valueReference="31" description="Nominal specimen stiffness: the estimator's start value, the fixed value when it is off" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="31500000"/>
@@ -162,23 +159,23 @@
     <ScalarVariable name="K_sp_max" valueReference="33" description="Upper projection bound of K_sp_hat" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="1000000000"/>
     </ScalarVariable>
-    <ScalarVariable name="lambda" valueReference="34" description="Pole of the estimator filter Lambda(s) = (s + lambda)^2" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0" start="20"/>
+    <ScalarVariable name="lambda_per_hz" valueReference="34" description="Pole of the estimator filter Lambda(s) = (s + lambda)^2 per hertz of the test frequency: lambda = lambda_per_hz * f in rad/s (20 rad/s at 1 Hz)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="20"/>
     </ScalarVariable>
-    <ScalarVariable name="kappa" valueReference="35" description="Normalization m^2 = 1 + kappa phi^2 P (Eq. 25); with a large P the adaptation time constant is about kappa seconds" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" start="0.1"/>
+    <ScalarVariable name="kappa_cycles" valueReference="35" description="Normalization m^2 = 1 + kappa phi^2 P (Eq. 25) with kappa = kappa_cycles / f in s: with a large P the estimate adapts in about kappa_cycles load cycles" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="P0" valueReference="36" description="Initial and reset covariance, for the regressor normalized to |phi| of about 1 at the test frequency" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="1000000"/>
     </ScalarVariable>
-    <ScalarVariable name="reset_period_cycles" valueReference="37" description="Covariance reset period in load cycles (0 = never)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" start="1"/>
+    <ScalarVariable name="reset_period_cycles" valueReference="37" description="Covariance reset period in load cycles (0 = never; the default forgets instead)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="P_floor" valueReference="38" description="Reset the covariance when P falls below this (0 = never)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="forgetting" valueReference="39" description="Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 (0 = none)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0" start="0"/>
+    <ScalarVariable name="forgetting_per_cycle" valueReference="39" description="Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 per load cycle: beta = forgetting_per_cycle * f in 1/s; 10 = the estimate weighs about the last tenth of a cycle (0 = none)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="10"/>
     </ScalarVariable>
     <ScalarVariable name="P_max" valueReference="40" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="1000000"/>

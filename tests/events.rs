@@ -9,11 +9,11 @@ mod common;
 
 use common::{OK, RawFmu};
 
-/// Step a controller alone for 2.5 s (the estimator resets its covariance every cycle of 1 s)
-/// with `categories` enabled, and return what it logged.
-fn logged(categories: &[&std::ffi::CStr], k_sp_max: Option<f64>) -> Vec<String> {
+/// Step a controller alone for 2.5 s with `categories` enabled and the real parameters
+/// `settings`, and return what it logged.
+fn logged(categories: &[&std::ffi::CStr], settings: &[(&str, f64)]) -> Vec<String> {
     let f = RawFmu::open("fatigue_controller");
-    let name = format!("events-{}-{k_sp_max:?}", categories.len());
+    let name = format!("events-{}-{settings:?}", categories.len());
     let c = f.instantiate(&name);
     let pointers: Vec<*const std::ffi::c_char> = categories.iter().map(|c| c.as_ptr()).collect();
     unsafe {
@@ -22,12 +22,9 @@ fn logged(categories: &[&std::ffi::CStr], k_sp_max: Option<f64>) -> Vec<String> 
                 .fmi2SetDebugLogging(c, 1, pointers.len(), pointers.as_ptr()),
             OK
         );
-        if let Some(max) = k_sp_max {
-            // A bound below the nominal start: every update is held at it.
-            for (n, v) in [("K_sp_max", max), ("K_sp_nom", max)] {
-                let vr = f.vr(n);
-                assert_eq!(f.lib.fmi2SetReal(c, &vr, 1, &v), OK);
-            }
+        for &(n, v) in settings {
+            let vr = f.vr(n);
+            assert_eq!(f.lib.fmi2SetReal(c, &vr, 1, &v), OK);
         }
     }
     f.initialize(c);
@@ -48,7 +45,11 @@ fn logged(categories: &[&std::ffi::CStr], k_sp_max: Option<f64>) -> Vec<String> 
 
 #[test]
 fn covariance_resets_are_logged_under_log_events() {
-    let messages = logged(&[c"logEvents"], None);
+    // A covariance reset every cycle of 1 s in place of the default forgetting.
+    let messages = logged(
+        &[c"logEvents"],
+        &[("reset_period_cycles", 1.0), ("forgetting_per_cycle", 0.0)],
+    );
     let resets: Vec<&String> = messages
         .iter()
         .filter(|m| m.contains("covariance reset"))
@@ -64,12 +65,17 @@ fn covariance_resets_are_logged_under_log_events() {
 
 #[test]
 fn projections_are_logged_and_nothing_without_the_category() {
-    let messages = logged(&[c"logEvents"], Some(2e7));
+    // A bound below the nominal start: every update is held at it.
+    let messages = logged(&[c"logEvents"], &[("K_sp_max", 2e7), ("K_sp_nom", 2e7)]);
     assert!(
         messages.iter().any(|m| m.contains("held at its bound")),
         "{messages:?}"
     );
-    let quiet = logged(&[c"logStatusError"], None);
+    // Resets happen, but the category is off.
+    let quiet = logged(
+        &[c"logStatusError"],
+        &[("reset_period_cycles", 1.0), ("forgetting_per_cycle", 0.0)],
+    );
     assert!(
         quiet.iter().all(|m| !m.contains("covariance reset")),
         "{quiet:?}"

@@ -126,9 +126,8 @@ paper_scenario_test!(
     "linear-motor"
 );
 
-/// `scenarios/carbon-steel-130k.toml`'s parameters.
-fn crack_growth_test(c: &mut Controller, p: &mut HydraulicPlant) {
-    c.params.reset_period_cycles = 10.0;
+/// `scenarios/carbon-steel-130k.toml`'s plant parameters (its controller runs on the defaults).
+fn crack_growth_test(_: &mut Controller, p: &mut HydraulicPlant) {
     let s = &mut p.specimen;
     s.profile = PROFILE_CRACK_GROWTH;
     s.a_over_w_start = 0.62;

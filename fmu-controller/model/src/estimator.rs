@@ -167,6 +167,8 @@ pub struct Estimator {
     step: Option<FilterStep>,
     /// The previous samples (y, regression input) and the step since them.
     previous: Option<(f64, f64, f64)>,
+    /// e^(-beta h) for the last step h, as (h, decay): the forgetting's factor, computed once.
+    decay: Option<(f64, f64)>,
     since_reset_s: f64,
     resets: u32,
     last_phi: f64,
@@ -200,6 +202,7 @@ impl Estimator {
             input_filter: Filter::default(),
             step: None,
             previous: None,
+            decay: None,
             since_reset_s: 0.0,
             resets: 0,
             events: EstimatorEvents::default(),
@@ -288,7 +291,14 @@ impl Estimator {
         // q = 1/P obeys q' = -beta q + g: exact for frozen g.
         let q = 1.0 / self.p;
         let q_new = if s.forgetting_per_s > 0.0 {
-            let decay = (-s.forgetting_per_s * h_s).exp();
+            let decay = match self.decay {
+                Some((h, d)) if h == h_s => d,
+                _ => {
+                    let d = (-s.forgetting_per_s * h_s).exp();
+                    self.decay = Some((h_s, d));
+                    d
+                }
+            };
             q * decay + g / s.forgetting_per_s * (1.0 - decay)
         } else {
             q + g * h_s

@@ -22,6 +22,7 @@ pub const ACTUATOR_DC_MOTOR: i32 = 2;
 pub const ACTUATOR_LINEAR_MOTOR: i32 = 3;
 
 /// Values of the `estimator_model` parameter.
+pub const MODEL_BY_MACHINE: i32 = 0;
 pub const MODEL_ACTUATOR_FORCE: i32 = 1;
 pub const MODEL_COMMAND_TO_FORCE: i32 = 2;
 
@@ -58,12 +59,15 @@ pub struct ControllerParams {
     pub stiffness_end_n_per_m: f64,
     pub thickness_m: f64,
     pub width_m: f64,
-    pub lambda_rad_s: f64,
-    pub kappa: f64,
+    /// Lambda's pole per hertz of the test frequency: lambda = lambda_per_hz * f, rad/s.
+    pub lambda_per_hz: f64,
+    /// The normalization's time constant in load cycles: kappa = kappa_cycles / f, s.
+    pub kappa_cycles: f64,
     pub p0: f64,
     pub reset_period_cycles: f64,
     pub p_floor: f64,
-    pub forgetting_per_s: f64,
+    /// Exponential forgetting per load cycle: beta = forgetting_per_cycle * f, 1/s.
+    pub forgetting_per_cycle: f64,
     pub p_max: f64,
 }
 
@@ -88,7 +92,7 @@ impl Default for ControllerParams {
             motor_inertia_kg_m2: 1e-4,
             motor_damping_n_m_s_per_rad: 1e-3,
             estimator_on: true,
-            estimator_model: MODEL_ACTUATOR_FORCE,
+            estimator_model: MODEL_BY_MACHINE,
             stiffness_nominal_n_per_m: 0.9 * 3.5e7,
             stiffness_min_n_per_m: 1e5,
             stiffness_max_n_per_m: 1e9,
@@ -98,12 +102,12 @@ impl Default for ControllerParams {
             stiffness_end_n_per_m: 3.5e6,
             thickness_m: 12.5e-3,
             width_m: 50e-3,
-            lambda_rad_s: 20.0,
-            kappa: 0.1,
+            lambda_per_hz: 20.0,
+            kappa_cycles: 0.01,
             p0: 1e6,
-            reset_period_cycles: 1.0,
+            reset_period_cycles: 0.0,
             p_floor: 0.0,
-            forgetting_per_s: 0.0,
+            forgetting_per_cycle: 10.0,
             p_max: 1e6,
         }
     }
@@ -143,14 +147,23 @@ pub enum EstimatorModel {
 }
 
 impl EstimatorModel {
-    pub fn from_code(code: i32) -> Result<Self, ModelError> {
+    /// The model a code selects on a machine. Code 0 picks by machine: the paper's
+    /// actuator-force model where the actuator force is a smooth state (the oil column's force,
+    /// the linear motor's current-loop force), the command-to-force model on the DC motor, whose
+    /// torque moves with the sub-millisecond velocity loop inside each communication step, so
+    /// that its samples misdescribe the step (docs/equations.md, correction 6).
+    pub fn from_code(code: i32, machine: Machine) -> Result<Self, ModelError> {
         match code {
+            MODEL_BY_MACHINE => Ok(match machine {
+                Machine::Hydraulic | Machine::LinearMotor => EstimatorModel::ActuatorForce,
+                Machine::DcMotor => EstimatorModel::CommandToForce,
+            }),
             MODEL_ACTUATOR_FORCE => Ok(EstimatorModel::ActuatorForce),
             MODEL_COMMAND_TO_FORCE => Ok(EstimatorModel::CommandToForce),
             other => Err(ModelError::InvalidParameter {
                 name: "estimator_model".into(),
                 reason: format!(
-                    "{other} is not a model (1 = actuator force, Eq. 14-21; 2 = command to force, Eq. 9)"
+                    "{other} is not a model (0 = by machine; 1 = actuator force, Eq. 14-21; 2 = command to force, Eq. 9)"
                 ),
             }),
         }
@@ -175,9 +188,14 @@ impl ControllerParams {
         })
     }
 
+    /// The parametric model `estimator_model` selects on this machine.
+    pub fn estimator_model(&self) -> Result<EstimatorModel, ModelError> {
+        EstimatorModel::from_code(self.estimator_model, Machine::from_code(self.actuator)?)
+    }
+
     /// K_sp per unit of theta for the selected regression.
     fn stiffness_per_theta(&self) -> Result<f64, ModelError> {
-        match EstimatorModel::from_code(self.estimator_model)? {
+        match self.estimator_model()? {
             EstimatorModel::ActuatorForce => Ok(self.actuator_terms()?.0),
             EstimatorModel::CommandToForce => Ok(1.0 / self.velocity_gain_m_per_s_v),
         }
@@ -185,7 +203,7 @@ impl ControllerParams {
 
     fn estimator_settings(&self) -> Result<(EstimatorSettings, f64), ModelError> {
         let scale = self.stiffness_per_theta()?;
-        let regression = match EstimatorModel::from_code(self.estimator_model)? {
+        let regression = match self.estimator_model()? {
             EstimatorModel::CommandToForce => Regression::CommandToForce { tau_s: self.tau_s },
             EstimatorModel::ActuatorForce => Regression::ActuatorForce {
                 a1_per_s: self.actuator_terms()?.1,
@@ -205,7 +223,8 @@ impl ControllerParams {
                 self.amplitude_n * w * (1.0 + tau_s * tau_s * w * w).sqrt() / theta_nominal
             }
         };
-        let phi_amplitude = input_amplitude / (self.lambda_rad_s * self.lambda_rad_s + w * w);
+        let lambda_rad_s = self.lambda_per_hz * self.frequency_hz;
+        let phi_amplitude = input_amplitude / (lambda_rad_s * lambda_rad_s + w * w);
         let regressor_scale = if phi_amplitude.is_finite() && phi_amplitude > 0.0 {
             phi_amplitude
         } else {
@@ -215,14 +234,14 @@ impl ControllerParams {
             EstimatorSettings {
                 regressor_scale,
                 regression,
-                lambda_rad_s: self.lambda_rad_s,
-                kappa: self.kappa,
+                lambda_rad_s,
+                kappa: self.kappa_cycles / self.frequency_hz,
                 p0: self.p0,
                 theta_min: self.stiffness_min_n_per_m / scale,
                 theta_max: self.stiffness_max_n_per_m / scale,
                 reset_period_s: self.reset_period_cycles / self.frequency_hz,
                 p_floor: self.p_floor,
-                forgetting_per_s: self.forgetting_per_s,
+                forgetting_per_s: self.forgetting_per_cycle * self.frequency_hz,
                 p_max: self.p_max,
             },
             scale,
@@ -397,8 +416,8 @@ static VARIABLES: &[V] = &[
     V::boolean_parameter("estimator_on", |m| m.params.estimator_on, |m, v| m.params.estimator_on = v)
         .describe("Use the on-line stiffness estimate; false = fixed K_sp_nom"),
     V::integer_parameter("estimator_model", |m| m.params.estimator_model, |m, v| m.params.estimator_model = v)
-        .range(1.0, 2.0)
-        .describe("1 = the paper's actuator-force model (Eq. 14-21, needs mu); 2 = command-to-force model (Eq. 9)"),
+        .range(0.0, 2.0)
+        .describe("0 = by machine (1 on the hydraulic and linear-motor machines, 2 on the DC motor); 1 = the paper's actuator-force model (Eq. 14-21, needs mu); 2 = command-to-force model (Eq. 9)"),
     V::parameter("K_sp_nom", "N/m", |m| m.params.stiffness_nominal_n_per_m, |m, v| m.params.stiffness_nominal_n_per_m = v)
         .positive()
         .describe("Nominal specimen stiffness: the estimator's start value, the fixed value when it is off"),
@@ -408,24 +427,24 @@ static VARIABLES: &[V] = &[
     V::parameter("K_sp_max", "N/m", |m| m.params.stiffness_max_n_per_m, |m, v| m.params.stiffness_max_n_per_m = v)
         .positive()
         .describe("Upper projection bound of K_sp_hat"),
-    V::parameter("lambda", "rad/s", |m| m.params.lambda_rad_s, |m, v| m.params.lambda_rad_s = v)
+    V::parameter("lambda_per_hz", "1", |m| m.params.lambda_per_hz, |m, v| m.params.lambda_per_hz = v)
         .positive()
-        .describe("Pole of the estimator filter Lambda(s) = (s + lambda)^2"),
-    V::parameter("kappa", "1", |m| m.params.kappa, |m, v| m.params.kappa = v)
+        .describe("Pole of the estimator filter Lambda(s) = (s + lambda)^2 per hertz of the test frequency: lambda = lambda_per_hz * f in rad/s (20 rad/s at 1 Hz)"),
+    V::parameter("kappa_cycles", "1", |m| m.params.kappa_cycles, |m, v| m.params.kappa_cycles = v)
         .positive()
-        .describe("Normalization m^2 = 1 + kappa phi^2 P (Eq. 25); with a large P the adaptation time constant is about kappa seconds"),
+        .describe("Normalization m^2 = 1 + kappa phi^2 P (Eq. 25) with kappa = kappa_cycles / f in s: with a large P the estimate adapts in about kappa_cycles load cycles"),
     V::parameter("P0", "1", |m| m.params.p0, |m, v| m.params.p0 = v)
         .positive()
         .describe("Initial and reset covariance, for the regressor normalized to |phi| of about 1 at the test frequency"),
     V::parameter("reset_period_cycles", "1", |m| m.params.reset_period_cycles, |m, v| m.params.reset_period_cycles = v)
         .min(0.0)
-        .describe("Covariance reset period in load cycles (0 = never)"),
+        .describe("Covariance reset period in load cycles (0 = never; the default forgets instead)"),
     V::parameter("P_floor", "1", |m| m.params.p_floor, |m, v| m.params.p_floor = v)
         .min(0.0)
         .describe("Reset the covariance when P falls below this (0 = never)"),
-    V::parameter("forgetting", "1/s", |m| m.params.forgetting_per_s, |m, v| m.params.forgetting_per_s = v)
+    V::parameter("forgetting_per_cycle", "1", |m| m.params.forgetting_per_cycle, |m, v| m.params.forgetting_per_cycle = v)
         .min(0.0)
-        .describe("Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 (0 = none)"),
+        .describe("Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 per load cycle: beta = forgetting_per_cycle * f in 1/s; 10 = the estimate weighs about the last tenth of a cycle (0 = none)"),
     V::parameter("P_max", "1", |m| m.params.p_max, |m, v| m.params.p_max = v)
         .positive()
         .describe("Upper bound on P with forgetting"),

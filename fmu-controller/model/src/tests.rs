@@ -153,3 +153,90 @@ fn bad_parameters_are_refused_naming_them() {
     refused(|p| p.stiffness_nominal_n_per_m = 1e10, "K_sp_nom");
     refused(|p| p.stiffness_min_n_per_m = 2e9, "K_sp_max");
 }
+
+/// K_sp_hat / K_sp - 1 at the end of `cycles` load cycles at `frequency_hz` on an exact Eq. 9
+/// plant whose stiffness falls linearly to half, with the command-to-force model (exact for
+/// this plant, so what is left is the estimator's lag); `tune` changes the estimator's settings.
+fn end_error_on_a_falling_stiffness(
+    frequency_hz: f64,
+    cycles: f64,
+    tune: impl Fn(&mut ControllerParams),
+) -> f64 {
+    let mut p = ControllerParams {
+        frequency_hz,
+        estimator_model: MODEL_COMMAND_TO_FORCE,
+        ..ControllerParams::default()
+    };
+    tune(&mut p);
+    let k_sp = |t: f64| 3.5e7 * (1.0 - 0.5 * t * frequency_hz / cycles);
+    let mut plant = Eq9Plant {
+        tau: p.tau_s,
+        k_m: p.velocity_gain_m_per_s_v * k_sp(0.0),
+        y: p.mean_n,
+        rate: 0.0,
+    };
+    let gain = p.velocity_gain_m_per_s_v;
+    let mut c = controller(p);
+    let h = 1e-3;
+    let n = (cycles / frequency_hz / h).round() as u64;
+    for k in 0..n {
+        let t = k as f64 * h;
+        c.y = plant.y;
+        c.update_outputs(t);
+        let u = c.control();
+        c.do_step(t, h).unwrap();
+        plant.k_m = gain * k_sp(t + 0.5 * h);
+        plant.step(u, h);
+    }
+    c.y = plant.y;
+    let end = n as f64 * h;
+    c.update_outputs(end);
+    c.stiffness_estimate() / k_sp(end) - 1.0
+}
+
+#[test]
+fn the_estimators_memory_follows_the_test_frequency() {
+    // kappa, lambda and the forgetting scale with the test frequency: the lag behind a
+    // stiffness falling by the same fraction per cycle is the same at 0.01 Hz as at 1 and 5 Hz.
+    let frequencies = [0.01, 1.0, 5.0];
+    let errors: Vec<f64> = frequencies
+        .iter()
+        .map(|&f| end_error_on_a_falling_stiffness(f, 40.0, |_| ()))
+        .collect();
+    for (f, e) in frequencies.iter().zip(&errors) {
+        // At most a fifth of a cycle's fall (2.5 % at the end) behind the stiffness.
+        assert!(e.abs() < 5e-3, "{f} Hz: {:+.3} %", 100.0 * e);
+    }
+    let spread = errors.iter().cloned().fold(f64::MIN, f64::max)
+        - errors.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(spread < 2e-3, "{errors:?}");
+    // The paper's kind of settings, held in seconds (kappa 0.1 s) with a covariance reset every
+    // cycle, at 0.01 Hz: for most of each cycle the estimate is the least-squares fit over the
+    // cycle so far, and trails the stiffness by several times more.
+    let resets = end_error_on_a_falling_stiffness(0.01, 40.0, |p| {
+        p.kappa_cycles = 0.1 * 0.01;
+        p.reset_period_cycles = 1.0;
+        p.forgetting_per_cycle = 0.0;
+    });
+    assert!(
+        resets > 3.0 * errors[0],
+        "resets {:+.3} %, forgetting {:+.3} %",
+        100.0 * resets,
+        100.0 * errors[0]
+    );
+}
+
+#[test]
+fn the_default_model_is_chosen_by_machine() {
+    let model = |actuator| {
+        ControllerParams {
+            actuator,
+            ..ControllerParams::default()
+        }
+        .estimator_model()
+        .unwrap()
+    };
+    assert_eq!(model(ACTUATOR_HYDRAULIC), EstimatorModel::ActuatorForce);
+    assert_eq!(model(ACTUATOR_LINEAR_MOTOR), EstimatorModel::ActuatorForce);
+    assert_eq!(model(ACTUATOR_DC_MOTOR), EstimatorModel::CommandToForce);
+}

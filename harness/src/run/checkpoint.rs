@@ -18,7 +18,8 @@ use crate::error::{HarnessError, Result};
 use crate::scenario::Scenario;
 
 /// 3: the figure's data (per-cycle envelope, windows, recent cycles) replaced the time envelope.
-pub const VERSION: u32 = 3;
+/// 4: the controller's state holds the estimator's forgetting factor.
+pub const VERSION: u32 = 4;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Meta {
