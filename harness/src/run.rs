@@ -722,6 +722,8 @@ pub fn simulate(
         stop: None,
         error: None,
     };
+    // The next step each observer must see (Observer::next_step).
+    let mut due = vec![plan.first_step; observers.len()];
     for n in plan.first_step..=plan.steps {
         let t = n as f64 * h;
         let result = (|| -> Result<bool> {
@@ -737,7 +739,12 @@ pub fn simulate(
             };
             let mut wants_checkpoint = false;
             for (k, observer) in observers.iter_mut().enumerate() {
-                match observer.observe(&mut point)? {
+                if n < due[k] && !point.last {
+                    continue;
+                }
+                let flow = observer.observe(&mut point)?;
+                due[k] = observer.next_step(n);
+                match flow {
                     Flow::Continue => {}
                     Flow::Checkpoint => wants_checkpoint = true,
                     Flow::Stop(reason) => {

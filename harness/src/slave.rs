@@ -33,6 +33,7 @@ pub trait Slave {
 }
 
 /// A call's value references and values must be as many (refused before the FMU sees it).
+#[inline]
 pub(crate) fn matching_lengths(
     instance: &str,
     function: &'static str,
@@ -42,11 +43,23 @@ pub(crate) fn matching_lengths(
     if vrs == values {
         Ok(())
     } else {
-        Err(HarnessError::Arguments {
-            instance: instance.to_string(),
-            function,
-            message: format!("{vrs} value references but {values} values"),
-        })
+        Err(length_mismatch(instance, function, vrs, values))
+    }
+}
+
+/// The error of [`matching_lengths`], out of the line of every call.
+#[cold]
+#[inline(never)]
+fn length_mismatch(
+    instance: &str,
+    function: &'static str,
+    vrs: usize,
+    values: usize,
+) -> HarnessError {
+    HarnessError::Arguments {
+        instance: instance.to_string(),
+        function,
+        message: format!("{vrs} value references but {values} values"),
     }
 }
 
@@ -323,22 +336,33 @@ impl Drop for FmiSlave<'_> {
 }
 
 impl FmiSlave<'_> {
+    /// Every call's status: inline for the OK and warning cases that every step takes, the
+    /// error out of the line.
     #[inline]
     fn check(&self, function: &'static str, status: Status) -> Result<()> {
         match status {
             fmi2::OK | fmi2::WARNING => Ok(()),
-            _ if self.initializing => Err(HarnessError::Initialization {
+            _ => Err(self.failure(function, status)),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn failure(&self, function: &'static str, status: Status) -> HarnessError {
+        if self.initializing {
+            HarnessError::Initialization {
                 instance: self.name.clone(),
                 function,
                 log: self.log.take(),
-            }),
-            _ => Err(HarnessError::Call {
+            }
+        } else {
+            HarnessError::Call {
                 instance: self.name.clone(),
                 function,
                 time_s: self.time_s,
                 status: fmi2::status_name(status).to_string(),
                 log: self.log.take(),
-            }),
+            }
         }
     }
 

@@ -136,6 +136,34 @@ impl FilterStep {
     }
 }
 
+/// How the information q = 1/P changes over one step h for a frozen regressor:
+/// q_new = decay q + gain phi^2 / m^2, from q' = -beta q + phi^2 / m^2.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Memory {
+    step_s: f64,
+    decay: f64,
+    gain: f64,
+}
+
+impl Memory {
+    fn new(forgetting_per_s: f64, h: f64) -> Self {
+        if forgetting_per_s > 0.0 {
+            let decay = (-forgetting_per_s * h).exp();
+            Self {
+                step_s: h,
+                decay,
+                gain: (1.0 - decay) / forgetting_per_s,
+            }
+        } else {
+            Self {
+                step_s: h,
+                decay: 1.0,
+                gain: h,
+            }
+        }
+    }
+}
+
 impl Filter {
     /// At rest for a constant input x: xi1 = x / lambda^2, xi2 = 0.
     fn settle(&mut self, x: f64, lambda: f64) {
@@ -161,14 +189,21 @@ impl Filter {
 pub struct Estimator {
     pub settings: EstimatorSettings,
     theta: f64,
-    p: f64,
+    /// The information q = 1/P: the update needs fewer divisions in it than in P.
+    q: f64,
+    /// 1/P0, 1/P_max (the floor of q under forgetting), 1/P_floor (q above it resets) and
+    /// 1/regressor_scale, fixed by the settings.
+    q0: f64,
+    q_min: f64,
+    q_reset_above: f64,
+    inv_scale: f64,
     y_filter: Filter,
     input_filter: Filter,
     step: Option<FilterStep>,
     /// The previous samples (y, regression input) and the step since them.
     previous: Option<(f64, f64, f64)>,
-    /// e^(-beta h) for the last step h, as (h, decay): the forgetting's factor, computed once.
-    decay: Option<(f64, f64)>,
+    /// How the information decays and grows over the last step size (computed once).
+    memory: Option<Memory>,
     since_reset_s: f64,
     resets: u32,
     last_phi: f64,
@@ -197,12 +232,24 @@ impl Estimator {
         Self {
             settings,
             theta: theta0.clamp(settings.theta_min, settings.theta_max),
-            p: settings.p0,
+            q: 1.0 / settings.p0,
+            q0: 1.0 / settings.p0,
+            q_min: if settings.forgetting_per_s > 0.0 {
+                1.0 / settings.p_max
+            } else {
+                0.0
+            },
+            q_reset_above: if settings.p_floor > 0.0 {
+                1.0 / settings.p_floor
+            } else {
+                f64::INFINITY
+            },
+            inv_scale: 1.0 / settings.regressor_scale,
             y_filter: Filter::default(),
             input_filter: Filter::default(),
             step: None,
             previous: None,
-            decay: None,
+            memory: None,
             since_reset_s: 0.0,
             resets: 0,
             events: EstimatorEvents::default(),
@@ -216,7 +263,7 @@ impl Estimator {
     }
 
     pub fn covariance(&self) -> f64 {
-        self.p
+        1.0 / self.q
     }
 
     pub fn resets(&self) -> u32 {
@@ -245,8 +292,7 @@ impl Estimator {
             Regression::ActuatorForce { a1_per_s } => s2 + a1_per_s * s1,
             Regression::CommandToForce { tau_s } => tau_s * s2 + s1,
         };
-        let scale = self.settings.regressor_scale;
-        (z / scale, self.input_filter.xi[0] / scale)
+        (z * self.inv_scale, self.input_filter.xi[0] * self.inv_scale)
     }
 
     /// Take the samples of one communication point: the measured force `y`, the actuator
@@ -286,43 +332,41 @@ impl Estimator {
 
         let (z, phi) = self.regressors(y);
         let eps = self.theta * phi - z;
-        let m2 = 1.0 + s.kappa * phi * phi * self.p;
-        let g = phi * phi / m2;
-        // q = 1/P obeys q' = -beta q + g: exact for frozen g.
-        let q = 1.0 / self.p;
-        let q_new = if s.forgetting_per_s > 0.0 {
-            let decay = match self.decay {
-                Some((h, d)) if h == h_s => d,
-                _ => {
-                    let d = (-s.forgetting_per_s * h_s).exp();
-                    self.decay = Some((h_s, d));
-                    d
-                }
-            };
-            q * decay + g / s.forgetting_per_s * (1.0 - decay)
-        } else {
-            q + g * h_s
+        let memory = match self.memory {
+            Some(m) if m.step_s == h_s => m,
+            _ => {
+                let m = Memory::new(s.forgetting_per_s, h_s);
+                self.memory = Some(m);
+                m
+            }
         };
-        let mut p_new = 1.0 / q_new;
-        if s.forgetting_per_s > 0.0 {
-            p_new = p_new.min(s.p_max);
-        }
-        // theta' = -P phi eps / m^2, with P at the step's end: unconditionally stable.
-        let unbounded = self.theta - h_s * p_new * phi * eps / m2;
+        // With E = q + kappa phi^2 (= q m^2), exactly for frozen phi over the step:
+        // q_new = q (d E + c phi^2) / E and theta' = -P phi eps / m^2 integrates (with P at the
+        // step's end: unconditionally stable) to a step of h phi eps / (d E + c phi^2). Two
+        // independent divisions; the covariance form needs four in a chain.
+        let phi2 = phi * phi;
+        let e = self.q + s.kappa * phi2;
+        let den = memory.decay * e + memory.gain * phi2;
+        let q_new = self.q * den / e;
+        let unbounded = if q_new >= self.q_min {
+            self.theta - h_s * phi * eps / den
+        } else {
+            // P held at P_max: the step with q_new = 1/P_max.
+            self.theta - h_s * phi * eps * self.q / (self.q_min * e)
+        };
+        self.q = q_new.max(self.q_min);
+        self.last_eps = eps;
         self.theta = unbounded.clamp(s.theta_min, s.theta_max);
         if self.theta != unbounded {
             self.events.projections += 1;
         }
-        self.p = p_new;
         self.last_phi = phi;
-        self.last_eps = eps;
 
         self.since_reset_s += h_s;
         let periodic =
             s.reset_period_s > 0.0 && self.since_reset_s >= s.reset_period_s * (1.0 - 1e-9);
-        let floor = s.p_floor > 0.0 && self.p < s.p_floor;
-        if periodic || floor {
-            self.p = s.p0;
+        if periodic || self.q > self.q_reset_above {
+            self.q = self.q0;
             self.since_reset_s = 0.0;
             self.resets += 1;
             self.events.resets += 1;

@@ -14,7 +14,7 @@ use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Varia
 use serde::{Deserialize, Serialize};
 
 use estimator::{Estimator, EstimatorSettings, Regression};
-use reference::Reference;
+use reference::{Phasor, Reference};
 
 /// Values of the `actuator` parameter.
 pub const ACTUATOR_HYDRAULIC: i32 = 1;
@@ -326,6 +326,8 @@ pub struct Controller {
     /// The previous sample of y, the step since it, and the rate filter's factor
     /// e^(-h/T_f) for that step (computed once per step size, not at every evaluation).
     previous_force: Option<(f64, f64, f64)>,
+    /// The reference's phase from sample to sample.
+    phasor: Phasor,
     // Outputs at the current communication point.
     u: f64,
     y_ref: f64,
@@ -565,6 +567,7 @@ impl Model for Controller {
             cycle: 0,
             rate_estimate_n_per_s: 0.0,
             previous_force: None,
+            phasor: Phasor::default(),
             u: 0.0,
             y_ref: 0.0,
             e0: 0.0,
@@ -592,7 +595,7 @@ impl Model for Controller {
         // floor without a libm call at every step (saturated to i32 as the cast would).
         self.cycle = model_api::floor_i64(elapsed_s * p.frequency_hz)
             .clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32;
-        let r = p.reference().at(elapsed_s);
+        let r = p.reference().at_with(elapsed_s, &mut self.phasor);
         let e0 = r.force_n - self.y;
         let e0_rate = r.rate_n_per_s - self.force_rate_estimate();
         let k_m = p.velocity_gain_m_per_s_v * self.stiffness_estimate();

@@ -20,11 +20,85 @@ pub struct ReferenceValue {
     pub accel_n_per_s2: f64,
 }
 
+/// sin and cos of w t, advanced from the previous sample by the rotation through the step's
+/// small angle instead of a libm call with full range reduction at every step.
+///
+/// The step's angle x = w (t - t_prev) < 0.1 goes through its Taylor series to x^9 (the
+/// next term is below 3e-17 of the result); successive differences of sample times are
+/// exact (Sterbenz), so the angles add up to w (t - t_anchor) up to one rounding each. A
+/// fresh sin_cos every [`Phasor::ANCHOR_EVERY`] samples, on a larger or backward step and
+/// at the first call bounds the accumulated rounding to about 1e-13.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Phasor {
+    t_s: f64,
+    sin: f64,
+    cos: f64,
+    /// Rotations since the last exact evaluation (0 = none yet).
+    since_anchor: u32,
+}
+
+impl Phasor {
+    pub const ANCHOR_EVERY: u32 = 1024;
+
+    /// (sin, cos) of `w` `t_s`.
+    pub fn at(&mut self, w: f64, t_s: f64) -> (f64, f64) {
+        let x = w * (t_s - self.t_s);
+        if x == 0.0 && self.since_anchor > 0 {
+            // The same instant again (outputs read twice, a restored state): nothing moves,
+            // and the anchors stay where an uninterrupted run puts them.
+            return (self.sin, self.cos);
+        }
+        if self.since_anchor == 0
+            || self.since_anchor >= Self::ANCHOR_EVERY
+            || !(0.0..0.1).contains(&x)
+        {
+            let (sin, cos) = (w * t_s).sin_cos();
+            *self = Self {
+                t_s,
+                sin,
+                cos,
+                since_anchor: 1,
+            };
+            return (sin, cos);
+        }
+        // Horner in x^2 with the factorials' reciprocals (multiplications, not divisions).
+        let x2 = x * x;
+        let sx = x
+            * (1.0
+                - x2 * (1.0 / 6.0)
+                    * (1.0
+                        - x2 * (1.0 / 20.0)
+                            * (1.0 - x2 * (1.0 / 42.0) * (1.0 - x2 * (1.0 / 72.0)))));
+        let cx = 1.0
+            - x2 * 0.5
+                * (1.0 - x2 * (1.0 / 12.0) * (1.0 - x2 * (1.0 / 30.0) * (1.0 - x2 * (1.0 / 56.0))));
+        let (sin, cos) = (self.sin * cx + self.cos * sx, self.cos * cx - self.sin * sx);
+        *self = Self {
+            t_s,
+            sin,
+            cos,
+            since_anchor: self.since_anchor + 1,
+        };
+        (sin, cos)
+    }
+}
+
 impl Reference {
     /// y_ref, y_ref', y_ref'' at `t_s` seconds after the start.
     pub fn at(&self, t_s: f64) -> ReferenceValue {
         let w = 2.0 * std::f64::consts::PI * self.frequency_hz;
-        let (sin, cos) = (w * t_s).sin_cos();
+        self.with_phase(t_s, (w * t_s).sin_cos())
+    }
+
+    /// [`Reference::at`] with sin and cos of the phase from `phasor`, for a sequence of
+    /// samples.
+    pub fn at_with(&self, t_s: f64, phasor: &mut Phasor) -> ReferenceValue {
+        let w = 2.0 * std::f64::consts::PI * self.frequency_hz;
+        self.with_phase(t_s, phasor.at(w, t_s))
+    }
+
+    fn with_phase(&self, t_s: f64, (sin, cos): (f64, f64)) -> ReferenceValue {
+        let w = 2.0 * std::f64::consts::PI * self.frequency_hz;
         let ramp_s = self.ramp_cycles / self.frequency_hz;
         let (r, r1, r2) = if t_s <= 0.0 {
             (if ramp_s > 0.0 { 0.0 } else { 1.0 }, 0.0, 0.0)
@@ -94,6 +168,43 @@ mod tests {
                 b.accel_n_per_s2
             );
         }
+    }
+
+    #[test]
+    fn the_phasor_follows_sin_cos_over_a_long_test() {
+        // 1 kHz samples of a 1 Hz test up to t = 1.3e5 s, the 130 000-cycle test's end,
+        // against libm's sin_cos(w t), whose argument w t is itself rounded by up to
+        // |w t| 2^-53 (1e-10 rad at the end): the rotations add nothing beyond that.
+        let w = std::f64::consts::TAU;
+        let mut phasor = Phasor::default();
+        let mut worst: f64 = 0.0;
+        for n in (0..2_000_000u64).chain(129_000_000..130_000_000) {
+            let t = n as f64 * 1e-3;
+            let (s, c) = phasor.at(w, t);
+            let (es, ec) = (w * t).sin_cos();
+            let allowed = 1e-13 + (w * t) * f64::EPSILON;
+            worst = worst.max(((s - es).abs()).max((c - ec).abs()) / allowed);
+        }
+        assert!(worst <= 1.0, "{worst} of the allowed difference");
+        // 5 Hz, the step changing from 1 ms to 0.25 ms, then a jump back in time.
+        let w = 5.0 * std::f64::consts::TAU;
+        let mut phasor = Phasor::default();
+        let mut worst: f64 = 0.0;
+        let times = (0..20_000u32)
+            .map(|n| f64::from(n) * 1e-3)
+            .chain((0..80_000u32).map(|n| 20.0 + f64::from(n) * 2.5e-4));
+        for t in times {
+            let (s, c) = phasor.at(w, t);
+            let (es, ec) = (w * t).sin_cos();
+            let allowed = 1e-13 + (w * t) * f64::EPSILON;
+            worst = worst.max(((s - es).abs()).max((c - ec).abs()) / allowed);
+        }
+        assert!(worst <= 1.0, "{worst} of the allowed difference");
+        assert_eq!(
+            phasor.at(w, 0.25),
+            (w * 0.25).sin_cos(),
+            "a backward step is exact"
+        );
     }
 
     #[test]

@@ -193,10 +193,10 @@ impl SpecimenParams {
             }),
             PROFILE_COMPLIANCE_RAMP => {
                 self.ct_specimen()?;
-                Ok(StiffnessProfile::Ramp(ComplianceRamp {
-                    map: self.compliance_map()?,
-                    cycles: self.profile_cycles,
-                }))
+                Ok(StiffnessProfile::Ramp(ComplianceRamp::new(
+                    self.compliance_map()?,
+                    self.profile_cycles,
+                )))
             }
             PROFILE_TABLE => {
                 let table = self.table(resource_dir)?;

@@ -179,14 +179,27 @@ impl ComplianceMap {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ComplianceRamp {
     pub map: ComplianceMap,
+    /// Load cycles over which a/W rises (positive).
     pub cycles: f64,
+    /// The rise of a/W per cycle, computed once: a/W is evaluated at every step.
+    a_over_w_per_cycle: f64,
 }
 
 impl ComplianceRamp {
+    pub fn new(map: ComplianceMap, cycles: f64) -> Self {
+        Self {
+            map,
+            cycles,
+            a_over_w_per_cycle: (map.a_over_w_end - map.a_over_w_start) / cycles,
+        }
+    }
+
     /// a/W after `cycles` load cycles.
     pub fn a_over_w(&self, cycles: f64) -> f64 {
-        let s = (cycles / self.cycles).clamp(0.0, 1.0);
-        self.map.a_over_w_start + (self.map.a_over_w_end - self.map.a_over_w_start) * s
+        if cycles >= self.cycles {
+            return self.map.a_over_w_end;
+        }
+        self.map.a_over_w_start + self.a_over_w_per_cycle * cycles.max(0.0)
     }
 
     pub fn stiffness_n_per_m(&self, cycles: f64) -> f64 {
@@ -391,10 +404,7 @@ mod tests {
 
     #[test]
     fn ramp_hits_both_end_values_exactly_and_falls_monotonically() {
-        let r = ComplianceRamp {
-            map: ComplianceMap::new(0.62, 0.87, 3.5e7, 3.5e6),
-            cycles: 200.0,
-        };
+        let r = ComplianceRamp::new(ComplianceMap::new(0.62, 0.87, 3.5e7, 3.5e6), 200.0);
         assert!((r.stiffness_n_per_m(0.0) / 3.5e7 - 1.0).abs() < 1e-12);
         assert!((r.stiffness_n_per_m(200.0) / 3.5e6 - 1.0).abs() < 1e-12);
         assert!((r.stiffness_n_per_m(500.0) / 3.5e6 - 1.0).abs() < 1e-12);

@@ -127,7 +127,11 @@ impl RecentCycles {
         } else {
             self.samples[self.next] = (time_s, y);
         }
-        self.next = (self.next + 1) % self.capacity;
+        // A compare, not a modulo (an integer division at every sample).
+        self.next += 1;
+        if self.next == self.capacity {
+            self.next = 0;
+        }
     }
 
     fn cycle_of(&self, time_s: f64) -> u64 {

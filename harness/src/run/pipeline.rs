@@ -93,6 +93,12 @@ pub trait Observer {
     fn name(&self) -> &'static str;
     /// See one communication point.
     fn observe(&mut self, point: &mut Point) -> Result<Flow>;
+    /// The next step this observer must see after seeing `step`: the loop calls it only then
+    /// (and at the run's last point and an interlock's stopping point in any case), so an
+    /// observer that acts now and then costs nothing in between. Default: every step.
+    fn next_step(&self, step: u64) -> u64 {
+        step + 1
+    }
     /// The run is over (after the last point): write what is pending.
     fn finish(&mut self) -> Result<()> {
         Ok(())
@@ -401,6 +407,10 @@ impl Observer for ResultsWriter {
         Ok(Flow::Continue)
     }
 
+    fn next_step(&self, step: u64) -> u64 {
+        self.next_output.max(step + 1)
+    }
+
     fn finish(&mut self) -> Result<()> {
         self.writer.flush()
     }
@@ -470,6 +480,10 @@ impl Observer for Progress {
         Ok(Flow::Continue)
     }
 
+    fn next_step(&self, step: u64) -> u64 {
+        self.next_update.max(step + 1)
+    }
+
     fn finish(&mut self) -> Result<()> {
         self.bar.finish_and_clear();
         Ok(())
@@ -504,6 +518,11 @@ impl Observer for Checkpointer {
         } else {
             Flow::Continue
         })
+    }
+
+    /// The next step s with s + 1 a multiple of `every`.
+    fn next_step(&self, step: u64) -> u64 {
+        (step + 2).next_multiple_of(self.every) - 1
     }
 }
 
@@ -591,6 +610,7 @@ impl Recording {
                     &spec.out_dir.join("waveforms.csv"),
                     schedule.clone(),
                     *frequency_hz,
+                    spec.figure.2,
                 )?),
                 _ => None,
             },
@@ -689,6 +709,7 @@ pub struct WaveformWriter {
     path: PathBuf,
     schedule: WaveformSchedule,
     frequency_hz: f64,
+    step_s: f64,
     reader: RowReader,
     /// The cycle of the last point, whether the schedule keeps it, and a time a little before
     /// its end up to which points need no new look (the cycle changes once per cycle).
@@ -709,12 +730,14 @@ impl WaveformWriter {
         path: &Path,
         schedule: WaveformSchedule,
         frequency_hz: f64,
+        step_s: f64,
     ) -> Result<Self> {
         Ok(Self {
             writer,
             path: path.to_path_buf(),
             schedule,
             frequency_hz,
+            step_s,
             reader: RowReader::new(system)?,
             current: None,
         })
@@ -759,6 +782,17 @@ impl Observer for WaveformWriter {
             )?;
         }
         Ok(Flow::Continue)
+    }
+
+    /// In a cycle the schedule skips: the step at about the time up to which the cycle is
+    /// known (at or before it, so the next cycle's first point is never passed).
+    fn next_step(&self, step: u64) -> u64 {
+        match self.current {
+            Some((_, false, sure_until_s)) if self.step_s > 0.0 => {
+                ((sure_until_s / self.step_s).floor() as u64).max(step + 1)
+            }
+            _ => step + 1,
+        }
     }
 
     fn finish(&mut self) -> Result<()> {
