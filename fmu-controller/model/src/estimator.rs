@@ -146,6 +146,36 @@ struct Memory {
 }
 
 impl Memory {
+    /// One step of the normalized least squares for a frozen regressor `phi` and error `eps`:
+    /// the new information q and the unprojected theta, with q kept at or above `q_min`.
+    ///
+    /// With E = q + kappa phi^2 (= q m^2): q_new = q (decay E + gain phi^2) / E, and
+    /// theta' = -P phi eps / m^2 with P at the step's end (unconditionally stable) is a step
+    /// of h phi eps / (decay E + gain phi^2). Two independent divisions; the covariance form
+    /// needs four in a chain.
+    #[allow(clippy::too_many_arguments)]
+    fn update(
+        &self,
+        q: f64,
+        theta: f64,
+        phi: f64,
+        eps: f64,
+        kappa: f64,
+        h: f64,
+        q_min: f64,
+    ) -> (f64, f64) {
+        let phi2 = phi * phi;
+        let e = q + kappa * phi2;
+        let den = self.decay * e + self.gain * phi2;
+        let q_new = q * den / e;
+        if q_new >= q_min {
+            (q_new, theta - h * phi * eps / den)
+        } else {
+            // P held at P_max: the step with q_new = 1/P_max.
+            (q_min, theta - h * phi * eps * q / (q_min * e))
+        }
+    }
+
     fn new(forgetting_per_s: f64, h: f64) -> Self {
         if forgetting_per_s > 0.0 {
             let decay = (-forgetting_per_s * h).exp();
@@ -340,21 +370,9 @@ impl Estimator {
                 m
             }
         };
-        // With E = q + kappa phi^2 (= q m^2), exactly for frozen phi over the step:
-        // q_new = q (d E + c phi^2) / E and theta' = -P phi eps / m^2 integrates (with P at the
-        // step's end: unconditionally stable) to a step of h phi eps / (d E + c phi^2). Two
-        // independent divisions; the covariance form needs four in a chain.
-        let phi2 = phi * phi;
-        let e = self.q + s.kappa * phi2;
-        let den = memory.decay * e + memory.gain * phi2;
-        let q_new = self.q * den / e;
-        let unbounded = if q_new >= self.q_min {
-            self.theta - h_s * phi * eps / den
-        } else {
-            // P held at P_max: the step with q_new = 1/P_max.
-            self.theta - h_s * phi * eps * self.q / (self.q_min * e)
-        };
-        self.q = q_new.max(self.q_min);
+        let (q_new, unbounded) =
+            memory.update(self.q, self.theta, phi, eps, s.kappa, h_s, self.q_min);
+        self.q = q_new;
         self.last_eps = eps;
         self.theta = unbounded.clamp(s.theta_min, s.theta_max);
         if self.theta != unbounded {
@@ -598,6 +616,54 @@ mod tests {
             "{}",
             est.theta() / km
         );
+    }
+
+    #[test]
+    fn the_information_form_is_the_covariance_form() {
+        // P' = beta P - P^2 phi^2 / m^2 (q = 1/P: q' = -beta q + phi^2 / m^2), m^2 = 1 +
+        // kappa phi^2 P, theta' = -P phi eps / m^2 with P at the step's end, written out in
+        // P as the paper states them.
+        let covariance_form =
+            |p: f64, theta: f64, phi: f64, eps: f64, kappa: f64, h: f64, beta: f64, p_max: f64| {
+                let m2 = 1.0 + kappa * phi * phi * p;
+                let g = phi * phi / m2;
+                let q_new = if beta > 0.0 {
+                    let d = (-beta * h).exp();
+                    d / p + g / beta * (1.0 - d)
+                } else {
+                    1.0 / p + g * h
+                };
+                let p_new = if beta > 0.0 {
+                    (1.0 / q_new).min(p_max)
+                } else {
+                    1.0 / q_new
+                };
+                (p_new, theta - h * p_new * phi * eps / m2)
+            };
+        for &(p, phi, eps, beta, p_max) in &[
+            (1e6, 0.7, 0.03, 0.0, 1e6),
+            (3e2, -1.3, -0.2, 0.0, 1e6),
+            (5e5, 0.01, 1.5, 10.0, 1e6),
+            (9.9e5, 1e-4, 0.4, 50.0, 1e6),
+            (2.0, 2.5, 0.1, 10.0, 1e6),
+        ] {
+            let (kappa, h, theta) = (0.01, 1e-3, 2.3e6);
+            let m = Memory::new(beta, h);
+            let q_min = if beta > 0.0 { 1.0 / p_max } else { 0.0 };
+            let (q_new, theta_new) = m.update(1.0 / p, theta, phi, eps, kappa, h, q_min);
+            let (p_ref, theta_ref) = covariance_form(p, theta, phi, eps, kappa, h, beta, p_max);
+            assert!(
+                (1.0 / q_new / p_ref - 1.0).abs() < 1e-12,
+                "P: {} vs {p_ref}",
+                1.0 / q_new
+            );
+            assert!(
+                ((theta_new - theta) / (theta_ref - theta) - 1.0).abs() < 1e-9,
+                "theta step: {} vs {}",
+                theta_new - theta,
+                theta_ref - theta
+            );
+        }
     }
 
     #[test]
