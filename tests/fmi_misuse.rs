@@ -428,6 +428,29 @@ fn non_finite_inputs_are_refused_at_do_step_and_the_instance_recovers() {
         unsafe {
             assert_eq!(f.lib.fmi2SetReal(c, &input, 1, &finite), OK);
             assert_eq!(f.lib.fmi2DoStep(c, 0.0, 1e-3, 1), OK);
+            // A state saved with a NaN input, restored after finite steps: refused again.
+            let nan = f64::NAN;
+            assert_eq!(f.lib.fmi2SetReal(c, &input, 1, &nan), OK);
+            let mut state = std::ptr::null_mut();
+            assert_eq!(f.lib.fmi2GetFMUstate(c, &mut state), OK);
+            assert_eq!(f.lib.fmi2SetReal(c, &input, 1, &finite), OK);
+            assert_eq!(f.lib.fmi2DoStep(c, 1e-3, 1e-3, 1), OK);
+            assert_eq!(f.lib.fmi2SetReal(c, &input, 1, &finite), OK);
+            assert_eq!(f.lib.fmi2DoStep(c, 2e-3, 1e-3, 1), OK);
+            assert_eq!(f.lib.fmi2SetFMUstate(c, state), OK);
+            assert_eq!(
+                f.lib.fmi2DoStep(c, 1e-3, 1e-3, 1),
+                ERROR,
+                "{id}: restored NaN"
+            );
+            // The refusal was the input's, not the time's: finite, the same step is taken.
+            assert_eq!(f.lib.fmi2SetReal(c, &input, 1, &finite), OK);
+            assert_eq!(
+                f.lib.fmi2DoStep(c, 1e-3, 1e-3, 1),
+                OK,
+                "{id}: restored, finite"
+            );
+            assert_eq!(f.lib.fmi2FreeFMUstate(c, &mut state), OK);
         }
         f.free(c);
     }

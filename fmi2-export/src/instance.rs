@@ -186,8 +186,12 @@ pub struct Instance<M: Model> {
     /// Strings handed out by the last fmi2GetString; valid until the next call.
     string_buffer: Vec<CString>,
     pub(crate) guid: String,
-    /// Positions of the real inputs in the table, checked for finite values at each step.
+    /// Positions of the real inputs in the table, checked for finite values before a step.
     real_inputs: Vec<usize>,
+    /// Whether an input may hold a value that is not finite: false only while every real
+    /// input was last set through [`Instance::set_real`]'s fast path with a finite value
+    /// (then the step need not look at them again).
+    inputs_unchecked: bool,
 }
 
 impl<M: Model> std::fmt::Debug for Instance<M> {
@@ -237,6 +241,7 @@ impl<M: Model> Instance<M> {
                 })
                 .map(|(i, _)| i)
                 .collect(),
+            inputs_unchecked: true,
         }
     }
 
@@ -335,6 +340,7 @@ impl<M: Model> Instance<M> {
 
     pub fn reset(&mut self) -> CallResult {
         self.model = M::new(&self.env);
+        self.inputs_unchecked = true;
         self.clock = Clock::new(0.0, None);
         self.phase = Phase::Instantiated;
         self.outputs_stale = true;
@@ -472,10 +478,36 @@ impl<M: Model> Instance<M> {
             apply(variable::<M>(vr)?, &mut self.model, value);
         }
         self.outputs_stale = true;
+        self.inputs_unchecked = true;
         Ok(())
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        // The call of every coupled step: finite values of real inputs between steps. One
+        // look per element, what the general path would check for them, then the values;
+        // anything else (parameters, other states, NaN) takes the general path.
+        if self.phase == Phase::StepComplete {
+            let variables = M::variables();
+            let fast = vrs.iter().zip(values).all(|(&vr, x)| {
+                x.is_finite()
+                    && variables.get(vr as usize).is_some_and(|v| {
+                        v.causality == Causality::Input
+                            && v.variability != Variability::Constant
+                            && matches!(v.access, Access::Real { set: Some(_), .. })
+                    })
+            });
+            if fast {
+                for (&vr, &x) in vrs.iter().zip(values) {
+                    if let Some(Access::Real { set: Some(set), .. }) =
+                        variables.get(vr as usize).map(|v| &v.access)
+                    {
+                        set(&mut self.model, x);
+                    }
+                }
+                self.outputs_stale = true;
+                return Ok(());
+            }
+        }
         self.write(
             vrs,
             values,
@@ -548,17 +580,20 @@ impl<M: Model> Instance<M> {
                 "a step of {step_s} s from {current_s} s would pass the stop time {stop} s"
             )));
         }
-        let variables = M::variables();
-        for v in self.real_inputs.iter().filter_map(|&i| variables.get(i)) {
-            if let Access::Real { get, .. } = v.access {
-                let x = get(&self.model);
-                if !x.is_finite() {
-                    return Err(Refusal::error(format!(
-                        "input {} is {x} at t = {current_s} s; the step was not taken",
-                        v.name
-                    )));
+        if self.inputs_unchecked {
+            let variables = M::variables();
+            for v in self.real_inputs.iter().filter_map(|&i| variables.get(i)) {
+                if let Access::Real { get, .. } = v.access {
+                    let x = get(&self.model);
+                    if !x.is_finite() {
+                        return Err(Refusal::error(format!(
+                            "input {} is {x} at t = {current_s} s; the step was not taken",
+                            v.name
+                        )));
+                    }
                 }
             }
+            self.inputs_unchecked = false;
         }
         self.refresh_outputs()?;
         if let Err(e) = self.model.do_step(current_s, step_s) {
@@ -592,6 +627,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn restore(&mut self, snapshot: &Snapshot<M>) {
+        self.inputs_unchecked = true;
         self.model = snapshot.model.clone();
         self.phase = snapshot.phase;
         self.clock = snapshot.clock;
