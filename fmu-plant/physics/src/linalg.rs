@@ -266,10 +266,14 @@ const CACHED_NODES: usize = 5;
 ///   (`tests/stiffness_following.rs` compares whole runs against rebuilding every step).
 ///   The bound grows as h^4: where a bound of |lambda| h (the balanced norm of A h) exceeds
 ///   16, the grid is refined in proportion, so the bound holds for any step.
+/// * K changed by less than a quarter of a fine segment since the previous step: linear in K
+///   between the cubic's maps at the ends of its segment of a grid [`SEGMENT_RATIO`] times
+///   the node spacing (two products a step; see there for the bound).
 ///
-/// The nodes are pure functions of (j, h, A, B), so which nodes happen to be cached never
-/// changes a result: a restored FMU state continues bit for bit. Only the previous step's K
-/// is state; the caches are rebuilt on demand.
+/// The nodes and the segments' maps are pure functions of (j, h, A, B) and of the segment's
+/// index, and the choice between the cases depends on K and the previous K alone, so which
+/// caches happen to be built never changes a result: a restored FMU state continues bit for
+/// bit. Only the previous step's K is state; the caches are rebuilt on demand.
 #[derive(Debug, Clone)]
 pub struct StiffnessZoh<const N: usize, const M: usize> {
     /// The stiffness of the previous step (decides between the exact and interpolated case).
@@ -281,6 +285,8 @@ pub struct StiffnessZoh<const N: usize, const M: usize> {
     nodes: [Option<(i64, Columns<N, M>)>; CACHED_NODES],
     /// The interval the last interpolation used.
     current: Option<Interval>,
+    /// The segment of the fine grid the last slow step used.
+    segment: Option<Segment<N, M>>,
     /// The reference the accuracy tests compare against: the exact discretization rebuilt at
     /// every step whose K differs from the last (the method before this type existed).
     rebuild_every_step: bool,
@@ -295,6 +301,7 @@ impl<const N: usize, const M: usize> Default for StiffnessZoh<N, M> {
             exact: None,
             nodes: [None; CACHED_NODES],
             current: None,
+            segment: None,
             rebuild_every_step: false,
         }
     }
@@ -352,7 +359,93 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         {
             return Some(self.exact_at::<T>(k, h, &system)?.step(x, w));
         }
+        // K moving by less than a quarter of a fine segment per step: linear between the
+        // segment's two maps; faster, the cubic directly (a segment would serve one step).
+        // A choice by (K, previous K) alone, both state: a restored run continues bit for bit.
+        let sub = self.spacing * SEGMENT_RATIO;
+        if previous.is_some_and(|p| (k - p).abs() < 0.25 * sub * p) {
+            return self.segmented::<T>(k, h, &system, x, w);
+        }
         self.interpolated::<T>(k, h, &system, x, w)
+    }
+
+    /// The step map at `k` by the cubic through its interval's four nodes, as one matrix.
+    fn cubic_at<const T: usize>(
+        &mut self,
+        k: f64,
+        h: f64,
+        system: &impl LinearSystem<N, M>,
+    ) -> Option<Columns<N, M>> {
+        let interval = match self.current {
+            Some(i) if i.low <= k && k < i.high => i,
+            _ => {
+                let i = self.interval_for::<T>(k, h, system)?;
+                self.current = Some(i);
+                i
+            }
+        };
+        let weights = interval.weights(k);
+        let mut map = Columns::zero();
+        for (&slot, &weight) in interval.slots.iter().zip(&weights) {
+            let (_, node) = self.nodes[slot].as_ref()?;
+            map.add_scaled(weight, node);
+        }
+        Some(map)
+    }
+
+    /// The step at a slowly moving K: linear in K between the cubic's maps at the ends of the
+    /// fine segment [K_i, K_i+1), K_i = e^(i Delta SEGMENT_RATIO), that holds k. Two
+    /// matrix-vector products a step, and two cubic evaluations (one when the next segment
+    /// is a neighbour) each time K leaves a segment.
+    fn segmented<const T: usize>(
+        &mut self,
+        k: f64,
+        h: f64,
+        system: &impl LinearSystem<N, M>,
+        x: &[f64; N],
+        w: &[f64; M],
+    ) -> Option<[f64; N]> {
+        let inside = self
+            .segment
+            .as_ref()
+            .is_some_and(|s| s.low <= k && k < s.high);
+        if !inside {
+            let sub = self.spacing * SEGMENT_RATIO;
+            let stiffness = |i: i64| (i as f64 * sub).exp();
+            let mut i = model_api::floor_i64(k.ln() / sub);
+            for _ in 0..2 {
+                if k < stiffness(i) {
+                    i -= 1;
+                } else if k >= stiffness(i + 1) {
+                    i += 1;
+                }
+            }
+            let (low, high) = (stiffness(i), stiffness(i + 1));
+            // A neighbour's end map is the same point of the grid, computed the same way.
+            let previous = self.segment.take();
+            let low_map = match &previous {
+                Some(p) if p.index + 1 == i => p.high_map,
+                _ => self.cubic_at::<T>(low, h, system)?,
+            };
+            let high_map = match &previous {
+                Some(p) if p.index == i + 1 => p.low_map,
+                _ => self.cubic_at::<T>(high, h, system)?,
+            };
+            self.segment = Some(Segment {
+                index: i,
+                low,
+                high,
+                inverse_width: 1.0 / (high - low),
+                low_map,
+                high_map,
+            });
+        }
+        let segment = self.segment.as_ref()?;
+        let t = (k - segment.low) * segment.inverse_width;
+        let mut y = [0.0; N];
+        segment.low_map.accumulate(1.0 - t, x, w, &mut y);
+        segment.high_map.accumulate(t, x, w, &mut y);
+        Some(y)
     }
 
     /// Rebuild the exact discretization whenever K changes instead of interpolating: the
@@ -372,6 +465,7 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         self.exact = None;
         self.nodes = [None; CACHED_NODES];
         self.current = None;
+        self.segment = None;
     }
 
     /// [`LN_SPACING`], refined in proportion where a bound of |lambda| h exceeds 16, with
@@ -513,6 +607,27 @@ struct Columns<const N: usize, const M: usize> {
 }
 
 impl<const N: usize, const M: usize> Columns<N, M> {
+    fn zero() -> Self {
+        Self {
+            ad: [[0.0; N]; N],
+            bd: [[0.0; N]; M],
+        }
+    }
+
+    /// self += weight * other.
+    fn add_scaled(&mut self, weight: f64, other: &Self) {
+        for (column, theirs) in self.ad.iter_mut().zip(&other.ad) {
+            for (a, b) in column.iter_mut().zip(theirs) {
+                *a += weight * b;
+            }
+        }
+        for (column, theirs) in self.bd.iter_mut().zip(&other.bd) {
+            for (a, b) in column.iter_mut().zip(theirs) {
+                *a += weight * b;
+            }
+        }
+    }
+
     fn of(d: &Discrete<N, M>) -> Self {
         let mut c = Self {
             ad: [[0.0; N]; N],
@@ -544,6 +659,31 @@ impl<const N: usize, const M: usize> Columns<N, M> {
             }
         }
     }
+}
+
+/// Fine segments per interval of the node grid, as a ratio of their widths in ln K.
+///
+/// Why: the cubic costs four matrix-vector products a step. Where K moves slowly (the
+/// paper's ramp: 1e-5 of K a step; crack growth: far less), the step instead interpolates
+/// linearly in K between the cubic's maps at the ends of a segment 1/200 of the node spacing
+/// wide (5e-5 in ln K): two products a step, and the end maps rebuilt (by the cubic) only
+/// when K leaves its segment. Error bound: linear interpolation over a width K delta errs by
+/// at most (K delta)^2 / 8 |d2 Phi/dK2|, with K^2 d2 Phi/dK2 = D2 - D1 bounded by
+/// 4^2 + 4 = 20 ||Phi|| as for the cubic: 20 / 8 * 2.5e-9 = 6.3e-9 of ||Phi|| on top of the
+/// cubic's 2.0e-7. The grid is refined with the node spacing, so the bound holds for any step.
+/// Measured over whole closed-loop runs against rebuilding the exponential at every step
+/// (`tests/stiffness_following.rs`): at most 7e-4 N of y, against 1e-5 N with the cubic alone.
+pub const SEGMENT_RATIO: f64 = 0.005;
+
+/// A segment of the fine grid: its index, its ends in K (1 / width), and the step maps there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Segment<const N: usize, const M: usize> {
+    index: i64,
+    low: f64,
+    high: f64,
+    inverse_width: f64,
+    low_map: Columns<N, M>,
+    high_map: Columns<N, M>,
 }
 
 /// The interval of the stiffness grid a step interpolates in: its bounds, the cache slots
@@ -721,39 +861,46 @@ mod tests {
 
     #[test]
     fn the_interpolated_step_follows_the_exact_one_as_k_falls() {
-        let mut zoh = StiffnessZoh::<2, 2>::default();
-        let mut worst: f64 = 0.0;
-        for n in 0..20_000 {
-            let k = 3.5e7 * (-1e-4 * f64::from(n)).exp();
-            let x = [1e-4, 0.01];
-            let y = zoh
-                .step::<4>(k, 1e-3, oscillator, &x, &[5000.0, 1.0])
-                .unwrap();
-            let (a, b) = oscillator(k);
-            let exact = Discrete::<2, 2>::zoh::<4>(&a, &b, 1e-3).unwrap();
-            let e = exact.step(&x, &[5000.0, 1.0]);
-            worst = worst.max(((y[0] - e[0]) / e[0]).abs());
+        // 1e-4 of ln K a step takes the cubic; 1e-5 and 2e-6 (the paper's ramp, slower) the
+        // linear steps between the fine segment's maps, across thousands of segments.
+        for rate in [1e-4, 1e-5, 2e-6] {
+            let mut zoh = StiffnessZoh::<2, 2>::default();
+            let mut worst: f64 = 0.0;
+            for n in 0..20_000 {
+                let k = 3.5e7 * (-rate * f64::from(n)).exp();
+                let x = [1e-4, 0.01];
+                let y = zoh
+                    .step::<4>(k, 1e-3, oscillator, &x, &[5000.0, 1.0])
+                    .unwrap();
+                let (a, b) = oscillator(k);
+                let exact = Discrete::<2, 2>::zoh::<4>(&a, &b, 1e-3).unwrap();
+                let e = exact.step(&x, &[5000.0, 1.0]);
+                worst = worst.max(((y[0] - e[0]) / e[0]).abs());
+            }
+            assert!(worst < 1e-7, "rate {rate}: relative deviation {worst}");
         }
-        assert!(worst < 1e-7, "relative deviation {worst}");
     }
 
     #[test]
     fn a_fresh_cache_continues_bit_for_bit() {
         // The nodes and the interval depend on K alone: dropping the caches (as restoring an
         // FMU state does) changes nothing.
-        let mut running = StiffnessZoh::<2, 2>::default();
-        let mut restarted = StiffnessZoh::<2, 2>::default();
-        for n in 0..5_000 {
-            let k = 3.5e7 * (-3e-4 * f64::from(n)).exp();
-            if n % 777 == 0 {
-                let previous = restarted.previous_k;
-                restarted = StiffnessZoh::default();
-                restarted.previous_k = previous;
+        // Both the cubic (3e-4 of ln K a step) and the fine segments (1e-5).
+        for rate in [3e-4, 1e-5] {
+            let mut running = StiffnessZoh::<2, 2>::default();
+            let mut restarted = StiffnessZoh::<2, 2>::default();
+            for n in 0..5_000 {
+                let k = 3.5e7 * (-rate * f64::from(n)).exp();
+                if n % 777 == 0 {
+                    let previous = restarted.previous_k;
+                    restarted = StiffnessZoh::default();
+                    restarted.previous_k = previous;
+                }
+                let x = [1e-4, 0.01];
+                let a = running.step::<4>(k, 1e-3, oscillator, &x, &[5000.0, 1.0]);
+                let b = restarted.step::<4>(k, 1e-3, oscillator, &x, &[5000.0, 1.0]);
+                assert_eq!(a, b, "rate {rate}, step {n}");
             }
-            let x = [1e-4, 0.01];
-            let a = running.step::<4>(k, 1e-3, oscillator, &x, &[5000.0, 1.0]);
-            let b = restarted.step::<4>(k, 1e-3, oscillator, &x, &[5000.0, 1.0]);
-            assert_eq!(a, b, "step {n}");
         }
     }
 
