@@ -369,6 +369,25 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         self.interpolated::<T>(k, h, &system, x, w)
     }
 
+    /// The interval that holds k: the last one while k stays in it (nodes are evicted only
+    /// while the interval changes, so the slots of an unchanged interval are still its
+    /// nodes), else found anew.
+    fn interval_holding<const T: usize>(
+        &mut self,
+        k: f64,
+        h: f64,
+        system: &impl LinearSystem<N, M>,
+    ) -> Option<Interval> {
+        match self.current {
+            Some(i) if i.low <= k && k < i.high => Some(i),
+            _ => {
+                let i = self.interval_for::<T>(k, h, system)?;
+                self.current = Some(i);
+                Some(i)
+            }
+        }
+    }
+
     /// The step map at `k` by the cubic through its interval's four nodes, as one matrix.
     fn cubic_at<const T: usize>(
         &mut self,
@@ -376,14 +395,7 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         h: f64,
         system: &impl LinearSystem<N, M>,
     ) -> Option<Columns<N, M>> {
-        let interval = match self.current {
-            Some(i) if i.low <= k && k < i.high => i,
-            _ => {
-                let i = self.interval_for::<T>(k, h, system)?;
-                self.current = Some(i);
-                i
-            }
-        };
+        let interval = self.interval_holding::<T>(k, h, system)?;
         let weights = interval.weights(k);
         let mut map = Columns::zero();
         for (&slot, &weight) in interval.slots.iter().zip(&weights) {
@@ -578,16 +590,7 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         x: &[f64; N],
         w: &[f64; M],
     ) -> Option<[f64; N]> {
-        // Nodes are evicted only while the interval changes, so the slots of an unchanged
-        // interval are still its nodes.
-        let interval = match self.current {
-            Some(i) if i.low <= k && k < i.high => i,
-            _ => {
-                let i = self.interval_for::<T>(k, h, system)?;
-                self.current = Some(i);
-                i
-            }
-        };
+        let interval = self.interval_holding::<T>(k, h, system)?;
         let weights = interval.weights(k);
         let mut y = [0.0; N];
         for (&slot, &weight) in interval.slots.iter().zip(&weights) {
