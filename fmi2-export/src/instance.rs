@@ -493,7 +493,8 @@ impl<M: Model> Instance<M> {
                     && variables.get(vr as usize).is_some_and(|v| {
                         v.causality == Causality::Input
                             && v.variability != Variability::Constant
-                            && matches!(v.access, Access::Real { set: Some(_), .. })
+                            && v.access.base_type() == BaseType::Real
+                            && v.access.is_settable()
                     })
             });
             if fast {

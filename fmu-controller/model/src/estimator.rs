@@ -137,12 +137,15 @@ impl FilterStep {
 }
 
 /// How the information q = 1/P changes over one step h for a frozen regressor:
-/// q_new = decay q + gain phi^2 / m^2, from q' = -beta q + phi^2 / m^2.
+/// q_new = decay q + gain phi^2 / m^2, from q' = -beta q + phi^2 / m^2; with the settings'
+/// normalization kappa and the floor q_min = 1/P_max (0 without forgetting).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct Memory {
     step_s: f64,
     decay: f64,
     gain: f64,
+    kappa: f64,
+    q_min: f64,
 }
 
 impl Memory {
@@ -153,19 +156,10 @@ impl Memory {
     /// theta' = -P phi eps / m^2 with P at the step's end (unconditionally stable) is a step
     /// of h phi eps / (decay E + gain phi^2). Two independent divisions; the covariance form
     /// needs four in a chain.
-    #[allow(clippy::too_many_arguments)]
-    fn update(
-        &self,
-        q: f64,
-        theta: f64,
-        phi: f64,
-        eps: f64,
-        kappa: f64,
-        h: f64,
-        q_min: f64,
-    ) -> (f64, f64) {
+    fn update(&self, q: f64, theta: f64, phi: f64, eps: f64) -> (f64, f64) {
+        let (h, q_min) = (self.step_s, self.q_min);
         let phi2 = phi * phi;
-        let e = q + kappa * phi2;
+        let e = q + self.kappa * phi2;
         let den = self.decay * e + self.gain * phi2;
         let q_new = q * den / e;
         if q_new >= q_min {
@@ -176,20 +170,20 @@ impl Memory {
         }
     }
 
-    fn new(forgetting_per_s: f64, h: f64) -> Self {
-        if forgetting_per_s > 0.0 {
-            let decay = (-forgetting_per_s * h).exp();
-            Self {
-                step_s: h,
-                decay,
-                gain: (1.0 - decay) / forgetting_per_s,
-            }
+    fn new(settings: &EstimatorSettings, h: f64) -> Self {
+        let beta = settings.forgetting_per_s;
+        let (decay, gain, q_min) = if beta > 0.0 {
+            let decay = (-beta * h).exp();
+            (decay, (1.0 - decay) / beta, 1.0 / settings.p_max)
         } else {
-            Self {
-                step_s: h,
-                decay: 1.0,
-                gain: h,
-            }
+            (1.0, h, 0.0)
+        };
+        Self {
+            step_s: h,
+            decay,
+            gain,
+            kappa: settings.kappa,
+            q_min,
         }
     }
 }
@@ -217,14 +211,13 @@ impl Filter {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Estimator {
-    pub settings: EstimatorSettings,
+    /// Private: the reciprocals below are derived from it once.
+    settings: EstimatorSettings,
     theta: f64,
     /// The information q = 1/P: the update needs fewer divisions in it than in P.
     q: f64,
-    /// 1/P0, 1/P_max (the floor of q under forgetting), 1/P_floor (q above it resets) and
-    /// 1/regressor_scale, fixed by the settings.
+    /// 1/P0, 1/P_floor (q above it resets) and 1/regressor_scale, fixed by the settings.
     q0: f64,
-    q_min: f64,
     q_reset_above: f64,
     inv_scale: f64,
     y_filter: Filter,
@@ -264,11 +257,6 @@ impl Estimator {
             theta: theta0.clamp(settings.theta_min, settings.theta_max),
             q: 1.0 / settings.p0,
             q0: 1.0 / settings.p0,
-            q_min: if settings.forgetting_per_s > 0.0 {
-                1.0 / settings.p_max
-            } else {
-                0.0
-            },
             q_reset_above: if settings.p_floor > 0.0 {
                 1.0 / settings.p_floor
             } else {
@@ -298,6 +286,10 @@ impl Estimator {
 
     pub fn resets(&self) -> u32 {
         self.resets
+    }
+
+    pub fn settings(&self) -> &EstimatorSettings {
+        &self.settings
     }
 
     /// The normalized regressor phi and the prediction error eps of the last update.
@@ -365,13 +357,12 @@ impl Estimator {
         let memory = match self.memory {
             Some(m) if m.step_s == h_s => m,
             _ => {
-                let m = Memory::new(s.forgetting_per_s, h_s);
+                let m = Memory::new(&s, h_s);
                 self.memory = Some(m);
                 m
             }
         };
-        let (q_new, unbounded) =
-            memory.update(self.q, self.theta, phi, eps, s.kappa, h_s, self.q_min);
+        let (q_new, unbounded) = memory.update(self.q, self.theta, phi, eps);
         self.q = q_new;
         self.last_eps = eps;
         self.theta = unbounded.clamp(s.theta_min, s.theta_max);
@@ -648,9 +639,16 @@ mod tests {
             (2.0, 2.5, 0.1, 10.0, 1e6),
         ] {
             let (kappa, h, theta) = (0.01, 1e-3, 2.3e6);
-            let m = Memory::new(beta, h);
-            let q_min = if beta > 0.0 { 1.0 / p_max } else { 0.0 };
-            let (q_new, theta_new) = m.update(1.0 / p, theta, phi, eps, kappa, h, q_min);
+            let m = Memory::new(
+                &EstimatorSettings {
+                    kappa,
+                    forgetting_per_s: beta,
+                    p_max,
+                    ..settings(1.0)
+                },
+                h,
+            );
+            let (q_new, theta_new) = m.update(1.0 / p, theta, phi, eps);
             let (p_ref, theta_ref) = covariance_form(p, theta, phi, eps, kappa, h, beta, p_max);
             assert!(
                 (1.0 / q_new / p_ref - 1.0).abs() < 1e-12,

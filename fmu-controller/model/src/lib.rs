@@ -614,7 +614,7 @@ impl Model for Controller {
         if events.resets > 0 {
             log(&format!(
                 "estimator covariance reset to P0 = {} (resets so far: {}); K_sp_hat = {:.6e} N/m",
-                self.estimator.settings.p0,
+                self.estimator.settings().p0,
                 self.estimator.resets(),
                 self.stiffness_estimate()
             ));
