@@ -277,6 +277,28 @@ fn the_accelerated_carbon_steel_test_passes_as_the_crack_grows() {
     );
     let cycle = summary.stopped_in_cycle.unwrap();
     assert!((1400..1500).contains(&cycle), "{cycle}");
+    // The flag is checked where a cycle ends: the test stops at the first point after the
+    // cycle the reason names, and that is the cycle in which the plant's crack (cycles.csv,
+    // read from the plant at each cycle's end) reached a/W = 0.87 of W = 50 mm.
+    let reason = summary.stop_reason.as_deref().unwrap();
+    let failed_in: u64 = reason
+        .rsplit("at the end of cycle ")
+        .next()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no cycle in {reason:?}"));
+    assert_eq!(cycle, failed_in + 1);
+    assert!((summary.stopped_at_s.unwrap() - cycle as f64).abs() < 1e-9);
+    let cycles = std::fs::read_to_string(out.path().join("cs/cycles.csv")).unwrap();
+    let crack_at_end = |k: u64| -> f64 {
+        let row = cycles
+            .lines()
+            .find(|l| l.split(',').next() == Some(&k.to_string()))
+            .unwrap_or_else(|| panic!("cycle {k} not in cycles.csv"));
+        row.rsplit(',').next().unwrap().parse().unwrap()
+    };
+    let critical_m = 0.87 * 50e-3;
+    assert!((crack_at_end(failed_in) - critical_m).abs() < 1e-12);
+    assert!(crack_at_end(failed_in - 1) < critical_m - 1e-9);
     // Near failure K_sp falls a few percent per cycle; the estimate follows within a cycle.
     assert!(
         (summary.final_k_sp_hat / 3.5e6 - 1.0).abs() < 0.2,

@@ -207,7 +207,8 @@ pub struct Limits {
     pub range_drop_pct: Option<f64>,
     /// Specimen failure: the controller's stiffness estimate K_sp_hat below this, N/m.
     pub stiffness_min: Option<f64>,
-    /// Stop when the plant flags `specimen_failed` (default true).
+    /// Stop when the plant flags `specimen_failed`, checked where each load cycle ends: the
+    /// test stops after the cycle in which the specimen failed (default true).
     pub stop_on_specimen_failure: Option<bool>,
 }
 

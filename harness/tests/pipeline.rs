@@ -105,8 +105,9 @@ fn no_checkpoint(_: &mut System, _: u64, _: &mut [&mut dyn Observer]) -> Result<
 fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interlocks() {
     let controller = fmu("fatigue_controller");
     let plant = fmu("plant_hydraulic");
-    // (limits, calls per step beyond the six): the default specimen_failed flag reads one
-    // boolean; adding a displacement limit reads z; no interlock reads nothing.
+    // (limits, interlock calls per point beyond the six, per finished cycle): the default
+    // specimen_failed flag reads one boolean where a cycle ends; a displacement limit reads
+    // z at every point; no interlock reads nothing.
     let cases = [
         (
             Limits {
@@ -116,17 +117,19 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
                 ..Limits::default()
             },
             0,
+            0,
         ),
-        (Limits::default(), 1),
+        (Limits::default(), 0, 1),
         (
             Limits {
                 displacement_max: Some(1.0),
                 ..Limits::default()
             },
-            2,
+            1,
+            1,
         ),
     ];
-    for (limits, interlock_calls) in cases {
+    for (limits, interlock_calls, interlock_calls_per_cycle) in cases {
         let calls = Rc::new(Cell::new(0));
         let slaves: Vec<Box<dyn Slave + '_>> = vec![
             Box::new(Counting {
@@ -174,12 +177,12 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
         let expected = points * (4 + interlock_calls)
             + STEPS * 2
             + output_points * 2
-            + finished_cycles * 2
+            + finished_cycles * (2 + interlock_calls_per_cycle)
             + window_points;
         assert_eq!(
             calls.get(),
             expected,
-            "{interlock_calls} interlock reads per step"
+            "{interlock_calls} interlock reads per step, {interlock_calls_per_cycle} per cycle"
         );
     }
 }

@@ -186,7 +186,8 @@ impl Observer for CycleObserver {
 }
 
 /// The test controller's interlocks (the scenario's `[limits]`). Reads beyond the transferred
-/// signals only what an enabled limit watches.
+/// signals only what an enabled limit watches: z or K_sp_hat at every point, the plant's
+/// `specimen_failed` flag where a load cycle ends.
 #[derive(Debug)]
 pub struct Interlocks {
     limits: Limits,
@@ -277,13 +278,22 @@ impl Interlocks {
                 record.index, record.range_n, -record.range_error_pct
             )));
         }
-        if let Some((slave, vr)) = self.failed_flag {
+        // The flag is read where a load cycle ends (and at the run's last point): a fatigue
+        // test counts its life in cycles, and a read at every step would cost the loop an
+        // FMI call a step for a flag that rises once in a whole test.
+        if let Some((slave, vr)) = self.failed_flag
+            && (point.finished_cycle.is_some() || point.last)
+        {
             let mut flag = [false];
             point.system.slaves[slave].get_boolean(&[vr], &mut flag)?;
             if flag[0] {
-                return Ok(Some(
-                    "specimen failure: the plant reports specimen_failed".into(),
-                ));
+                return Ok(Some(match &point.finished_cycle {
+                    Some(record) => format!(
+                        "specimen failure: the plant reports specimen_failed at the end of cycle {}",
+                        record.index
+                    ),
+                    None => "specimen failure: the plant reports specimen_failed".into(),
+                }));
             }
         }
         Ok(None)
