@@ -277,17 +277,17 @@ fn the_accelerated_carbon_steel_test_passes_as_the_crack_grows() {
     );
     let cycle = summary.stopped_in_cycle.unwrap();
     assert!((1400..1500).contains(&cycle), "{cycle}");
-    // The flag is checked where a cycle ends: the test stops at the first point after the
-    // cycle the reason names, and that is the cycle in which the plant's crack (cycles.csv,
-    // read from the plant at each cycle's end) reached a/W = 0.87 of W = 50 mm.
+    // The flag is checked where a cycle ends: the test stops at the end of the cycle the
+    // reason names, and that is the cycle in which the plant's crack (cycles.csv, read from
+    // the plant at each cycle's end) reached a/W = 0.87 of W = 50 mm.
     let reason = summary.stop_reason.as_deref().unwrap();
     let failed_in: u64 = reason
         .rsplit("at the end of cycle ")
         .next()
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("no cycle in {reason:?}"));
-    assert_eq!(cycle, failed_in + 1);
-    assert!((summary.stopped_at_s.unwrap() - cycle as f64).abs() < 1e-9);
+    assert_eq!(cycle, failed_in);
+    assert!((summary.stopped_at_s.unwrap() - (cycle + 1) as f64).abs() < 1e-9);
     let cycles = std::fs::read_to_string(out.path().join("cs/cycles.csv")).unwrap();
     let crack_at_end = |k: u64| -> f64 {
         let row = cycles
@@ -496,6 +496,16 @@ fn interlocks_stop_the_test_with_reason_time_and_cycle() {
         "{:?}",
         r.stop_reason
     );
+    // The stop is in the cycle whose range fell: the first in cycles.csv more than 10 %
+    // below the desired range after the start ramp.
+    let cycles = std::fs::read_to_string(out.path().join("drop/cycles.csv")).unwrap();
+    let first_drop = cycles
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .find(|c| c[7] == "0" && c[6].parse::<f64>().unwrap() < -10.0)
+        .map(|c| c[0].parse::<u64>().unwrap());
+    assert_eq!(r.stopped_in_cycle, first_drop);
     // The files end where the test stopped.
     let rows = std::fs::read_to_string(out.path().join("drop/results.csv"))
         .unwrap()

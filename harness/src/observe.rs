@@ -226,6 +226,7 @@ impl CycleMonitor {
 
     /// [`CycleMonitor::sample`], with the crack columns of a finished cycle's row
     /// (`a_hat_m`, `crack_length_m`) from `crack`, called only when a cycle finishes.
+    #[inline]
     pub fn sample_with(
         &mut self,
         t_s: f64,
@@ -236,19 +237,11 @@ impl CycleMonitor {
         let position = (t_s - self.start_s) * self.spec.frequency_hz + 1e-9;
         // floor without a libm call: for a non-negative position truncation is the floor.
         let index = position.max(0.0) as u64;
-        let mut finished = None;
-        if self.current != Some(index) {
-            if let Some(done) = self.current
-                && self.samples > 0
-            {
-                finished = Some(self.finish_cycle(done, crack()?)?);
-            }
-            self.current = Some(index);
-            self.peak = f64::NEG_INFINITY;
-            self.valley = f64::INFINITY;
-            self.sum = 0.0;
-            self.samples = 0;
-        }
+        let finished = if self.current == Some(index) {
+            None
+        } else {
+            self.start_cycle(index, crack)?
+        };
         // Comparisons rather than f64::max/min: the same for every number and for NaN (left
         // out either way), without the NaN handling at every step.
         if force_n > self.peak {
@@ -259,6 +252,29 @@ impl CycleMonitor {
         }
         self.sum += force_n;
         self.samples += 1;
+        Ok(finished)
+    }
+
+    /// A sample in cycle `index`, which is not the current one: finish the current one (out
+    /// of line, so the step that stays in its cycle passes no record around).
+    #[inline(never)]
+    #[cold]
+    fn start_cycle(
+        &mut self,
+        index: u64,
+        crack: impl FnOnce() -> Result<[f64; 2]>,
+    ) -> Result<Option<CycleRecord>> {
+        let mut finished = None;
+        if let Some(done) = self.current
+            && self.samples > 0
+        {
+            finished = Some(self.finish_cycle(done, crack()?)?);
+        }
+        self.current = Some(index);
+        self.peak = f64::NEG_INFINITY;
+        self.valley = f64::INFINITY;
+        self.sum = 0.0;
+        self.samples = 0;
         Ok(finished)
     }
 

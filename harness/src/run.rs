@@ -722,8 +722,10 @@ pub fn simulate(
         stop: None,
         error: None,
     };
-    // The next step each observer must see (Observer::next_step).
+    // The next step each observer must see (Observer::next_step), and which also see the
+    // points that carry an event.
     let mut due = vec![plan.first_step; observers.len()];
+    let sees_events: Vec<bool> = observers.iter().map(|o| o.sees_events()).collect();
     for n in plan.first_step..=plan.steps {
         let t = n as f64 * h;
         let result = (|| -> Result<bool> {
@@ -739,7 +741,11 @@ pub fn simulate(
             };
             let mut wants_checkpoint = false;
             for (k, observer) in observers.iter_mut().enumerate() {
-                if n < due[k] && !point.last {
+                if n < due[k]
+                    && !point.last
+                    && !(sees_events[k]
+                        && (point.finished_cycle.is_some() || point.output_row.is_some()))
+                {
                     continue;
                 }
                 let flow = observer.observe(&mut point)?;
@@ -747,15 +753,16 @@ pub fn simulate(
                 match flow {
                     Flow::Continue => {}
                     Flow::Checkpoint => wants_checkpoint = true,
-                    Flow::Stop(reason) => {
+                    Flow::Stop { reason, cycle } => {
                         // The stopping point is the run's last: the observers after this one
                         // (the results writer among them) see it as such.
                         point.last = true;
                         for later in observers.iter_mut().skip(k + 1) {
                             later.observe(&mut point)?;
                         }
-                        outcome.stop =
-                            Some((reason, t, (t * plan.frequency_hz + 1e-9).floor() as u64));
+                        let cycle =
+                            cycle.unwrap_or_else(|| (t * plan.frequency_hz + 1e-9).floor() as u64);
+                        outcome.stop = Some((reason, t, cycle));
                         return Ok(true);
                     }
                 }

@@ -255,10 +255,20 @@ fn a_killed_run_resumes_to_the_same_files() {
         "the run finished before it could be killed"
     );
 
+    // Whole rows up to the last: the writers write only whole rows. The last one may be
+    // torn all the same, where the kill lands inside a write (Linux ends a write to a file
+    // early, at a page, when a fatal signal is pending); the resume cuts the files back to
+    // the checkpoint, which the comparison below checks.
     for (file, columns) in [("results.csv", 8), ("cycles.csv", 11)] {
         let text = std::fs::read_to_string(killed.join(file)).unwrap();
-        assert!(text.ends_with('\n'), "{file} ends in the middle of a row");
-        for line in text.lines() {
+        let lines: Vec<&str> = text.lines().collect();
+        let whole = if text.ends_with('\n') {
+            &lines[..]
+        } else {
+            &lines[..lines.len().saturating_sub(1)]
+        };
+        assert!(!whole.is_empty(), "{file} has no whole row");
+        for line in whole {
             assert_eq!(line.split(',').count(), columns, "{file}: {line}");
         }
     }

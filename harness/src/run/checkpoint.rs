@@ -19,7 +19,8 @@ use crate::scenario::Scenario;
 
 /// 3: the figure's data (per-cycle envelope, windows, recent cycles) replaced the time envelope.
 /// 4: the controller's state holds the estimator's forgetting factor.
-pub const VERSION: u32 = 4;
+/// 5: the figure's data holds the step, its recent cycles sample by step number.
+pub const VERSION: u32 = 5;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Meta {

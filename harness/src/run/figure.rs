@@ -37,6 +37,9 @@ pub mod window {
 const BUCKETS: usize = 1500;
 /// Load cycles in one zoomed window.
 pub const WINDOW_CYCLES: u64 = 3;
+/// Samples a cycle, at most, in the recent cycles: a smooth line over a window's cycles (the
+/// planned windows are bucketed into about 500 a cycle) at a quarter of the steps at 1 kHz.
+const RECENT_PER_CYCLE: f64 = 250.0;
 
 /// A few whole cycles kept at (up to) full rate: y_ref and y.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -87,13 +90,15 @@ pub fn window_starts(cycles: u64) -> Vec<u64> {
 
 /// The transferred y over the last few cycles (the current one included), for the end window
 /// of a run that stopped before its planned end (an interlock, a failed specimen): a ring of
-/// every `every`-th point (at most about 500 a cycle), so a point costs a countdown. y_ref is
-/// not kept here: reading it at every step of the run would cost an FMI call a step.
+/// the points at every `every`-th step (at most about [`RECENT_PER_CYCLE`] a cycle), so the
+/// observer need not see the steps between. y_ref is not kept here: reading it at every step
+/// of the run would cost an FMI call a step.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RecentCycles {
     frequency_hz: f64,
-    every: u32,
-    countdown: u32,
+    every: u64,
+    /// The step of the next sample (a multiple of `every`).
+    next_sample_step: u64,
     /// (time s, y N), a ring: `next` is where the next sample goes (the oldest once full).
     samples: Vec<(f64, f64)>,
     capacity: usize,
@@ -103,25 +108,25 @@ pub struct RecentCycles {
 impl RecentCycles {
     fn new(frequency_hz: f64, step_s: f64) -> Self {
         let per_cycle = (1.0 / (frequency_hz * step_s)).round().max(1.0);
-        let every = (per_cycle / 500.0).ceil().max(1.0);
+        let every = (per_cycle / RECENT_PER_CYCLE).ceil().max(1.0);
         // One cycle more than the window, so the window's first cycle is whole.
         let capacity = ((WINDOW_CYCLES + 1) as f64 * (per_cycle / every).ceil()) as usize + 1;
         Self {
             frequency_hz,
-            every: every as u32,
-            countdown: 0,
+            every: every as u64,
+            next_sample_step: 0,
             samples: Vec::with_capacity(capacity),
             capacity,
             next: 0,
         }
     }
 
-    fn add(&mut self, time_s: f64, y: f64) {
-        if self.countdown > 0 {
-            self.countdown -= 1;
+    /// The point at `step`, kept if a sample is due there.
+    fn add(&mut self, step: u64, time_s: f64, y: f64) {
+        if step < self.next_sample_step {
             return;
         }
-        self.countdown = self.every - 1;
+        self.next_sample_step = (step / self.every + 1) * self.every;
         if self.samples.len() < self.capacity {
             self.samples.push((time_s, y));
         } else {
@@ -138,7 +143,9 @@ impl RecentCycles {
         (time_s * self.frequency_hz + 1e-9).max(0.0) as u64
     }
 
-    /// The first and last cycle of the window: the newest sample's cycle and the ones before.
+    /// The first and last cycle of the window: the newest sample's cycle and the ones before
+    /// (the cycle before it where the newest sample is the first of its cycle: a run that
+    /// stopped where a cycle ended shows the whole cycles up to there).
     pub fn cycles(&self) -> Option<(u64, u64)> {
         let newest = if self.samples.len() < self.capacity {
             self.samples.last()
@@ -146,7 +153,11 @@ impl RecentCycles {
             self.samples
                 .get((self.next + self.capacity - 1) % self.capacity)
         }?;
-        let last = self.cycle_of(newest.0);
+        let mut last = self.cycle_of(newest.0);
+        let position = newest.0 * self.frequency_hz;
+        if last > 0 && (position - position.round()).abs() < 1e-9 {
+            last -= 1;
+        }
         Some((last.saturating_sub(WINDOW_CYCLES - 1), last))
     }
 
@@ -173,6 +184,8 @@ impl RecentCycles {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FigureData {
     pub frequency_hz: f64,
+    /// The run's step, s: where the observer must look next is a step number.
+    pub step_s: f64,
     /// Peak, valley and errors of the evaluated cycles (not the start ramp).
     pub per_cycle: Envelope,
     pub stiffness: Envelope,
@@ -187,6 +200,7 @@ impl FigureData {
         let cycle_buckets = (cycles as usize).clamp(1, BUCKETS);
         Self {
             frequency_hz,
+            step_s,
             per_cycle: Envelope::new(0.0, cycles as f64, cycle_buckets, per_cycle::COUNT),
             stiffness: Envelope::new(0.0, stop_s, BUCKETS, stiffness::COUNT),
             windows: window_starts(cycles)
@@ -266,7 +280,8 @@ impl Observer for FigureObserver {
             data.stiffness
                 .add_signal(point.time_s, stiffness::K_SP_HAT, row[K_SP_HAT_COLUMN]);
         }
-        data.recent.add(point.time_s, point.transferred.y);
+        data.recent
+            .add(point.step, point.time_s, point.transferred.y);
         if point.time_s >= self.next_event_s {
             self.locate(point.time_s);
         }
@@ -280,6 +295,28 @@ impl Observer for FigureObserver {
                 .add_signal(point.time_s, window::Y, point.transferred.y);
         }
         Ok(Flow::Continue)
+    }
+
+    /// Inside a window every step; outside, the next sample of the recent cycles or the
+    /// step a window starts at, whichever comes first (finished cycles and output rows
+    /// reach it as events).
+    fn next_step(&self, step: u64) -> u64 {
+        // Active, or not located yet (a new or restored observer).
+        if self.active.is_some() || self.next_event_s == f64::NEG_INFINITY {
+            return step + 1;
+        }
+        // The step at or just before the next window's start (never past it: a step short
+        // of the window is seen and asks again for the next one).
+        let window = if self.next_event_s.is_finite() {
+            (self.next_event_s / self.data.step_s).floor().max(0.0) as u64
+        } else {
+            u64::MAX
+        };
+        self.data.recent.next_sample_step.min(window).max(step + 1)
+    }
+
+    fn sees_events(&self) -> bool {
+        true
     }
 
     fn save(&mut self) -> Result<Option<Vec<u8>>> {
@@ -311,19 +348,36 @@ mod tests {
 
     #[test]
     fn the_recent_cycles_are_the_last_three_up_to_the_current_one() {
-        // 1 Hz at 1 ms: every second point kept, 500 a cycle.
+        // 1 Hz at 1 ms: the points at every fourth step kept, 250 a cycle, also where the
+        // observer is called at other steps too (a window, a finished cycle).
         let mut r = RecentCycles::new(1.0, 1e-3);
-        for n in 0..5500 {
-            let t = f64::from(n) * 1e-3;
-            r.add(t, t);
+        let mut step = 0;
+        while step < 5500 {
+            let t = step as f64 * 1e-3;
+            r.add(step, t, t);
+            step = if (2000..2100).contains(&step) || step % 997 == 0 {
+                step + 1
+            } else {
+                r.next_sample_step
+            };
         }
         assert_eq!(r.cycles(), Some((3, 5)));
         let samples = r.samples();
-        // Cycles 3 and 4 whole, and what was seen of cycle 5: 3.000 .. 5.498 s.
-        assert_eq!(samples.len(), 1250);
+        // Cycles 3 and 4 whole, and what was seen of cycle 5: 3.000 .. 5.496 s.
+        assert_eq!(samples.len(), 625);
         assert_eq!(samples[0].0, 3.0);
-        assert!((samples[1249].0 - 5.498).abs() < 1e-12);
-        assert!(samples.windows(2).all(|w| w[1].0 > w[0].0));
+        assert!((samples[624].0 - 5.496).abs() < 1e-12);
+        assert!(
+            samples
+                .windows(2)
+                .all(|w| (w[1].0 - w[0].0 - 0.004).abs() < 1e-9)
+        );
+        // A run that stops where cycle 5 ends: its newest sample opens cycle 6, the window
+        // is cycles 3 to 5.
+        for step in (5500..=6000).step_by(4) {
+            r.add(step, step as f64 * 1e-3, 0.0);
+        }
+        assert_eq!(r.cycles(), Some((3, 5)));
     }
 
     #[test]

@@ -81,8 +81,13 @@ impl std::fmt::Debug for Point<'_, '_> {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Flow {
     Continue,
-    /// Stop the test here, for this reason (an interlock).
-    Stop(String),
+    /// Stop the test here (an interlock).
+    Stop {
+        reason: String,
+        /// The load cycle the test ended in, where the reason is about a cycle that ended
+        /// at this point (`None`: the cycle of the point's time).
+        cycle: Option<u64>,
+    },
     /// Write a checkpoint once this point's step is done.
     Checkpoint,
 }
@@ -98,6 +103,12 @@ pub trait Observer {
     /// observer that acts now and then costs nothing in between. Default: every step.
     fn next_step(&self, step: u64) -> u64 {
         step + 1
+    }
+    /// Whether this observer also sees every point that carries an event an earlier
+    /// observer published (a finished cycle, an output row), whatever
+    /// [`Observer::next_step`] asked for. Default: no.
+    fn sees_events(&self) -> bool {
+        false
     }
     /// The run is over (after the last point): write what is pending.
     fn finish(&mut self) -> Result<()> {
@@ -151,17 +162,21 @@ impl Observer for CycleObserver {
 
     fn observe(&mut self, point: &mut Point) -> Result<Flow> {
         let (ports, system) = (self.crack_ports, &mut *point.system);
-        point.finished_cycle =
-            self.monitor
-                .sample_with(point.time_s, point.transferred.y, || {
-                    let mut values = [f64::NAN; 2];
-                    for (value, port) in values.iter_mut().zip(ports) {
-                        if let Some(port) = port {
-                            *value = system.get(port)?;
-                        }
+        let finished = self
+            .monitor
+            .sample_with(point.time_s, point.transferred.y, || {
+                let mut values = [f64::NAN; 2];
+                for (value, port) in values.iter_mut().zip(ports) {
+                    if let Some(port) = port {
+                        *value = system.get(port)?;
                     }
-                    Ok(values)
-                })?;
+                }
+                Ok(values)
+            })?;
+        // Written only where a cycle ended: the point starts with none.
+        if finished.is_some() {
+            point.finished_cycle = finished;
+        }
         Ok(Flow::Continue)
     }
 
@@ -226,57 +241,60 @@ impl Interlocks {
         })
     }
 
-    /// The reason to stop at this point, if any.
-    fn check(&self, point: &mut Point) -> Result<Option<String>> {
+    /// The reason to stop at this point, if any, with the cycle it is about where that is a
+    /// cycle that ended here.
+    fn check(&self, point: &mut Point) -> Result<Option<(String, Option<u64>)>> {
         let l = &self.limits;
         let Transferred { y, u, .. } = point.transferred;
         if let Some(max) = l.force_max
             && y > max
         {
-            return Ok(Some(format!(
-                "force limit: y = {y:.1} N above force_max = {max} N"
-            )));
+            let reason = format!("force limit: y = {y:.1} N above force_max = {max} N");
+            return Ok(Some((reason, None)));
         }
         if let Some(min) = l.force_min
             && y < min
         {
-            return Ok(Some(format!(
-                "force limit: y = {y:.1} N below force_min = {min} N"
-            )));
+            let reason = format!("force limit: y = {y:.1} N below force_min = {min} N");
+            return Ok(Some((reason, None)));
         }
         if let Some(max) = l.control_max
             && u.abs() > max
         {
-            return Ok(Some(format!(
+            let reason = format!(
                 "control limit: |u| = {:.3} V above control_max = {max} V",
                 u.abs()
-            )));
+            );
+            return Ok(Some((reason, None)));
         }
         if let (Some(max), Some(port)) = (l.displacement_max, self.displacement) {
             let z = point.system.get(port)?;
             if z.abs() > max {
-                return Ok(Some(format!(
+                let reason = format!(
                     "displacement limit: |z| = {:.6} m above displacement_max = {max} m",
                     z.abs()
-                )));
+                );
+                return Ok(Some((reason, None)));
             }
         }
         if let (Some(min), Some(port)) = (l.stiffness_min, self.stiffness_estimate) {
             let k_hat = point.system.get(port)?;
             if k_hat < min {
-                return Ok(Some(format!(
+                let reason = format!(
                     "specimen failure: K_sp_hat = {k_hat:.4e} N/m below stiffness_min = {min:.4e} N/m"
-                )));
+                );
+                return Ok(Some((reason, None)));
             }
         }
         if let (Some(drop), Some(record)) = (l.range_drop_pct, &point.finished_cycle)
             && !record.ramp
             && record.range_error_pct < -drop
         {
-            return Ok(Some(format!(
+            let reason = format!(
                 "specimen failure: cycle {} range {:.1} N is {:.2} % below the desired range (range_drop_pct = {drop})",
                 record.index, record.range_n, -record.range_error_pct
-            )));
+            );
+            return Ok(Some((reason, Some(record.index))));
         }
         // The flag is read where a load cycle ends (and at the run's last point): a fatigue
         // test counts its life in cycles, and a read at every step would cost the loop an
@@ -288,11 +306,17 @@ impl Interlocks {
             point.system.slaves[slave].get_boolean(&[vr], &mut flag)?;
             if flag[0] {
                 return Ok(Some(match &point.finished_cycle {
-                    Some(record) => format!(
-                        "specimen failure: the plant reports specimen_failed at the end of cycle {}",
-                        record.index
+                    Some(record) => (
+                        format!(
+                            "specimen failure: the plant reports specimen_failed at the end of cycle {}",
+                            record.index
+                        ),
+                        Some(record.index),
                     ),
-                    None => "specimen failure: the plant reports specimen_failed".into(),
+                    None => (
+                        "specimen failure: the plant reports specimen_failed".into(),
+                        None,
+                    ),
                 }));
             }
         }
@@ -307,9 +331,25 @@ impl Observer for Interlocks {
 
     fn observe(&mut self, point: &mut Point) -> Result<Flow> {
         Ok(match self.check(point)? {
-            Some(reason) => Flow::Stop(reason),
+            Some((reason, cycle)) => Flow::Stop { reason, cycle },
             None => Flow::Continue,
         })
+    }
+
+    /// Every step where a limit watches a signal at every step; else only the points that
+    /// end a cycle (the range drop, the failure flag) and the last one.
+    fn next_step(&self, step: u64) -> u64 {
+        let l = &self.limits;
+        let every_step = l.force_max.is_some()
+            || l.force_min.is_some()
+            || l.control_max.is_some()
+            || l.displacement_max.is_some()
+            || l.stiffness_min.is_some();
+        if every_step { step + 1 } else { u64::MAX }
+    }
+
+    fn sees_events(&self) -> bool {
+        true
     }
 }
 

@@ -239,8 +239,8 @@ fn the_figure_holds_the_evaluated_cycles_and_the_windows_at_full_rate() {
     let bottom = reference.iter().map(|p| p.1).fold(f64::MAX, f64::min);
     assert!((7999.9..=8000.0).contains(&top), "{top}");
     assert!((2000.0..=2000.1).contains(&bottom), "{bottom}");
-    // The recent cycles end at the last point.
-    assert_eq!(data.recent.cycles(), Some((4, 6)));
+    // The recent cycles end at the last point, t = 6 s, where cycle 5 ended: cycles 3-5.
+    assert_eq!(data.recent.cycles(), Some((3, 5)));
     // Both files are drawn.
     let (png, svg) = (dir.path().join("figure.png"), dir.path().join("figure.svg"));
     crate::plot::write_figures(&png, &svg, "test", data, &spec()).unwrap();
