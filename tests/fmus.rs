@@ -393,11 +393,7 @@ fn fmu_state_round_trip_continues_bit_identically_over_the_paper_scenario() {
         a.propagate().unwrap();
         a.step(n as f64 * h, h).unwrap();
     }
-    let states: Vec<Vec<u8>> = a
-        .slaves
-        .iter_mut()
-        .map(|s| s.save_state().unwrap())
-        .collect();
+    let states: Vec<Vec<u8>> = a.slaves_mut().map(|s| s.save_state().unwrap()).collect();
     let finish = |s: &mut harness::system::System| -> Vec<u64> {
         (half..2 * half)
             .map(|n| {
@@ -409,7 +405,7 @@ fn fmu_state_round_trip_continues_bit_identically_over_the_paper_scenario() {
             .collect()
     };
     let reference = finish(&mut a);
-    for (slave, state) in a.slaves.iter_mut().zip(&states) {
+    for (slave, state) in a.slaves_mut().zip(&states) {
         slave.restore_state(state).unwrap();
     }
     assert!(
@@ -418,7 +414,7 @@ fn fmu_state_round_trip_continues_bit_identically_over_the_paper_scenario() {
     );
     drop(a);
     let mut b = make();
-    for (slave, state) in b.slaves.iter_mut().zip(&states) {
+    for (slave, state) in b.slaves_mut().zip(&states) {
         slave.restore_state(state).unwrap();
     }
     assert!(

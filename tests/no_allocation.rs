@@ -79,7 +79,8 @@ fn the_master_loop_through_fmi_does_not_allocate_per_step() {
     // What the run loop reads besides the connections: the recorded signals and, for the
     // interlocks, the plant's failure flag.
     let y = system.real_port("plant", "y").unwrap();
-    let flag = system.slaves[1]
+    let flag = system
+        .slave(1)
         .description()
         .variable("specimen_failed")
         .unwrap()
@@ -90,7 +91,10 @@ fn the_master_loop_through_fmi_does_not_allocate_per_step() {
         system.propagate().unwrap();
         let _ = system.get(y).unwrap();
         let mut failed = [false];
-        system.slaves[1].get_boolean(&[flag], &mut failed).unwrap();
+        system
+            .slave_mut(1)
+            .get_boolean(&[flag], &mut failed)
+            .unwrap();
         system.step(n as f64 * h, h).unwrap();
     }
     assert_eq!(allocations() - before, 0);

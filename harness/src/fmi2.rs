@@ -32,6 +32,11 @@ pub fn status_name(status: Status) -> &'static str {
     }
 }
 
+/// fmi2GetReal's C type.
+pub type GetRealFn = <sys::fmi2GetRealTYPE as FunctionType>::Function;
+/// fmi2SetReal's C type.
+pub type SetRealFn = <sys::fmi2SetRealTYPE as FunctionType>::Function;
+
 /// The function type inside fmi-sys's `Option<unsafe extern "C" fn ...>` aliases.
 pub trait FunctionType {
     type Function: Copy;

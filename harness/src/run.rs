@@ -408,16 +408,16 @@ fn execute<'a>(
         // The controller's actuator follows the plant unless the scenario says otherwise.
         if !scenario.controller.contains_key("actuator") {
             set_parameter(
-                system.slaves[ci].as_mut(),
+                system.slave_mut(ci),
                 "actuator",
                 &Value::Integer(i64::from(scenario.plant.actuator_code())),
             )?;
         }
         for (name, value) in &scenario.controller {
-            set_parameter(system.slaves[ci].as_mut(), name, value)?;
+            set_parameter(system.slave_mut(ci), name, value)?;
         }
         for (name, value) in &scenario.plant_parameters {
-            set_parameter(system.slaves[pi].as_mut(), name, value)?;
+            set_parameter(system.slave_mut(pi), name, value)?;
         }
         Ok(())
     })?;
@@ -430,11 +430,11 @@ fn execute<'a>(
     let mean = read_param(&mut system, "B_d")?;
     let ramp = read_param(&mut system, "ramp_cycles")?;
     let estimator_on = {
-        let md = system.slaves[ci].description();
+        let md = system.slave(ci).description();
         let (_, v) = crate::system::lookup(md, "controller", "estimator_on")?;
         let vr = v.value_reference;
         let mut b = [true];
-        system.slaves[ci].get_boolean(&[vr], &mut b)?;
+        system.slave_mut(ci).get_boolean(&[vr], &mut b)?;
         b[0]
     };
     let spec = CycleSpec {
@@ -505,8 +505,7 @@ fn execute<'a>(
     let mut recording = match resume_from {
         Some(point) => {
             for (slave, state) in system
-                .slaves
-                .iter_mut()
+                .slaves_mut()
                 .zip([&point.controller_state, &point.plant_state])
             {
                 slave.restore_state(state)?;
@@ -565,8 +564,8 @@ fn execute<'a>(
                 plant_fmu: plant_path.clone(),
                 checkpoint_every_cycles: options.checkpoint_every_cycles,
             };
-            let controller_state = system.slaves[ci].save_state()?;
-            let plant_state = system.slaves[pi].save_state()?;
+            let controller_state = system.slave_mut(ci).save_state()?;
+            let plant_state = system.slave_mut(pi).save_state()?;
             checkpoint::write(
                 &options.out_dir,
                 &meta,
@@ -591,10 +590,11 @@ fn execute<'a>(
             *value = v;
         }
     }
-    for s in &mut system.slaves {
+    for s in system.slaves_mut() {
         let _ = s.terminate();
     }
-    for (slave, path) in std::mem::take(&mut system.slaves)
+    for (slave, path) in system
+        .take_slaves()
         .into_iter()
         .zip([&controller_path, &plant_path])
     {

@@ -30,6 +30,85 @@ pub trait Slave {
     /// The FMU state, serialized by the FMU.
     fn save_state(&mut self) -> Result<Vec<u8>>;
     fn restore_state(&mut self, bytes: &[u8]) -> Result<()>;
+    /// The instance's fmi2GetReal / fmi2SetReal, for a master's coupling loop to call
+    /// directly; `None` (the default) for a slave that is not an FMU's C functions.
+    fn real_calls(&self) -> Option<RealCalls> {
+        None
+    }
+    /// The error for a [`RealCalls`] call of this slave that returned `status`.
+    fn real_call_failed(&self, function: &'static str, status: Status) -> HarnessError {
+        HarnessError::Call {
+            instance: self.instance_name().to_string(),
+            function,
+            time_s: f64::NAN,
+            status: fmi2::status_name(status).to_string(),
+            log: Vec::new(),
+        }
+    }
+}
+
+/// One FMU instance's fmi2GetReal and fmi2SetReal with its component: what the master's
+/// coupling calls at every step, without the dynamic call and the checks of the [`Slave`]
+/// methods. Valid while the slave that gave it lives (it keeps the library mapped and the
+/// component allocated), and only where nothing else calls that slave at the same time: the
+/// calls are `unsafe` for that.
+#[derive(Debug, Clone, Copy)]
+pub struct RealCalls {
+    component: Component,
+    get_real: fmi2::GetRealFn,
+    set_real: fmi2::SetRealFn,
+}
+
+impl RealCalls {
+    /// Calls of `component` through these functions (a wrapper's own, say).
+    ///
+    /// # Safety
+    /// The functions take this component as FMI 2.0's fmi2GetReal and fmi2SetReal do, and
+    /// the component stays valid while the calls are in use.
+    pub unsafe fn new(
+        component: Component,
+        get_real: fmi2::GetRealFn,
+        set_real: fmi2::SetRealFn,
+    ) -> Self {
+        Self {
+            component,
+            get_real,
+            set_real,
+        }
+    }
+
+    pub fn component(&self) -> Component {
+        self.component
+    }
+
+    /// fmi2GetReal for the first `min(vrs, values)` of both.
+    ///
+    /// # Safety
+    /// The slave these came from is alive, and nothing calls it meanwhile.
+    #[inline]
+    pub unsafe fn get(&self, vrs: &[u32], values: &mut [f64]) -> Status {
+        let n = vrs.len().min(values.len());
+        // SAFETY: a live component of this library, called by one caller (this function's
+        // contract); both arrays hold at least n elements.
+        unsafe { (self.get_real)(self.component, vrs.as_ptr(), n, values.as_mut_ptr()) }
+    }
+
+    /// fmi2SetReal for the first `min(vrs, values)` of both.
+    ///
+    /// # Safety
+    /// As for [`RealCalls::get`].
+    #[inline]
+    pub unsafe fn set(&self, vrs: &[u32], values: &[f64]) -> Status {
+        let n = vrs.len().min(values.len());
+        // SAFETY: as in `get`.
+        unsafe { (self.set_real)(self.component, vrs.as_ptr(), n, values.as_ptr()) }
+    }
+}
+
+/// Whether a call's status lets the run go on (fmi2OK, fmi2Warning).
+#[inline]
+pub fn status_ok(status: Status) -> bool {
+    matches!(status, fmi2::OK | fmi2::WARNING)
 }
 
 /// A call's value references and values must be as many (refused before the FMU sees it).
@@ -340,9 +419,10 @@ impl FmiSlave<'_> {
     /// error out of the line.
     #[inline]
     fn check(&self, function: &'static str, status: Status) -> Result<()> {
-        match status {
-            fmi2::OK | fmi2::WARNING => Ok(()),
-            _ => Err(self.failure(function, status)),
+        if status_ok(status) {
+            Ok(())
+        } else {
+            Err(self.failure(function, status))
         }
     }
 
@@ -542,6 +622,18 @@ impl Slave for FmiSlave<'_> {
         self.check("fmi2DoStep", status)?;
         self.time_s = time_s + step_s;
         Ok(())
+    }
+
+    fn real_calls(&self) -> Option<RealCalls> {
+        Some(RealCalls {
+            component: self.component,
+            get_real: self.archive.api.get_real,
+            set_real: self.archive.api.set_real,
+        })
+    }
+
+    fn real_call_failed(&self, function: &'static str, status: Status) -> HarnessError {
+        self.failure(function, status)
     }
 
     fn terminate(&mut self) -> Result<()> {

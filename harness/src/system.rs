@@ -11,7 +11,7 @@ use model_description::{Causality, ModelDescription, Variability};
 
 use crate::error::{HarnessError, Result};
 use crate::scenario::{Algorithm, Value};
-use crate::slave::Slave;
+use crate::slave::{RealCalls, Slave, status_ok};
 
 /// A variable of one slave.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -40,13 +40,27 @@ struct Transfer {
     from_slave: usize,
     output_vrs: Vec<u32>,
     values: Vec<f64>,
-    /// (target slave, input value references, index into `values` per input)
-    targets: Vec<(usize, Vec<u32>, Vec<usize>)>,
+    targets: Vec<Target>,
     scratch: Vec<f64>,
 }
 
+/// The inputs of one slave that a [`Transfer`] sets.
+#[derive(Debug, Clone)]
+struct Target {
+    slave: usize,
+    input_vrs: Vec<u32>,
+    /// Index into the transfer's `values` per input.
+    value_index: Vec<usize>,
+    /// `value_index` is 0, 1, 2, ...: the values go out as they came in, without a copy.
+    in_order: bool,
+}
+
 pub struct System<'a> {
-    pub slaves: Vec<Box<dyn Slave + 'a>>,
+    /// Private: the direct calls below hold the slaves' components, so a slave is never
+    /// replaced or dropped while the system holds it.
+    slaves: Vec<Box<dyn Slave + 'a>>,
+    /// Each slave's [`RealCalls`], where it has them: the coupling calls these directly.
+    real_calls: Vec<Option<RealCalls>>,
     pub connections: Vec<Connection>,
     algorithm: Algorithm,
     schedule: Vec<Transfer>,
@@ -197,6 +211,7 @@ impl<'a> System<'a> {
         }
         let schedule = Self::schedule(&slaves, &connections, algorithm)?;
         Ok(Self {
+            real_calls: slaves.iter().map(|s| s.real_calls()).collect(),
             slaves,
             connections,
             algorithm,
@@ -302,20 +317,38 @@ impl<'a> System<'a> {
             t.output_vrs.push(o.value_reference);
             t.values.push(0.0);
             for c in connections.iter().filter(|c| c.from == o) {
-                match t.targets.iter_mut().find(|(s, _, _)| *s == c.to.slave) {
-                    Some((_, vrs, idx)) => {
-                        vrs.push(c.to.value_reference);
-                        idx.push(value_index);
+                match t
+                    .targets
+                    .iter_mut()
+                    .find(|target| target.slave == c.to.slave)
+                {
+                    Some(target) => {
+                        target.input_vrs.push(c.to.value_reference);
+                        target.value_index.push(value_index);
                     }
-                    None => {
-                        t.targets
-                            .push((c.to.slave, vec![c.to.value_reference], vec![value_index]))
-                    }
+                    None => t.targets.push(Target {
+                        slave: c.to.slave,
+                        input_vrs: vec![c.to.value_reference],
+                        value_index: vec![value_index],
+                        in_order: false,
+                    }),
                 }
             }
         }
         for t in &mut schedule {
-            let n = t.targets.iter().map(|(_, v, _)| v.len()).max().unwrap_or(0);
+            for target in &mut t.targets {
+                target.in_order = target
+                    .value_index
+                    .iter()
+                    .copied()
+                    .eq(0..target.value_index.len());
+            }
+            let n = t
+                .targets
+                .iter()
+                .map(|target| target.input_vrs.len())
+                .max()
+                .unwrap_or(0);
             t.scratch = vec![0.0; n];
         }
         Ok(schedule)
@@ -343,6 +376,26 @@ impl<'a> System<'a> {
         Ok(())
     }
 
+    /// The slave at `index` (in the order [`System::new`] got them).
+    pub fn slave(&self, index: usize) -> &(dyn Slave + 'a) {
+        self.slaves[index].as_ref()
+    }
+
+    pub fn slave_mut(&mut self, index: usize) -> &mut (dyn Slave + 'a) {
+        self.slaves[index].as_mut()
+    }
+
+    pub fn slaves_mut(&mut self) -> impl Iterator<Item = &mut (dyn Slave + 'a)> {
+        self.slaves.iter_mut().map(|s| s.as_mut())
+    }
+
+    /// The slaves back, in order, leaving the system without any (its end).
+    pub fn take_slaves(&mut self) -> Vec<Box<dyn Slave + 'a>> {
+        self.real_calls.clear();
+        self.schedule.clear();
+        std::mem::take(&mut self.slaves)
+    }
+
     pub fn algorithm(&self) -> Algorithm {
         self.algorithm
     }
@@ -352,28 +405,70 @@ impl<'a> System<'a> {
         match self.algorithm {
             Algorithm::GaussSeidel => {
                 for t in &mut self.schedule {
-                    self.slaves[t.from_slave].get_real(&t.output_vrs, &mut t.values)?;
-                    Self::deliver(&mut self.slaves, t)?;
+                    Self::fetch(&mut self.slaves, &self.real_calls, t)?;
+                    Self::deliver(&mut self.slaves, &self.real_calls, t)?;
                 }
             }
             Algorithm::Jacobi => {
                 for t in &mut self.schedule {
-                    self.slaves[t.from_slave].get_real(&t.output_vrs, &mut t.values)?;
+                    Self::fetch(&mut self.slaves, &self.real_calls, t)?;
                 }
                 for t in &mut self.schedule {
-                    Self::deliver(&mut self.slaves, t)?;
+                    Self::deliver(&mut self.slaves, &self.real_calls, t)?;
                 }
             }
         }
         Ok(())
     }
 
-    fn deliver(slaves: &mut [Box<dyn Slave + 'a>], t: &mut Transfer) -> Result<()> {
-        for (target, vrs, idx) in &t.targets {
-            for (k, &i) in idx.iter().enumerate() {
-                t.scratch[k] = t.values[i];
+    /// The transfer's outputs from its slave.
+    #[inline]
+    fn fetch(
+        slaves: &mut [Box<dyn Slave + 'a>],
+        real_calls: &[Option<RealCalls>],
+        t: &mut Transfer,
+    ) -> Result<()> {
+        match real_calls[t.from_slave] {
+            Some(calls) => {
+                // SAFETY: the calls came from this system's slave, which it owns (never
+                // replaced while held: `slaves` is private) and calls only through `&mut`.
+                let status = unsafe { calls.get(&t.output_vrs, &mut t.values) };
+                if status_ok(status) {
+                    Ok(())
+                } else {
+                    Err(slaves[t.from_slave].real_call_failed("fmi2GetReal", status))
+                }
             }
-            slaves[*target].set_real(vrs, &t.scratch[..vrs.len()])?;
+            None => slaves[t.from_slave].get_real(&t.output_vrs, &mut t.values),
+        }
+    }
+
+    /// The transfer's values into the inputs they feed.
+    #[inline]
+    fn deliver(
+        slaves: &mut [Box<dyn Slave + 'a>],
+        real_calls: &[Option<RealCalls>],
+        t: &mut Transfer,
+    ) -> Result<()> {
+        for target in &t.targets {
+            let values = if target.in_order {
+                &t.values[..target.input_vrs.len()]
+            } else {
+                for (k, &i) in target.value_index.iter().enumerate() {
+                    t.scratch[k] = t.values[i];
+                }
+                &t.scratch[..target.input_vrs.len()]
+            };
+            match real_calls[target.slave] {
+                Some(calls) => {
+                    // SAFETY: as in `fetch`.
+                    let status = unsafe { calls.set(&target.input_vrs, values) };
+                    if !status_ok(status) {
+                        return Err(slaves[target.slave].real_call_failed("fmi2SetReal", status));
+                    }
+                }
+                None => slaves[target.slave].set_real(&target.input_vrs, values)?,
+            }
         }
         Ok(())
     }

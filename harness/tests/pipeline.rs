@@ -4,16 +4,17 @@
 // Test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::path::Path;
 use std::rc::Rc;
 
 use harness::Result;
+use harness::fmi2::{Component, Status};
 use harness::observe::CycleSpec;
 use harness::run::pipeline::{Flow, Observer, Point, Recording, RecordingSpec, TransferSlots};
 use harness::run::{Plan, simulate};
 use harness::scenario::{Algorithm, Limits};
-use harness::slave::{FmuArchive, Slave};
+use harness::slave::{FmuArchive, RealCalls, Slave};
 use harness::system::System;
 use model_description::ModelDescription;
 
@@ -24,10 +25,62 @@ fn fmu(id: &str) -> FmuArchive {
     FmuArchive::open(&path).expect("open the packaged FMU")
 }
 
-/// A slave that counts every FMI call made through it.
+/// A slave that counts every FMI call made through it: through its [`Slave`] methods, and
+/// with `direct`, through the [`RealCalls`] it hands the system (which count into
+/// `DIRECT_CALLS`).
 struct Counting<S> {
     inner: S,
     calls: Rc<Cell<u64>>,
+    direct: bool,
+}
+
+thread_local! {
+    /// Calls made through the counting [`RealCalls`] (the run loop runs on the test's
+    /// thread), and the FMU's own calls they forward to.
+    static DIRECT_CALLS: Cell<u64> = const { Cell::new(0) };
+    static FORWARD_TO: RefCell<Vec<RealCalls>> = const { RefCell::new(Vec::new()) };
+}
+
+fn forward_to(component: Component) -> RealCalls {
+    FORWARD_TO.with_borrow(|calls| {
+        *calls
+            .iter()
+            .find(|c| c.component() == component)
+            .expect("a component the test registered")
+    })
+}
+
+unsafe extern "C" fn counting_get_real(
+    c: Component,
+    vr: *const u32,
+    n: usize,
+    v: *mut f64,
+) -> Status {
+    DIRECT_CALLS.set(DIRECT_CALLS.get() + 1);
+    // SAFETY: the system passes arrays of n elements, and the component is a live one the
+    // forwarded calls belong to.
+    unsafe {
+        forward_to(c).get(
+            std::slice::from_raw_parts(vr, n),
+            std::slice::from_raw_parts_mut(v, n),
+        )
+    }
+}
+
+unsafe extern "C" fn counting_set_real(
+    c: Component,
+    vr: *const u32,
+    n: usize,
+    v: *const f64,
+) -> Status {
+    DIRECT_CALLS.set(DIRECT_CALLS.get() + 1);
+    // SAFETY: as in counting_get_real.
+    unsafe {
+        forward_to(c).set(
+            std::slice::from_raw_parts(vr, n),
+            std::slice::from_raw_parts(v, n),
+        )
+    }
 }
 
 /// Delegate FMI calls to the inner slave, counting each.
@@ -43,6 +96,12 @@ macro_rules! counted {
 impl<S: Slave> Slave for Counting<S> {
     fn instance_name(&self) -> &str {
         self.inner.instance_name()
+    }
+    fn real_calls(&self) -> Option<RealCalls> {
+        let inner = self.inner.real_calls().filter(|_| self.direct)?;
+        FORWARD_TO.with_borrow_mut(|calls| calls.push(inner));
+        // SAFETY: the counting functions forward to the inner slave's own, for its component.
+        Some(unsafe { RealCalls::new(inner.component(), counting_get_real, counting_set_real) })
     }
     fn description(&self) -> &ModelDescription {
         self.inner.description()
@@ -129,16 +188,20 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
             1,
         ),
     ];
-    for (limits, interlock_calls, interlock_calls_per_cycle) in cases {
+    // Through the slaves' methods, and through the direct calls the system makes in a run.
+    let runs = cases.iter().flat_map(|c| [(c, false), (c, true)]);
+    for (&(ref limits, interlock_calls, interlock_calls_per_cycle), direct) in runs {
         let calls = Rc::new(Cell::new(0));
         let slaves: Vec<Box<dyn Slave + '_>> = vec![
             Box::new(Counting {
                 inner: controller.instantiate("controller").unwrap(),
                 calls: calls.clone(),
+                direct,
             }),
             Box::new(Counting {
                 inner: plant.instantiate("plant").unwrap(),
                 calls: calls.clone(),
+                direct,
             }),
         ];
         let mut system = System::new(slaves, Algorithm::GaussSeidel).unwrap();
@@ -146,7 +209,7 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
             .initialize(0.0, Some(STEPS as f64 * H), |_| Ok(()))
             .unwrap();
         let dir = tempfile::tempdir().unwrap();
-        let mut o = recording(&system, dir.path(), &limits);
+        let mut o = recording(&system, dir.path(), limits);
         let slots = TransferSlots::new(&system).unwrap();
         let plan = Plan {
             first_step: 0,
@@ -155,6 +218,7 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
             frequency_hz: 1.0,
         };
         calls.set(0);
+        DIRECT_CALLS.set(0);
         let mut observers = o.observers();
         let outcome = simulate(
             &mut system,
@@ -179,11 +243,15 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
             + output_points * 2
             + finished_cycles * (2 + interlock_calls_per_cycle)
             + window_points;
+        let direct_calls = DIRECT_CALLS.get();
         assert_eq!(
-            calls.get(),
+            calls.get() + direct_calls,
             expected,
-            "{interlock_calls} interlock reads per step, {interlock_calls_per_cycle} per cycle"
+            "{interlock_calls} interlock reads per step, {interlock_calls_per_cycle} per cycle, direct calls {direct}"
         );
+        // With direct calls, the coupling's four gets and sets of every point go through
+        // them, and nothing else does.
+        assert_eq!(direct_calls, if direct { points * 4 } else { 0 });
     }
 }
 

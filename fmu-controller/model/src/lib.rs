@@ -319,8 +319,9 @@ pub struct Controller {
     machine: Machine,
     stiffness_per_theta: f64,
     start_time_s: f64,
-    /// The load cycle at the last output update (the `cycle` output).
-    cycle: i32,
+    /// Time since the start at the last output update, s (the `cycle` output follows from
+    /// it where it is read, not at every step).
+    elapsed_s: f64,
     /// Filtered backward difference of y: the rate estimate and the sample it was taken at.
     rate_estimate_n_per_s: f64,
     /// The previous sample of y, the step since it, and the rate filter's factor
@@ -491,7 +492,9 @@ impl Controller {
 
     /// The load cycle at the last output update.
     pub fn cycle_index(&self) -> i32 {
-        self.cycle
+        // floor without a libm call (saturated to i32 as the cast would).
+        model_api::floor_i64(self.elapsed_s * self.params.frequency_hz)
+            .clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32
     }
 
     /// The C(T) compliance curve the crack length is read from.
@@ -564,7 +567,7 @@ impl Model for Controller {
             y: 5000.0,
             mu: 5147.15,
             start_time_s: 0.0,
-            cycle: 0,
+            elapsed_s: 0.0,
             rate_estimate_n_per_s: 0.0,
             previous_force: None,
             phasor: Phasor::default(),
@@ -592,9 +595,7 @@ impl Model for Controller {
     fn update_outputs(&mut self, time_s: f64) {
         let p = &self.params;
         let elapsed_s = time_s - self.start_time_s;
-        // floor without a libm call at every step (saturated to i32 as the cast would).
-        self.cycle = model_api::floor_i64(elapsed_s * p.frequency_hz)
-            .clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32;
+        self.elapsed_s = elapsed_s;
         let r = p.reference().at_with(elapsed_s, &mut self.phasor);
         let e0 = r.force_n - self.y;
         let e0_rate = r.rate_n_per_s - self.force_rate_estimate();

@@ -223,6 +223,10 @@ pub struct FigureObserver {
     /// point outside every window costs one comparison.
     active: Option<usize>,
     next_event_s: f64,
+    /// The step at or just before `next_event_s` where no window is active: where the
+    /// observer must look next for a window (never past its start; a step short of it is
+    /// seen and asks again).
+    next_window_step: u64,
 }
 
 impl FigureObserver {
@@ -232,6 +236,7 @@ impl FigureObserver {
             y_ref: system.real_port("controller", "y_ref")?,
             active: None,
             next_event_s: f64::NEG_INFINITY,
+            next_window_step: 0,
         })
     }
 
@@ -246,6 +251,11 @@ impl FigureObserver {
                 .map(|w| w.signals.start_s)
                 .filter(|&start| start > time_s)
                 .fold(f64::INFINITY, f64::min),
+        };
+        self.next_window_step = if self.next_event_s.is_finite() {
+            (self.next_event_s / self.data.step_s).floor().max(0.0) as u64
+        } else {
+            u64::MAX
         };
     }
 }
@@ -305,14 +315,11 @@ impl Observer for FigureObserver {
         if self.active.is_some() || self.next_event_s == f64::NEG_INFINITY {
             return step + 1;
         }
-        // The step at or just before the next window's start (never past it: a step short
-        // of the window is seen and asks again for the next one).
-        let window = if self.next_event_s.is_finite() {
-            (self.next_event_s / self.data.step_s).floor().max(0.0) as u64
-        } else {
-            u64::MAX
-        };
-        self.data.recent.next_sample_step.min(window).max(step + 1)
+        self.data
+            .recent
+            .next_sample_step
+            .min(self.next_window_step)
+            .max(step + 1)
     }
 
     fn sees_events(&self) -> bool {

@@ -226,7 +226,8 @@ impl Interlocks {
                 .index_of("plant")
                 .ok_or_else(|| HarnessError::NoInstance("plant".into()))?;
             // Plants without the flag simply have no such interlock.
-            system.slaves[plant]
+            system
+                .slave(plant)
                 .description()
                 .variable("specimen_failed")
                 .map(|(_, v)| (plant, v.value_reference))
@@ -303,7 +304,10 @@ impl Interlocks {
             && (point.finished_cycle.is_some() || point.last)
         {
             let mut flag = [false];
-            point.system.slaves[slave].get_boolean(&[vr], &mut flag)?;
+            point
+                .system
+                .slave_mut(slave)
+                .get_boolean(&[vr], &mut flag)?;
             if flag[0] {
                 return Ok(Some(match &point.finished_cycle {
                     Some(record) => (
@@ -406,7 +410,7 @@ impl RowReader {
         let mut buffer = [0.0; READ_AT_OUTPUT.len()];
         for (slave, vrs, columns) in &self.groups {
             let values = &mut buffer[..vrs.len()];
-            point.system.slaves[*slave].get_real(vrs, values)?;
+            point.system.slave_mut(*slave).get_real(vrs, values)?;
             for (&k, &v) in columns.iter().zip(values.iter()) {
                 read[k] = v;
             }

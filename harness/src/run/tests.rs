@@ -164,13 +164,12 @@ fn a_run_continued_from_saved_states_ends_where_the_uninterrupted_one_does() {
     );
     // simulate's last point (2500) is not stepped; continue from there.
     let states: Vec<Vec<u8>> = first
-        .slaves
-        .iter_mut()
+        .slaves_mut()
         .map(|slave| slave.save_state().unwrap())
         .collect();
     let observer_states = o.save().unwrap();
     let mut second = system(Algorithm::GaussSeidel);
-    for (slave, state) in second.slaves.iter_mut().zip(&states) {
+    for (slave, state) in second.slaves_mut().zip(&states) {
         slave.restore_state(state).unwrap();
     }
     // The continued run's observers write their own folder, holding the files as they were
