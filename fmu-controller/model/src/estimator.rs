@@ -324,7 +324,7 @@ impl Estimator {
     /// linear in between, the command held), then theta and P are updated with the regressors
     /// of this instant, integrated over `h_s`.
     pub fn update(&mut self, y: f64, v: f64, u: f64, h_s: f64) {
-        let s = self.settings;
+        let s = &self.settings;
         let x = self.regression_input(y, v, u);
         match self.previous {
             None => {
@@ -357,7 +357,7 @@ impl Estimator {
         let memory = match self.memory {
             Some(m) if m.step_s == h_s => m,
             _ => {
-                let m = Memory::new(&s, h_s);
+                let m = Memory::new(s, h_s);
                 self.memory = Some(m);
                 m
             }

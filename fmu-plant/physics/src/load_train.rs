@@ -291,6 +291,10 @@ pub struct Specimen {
     /// so its rate is evaluated once per cycle, with the previous cycle's range and the crack
     /// at the cycle's start.
     growth_per_cycle_aw: f64,
+    /// A growing crack's K_sp over the current cycle as the secant through its ends: a/W at
+    /// the cycle's start, K_sp there, dK_sp/d(a/W) to the cycle's end. See
+    /// [`Specimen::crack_stiffness`].
+    secant: (f64, f64, f64),
     /// K_sp at the end of the step under way, for profiles that follow time alone: computed
     /// once by `stiffness_for_step` and taken over by `end_step`.
     #[serde(skip)]
@@ -319,9 +323,11 @@ impl Specimen {
             valley_n: f64::INFINITY,
             last_range_n: 0.0,
             growth_per_cycle_aw: 0.0,
+            secant: (params.a_over_w_start, 0.0, 0.0),
             end_of_step: None,
         };
         s.stiffness_n_per_m = s.stiffness_at(start_time_s);
+        s.secant.1 = s.stiffness_n_per_m;
         Ok(s)
     }
 
@@ -342,6 +348,7 @@ impl Specimen {
             valley_n: f64::INFINITY,
             last_range_n: 0.0,
             growth_per_cycle_aw: 0.0,
+            secant: (0.0, stiffness_n_per_m, 0.0),
             end_of_step: None,
         }
     }
@@ -390,6 +397,15 @@ impl Specimen {
             if let StiffnessProfile::CrackGrowth(g) = &self.profile {
                 self.growth_per_cycle_aw =
                     g.growth_per_cycle_m(self.last_range_n, self.a_over_w) / self.width_m;
+                let a0 = self.a_over_w;
+                let a1 = (a0 + self.growth_per_cycle_aw).min(self.a_over_w_fail);
+                let k0 = g.stiffness_n_per_m(a0);
+                let slope = if a1 > a0 {
+                    (g.stiffness_n_per_m(a1) - k0) / (a1 - a0)
+                } else {
+                    0.0
+                };
+                self.secant = (a0, k0, slope);
             }
         }
         self.peak_n = self.peak_n.max(force_n);
@@ -407,8 +423,9 @@ impl Specimen {
             // The ramp's crack follows the cycles (the crack_length output).
             self.a_over_w = r.a_over_w(self.cycles_at(end_time_s));
         }
-        self.stiffness_n_per_m = match self.end_of_step.take() {
-            Some((t, k)) if t == end_time_s => k,
+        self.stiffness_n_per_m = match (&self.profile, self.end_of_step.take()) {
+            (StiffnessProfile::CrackGrowth(g), _) => self.crack_stiffness(g),
+            (_, Some((t, k))) if t == end_time_s => k,
             _ => self.stiffness_at(end_time_s),
         };
         if self.stiffness_fail_n_per_m > 0.0
@@ -420,6 +437,27 @@ impl Specimen {
 
     pub fn stiffness_n_per_m(&self) -> f64 {
         self.stiffness_n_per_m
+    }
+
+    /// K_sp at the current crack: on the cycle's secant while the crack grows (one
+    /// multiply-add a step where the C(T) curve costs a polynomial and a division), the
+    /// curve itself once the specimen has failed.
+    ///
+    /// Why the secant is enough: within a cycle a/W moves by Δ = the cycle's growth, and
+    /// the secant through the ends of a smooth curve is off by at most Δ² max|K''| / 8 in
+    /// between, exact at both ends (so nothing accumulates from cycle to cycle). On the
+    /// C(T) curve |K''| / K < 160 for a/W up to 0.87 and < 920 up to 0.95, so the relative
+    /// error is below 20 Δ² and 115 Δ²: 1e-10 in the 130 000-cycle test (Δ ≈ 2e-6), a few
+    /// 1e-6 at the end of a 1 500-cycle one, where K_sp falls several percent a cycle.
+    /// `the_secant_follows_the_compliance_curve` checks the bound at every step. (A table
+    /// of K_sp over the crack length is linear between its points, where the secant is
+    /// exact; across a point it is off by at most Δ W / 4 times the change of slope.)
+    fn crack_stiffness(&self, g: &CrackGrowth) -> f64 {
+        if self.failed {
+            return g.stiffness_n_per_m(self.a_over_w);
+        }
+        let (a0, k0, slope) = self.secant;
+        k0 + slope * (self.a_over_w - a0)
     }
 
     /// The crack length in m where the profile knows one (0 for constant and table profiles).
@@ -632,6 +670,46 @@ mod tests {
             "{}",
             large / small
         );
+    }
+
+    #[test]
+    fn the_secant_follows_the_compliance_curve() {
+        // (acceleration, a/W at failure, the bound's factor on Δ²): the accelerated test's
+        // ~1 500 cycles to 0.87, and ten times faster growth to 0.95.
+        for (acceleration, a_over_w_fail, factor) in [(10.0, 0.87, 20.0), (100.0, 0.95, 115.0)] {
+            let params = SpecimenParams {
+                profile: PROFILE_CRACK_GROWTH,
+                acceleration,
+                a_over_w_fail,
+                ..SpecimenParams::default()
+            };
+            let mut s = Specimen::new(&params, None, 0.0).unwrap();
+            let StiffnessProfile::CrackGrowth(g) = s.profile.clone() else {
+                panic!("a crack-growth profile")
+            };
+            let h = 1e-3;
+            let (mut worst, mut steps) = (0.0_f64, 0_u64);
+            while !s.failed() {
+                steps += 1;
+                let t = steps as f64 * h;
+                s.end_step(t, h, 5000.0 + 3000.0 * (std::f64::consts::TAU * t).sin());
+                let exact = g.stiffness_n_per_m(s.a_over_w);
+                let error = (s.stiffness_n_per_m() / exact - 1.0).abs();
+                let delta = s.growth_per_cycle_aw;
+                assert!(
+                    error <= factor * delta * delta + 1e-14,
+                    "t = {t} s, a/W = {}: off by {error:e} with a growth of {delta:e} a cycle",
+                    s.a_over_w
+                );
+                worst = worst.max(error / (delta * delta).max(1e-300));
+                assert!(steps < 10_000_000, "no failure");
+            }
+            // Failed: the curve itself at the limit.
+            assert_eq!(s.stiffness_n_per_m(), g.stiffness_n_per_m(a_over_w_fail));
+            // The secant is an approximation, not the curve: its error comes within a factor
+            // of ten of the bound (17 of 20 on the accelerated test).
+            assert!(worst > 0.1 * factor, "{worst}");
+        }
     }
 
     #[test]
