@@ -347,8 +347,8 @@ impl FmuArchive {
     }
 }
 
-/// fmi2Boolean values for a call: on the stack for the few a master reads per step (the
-/// interlocks read one flag at every point), on the heap beyond.
+/// fmi2Boolean values for a call: on the stack for the few a master reads at a time (the
+/// interlocks read one flag where a cycle ends), on the heap beyond.
 enum BoolBuffer {
     Small([i32; 16], usize),
     Large(Vec<i32>),
