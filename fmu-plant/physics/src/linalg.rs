@@ -424,17 +424,33 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         if !inside {
             let sub = self.spacing * SEGMENT_RATIO;
             let stiffness = |i: i64| (i as f64 * sub).exp();
-            let mut i = model_api::floor_i64(k.ln() / sub);
-            for _ in 0..2 {
-                if k < stiffness(i) {
-                    i -= 1;
-                } else if k >= stiffness(i + 1) {
-                    i += 1;
-                }
-            }
-            let (low, high) = (stiffness(i), stiffness(i + 1));
-            // A neighbour's end map is the same point of the grid, computed the same way.
             let previous = self.segment.take();
+            // A slowly moving K crosses into a neighbour: its shared end is the previous
+            // segment's (the same grid point, computed the same way), the other one exp.
+            let neighbour = previous.as_ref().and_then(|p| {
+                if k >= p.high {
+                    let high = stiffness(p.index + 2);
+                    (k < high).then_some((p.index + 1, p.high, high))
+                } else {
+                    let low = stiffness(p.index - 1);
+                    (k >= low).then_some((p.index - 1, low, p.low))
+                }
+            });
+            let (i, low, high) = match neighbour {
+                Some(n) => n,
+                None => {
+                    let mut i = model_api::floor_i64(k.ln() / sub);
+                    for _ in 0..2 {
+                        if k < stiffness(i) {
+                            i -= 1;
+                        } else if k >= stiffness(i + 1) {
+                            i += 1;
+                        }
+                    }
+                    (i, stiffness(i), stiffness(i + 1))
+                }
+            };
+            // A neighbour's end map is the same point of the grid, computed the same way.
             let low_map = match &previous {
                 Some(p) if p.index + 1 == i => p.high_map,
                 _ => self.cubic_at::<T>(low, h, system)?,
@@ -863,10 +879,11 @@ mod tests {
     }
 
     #[test]
-    fn the_interpolated_step_follows_the_exact_one_as_k_falls() {
+    fn the_interpolated_step_follows_the_exact_one_as_k_falls_or_rises() {
         // 1e-4 of ln K a step takes the cubic; 1e-5 and 2e-6 (the paper's ramp, slower) the
-        // linear steps between the fine segment's maps, across thousands of segments.
-        for rate in [1e-4, 1e-5, 2e-6] {
+        // linear steps between the fine segment's maps, across thousands of segments (and
+        // with K rising).
+        for rate in [1e-4, 1e-5, 2e-6, -1e-5] {
             let mut zoh = StiffnessZoh::<2, 2>::default();
             let mut worst: f64 = 0.0;
             for n in 0..20_000 {
@@ -888,8 +905,9 @@ mod tests {
     fn a_fresh_cache_continues_bit_for_bit() {
         // The nodes and the interval depend on K alone: dropping the caches (as restoring an
         // FMU state does) changes nothing.
-        // Both the cubic (3e-4 of ln K a step) and the fine segments (1e-5).
-        for rate in [3e-4, 1e-5] {
+        // Both the cubic (3e-4 of ln K a step) and the fine segments (1e-5, falling and
+        // rising: a segment found anew is the neighbour the running one stepped into).
+        for rate in [3e-4, 1e-5, -1e-5] {
             let mut running = StiffnessZoh::<2, 2>::default();
             let mut restarted = StiffnessZoh::<2, 2>::default();
             for n in 0..5_000 {
