@@ -129,6 +129,14 @@ fn log_suffix(log: &[String]) -> String {
 }
 
 impl HarnessError {
+    /// A failed call's error with the time it failed at, where it names one.
+    pub fn at_time(mut self, t_s: f64) -> Self {
+        if let HarnessError::Call { time_s, .. } = &mut self {
+            *time_s = t_s;
+        }
+        self
+    }
+
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         HarnessError::Io {
             path: path.into(),

@@ -36,6 +36,8 @@ pub fn status_name(status: Status) -> &'static str {
 pub type GetRealFn = <sys::fmi2GetRealTYPE as FunctionType>::Function;
 /// fmi2SetReal's C type.
 pub type SetRealFn = <sys::fmi2SetRealTYPE as FunctionType>::Function;
+/// fmi2DoStep's C type.
+pub type DoStepFn = <sys::fmi2DoStepTYPE as FunctionType>::Function;
 
 /// The function type inside fmi-sys's `Option<unsafe extern "C" fn ...>` aliases.
 pub trait FunctionType {

@@ -513,6 +513,7 @@ fn execute<'a>(
             let mut recording = Recording::reopen(&system, &recording_spec)?;
             recording.restore(&point.observers)?;
             first_step = point.meta.step;
+            system.continue_at(first_step as f64 * h);
             recording
         }
         None => {

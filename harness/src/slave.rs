@@ -30,13 +30,14 @@ pub trait Slave {
     /// The FMU state, serialized by the FMU.
     fn save_state(&mut self) -> Result<Vec<u8>>;
     fn restore_state(&mut self, bytes: &[u8]) -> Result<()>;
-    /// The instance's fmi2GetReal / fmi2SetReal, for a master's coupling loop to call
-    /// directly; `None` (the default) for a slave that is not an FMU's C functions.
-    fn real_calls(&self) -> Option<RealCalls> {
+    /// The instance's fmi2GetReal / fmi2SetReal / fmi2DoStep, for a master's coupling loop
+    /// to call directly; `None` (the default) for a slave that is not an FMU's C functions.
+    fn step_calls(&self) -> Option<StepCalls> {
         None
     }
-    /// The error for a [`RealCalls`] call of this slave that returned `status`.
-    fn real_call_failed(&self, function: &'static str, status: Status) -> HarnessError {
+    /// The error for a [`StepCalls`] call of this slave that returned `status` (its time is
+    /// the caller's to set: a slave stepped through these does not follow the time itself).
+    fn step_call_failed(&self, function: &'static str, status: Status) -> HarnessError {
         HarnessError::Call {
             instance: self.instance_name().to_string(),
             function,
@@ -47,33 +48,36 @@ pub trait Slave {
     }
 }
 
-/// One FMU instance's fmi2GetReal and fmi2SetReal with its component: what the master's
-/// coupling calls at every step, without the dynamic call and the checks of the [`Slave`]
-/// methods. Valid while the slave that gave it lives (it keeps the library mapped and the
+/// One FMU instance's fmi2GetReal, fmi2SetReal and fmi2DoStep with its component: what the
+/// master's coupling calls at every step, without the dynamic call and the checks of the
+/// [`Slave`] methods. Valid while the slave that gave it lives (it keeps the library mapped and the
 /// component allocated), and only where nothing else calls that slave at the same time: the
 /// calls are `unsafe` for that.
 #[derive(Debug, Clone, Copy)]
-pub struct RealCalls {
+pub struct StepCalls {
     component: Component,
     get_real: fmi2::GetRealFn,
     set_real: fmi2::SetRealFn,
+    do_step: fmi2::DoStepFn,
 }
 
-impl RealCalls {
+impl StepCalls {
     /// Calls of `component` through these functions (a wrapper's own, say).
     ///
     /// # Safety
-    /// The functions take this component as FMI 2.0's fmi2GetReal and fmi2SetReal do, and
-    /// the component stays valid while the calls are in use.
+    /// The functions take this component as FMI 2.0's fmi2GetReal, fmi2SetReal and
+    /// fmi2DoStep do, and the component stays valid while the calls are in use.
     pub unsafe fn new(
         component: Component,
         get_real: fmi2::GetRealFn,
         set_real: fmi2::SetRealFn,
+        do_step: fmi2::DoStepFn,
     ) -> Self {
         Self {
             component,
             get_real,
             set_real,
+            do_step,
         }
     }
 
@@ -96,12 +100,22 @@ impl RealCalls {
     /// fmi2SetReal for the first `min(vrs, values)` of both.
     ///
     /// # Safety
-    /// As for [`RealCalls::get`].
+    /// As for [`StepCalls::get`].
     #[inline]
     pub unsafe fn set(&self, vrs: &[u32], values: &[f64]) -> Status {
         let n = vrs.len().min(values.len());
         // SAFETY: as in `get`.
         unsafe { (self.set_real)(self.component, vrs.as_ptr(), n, values.as_ptr()) }
+    }
+
+    /// fmi2DoStep from `time_s` over `step_s` (no earlier state will be restored).
+    ///
+    /// # Safety
+    /// As for [`StepCalls::get`].
+    #[inline]
+    pub unsafe fn step(&self, time_s: f64, step_s: f64) -> Status {
+        // SAFETY: as in `get`.
+        unsafe { (self.do_step)(self.component, time_s, step_s, 1) }
     }
 }
 
@@ -624,15 +638,16 @@ impl Slave for FmiSlave<'_> {
         Ok(())
     }
 
-    fn real_calls(&self) -> Option<RealCalls> {
-        Some(RealCalls {
+    fn step_calls(&self) -> Option<StepCalls> {
+        Some(StepCalls {
             component: self.component,
             get_real: self.archive.api.get_real,
             set_real: self.archive.api.set_real,
+            do_step: self.archive.api.do_step,
         })
     }
 
-    fn real_call_failed(&self, function: &'static str, status: Status) -> HarnessError {
+    fn step_call_failed(&self, function: &'static str, status: Status) -> HarnessError {
         self.failure(function, status)
     }
 

@@ -11,7 +11,7 @@ use model_description::{Causality, ModelDescription, Variability};
 
 use crate::error::{HarnessError, Result};
 use crate::scenario::{Algorithm, Value};
-use crate::slave::{RealCalls, Slave, status_ok};
+use crate::slave::{Slave, StepCalls, status_ok};
 
 /// A variable of one slave.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -59,8 +59,11 @@ pub struct System<'a> {
     /// Private: the direct calls below hold the slaves' components, so a slave is never
     /// replaced or dropped while the system holds it.
     slaves: Vec<Box<dyn Slave + 'a>>,
-    /// Each slave's [`RealCalls`], where it has them: the coupling calls these directly.
-    real_calls: Vec<Option<RealCalls>>,
+    /// Each slave's [`StepCalls`], where it has them: the coupling calls these directly.
+    step_calls: Vec<Option<StepCalls>>,
+    /// The current communication point, s: the time of a failed call's error (a slave
+    /// stepped through its [`StepCalls`] does not follow the time itself).
+    time_s: f64,
     pub connections: Vec<Connection>,
     algorithm: Algorithm,
     schedule: Vec<Transfer>,
@@ -211,7 +214,8 @@ impl<'a> System<'a> {
         }
         let schedule = Self::schedule(&slaves, &connections, algorithm)?;
         Ok(Self {
-            real_calls: slaves.iter().map(|s| s.real_calls()).collect(),
+            step_calls: slaves.iter().map(|s| s.step_calls()).collect(),
+            time_s: 0.0,
             slaves,
             connections,
             algorithm,
@@ -362,6 +366,7 @@ impl<'a> System<'a> {
         stop_s: Option<f64>,
         configure: impl FnOnce(&mut Self) -> Result<()>,
     ) -> Result<()> {
+        self.time_s = start_s;
         for s in &mut self.slaves {
             s.setup_experiment(start_s, stop_s)?;
         }
@@ -391,7 +396,7 @@ impl<'a> System<'a> {
 
     /// The slaves back, in order, leaving the system without any (its end).
     pub fn take_slaves(&mut self) -> Vec<Box<dyn Slave + 'a>> {
-        self.real_calls.clear();
+        self.step_calls.clear();
         self.schedule.clear();
         std::mem::take(&mut self.slaves)
     }
@@ -402,19 +407,23 @@ impl<'a> System<'a> {
 
     /// Bring every connected input up to date with the outputs at the current point.
     pub fn propagate(&mut self) -> Result<()> {
+        let now = self.time_s;
         match self.algorithm {
             Algorithm::GaussSeidel => {
                 for t in &mut self.schedule {
-                    Self::fetch(&mut self.slaves, &self.real_calls, t)?;
-                    Self::deliver(&mut self.slaves, &self.real_calls, t)?;
+                    Self::fetch(&mut self.slaves, &self.step_calls, t)
+                        .and_then(|()| Self::deliver(&mut self.slaves, &self.step_calls, t))
+                        .map_err(|e| e.at_time(now))?;
                 }
             }
             Algorithm::Jacobi => {
                 for t in &mut self.schedule {
-                    Self::fetch(&mut self.slaves, &self.real_calls, t)?;
+                    Self::fetch(&mut self.slaves, &self.step_calls, t)
+                        .map_err(|e| e.at_time(now))?;
                 }
                 for t in &mut self.schedule {
-                    Self::deliver(&mut self.slaves, &self.real_calls, t)?;
+                    Self::deliver(&mut self.slaves, &self.step_calls, t)
+                        .map_err(|e| e.at_time(now))?;
                 }
             }
         }
@@ -425,10 +434,10 @@ impl<'a> System<'a> {
     #[inline]
     fn fetch(
         slaves: &mut [Box<dyn Slave + 'a>],
-        real_calls: &[Option<RealCalls>],
+        step_calls: &[Option<StepCalls>],
         t: &mut Transfer,
     ) -> Result<()> {
-        match real_calls[t.from_slave] {
+        match step_calls[t.from_slave] {
             Some(calls) => {
                 // SAFETY: the calls came from this system's slave, which it owns (never
                 // replaced while held: `slaves` is private) and calls only through `&mut`.
@@ -436,7 +445,7 @@ impl<'a> System<'a> {
                 if status_ok(status) {
                     Ok(())
                 } else {
-                    Err(slaves[t.from_slave].real_call_failed("fmi2GetReal", status))
+                    Err(slaves[t.from_slave].step_call_failed("fmi2GetReal", status))
                 }
             }
             None => slaves[t.from_slave].get_real(&t.output_vrs, &mut t.values),
@@ -447,7 +456,7 @@ impl<'a> System<'a> {
     #[inline]
     fn deliver(
         slaves: &mut [Box<dyn Slave + 'a>],
-        real_calls: &[Option<RealCalls>],
+        step_calls: &[Option<StepCalls>],
         t: &mut Transfer,
     ) -> Result<()> {
         for target in &t.targets {
@@ -459,12 +468,12 @@ impl<'a> System<'a> {
                 }
                 &t.scratch[..target.input_vrs.len()]
             };
-            match real_calls[target.slave] {
+            match step_calls[target.slave] {
                 Some(calls) => {
                     // SAFETY: as in `fetch`.
                     let status = unsafe { calls.set(&target.input_vrs, values) };
                     if !status_ok(status) {
-                        return Err(slaves[target.slave].real_call_failed("fmi2SetReal", status));
+                        return Err(slaves[target.slave].step_call_failed("fmi2SetReal", status));
                     }
                 }
                 None => slaves[target.slave].set_real(&target.input_vrs, values)?,
@@ -475,10 +484,42 @@ impl<'a> System<'a> {
 
     /// Step every slave from `time_s` over `step_s`.
     pub fn step(&mut self, time_s: f64, step_s: f64) -> Result<()> {
-        for s in &mut self.slaves {
-            s.do_step(time_s, step_s)?;
+        for (slave, calls) in self.slaves.iter_mut().zip(&self.step_calls) {
+            match calls {
+                Some(calls) => {
+                    // SAFETY: as in `fetch`.
+                    let status = unsafe { calls.step(time_s, step_s) };
+                    if !status_ok(status) {
+                        return Err(slave.step_call_failed("fmi2DoStep", status).at_time(time_s));
+                    }
+                }
+                None => slave.do_step(time_s, step_s)?,
+            }
         }
+        self.time_s = time_s + step_s;
         Ok(())
+    }
+
+    /// Continue at `time_s` (after the slaves' states were restored there).
+    pub fn continue_at(&mut self, time_s: f64) {
+        self.time_s = time_s;
+    }
+
+    /// fmi2GetReal of one slave's `vrs` (for an observer), with the current time on failure.
+    pub fn get_reals(&mut self, slave: usize, vrs: &[u32], values: &mut [f64]) -> Result<()> {
+        let now = self.time_s;
+        self.slaves[slave]
+            .get_real(vrs, values)
+            .map_err(|e| e.at_time(now))
+    }
+
+    /// fmi2GetBoolean of one slave's `vrs` (for an observer), with the current time on
+    /// failure.
+    pub fn get_booleans(&mut self, slave: usize, vrs: &[u32], values: &mut [bool]) -> Result<()> {
+        let now = self.time_s;
+        self.slaves[slave]
+            .get_boolean(vrs, values)
+            .map_err(|e| e.at_time(now))
     }
 
     /// Where the value transferred into input `name` of `instance` is kept: the master
@@ -552,7 +593,7 @@ impl<'a> System<'a> {
     /// Read one real value by port.
     pub fn get(&mut self, port: Port) -> Result<f64> {
         let mut v = [0.0];
-        self.slaves[port.slave].get_real(&[port.value_reference], &mut v)?;
+        self.get_reals(port.slave, &[port.value_reference], &mut v)?;
         Ok(v[0])
     }
 }

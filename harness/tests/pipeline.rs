@@ -14,7 +14,7 @@ use harness::observe::CycleSpec;
 use harness::run::pipeline::{Flow, Observer, Point, Recording, RecordingSpec, TransferSlots};
 use harness::run::{Plan, simulate};
 use harness::scenario::{Algorithm, Limits};
-use harness::slave::{FmuArchive, RealCalls, Slave};
+use harness::slave::{FmuArchive, Slave, StepCalls};
 use harness::system::System;
 use model_description::ModelDescription;
 
@@ -26,7 +26,7 @@ fn fmu(id: &str) -> FmuArchive {
 }
 
 /// A slave that counts every FMI call made through it: through its [`Slave`] methods, and
-/// with `direct`, through the [`RealCalls`] it hands the system (which count into
+/// with `direct`, through the [`StepCalls`] it hands the system (which count into
 /// `DIRECT_CALLS`).
 struct Counting<S> {
     inner: S,
@@ -35,13 +35,13 @@ struct Counting<S> {
 }
 
 thread_local! {
-    /// Calls made through the counting [`RealCalls`] (the run loop runs on the test's
+    /// Calls made through the counting [`StepCalls`] (the run loop runs on the test's
     /// thread), and the FMU's own calls they forward to.
     static DIRECT_CALLS: Cell<u64> = const { Cell::new(0) };
-    static FORWARD_TO: RefCell<Vec<RealCalls>> = const { RefCell::new(Vec::new()) };
+    static FORWARD_TO: RefCell<Vec<StepCalls>> = const { RefCell::new(Vec::new()) };
 }
 
-fn forward_to(component: Component) -> RealCalls {
+fn forward_to(component: Component) -> StepCalls {
     FORWARD_TO.with_borrow(|calls| {
         *calls
             .iter()
@@ -65,6 +65,17 @@ unsafe extern "C" fn counting_get_real(
             std::slice::from_raw_parts_mut(v, n),
         )
     }
+}
+
+unsafe extern "C" fn counting_do_step(
+    c: Component,
+    t: f64,
+    h: f64,
+    _no_earlier_state: i32,
+) -> Status {
+    DIRECT_CALLS.set(DIRECT_CALLS.get() + 1);
+    // SAFETY: as in counting_get_real.
+    unsafe { forward_to(c).step(t, h) }
 }
 
 unsafe extern "C" fn counting_set_real(
@@ -97,11 +108,18 @@ impl<S: Slave> Slave for Counting<S> {
     fn instance_name(&self) -> &str {
         self.inner.instance_name()
     }
-    fn real_calls(&self) -> Option<RealCalls> {
-        let inner = self.inner.real_calls().filter(|_| self.direct)?;
+    fn step_calls(&self) -> Option<StepCalls> {
+        let inner = self.inner.step_calls().filter(|_| self.direct)?;
         FORWARD_TO.with_borrow_mut(|calls| calls.push(inner));
         // SAFETY: the counting functions forward to the inner slave's own, for its component.
-        Some(unsafe { RealCalls::new(inner.component(), counting_get_real, counting_set_real) })
+        Some(unsafe {
+            StepCalls::new(
+                inner.component(),
+                counting_get_real,
+                counting_set_real,
+                counting_do_step,
+            )
+        })
     }
     fn description(&self) -> &ModelDescription {
         self.inner.description()
@@ -249,9 +267,12 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
             expected,
             "{interlock_calls} interlock reads per step, {interlock_calls_per_cycle} per cycle, direct calls {direct}"
         );
-        // With direct calls, the coupling's four gets and sets of every point go through
-        // them, and nothing else does.
-        assert_eq!(direct_calls, if direct { points * 4 } else { 0 });
+        // With direct calls, the coupling's four gets and sets of every point and the two
+        // doSteps of every step go through them, and nothing else does.
+        assert_eq!(
+            direct_calls,
+            if direct { points * 4 + STEPS * 2 } else { 0 }
+        );
     }
 }
 
@@ -335,4 +356,43 @@ fn with_jacobi_the_recorded_u_is_the_one_the_plant_received() {
     drop(observers);
     let text = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
     assert_eq!(text.lines().count() as u64, STEPS / DECIMATION + 2);
+}
+
+#[test]
+fn a_step_refused_in_the_loop_names_the_time_it_failed_at() {
+    // The coupling steps the FMUs through their C functions directly: the error still names
+    // the instance, the call and the step's time. A stop time of 10.5 steps: the FMU
+    // refuses the step from t = 10 ms.
+    let controller = fmu("fatigue_controller");
+    let plant = fmu("plant_hydraulic");
+    let slaves: Vec<Box<dyn Slave + '_>> = vec![
+        Box::new(controller.instantiate("controller").unwrap()),
+        Box::new(plant.instantiate("plant").unwrap()),
+    ];
+    let mut system = System::new(slaves, Algorithm::GaussSeidel).unwrap();
+    system.initialize(0.0, Some(10.5 * H), |_| Ok(())).unwrap();
+    let failure = (0..20u64).find_map(|n| {
+        let t = n as f64 * H;
+        system
+            .propagate()
+            .and_then(|()| system.step(t, H))
+            .err()
+            .map(|e| (n, e))
+    });
+    let (n, error) = failure.expect("a step past the stop time is refused");
+    assert_eq!(n, 10);
+    match error {
+        harness::HarnessError::Call {
+            instance,
+            function,
+            time_s,
+            log,
+            ..
+        } => {
+            assert_eq!((instance.as_str(), function), ("controller", "fmi2DoStep"));
+            assert!((time_s - 10.0 * H).abs() < 1e-15, "{time_s}");
+            assert!(log.iter().any(|l| l.contains("stop time")), "{log:?}");
+        }
+        other => panic!("{other:?}"),
+    }
 }

@@ -304,10 +304,7 @@ impl Interlocks {
             && (point.finished_cycle.is_some() || point.last)
         {
             let mut flag = [false];
-            point
-                .system
-                .slave_mut(slave)
-                .get_boolean(&[vr], &mut flag)?;
+            point.system.get_booleans(slave, &[vr], &mut flag)?;
             if flag[0] {
                 return Ok(Some(match &point.finished_cycle {
                     Some(record) => (
@@ -410,7 +407,7 @@ impl RowReader {
         let mut buffer = [0.0; READ_AT_OUTPUT.len()];
         for (slave, vrs, columns) in &self.groups {
             let values = &mut buffer[..vrs.len()];
-            point.system.slave_mut(*slave).get_real(vrs, values)?;
+            point.system.get_reals(*slave, vrs, values)?;
             for (&k, &v) in columns.iter().zip(values.iter()) {
                 read[k] = v;
             }
