@@ -77,7 +77,7 @@ fn the_master_loop_through_fmi_does_not_allocate_per_step() {
         system.step(n as f64 * h, h).unwrap();
     }
     // What the run loop reads besides the connections: the recorded signals and, for the
-    // interlocks, the plant's failure flag.
+    // interlocks, the plant's failure flag (read where a cycle ends; here at every step).
     let y = system.real_port("plant", "y").unwrap();
     let flag = system
         .slave(1)

@@ -291,10 +291,8 @@ pub struct Specimen {
     /// so its rate is evaluated once per cycle, with the previous cycle's range and the crack
     /// at the cycle's start.
     growth_per_cycle_aw: f64,
-    /// A growing crack's K_sp over the current cycle as the secant through its ends: a/W at
-    /// the cycle's start, K_sp there, dK_sp/d(a/W) to the cycle's end. See
-    /// [`Specimen::crack_stiffness`].
-    secant: (f64, f64, f64),
+    /// A growing crack's K_sp over the current cycle (see [`Specimen::crack_stiffness`]).
+    secant: Secant,
     /// K_sp at the end of the step under way, for profiles that follow time alone: computed
     /// once by `stiffness_for_step` and taken over by `end_step`.
     #[serde(skip)]
@@ -323,11 +321,11 @@ impl Specimen {
             valley_n: f64::INFINITY,
             last_range_n: 0.0,
             growth_per_cycle_aw: 0.0,
-            secant: (params.a_over_w_start, 0.0, 0.0),
+            secant: Secant::flat(params.a_over_w_start, 0.0),
             end_of_step: None,
         };
         s.stiffness_n_per_m = s.stiffness_at(start_time_s);
-        s.secant.1 = s.stiffness_n_per_m;
+        s.secant = Secant::flat(s.a_over_w, s.stiffness_n_per_m);
         Ok(s)
     }
 
@@ -348,7 +346,7 @@ impl Specimen {
             valley_n: f64::INFINITY,
             last_range_n: 0.0,
             growth_per_cycle_aw: 0.0,
-            secant: (0.0, stiffness_n_per_m, 0.0),
+            secant: Secant::flat(0.0, stiffness_n_per_m),
             end_of_step: None,
         }
     }
@@ -397,15 +395,8 @@ impl Specimen {
             if let StiffnessProfile::CrackGrowth(g) = &self.profile {
                 self.growth_per_cycle_aw =
                     g.growth_per_cycle_m(self.last_range_n, self.a_over_w) / self.width_m;
-                let a0 = self.a_over_w;
-                let a1 = (a0 + self.growth_per_cycle_aw).min(self.a_over_w_fail);
-                let k0 = g.stiffness_n_per_m(a0);
-                let slope = if a1 > a0 {
-                    (g.stiffness_n_per_m(a1) - k0) / (a1 - a0)
-                } else {
-                    0.0
-                };
-                self.secant = (a0, k0, slope);
+                let end = (self.a_over_w + self.growth_per_cycle_aw).min(self.a_over_w_fail);
+                self.secant = Secant::through(g, self.a_over_w, end);
             }
         }
         self.peak_n = self.peak_n.max(force_n);
@@ -456,8 +447,7 @@ impl Specimen {
         if self.failed {
             return g.stiffness_n_per_m(self.a_over_w);
         }
-        let (a0, k0, slope) = self.secant;
-        k0 + slope * (self.a_over_w - a0)
+        self.secant.at(self.a_over_w)
     }
 
     /// The crack length in m where the profile knows one (0 for constant and table profiles).
@@ -472,6 +462,47 @@ impl Specimen {
 
     pub fn failed(&self) -> bool {
         self.failed
+    }
+}
+
+/// K_sp along the straight line through two points of the crack's K_sp(a/W) curve: the
+/// ends of the cycle under way.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Secant {
+    a_over_w: f64,
+    stiffness_n_per_m: f64,
+    /// dK_sp / d(a/W) towards the other end.
+    slope_n_per_m: f64,
+}
+
+impl Secant {
+    /// A constant K_sp from `a_over_w` on (no growth).
+    fn flat(a_over_w: f64, stiffness_n_per_m: f64) -> Self {
+        Self {
+            a_over_w,
+            stiffness_n_per_m,
+            slope_n_per_m: 0.0,
+        }
+    }
+
+    /// Through the curve's points at `start` and `end` (flat at `start` where the crack
+    /// does not grow).
+    fn through(g: &CrackGrowth, start: f64, end: f64) -> Self {
+        let k0 = g.stiffness_n_per_m(start);
+        let slope_n_per_m = if end > start {
+            (g.stiffness_n_per_m(end) - k0) / (end - start)
+        } else {
+            0.0
+        };
+        Self {
+            a_over_w: start,
+            stiffness_n_per_m: k0,
+            slope_n_per_m,
+        }
+    }
+
+    fn at(&self, a_over_w: f64) -> f64 {
+        self.stiffness_n_per_m + self.slope_n_per_m * (a_over_w - self.a_over_w)
     }
 }
 
