@@ -12,7 +12,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use harness::run::{RunOptions, run};
+use harness::run::{Archives, Instances, RunOptions, fmu_paths, run_with};
 use harness::scenario::{Duration, PlantKind, Scenario, Value, paper};
 use harness::slave::{FmiSlave, FmuArchive, Slave};
 use harness::system::set_parameter;
@@ -36,6 +36,8 @@ fn fmu(id: &str) -> FmuArchive {
 fn reference_loop(scenario: &Scenario, steps: u64) -> f64 {
     let controller = fmu("fatigue_controller");
     let plant = fmu(scenario.plant.model_identifier());
+    // Timed from instantiation on, as the harness's run (both on FMUs opened already).
+    let started = Instant::now();
     let mut c = controller.instantiate("controller").unwrap();
     let mut p = plant.instantiate("plant").unwrap();
     let vr = |s: &FmuArchive, name: &str| s.description.variable(name).unwrap().1.value_reference;
@@ -49,7 +51,6 @@ fn reference_loop(scenario: &Scenario, steps: u64) -> f64 {
     let ((capi, c), (papi, p)) = (c.raw(), p.raw());
     let mut yv = [0.0; 2];
     let mut u = [0.0];
-    let started = Instant::now();
     for n in 0..steps {
         let t = n as f64 * H;
         // SAFETY: live components of these libraries; arrays of the lengths passed.
@@ -106,7 +107,8 @@ fn configure<'a>(c: &mut FmiSlave<'a>, p: &mut FmiSlave<'a>, scenario: &Scenario
     }
 }
 
-/// µs per coupled step of `harness run` as a library call (all observers, files written).
+/// µs per coupled step of `harness run` as a library call (all observers, files written), on
+/// FMUs opened already (as the reference loop's), from instantiation to the summary.
 fn harness_run(scenario: &Scenario, steps: u64, out: &Path) -> f64 {
     let options = RunOptions {
         lean: false,
@@ -116,8 +118,12 @@ fn harness_run(scenario: &Scenario, steps: u64, out: &Path) -> f64 {
         figure: false,
         checkpoint_every_cycles: None,
     };
+    let mut archives = Archives::default();
+    let (controller, plant) = fmu_paths(scenario, &options.fmu_dir);
+    archives.open(&controller).unwrap();
+    archives.open(&plant).unwrap();
     let started = Instant::now();
-    let report = run(scenario, &options).unwrap();
+    let report = run_with(scenario, &options, &archives, &mut Instances::default()).unwrap();
     assert_eq!(report.summary.steps, steps);
     started.elapsed().as_secs_f64() * 1e6 / steps as f64
 }

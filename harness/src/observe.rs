@@ -233,10 +233,7 @@ impl CycleMonitor {
         force_n: f64,
         crack: impl FnOnce() -> Result<[f64; 2]>,
     ) -> Result<Option<CycleRecord>> {
-        // The small offset puts a sample that lands on a boundary into the new cycle.
-        let position = (t_s - self.start_s) * self.spec.frequency_hz + 1e-9;
-        // floor without a libm call: for a non-negative position truncation is the floor.
-        let index = position.max(0.0) as u64;
+        let index = self.cycle_index(t_s);
         let finished = if self.current == Some(index) {
             None
         } else {
@@ -253,6 +250,65 @@ impl CycleMonitor {
         self.sum += force_n;
         self.samples += 1;
         Ok(finished)
+    }
+
+    /// The load cycle a sample at `t_s` belongs to.
+    #[inline]
+    fn cycle_index(&self, t_s: f64) -> u64 {
+        // The small offset puts a sample that lands on a boundary into the new cycle.
+        let position = (t_s - self.start_s) * self.spec.frequency_hz + 1e-9;
+        // floor without a libm call: for a non-negative position truncation is the floor.
+        position.max(0.0) as u64
+    }
+
+    /// Whether a sample at `t_s` belongs to the cycle the monitor is in.
+    pub fn in_current_cycle(&self, t_s: f64) -> bool {
+        self.current == Some(self.cycle_index(t_s))
+    }
+
+    /// Samples that all belong to the current cycle (the caller checked the last with
+    /// [`CycleMonitor::in_current_cycle`]): what [`CycleMonitor::sample`] does with each,
+    /// without looking for the cycle's end.
+    pub fn extend_current(&mut self, forces: impl Iterator<Item = f64>) {
+        let (mut peak, mut valley, mut sum, mut samples) =
+            (self.peak, self.valley, self.sum, self.samples);
+        for force_n in forces {
+            // As in `sample_with`: comparisons, NaN left out.
+            if force_n > peak {
+                peak = force_n;
+            }
+            if force_n < valley {
+                valley = force_n;
+            }
+            sum += force_n;
+            samples += 1;
+        }
+        (self.peak, self.valley, self.sum, self.samples) = (peak, valley, sum, samples);
+    }
+
+    /// After the sample of step `step` (steps of `step_s`, sample times `n * step_s`): the
+    /// first later step whose sample starts a new cycle, the step at which the current one
+    /// is finished. Found by [`CycleMonitor::cycle_index`] itself around an estimate, so it is
+    /// exact where the division rounds.
+    pub fn next_cycle_step(&self, step: u64, step_s: f64) -> u64 {
+        let first = step.saturating_add(1);
+        let Some(current) = self.current else {
+            return first;
+        };
+        let index_at = |n: u64| self.cycle_index(n as f64 * step_s);
+        let boundary_s = self.start_s + (current + 1) as f64 / self.spec.frequency_hz;
+        let estimate = (boundary_s / step_s).floor();
+        if !(estimate.is_finite() && estimate >= 0.0) {
+            return first;
+        }
+        let mut n = (estimate as u64).max(first);
+        while n > first && index_at(n - 1) != current {
+            n -= 1;
+        }
+        while index_at(n) == current {
+            n += 1;
+        }
+        n
     }
 
     /// A sample in cycle `index`, which is not the current one: finish the current one (out
@@ -468,6 +524,63 @@ mod tests {
         assert_eq!(m.stats.cycles_failed, 1);
         assert_eq!(m.stats.first_failed_cycle, Some(2));
         assert!((m.stats.max_range_error_pct - 3.0).abs() < 0.01);
+    }
+
+    #[test]
+    fn the_next_cycle_step_is_where_a_sample_starts_the_next_cycle() {
+        // Whole, fractional and sub-step cycles, and a cycle that starts at time 0.3 s.
+        for (frequency_hz, step_s, start_s) in [
+            (1.0, 1e-3, 0.0),
+            (7.0, 1e-3, 0.0),
+            (0.3, 1e-3, 0.0),
+            (3.0, 1e-4, 0.0),
+            (1.0, 1e-3, 0.3),
+            (600.0, 1e-3, 0.0),
+        ] {
+            let spec = CycleSpec {
+                frequency_hz,
+                ..spec()
+            };
+            let mut m = CycleMonitor::new(spec, start_s, None);
+            let mut predicted = None;
+            for n in 0..20_000u64 {
+                let t = n as f64 * step_s;
+                let before = m.current;
+                m.sample(t, 1.0).unwrap();
+                let started_one = before.is_some() && m.current != before;
+                // Every step up to the prediction stays in the cycle; the predicted one
+                // starts the next.
+                if let Some(p) = predicted {
+                    assert_eq!(
+                        started_one,
+                        n == p,
+                        "f {frequency_hz} h {step_s} start {start_s}: step {n}, predicted {p}"
+                    );
+                }
+                predicted = Some(m.next_cycle_step(n, step_s));
+            }
+        }
+    }
+
+    #[test]
+    fn samples_within_the_cycle_add_up_as_one_by_one() {
+        let forces: Vec<f64> = (0..900)
+            .map(|n| 5000.0 + 3000.0 * (f64::from(n) * 7e-3).sin())
+            .collect();
+        let mut one_by_one = CycleMonitor::new(spec(), 0.0, None);
+        let mut batched = CycleMonitor::new(spec(), 0.0, None);
+        one_by_one.sample(0.0, forces[0]).unwrap();
+        batched.sample(0.0, forces[0]).unwrap();
+        for (n, &y) in forces.iter().enumerate().skip(1) {
+            one_by_one.sample(n as f64 * 1e-3, y).unwrap();
+        }
+        assert!(batched.in_current_cycle(899e-3));
+        assert!(!batched.in_current_cycle(1.0));
+        batched.extend_current(forces[1..].iter().copied());
+        let end = |m: &mut CycleMonitor| m.sample(1.0, 0.0).unwrap().unwrap();
+        let (a, b) = (end(&mut one_by_one), end(&mut batched));
+        assert_eq!(a, b);
+        assert_eq!(a.mean_n.to_bits(), b.mean_n.to_bits());
     }
 
     #[test]

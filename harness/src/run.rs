@@ -23,8 +23,8 @@ use crate::scenario::{Algorithm, Duration, Scenario, Value};
 use crate::slave::FmuArchive;
 use crate::system::{System, set_parameter};
 use pipeline::{
-    Checkpointer, Flow, Observer, Point, Progress, Recording, RecordingSpec, TransferSlots,
-    WaveformSchedule,
+    Checkpointer, Flow, HISTORY_STEPS, History, Observer, Point, Progress, Recording,
+    RecordingSpec, TransferSlots, WaveformSchedule,
 };
 
 #[derive(Debug, Clone)]
@@ -706,10 +706,11 @@ pub struct Outcome {
     pub error: Option<HarnessError>,
 }
 
-/// The run loop: at each point propagate the outputs, let every observer see the transferred
-/// values, then step. `checkpoint(system, next_step, observers)` is called after a step an
-/// observer asked a checkpoint for. After the last point every observer is finished (also when
-/// an error ended the run, so the files end on whole rows).
+/// The run loop: at each point propagate the outputs, store the transferred values in the
+/// history, let the observers due there see the point, then step. `checkpoint(system,
+/// next_step, observers)` is called after a step an observer asked a checkpoint for. After
+/// the last point every observer is finished (also when an error ended the run, so the
+/// files end on whole rows).
 pub fn simulate(
     system: &mut System,
     slots: &TransferSlots,
@@ -723,65 +724,37 @@ pub fn simulate(
         stop: None,
         error: None,
     };
-    // The next step each observer must see (Observer::next_step), and which also see the
-    // points that carry an event.
-    let mut due = vec![plan.first_step; observers.len()];
-    let sees_events: Vec<bool> = observers.iter().map(|o| o.sees_events()).collect();
+    let mut round = Round::new(observers, plan.first_step);
+    let mut history = History::new(plan.first_step, h);
     for n in plan.first_step..=plan.steps {
         let t = n as f64 * h;
-        let result = (|| -> Result<bool> {
+        let result = (|| -> Result<Option<RoundEnd>> {
             system.propagate()?;
-            let mut point = Point {
-                step: n,
-                time_s: t,
-                last: n == plan.steps,
-                transferred: slots.read(system),
-                finished_cycle: None,
-                output_row: None,
-                system,
-            };
-            let mut wants_checkpoint = false;
-            for (k, observer) in observers.iter_mut().enumerate() {
-                if n < due[k]
-                    && !point.last
-                    && !(sees_events[k]
-                        && (point.finished_cycle.is_some() || point.output_row.is_some()))
-                {
-                    continue;
-                }
-                let flow = observer.observe(&mut point)?;
-                due[k] = observer.next_step(n);
-                match flow {
-                    Flow::Continue => {}
-                    Flow::Checkpoint => wants_checkpoint = true,
-                    Flow::Stop { reason, cycle } => {
-                        // The stopping point is the run's last: the observers after this one
-                        // (the results writer among them) see it as such.
-                        point.last = true;
-                        for later in observers.iter_mut().skip(k + 1) {
-                            later.observe(&mut point)?;
-                        }
-                        let cycle =
-                            cycle.unwrap_or_else(|| (t * plan.frequency_hz + 1e-9).floor() as u64);
-                        outcome.stop = Some((reason, t, cycle));
-                        return Ok(true);
-                    }
+            history.push(n, slots.read(system));
+            let last = n == plan.steps;
+            let mut end = RoundEnd::Continue;
+            if n >= round.next || last {
+                end = round.run(observers, system, &history, n, t, last)?;
+                if let RoundEnd::Stop(reason, cycle) = end {
+                    let cycle =
+                        cycle.unwrap_or_else(|| (t * plan.frequency_hz + 1e-9).floor() as u64);
+                    outcome.stop = Some((reason, t, cycle));
+                    return Ok(None);
                 }
             }
-            if n < plan.steps {
+            if !last {
                 system.step(t, h)?;
-                if wants_checkpoint {
+                if end == RoundEnd::Checkpoint {
                     checkpoint(system, n + 1, observers)?;
                 }
             }
-            Ok(false)
+            Ok(Some(end))
         })();
         match result {
-            Ok(stopped) => {
+            Ok(Some(_)) => outcome.completed_steps = n,
+            Ok(None) => {
                 outcome.completed_steps = n;
-                if stopped {
-                    break;
-                }
+                break;
             }
             Err(e) => {
                 outcome.error = Some(e);
@@ -795,6 +768,92 @@ pub fn simulate(
         }
     }
     outcome
+}
+
+/// How a round of observers at a point ended.
+#[derive(Debug, PartialEq)]
+enum RoundEnd {
+    Continue,
+    /// Write a checkpoint once the point's step is done.
+    Checkpoint,
+    /// An interlock's reason and cycle.
+    Stop(String, Option<u64>),
+}
+
+/// Which observers see which points: each at the step it asked for, the ones that follow
+/// every sample at every round, the ones that see events where an earlier one published
+/// one, all of them at the last point.
+struct Round {
+    /// The next step each observer must see ([`Observer::next_step`]).
+    due: Vec<u64>,
+    follows: Vec<bool>,
+    sees_events: Vec<bool>,
+    /// The first step any observer must see: the loop's only test at the other points.
+    next: u64,
+}
+
+impl Round {
+    fn new(observers: &[&mut dyn Observer], first_step: u64) -> Self {
+        Self {
+            due: vec![first_step; observers.len()],
+            follows: observers.iter().map(|o| o.follows_every_sample()).collect(),
+            sees_events: observers.iter().map(|o| o.sees_events()).collect(),
+            next: first_step,
+        }
+    }
+
+    /// Let the observers due at step `n` (time `t`) see it, in pipeline order.
+    fn run(
+        &mut self,
+        observers: &mut [&mut dyn Observer],
+        system: &mut System,
+        history: &History,
+        n: u64,
+        t: f64,
+        last: bool,
+    ) -> Result<RoundEnd> {
+        let mut point = Point {
+            step: n,
+            time_s: t,
+            last,
+            transferred: history.newest(),
+            history,
+            finished_cycle: None,
+            output_row: None,
+            system,
+        };
+        let mut end = RoundEnd::Continue;
+        for (k, observer) in observers.iter_mut().enumerate() {
+            let event = point.finished_cycle.is_some() || point.output_row.is_some();
+            if !(self.due[k] <= n
+                || point.last
+                || self.follows[k]
+                || (self.sees_events[k] && event))
+            {
+                continue;
+            }
+            let flow = observer.observe(&mut point)?;
+            self.due[k] = observer.next_step(n);
+            if self.follows[k] {
+                self.due[k] = self.due[k].min(n + HISTORY_STEPS);
+            }
+            match flow {
+                Flow::Continue => {}
+                Flow::Checkpoint => end = RoundEnd::Checkpoint,
+                Flow::Stop { reason, cycle } => {
+                    // The stopping point is the run's last: the observers after this one
+                    // (the results writer among them) see it as such.
+                    point.last = true;
+                    for later in observers.iter_mut().skip(k + 1) {
+                        later.observe(&mut point)?;
+                    }
+                    return Ok(RoundEnd::Stop(reason, cycle));
+                }
+            }
+        }
+        self.next = self.due.iter().copied().min().unwrap_or(u64::MAX);
+        Ok(end)
+    }
 }
 
 /// The unit of a real variable as its modelDescription gives it ("1" where it has none).

@@ -108,6 +108,26 @@ impl StepCalls {
         unsafe { (self.set_real)(self.component, vrs.as_ptr(), n, values.as_ptr()) }
     }
 
+    /// fmi2GetReal of `n` values into `values` (for a master's own resolved buffers).
+    ///
+    /// # Safety
+    /// As for [`StepCalls::get`], and `vrs` and `values` point to `n` elements each.
+    #[inline]
+    pub unsafe fn get_raw(&self, vrs: *const u32, n: usize, values: *mut f64) -> Status {
+        // SAFETY: this function's contract.
+        unsafe { (self.get_real)(self.component, vrs, n, values) }
+    }
+
+    /// fmi2SetReal of `n` values from `values`.
+    ///
+    /// # Safety
+    /// As for [`StepCalls::get_raw`].
+    #[inline]
+    pub unsafe fn set_raw(&self, vrs: *const u32, n: usize, values: *const f64) -> Status {
+        // SAFETY: this function's contract.
+        unsafe { (self.set_real)(self.component, vrs, n, values) }
+    }
+
     /// fmi2DoStep from `time_s` over `step_s` (no earlier state will be restored).
     ///
     /// # Safety

@@ -55,6 +55,18 @@ struct Target {
     in_order: bool,
 }
 
+/// One get or set of the propagation, resolved once: the slave's functions and pointers
+/// into a [`Transfer`]'s buffers, so propagating is a walk down a short list of calls.
+#[derive(Debug, Clone, Copy)]
+struct ResolvedCall {
+    calls: StepCalls,
+    slave: usize,
+    set: bool,
+    vrs: *const u32,
+    values: *mut f64,
+    len: usize,
+}
+
 pub struct System<'a> {
     /// Private: the direct calls below hold the slaves' components, so a slave is never
     /// replaced or dropped while the system holds it.
@@ -67,6 +79,11 @@ pub struct System<'a> {
     pub connections: Vec<Connection>,
     algorithm: Algorithm,
     schedule: Vec<Transfer>,
+    /// The propagation's calls in order, where every slave has [`StepCalls`] and every
+    /// target takes its values in the order they were read (else empty: the general path).
+    /// They point into `schedule`'s buffers, which are never resized once built and are
+    /// written only through these calls while the list is in use.
+    resolved: Vec<ResolvedCall>,
 }
 
 impl std::fmt::Debug for System<'_> {
@@ -213,14 +230,55 @@ impl<'a> System<'a> {
             }
         }
         let schedule = Self::schedule(&slaves, &connections, algorithm)?;
-        Ok(Self {
+        let mut system = Self {
             step_calls: slaves.iter().map(|s| s.step_calls()).collect(),
             time_s: 0.0,
             slaves,
             connections,
             algorithm,
             schedule,
-        })
+            resolved: Vec::new(),
+        };
+        system.resolved = system.resolve().unwrap_or_default();
+        Ok(system)
+    }
+
+    /// The propagation as a list of direct calls, if every slave has [`StepCalls`] and no
+    /// target needs its values reordered.
+    fn resolve(&mut self) -> Option<Vec<ResolvedCall>> {
+        let step_calls = &self.step_calls;
+        let mut gets = Vec::new();
+        let mut sets = Vec::new();
+        for t in &mut self.schedule {
+            let calls = step_calls.get(t.from_slave).copied().flatten()?;
+            let values = t.values.as_mut_ptr();
+            gets.push(ResolvedCall {
+                calls,
+                slave: t.from_slave,
+                set: false,
+                vrs: t.output_vrs.as_ptr(),
+                values,
+                len: t.output_vrs.len().min(t.values.len()),
+            });
+            for target in &t.targets {
+                if !target.in_order {
+                    return None;
+                }
+                sets.push(ResolvedCall {
+                    calls: step_calls.get(target.slave).copied().flatten()?,
+                    slave: target.slave,
+                    set: true,
+                    vrs: target.input_vrs.as_ptr(),
+                    values,
+                    len: target.input_vrs.len().min(t.values.len()),
+                });
+            }
+            if self.algorithm == Algorithm::GaussSeidel {
+                gets.append(&mut sets);
+            }
+        }
+        gets.append(&mut sets);
+        Some(gets)
     }
 
     /// Order the connected outputs so that each is read after the inputs it depends on are set.
@@ -397,6 +455,7 @@ impl<'a> System<'a> {
     /// The slaves back, in order, leaving the system without any (its end).
     pub fn take_slaves(&mut self) -> Vec<Box<dyn Slave + 'a>> {
         self.step_calls.clear();
+        self.resolved.clear();
         self.schedule.clear();
         std::mem::take(&mut self.slaves)
     }
@@ -407,6 +466,25 @@ impl<'a> System<'a> {
 
     /// Bring every connected input up to date with the outputs at the current point.
     pub fn propagate(&mut self) -> Result<()> {
+        for (k, call) in self.resolved.iter().enumerate() {
+            // SAFETY: the calls came from this system's slaves, which it owns (never replaced
+            // while held: `slaves` is private) and calls only through `&mut self`; the
+            // pointers are into `schedule`'s buffers of `len` elements, never resized while
+            // `resolved` holds them.
+            let status = unsafe {
+                if call.set {
+                    call.calls.set_raw(call.vrs, call.len, call.values)
+                } else {
+                    call.calls.get_raw(call.vrs, call.len, call.values)
+                }
+            };
+            if !status_ok(status) {
+                return Err(self.resolved_call_failed(k, status));
+            }
+        }
+        if !self.resolved.is_empty() {
+            return Ok(());
+        }
         let now = self.time_s;
         match self.algorithm {
             Algorithm::GaussSeidel => {
@@ -428,6 +506,20 @@ impl<'a> System<'a> {
             }
         }
         Ok(())
+    }
+
+    /// The error of the `k`th resolved call, which returned `status`.
+    #[cold]
+    #[inline(never)]
+    fn resolved_call_failed(&mut self, k: usize, status: crate::fmi2::Status) -> HarnessError {
+        let (slave, function) = match self.resolved.get(k) {
+            Some(c) if c.set => (c.slave, "fmi2SetReal"),
+            Some(c) => (c.slave, "fmi2GetReal"),
+            None => (0, "fmi2GetReal"),
+        };
+        self.slaves[slave]
+            .step_call_failed(function, status)
+            .at_time(self.time_s)
     }
 
     /// The transfer's outputs from its slave.

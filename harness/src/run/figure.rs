@@ -227,6 +227,9 @@ pub struct FigureObserver {
     /// observer must look next for a window (never past its start; a step short of it is
     /// seen and asks again).
     next_window_step: u64,
+    /// The last point whose sample the recent cycles were offered (`None`: none in this
+    /// process yet).
+    seen_through: Option<u64>,
 }
 
 impl FigureObserver {
@@ -237,6 +240,7 @@ impl FigureObserver {
             active: None,
             next_event_s: f64::NEG_INFINITY,
             next_window_step: 0,
+            seen_through: None,
         })
     }
 
@@ -290,8 +294,17 @@ impl Observer for FigureObserver {
             data.stiffness
                 .add_signal(point.time_s, stiffness::K_SP_HAT, row[K_SP_HAT_COLUMN]);
         }
-        data.recent
-            .add(point.step, point.time_s, point.transferred.y);
+        let history = point.history;
+        let mut step = data
+            .recent
+            .next_sample_step
+            .max(history.first_after(self.seen_through));
+        while step <= point.step {
+            data.recent
+                .add(step, history.time_s(step), history.at(step).y);
+            step = data.recent.next_sample_step;
+        }
+        self.seen_through = Some(point.step);
         if point.time_s >= self.next_event_s {
             self.locate(point.time_s);
         }
@@ -307,19 +320,18 @@ impl Observer for FigureObserver {
         Ok(Flow::Continue)
     }
 
-    /// Inside a window every step; outside, the next sample of the recent cycles or the
-    /// step a window starts at, whichever comes first (finished cycles and output rows
-    /// reach it as events).
+    /// Inside a window every step; outside, the step a window starts at (the recent cycles
+    /// come from the history; finished cycles and output rows reach it as events).
     fn next_step(&self, step: u64) -> u64 {
         // Active, or not located yet (a new or restored observer).
         if self.active.is_some() || self.next_event_s == f64::NEG_INFINITY {
             return step + 1;
         }
-        self.data
-            .recent
-            .next_sample_step
-            .min(self.next_window_step)
-            .max(step + 1)
+        self.next_window_step.max(step + 1)
+    }
+
+    fn follows_every_sample(&self) -> bool {
+        true
     }
 
     fn sees_events(&self) -> bool {
@@ -335,6 +347,7 @@ impl Observer for FigureObserver {
     fn restore(&mut self, bytes: &[u8]) -> Result<()> {
         self.data = postcard::from_bytes(bytes).map_err(|e| state_error(self.name(), e))?;
         self.next_event_s = f64::NEG_INFINITY;
+        self.seen_through = None;
         Ok(())
     }
 }

@@ -51,6 +51,81 @@ impl TransferSlots {
     }
 }
 
+/// How many points the [`History`] holds: an observer that follows every sample is called
+/// at least this often (a power of two, for the ring's index; 12 KB of samples).
+pub const HISTORY_STEPS: u64 = 512;
+
+/// The transferred signals of the run's recent points, so an observer that needs every
+/// sample (the cycle monitor's peaks, the figure's recent cycles) reads them in one call
+/// where it acts instead of being called at every point: the loop's only work at a point no
+/// observer asks for is to store three numbers here.
+#[derive(Debug)]
+pub struct History {
+    step_s: f64,
+    /// The first point stored in this run (its start, or where it resumed).
+    first_step: u64,
+    newest_step: u64,
+    samples: Box<[Transferred]>,
+}
+
+impl History {
+    pub fn new(first_step: u64, step_s: f64) -> Self {
+        Self {
+            step_s,
+            first_step,
+            newest_step: first_step,
+            samples: vec![Transferred::default(); HISTORY_STEPS as usize].into_boxed_slice(),
+        }
+    }
+
+    /// Store the signals transferred at `step` (the loop's points come in order).
+    #[inline]
+    pub fn push(&mut self, step: u64, transferred: Transferred) {
+        let slot = (step % HISTORY_STEPS) as usize;
+        if let Some(s) = self.samples.get_mut(slot) {
+            *s = transferred;
+        }
+        self.newest_step = step;
+    }
+
+    /// The signals of the newest point.
+    #[inline]
+    pub fn newest(&self) -> Transferred {
+        self.samples[(self.newest_step % HISTORY_STEPS) as usize]
+    }
+
+    /// The step of the newest point.
+    pub fn newest_step(&self) -> u64 {
+        self.newest_step
+    }
+
+    /// The first point after step `after` (`None`: the first stored); the points from there
+    /// through [`History::newest_step`] are held.
+    pub fn first_after(&self, after: Option<u64>) -> u64 {
+        let oldest = self
+            .first_step
+            .max((self.newest_step + 1).saturating_sub(HISTORY_STEPS));
+        let from = after.map_or(self.first_step, |s| s + 1);
+        debug_assert!(
+            from >= oldest,
+            "an observer that follows every sample missed points"
+        );
+        from.max(oldest)
+    }
+
+    /// The signals of a held point (see [`History::first_after`]).
+    #[inline]
+    pub fn at(&self, step: u64) -> Transferred {
+        self.samples[(step % HISTORY_STEPS) as usize]
+    }
+
+    /// The time of a point, as the loop computes it.
+    #[inline]
+    pub fn time_s(&self, step: u64) -> f64 {
+        step as f64 * self.step_s
+    }
+}
+
 /// One communication point as the observers see it.
 pub struct Point<'p, 'a> {
     pub step: u64,
@@ -58,6 +133,8 @@ pub struct Point<'p, 'a> {
     /// The run's last point (its end, or where an interlock stopped it).
     pub last: bool,
     pub transferred: Transferred,
+    /// The transferred signals of the points before this one (and of this one).
+    pub history: &'p History,
     /// A load cycle that ended at this point (set by the cycle monitor).
     pub finished_cycle: Option<CycleRecord>,
     /// The `results.csv` row written at this point, in [`RESULT_COLUMNS`] order (set by the
@@ -104,6 +181,13 @@ pub trait Observer {
     fn next_step(&self, step: u64) -> u64 {
         step + 1
     }
+    /// Whether this observer follows every sample through [`Point::history`]: the loop then
+    /// calls it at every point where it calls any observer (so its state is whole wherever
+    /// another one acts, such as a checkpoint or a stop) and at least every
+    /// [`HISTORY_STEPS`] steps. Default: no.
+    fn follows_every_sample(&self) -> bool {
+        false
+    }
     /// Whether this observer also sees every point that carries an event an earlier
     /// observer published (a finished cycle, an output row), whatever
     /// [`Observer::next_step`] asked for. Default: no.
@@ -140,10 +224,13 @@ pub struct CycleObserver {
     /// The controller's crack-length estimate and the plant's crack length, read once per
     /// finished cycle where the FMUs have them.
     crack_ports: [Option<Port>; 2],
+    step_s: f64,
+    /// The last point whose sample the monitor took (`None`: none in this process yet).
+    seen_through: Option<u64>,
 }
 
 impl CycleObserver {
-    pub fn new(monitor: CycleMonitor, path: &Path, system: &System) -> Self {
+    pub fn new(monitor: CycleMonitor, path: &Path, system: &System, step_s: f64) -> Self {
         Self {
             monitor,
             path: path.to_path_buf(),
@@ -151,6 +238,8 @@ impl CycleObserver {
                 system.real_port("controller", "a_hat").ok(),
                 system.real_port("plant", "crack_length").ok(),
             ],
+            step_s,
+            seen_through: None,
         }
     }
 }
@@ -160,24 +249,51 @@ impl Observer for CycleObserver {
         "cycle monitor"
     }
 
+    /// The samples since the last call; a cycle can end only at this point's sample, since
+    /// [`Observer::next_step`] is the first step of the next cycle.
     fn observe(&mut self, point: &mut Point) -> Result<Flow> {
         let (ports, system) = (self.crack_ports, &mut *point.system);
-        let finished = self
-            .monitor
-            .sample_with(point.time_s, point.transferred.y, || {
-                let mut values = [f64::NAN; 2];
-                for (value, port) in values.iter_mut().zip(ports) {
-                    if let Some(port) = port {
-                        *value = system.get(port)?;
-                    }
-                }
-                Ok(values)
-            })?;
+        let history = point.history;
+        let (from, through) = (history.first_after(self.seen_through), point.step);
+        let mut finished = None;
+        let mut from_each = from;
+        if through > from && self.monitor.in_current_cycle(history.time_s(through - 1)) {
+            // Every sample before this point's is in the current cycle (the cycle index
+            // never falls): only the peak, valley and mean to follow.
+            self.monitor
+                .extend_current((from..through).map(|step| history.at(step).y));
+            from_each = through;
+        }
+        for step in from_each..through + 1 {
+            let ended =
+                self.monitor
+                    .sample_with(history.time_s(step), history.at(step).y, || {
+                        let mut values = [f64::NAN; 2];
+                        for (value, port) in values.iter_mut().zip(ports) {
+                            if let Some(port) = port {
+                                *value = system.get(port)?;
+                            }
+                        }
+                        Ok(values)
+                    })?;
+            if ended.is_some() {
+                finished = ended;
+            }
+        }
+        self.seen_through = Some(through);
         // Written only where a cycle ended: the point starts with none.
         if finished.is_some() {
             point.finished_cycle = finished;
         }
         Ok(Flow::Continue)
+    }
+
+    fn next_step(&self, step: u64) -> u64 {
+        self.monitor.next_cycle_step(step, self.step_s)
+    }
+
+    fn follows_every_sample(&self) -> bool {
+        true
     }
 
     fn finish(&mut self) -> Result<()> {
@@ -196,6 +312,8 @@ impl Observer for CycleObserver {
             postcard::from_bytes(bytes).map_err(|e| state_error(self.name(), e))?;
         monitor.attach(CsvWriter::resume(&self.path, written)?);
         self.monitor = monitor;
+        // Saved at a point it had seen: the resumed run's first stored point is the next.
+        self.seen_through = None;
         Ok(())
     }
 }
@@ -646,6 +764,7 @@ impl Recording {
                 CycleMonitor::new(spec.cycles, 0.0, cycles),
                 &spec.out_dir.join("cycles.csv"),
                 system,
+                step_s,
             ),
             interlocks: Interlocks::new(system, spec.limits)?,
             results: ResultsWriter::new(

@@ -248,3 +248,98 @@ fn the_figure_holds_the_evaluated_cycles_and_the_windows_at_full_rate() {
     assert!(text.contains("ISO 12108 limit"));
     assert!(text.contains("where the run stopped"));
 }
+
+/// Follows the recording's observers without asking for any point itself: every point's
+/// force from the history, and the cycles published at the points it was called at.
+#[derive(Default)]
+struct Tap {
+    samples: Vec<(u64, f64, f64)>,
+    published: Vec<(u64, u64)>,
+    seen_through: Option<u64>,
+}
+
+impl super::pipeline::Observer for Tap {
+    fn name(&self) -> &'static str {
+        "tap"
+    }
+
+    fn observe(
+        &mut self,
+        point: &mut super::pipeline::Point,
+    ) -> crate::error::Result<super::pipeline::Flow> {
+        let history = point.history;
+        for step in history.first_after(self.seen_through)..=point.step {
+            self.samples
+                .push((step, history.time_s(step), history.at(step).y));
+        }
+        self.seen_through = Some(point.step);
+        if let Some(record) = point.finished_cycle {
+            self.published.push((point.step, record.index));
+        }
+        Ok(super::pipeline::Flow::Continue)
+    }
+
+    fn next_step(&self, _step: u64) -> u64 {
+        u64::MAX
+    }
+
+    fn follows_every_sample(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn the_cycle_monitor_reading_the_history_finds_each_cycle_at_the_point_it_ends() {
+    let mut s = system(Algorithm::GaussSeidel);
+    let dir = tempfile::tempdir().unwrap();
+    // Rows that never fall on a cycle's end, and the figure's windows past the first three
+    // cycles (a planned 1000 s test): most cycle ends are points only the monitor asks for.
+    let limits = Limits::default();
+    let mut o = Recording::create(
+        &s,
+        &RecordingSpec {
+            out_dir: dir.path().to_path_buf(),
+            cycles: spec(),
+            limits: &limits,
+            decimation: 333,
+            figure: (1000.0, 1.0, H),
+            waveforms: None,
+        },
+    )
+    .unwrap();
+    let slots = TransferSlots::new(&s).unwrap();
+    let mut tap = Tap::default();
+    let mut observers = o.observers();
+    observers.push(&mut tap);
+    let outcome = simulate(
+        &mut s,
+        &slots,
+        &plan(0, 12_345),
+        &mut observers,
+        &mut |_, _, _| panic!("no checkpoint was asked for"),
+    );
+    assert!(outcome.error.is_none(), "{:?}", outcome.error);
+    drop(observers);
+    // A second monitor fed every point one by one, as the loop once did.
+    let mut one_by_one = crate::observe::CycleMonitor::new(spec(), 0.0, None);
+    let mut expected = Vec::new();
+    let steps: Vec<u64> = tap.samples.iter().map(|s| s.0).collect();
+    assert_eq!(
+        steps,
+        (0..=12_345).collect::<Vec<u64>>(),
+        "every point, once"
+    );
+    for &(step, t, y) in &tap.samples {
+        if let Some(r) = one_by_one.sample(t, y).unwrap() {
+            expected.push((step, r));
+        }
+    }
+    assert_eq!(expected.len(), 12, "cycles 0 to 11 ended");
+    let wanted: Vec<(u64, u64)> = expected.iter().map(|(s, r)| (*s, r.index)).collect();
+    assert_eq!(
+        tap.published, wanted,
+        "each cycle published at its next cycle's first point"
+    );
+    assert_eq!(o.cycles.monitor.stats, one_by_one.stats);
+    assert_eq!(o.cycles.monitor.last, expected.last().map(|(_, r)| *r));
+}
