@@ -261,6 +261,11 @@ impl CycleMonitor {
         position.max(0.0) as u64
     }
 
+    /// The cycle the last sample was in (`None` before the first).
+    pub fn current_cycle(&self) -> Option<u64> {
+        self.current
+    }
+
     /// Whether a sample at `t_s` belongs to the cycle the monitor is in.
     pub fn in_current_cycle(&self, t_s: f64) -> bool {
         self.current == Some(self.cycle_index(t_s))

@@ -227,6 +227,8 @@ pub struct CycleObserver {
     step_s: f64,
     /// The last point whose sample the monitor took (`None`: none in this process yet).
     seen_through: Option<u64>,
+    /// The first step of the next cycle, and the cycle it was found for (found once a cycle).
+    next_cycle: Option<(Option<u64>, u64)>,
 }
 
 impl CycleObserver {
@@ -240,6 +242,7 @@ impl CycleObserver {
             ],
             step_s,
             seen_through: None,
+            next_cycle: None,
         }
     }
 }
@@ -281,6 +284,11 @@ impl Observer for CycleObserver {
             }
         }
         self.seen_through = Some(through);
+        let current = self.monitor.current_cycle();
+        if self.next_cycle.is_none_or(|(cycle, _)| cycle != current) {
+            let step = self.monitor.next_cycle_step(through, self.step_s);
+            self.next_cycle = Some((current, step));
+        }
         // Written only where a cycle ended: the point starts with none.
         if finished.is_some() {
             point.finished_cycle = finished;
@@ -289,7 +297,10 @@ impl Observer for CycleObserver {
     }
 
     fn next_step(&self, step: u64) -> u64 {
-        self.monitor.next_cycle_step(step, self.step_s)
+        match self.next_cycle {
+            Some((_, next)) => next.max(step + 1),
+            None => step + 1,
+        }
     }
 
     fn follows_every_sample(&self) -> bool {
@@ -314,6 +325,7 @@ impl Observer for CycleObserver {
         self.monitor = monitor;
         // Saved at a point it had seen: the resumed run's first stored point is the next.
         self.seen_through = None;
+        self.next_cycle = None;
         Ok(())
     }
 }
