@@ -19,24 +19,17 @@ use plant_physics::{DcMotorPlant, HydraulicPlant, LinearMotorPlant};
 const H: f64 = 1e-3;
 const STEPS: u32 = 200_000;
 
-/// Best-of-five ns per step of `step(n)` over [`STEPS`] steps.
-fn time_per_step(mut step: impl FnMut(u32)) -> f64 {
+/// Best-of-five ns per step of [`STEPS`] steps, each repetition from the start: `run` builds
+/// what it steps (so a stiffness ramp is on its ramp in every repetition, not past its end)
+/// and returns the time its steps took.
+fn time_per_step(mut run: impl FnMut() -> std::time::Duration) -> f64 {
     (0..5)
-        .map(|_| {
-            let started = Instant::now();
-            for n in 0..STEPS {
-                step(n);
-            }
-            started.elapsed().as_secs_f64() * 1e9 / f64::from(STEPS)
-        })
+        .map(|_| run().as_secs_f64() * 1e9 / f64::from(STEPS))
         .fold(f64::INFINITY, f64::min)
 }
 
 /// A plant driven by a 1 Hz sine command, stepped with the given stiffness profile.
 fn plant_cost<P: Model>(profile: i32, configure: fn(&mut P, i32)) -> f64 {
-    let mut p = P::new(&ModelEnv::default());
-    configure(&mut p, profile);
-    p.initialize(0.0).unwrap();
     let set_u = P::variables()
         .iter()
         .find(|v| v.name == "u")
@@ -45,14 +38,21 @@ fn plant_cost<P: Model>(profile: i32, configure: fn(&mut P, i32)) -> f64 {
             _ => None,
         })
         .unwrap();
-    let mut time = 0.0;
-    time_per_step(|n| {
-        set_u(
-            &mut p,
-            0.5 * (f64::from(n) * H * std::f64::consts::TAU).sin(),
-        );
-        p.do_step(black_box(time), H).unwrap();
-        time += H;
+    time_per_step(|| {
+        let mut p = P::new(&ModelEnv::default());
+        configure(&mut p, profile);
+        p.initialize(0.0).unwrap();
+        let mut time = 0.0;
+        let started = Instant::now();
+        for n in 0..STEPS {
+            set_u(
+                &mut p,
+                0.5 * (f64::from(n) * H * std::f64::consts::TAU).sin(),
+            );
+            p.do_step(black_box(time), H).unwrap();
+            time += H;
+        }
+        started.elapsed()
     })
 }
 
@@ -67,16 +67,20 @@ macro_rules! specimen_profile {
 }
 
 fn main() {
-    let mut c = Controller::new(&ModelEnv::default());
-    c.initialize(0.0).unwrap();
-    let mut time = 0.0;
-    let controller = time_per_step(|n| {
-        c.y = 5000.0 + 3000.0 * (f64::from(n) * H * std::f64::consts::TAU).sin();
-        c.mu = c.y + 147.0;
-        c.update_outputs(time);
-        black_box(c.control());
-        c.do_step(time, H).unwrap();
-        time += H;
+    let controller = time_per_step(|| {
+        let mut c = Controller::new(&ModelEnv::default());
+        c.initialize(0.0).unwrap();
+        let mut time = 0.0;
+        let started = Instant::now();
+        for n in 0..STEPS {
+            c.y = 5000.0 + 3000.0 * (f64::from(n) * H * std::f64::consts::TAU).sin();
+            c.mu = c.y + 147.0;
+            c.update_outputs(time);
+            black_box(c.control());
+            c.do_step(time, H).unwrap();
+            time += H;
+        }
+        started.elapsed()
     });
     println!("controller (reference, law, estimator): {controller:.1} ns/step");
     println!(
