@@ -422,58 +422,74 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
             .as_ref()
             .is_some_and(|s| s.low <= k && k < s.high);
         if !inside {
-            let sub = self.spacing * SEGMENT_RATIO;
-            let stiffness = |i: i64| (i as f64 * sub).exp();
-            let previous = self.segment.take();
-            // A slowly moving K crosses into a neighbour: its shared end is the previous
-            // segment's (the same grid point, computed the same way), the other one exp.
-            let neighbour = previous.as_ref().and_then(|p| {
-                if k >= p.high {
-                    let high = stiffness(p.index + 2);
-                    (k < high).then_some((p.index + 1, p.high, high))
-                } else {
-                    let low = stiffness(p.index - 1);
-                    (k >= low).then_some((p.index - 1, low, p.low))
-                }
-            });
-            let (i, low, high) = match neighbour {
-                Some(n) => n,
-                None => {
-                    let mut i = model_api::floor_i64(k.ln() / sub);
-                    for _ in 0..2 {
-                        if k < stiffness(i) {
-                            i -= 1;
-                        } else if k >= stiffness(i + 1) {
-                            i += 1;
-                        }
-                    }
-                    (i, stiffness(i), stiffness(i + 1))
-                }
-            };
-            // A neighbour's end map is the same point of the grid, computed the same way.
-            let low_map = match &previous {
-                Some(p) if p.index + 1 == i => p.high_map,
-                _ => self.cubic_at::<T>(low, h, system)?,
-            };
-            let high_map = match &previous {
-                Some(p) if p.index == i + 1 => p.low_map,
-                _ => self.cubic_at::<T>(high, h, system)?,
-            };
-            self.segment = Some(Segment {
-                index: i,
-                low,
-                high,
-                inverse_width: 1.0 / (high - low),
-                low_map,
-                high_map,
-            });
+            self.enter_segment::<T>(k, h, system)?;
         }
         let segment = self.segment.as_ref()?;
         let t = (k - segment.low) * segment.inverse_width;
         let mut y = [0.0; N];
-        segment.low_map.accumulate(1.0 - t, x, w, &mut y);
-        segment.high_map.accumulate(t, x, w, &mut y);
+        segment.low_map().accumulate(1.0 - t, x, w, &mut y);
+        segment.high_map().accumulate(t, x, w, &mut y);
         Some(y)
+    }
+
+    /// Make the fine segment that holds k the current one. A slowly moving K crosses into a
+    /// neighbour: the shared end keeps its map where it is (the same grid point, computed
+    /// the same way) and only the other end is built, by one exp and one cubic.
+    fn enter_segment<const T: usize>(
+        &mut self,
+        k: f64,
+        h: f64,
+        system: &impl LinearSystem<N, M>,
+    ) -> Option<()> {
+        let sub = self.spacing * SEGMENT_RATIO;
+        let stiffness = |i: i64| (i as f64 * sub).exp();
+        let neighbour = self.segment.as_ref().and_then(|p| {
+            if k >= p.high {
+                let high = stiffness(p.index + 2);
+                (k < high).then_some((p.index + 1, p.high, high, true))
+            } else {
+                let low = stiffness(p.index - 1);
+                (k >= low).then_some((p.index - 1, low, p.low, false))
+            }
+        });
+        if let Some((index, low, high, up)) = neighbour {
+            // Up: the old high end becomes the low one, the new high end is built; down:
+            // the old low end becomes the high one, the new low end is built.
+            let map = self.cubic_at::<T>(if up { high } else { low }, h, system)?;
+            let segment = self.segment.as_mut()?;
+            let shared = if up {
+                1 - segment.low_slot
+            } else {
+                segment.low_slot
+            };
+            segment.maps[1 - shared] = map;
+            segment.low_slot = if up { shared } else { 1 - shared };
+            segment.index = index;
+            segment.low = low;
+            segment.high = high;
+            segment.inverse_width = 1.0 / (high - low);
+            return Some(());
+        }
+        let mut i = model_api::floor_i64(k.ln() / sub);
+        for _ in 0..2 {
+            if k < stiffness(i) {
+                i -= 1;
+            } else if k >= stiffness(i + 1) {
+                i += 1;
+            }
+        }
+        let (low, high) = (stiffness(i), stiffness(i + 1));
+        let low_map = self.cubic_at::<T>(low, h, system)?;
+        let high_map = self.cubic_at::<T>(high, h, system)?;
+        self.segment = Some(Segment {
+            index: i,
+            low,
+            high,
+            inverse_width: 1.0 / (high - low),
+            maps: [low_map, high_map],
+            low_slot: 0,
+        });
+        Some(())
     }
 
     /// Rebuild the exact discretization whenever K changes instead of interpolating: the
@@ -701,8 +717,20 @@ struct Segment<const N: usize, const M: usize> {
     low: f64,
     high: f64,
     inverse_width: f64,
-    low_map: Columns<N, M>,
-    high_map: Columns<N, M>,
+    /// The step maps at both ends; `maps[low_slot]` at the low one. Entering a neighbour
+    /// swaps the roles instead of moving a map.
+    maps: [Columns<N, M>; 2],
+    low_slot: usize,
+}
+
+impl<const N: usize, const M: usize> Segment<N, M> {
+    fn low_map(&self) -> &Columns<N, M> {
+        &self.maps[self.low_slot & 1]
+    }
+
+    fn high_map(&self) -> &Columns<N, M> {
+        &self.maps[(self.low_slot & 1) ^ 1]
+    }
 }
 
 /// The interval of the stiffness grid a step interpolates in: its bounds, the cache slots
