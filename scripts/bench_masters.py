@@ -33,7 +33,10 @@ def harness_run(out: pathlib.Path, seconds: float, *extra: str) -> float:
     return time.perf_counter() - started
 
 
-def fmpy_loop(seconds: float) -> float:
+def fmpy_loop(seconds: float, rows_to: pathlib.Path | None = None, every: int = 2) -> float:
+    """The README's hand loop; with `rows_to`, also the rows the harness writes to
+    results.csv by default (every `every` steps: time, y_ref, y, u, e0, K_sp, K_sp_hat, mu),
+    written as CSV at the end."""
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
@@ -61,13 +64,25 @@ def fmpy_loop(seconds: float) -> float:
     propagate()
     for f in (ctrl, plant):
         f.exitInitializationMode()
+    rows = []
+    c_row, p_row = [cv["y_ref"], cv["y"], cv["u"], cv["e0"], cv["K_sp_hat"], cv["mu"]], [pv["K_sp"]]
     for n in range(steps):
         propagate()
+        if rows_to is not None and n % every == 0:
+            y_ref, y, u, e0, k_hat, mu = ctrl.getReal(c_row)
+            rows.append((n * STEP, y_ref, y, u, e0, plant.getReal(p_row)[0], k_hat, mu))
         ctrl.doStep(currentCommunicationPoint=n * STEP, communicationStepSize=STEP)
         plant.doStep(currentCommunicationPoint=n * STEP, communicationStepSize=STEP)
     for f in (ctrl, plant):
         f.terminate()
         f.freeInstance()
+    if rows_to is not None:
+        import csv
+
+        with open(rows_to, "w", newline="") as out:
+            writer = csv.writer(out)
+            writer.writerow(["time", "y_ref", "y", "u", "e0", "K_sp", "K_sp_hat", "mu"])
+            writer.writerows(rows)
     return time.perf_counter() - started
 
 
@@ -115,13 +130,16 @@ def main() -> int:
             ("harness (results.csv every 2 ms: 100 000 rows)", harness),
             ("harness (results.csv every 1 s)", sparse),
             ("fmpy, hand loop over FMU2Slave", fmpy_loop(args.seconds)),
+            ("fmpy, the same loop writing the rows every 2 ms",
+             fmpy_loop(args.seconds, rows_to=tmp / "fmpy_rows.csv")),
             ("fmpy, simulate_ssp", fmpy_ssp(ssp, args.seconds)),
             ("libcosim (libcosimpy), simulate_until", libcosim(ssp, args.seconds)),
         ]
     print(f"paper scenario on the servo-hydraulic machine, {args.seconds:g} s = {steps} coupled steps")
-    print(f"{'master':<46} {'wall':>9} {'per step':>12} {'/ harness':>10}")
+    print(f"{'master':<50} {'wall':>9} {'per step':>12} {'/ harness':>10} {'/ harness 1 s':>14}")
     for name, wall in results:
-        print(f"{name:<46} {wall:>7.2f} s {wall / steps * 1e6:>9.3f} µs {wall / harness:>9.1f}x")
+        print(f"{name:<50} {wall:>7.2f} s {wall / steps * 1e6:>9.3f} µs {wall / harness:>9.1f}x"
+              f" {wall / sparse:>13.1f}x")
     return 0
 
 
