@@ -2,7 +2,7 @@
 # Every benchmark, in one run on this machine (figures in README's Benchmarks section):
 # the harness against the thinnest master and the controller-period latency, one model step
 # in-process, the masters a user would otherwise pick (fmpy, libcosim), and the full
-# 130 000-cycle test end to end with its peak memory. Takes about three minutes once built.
+# 130 000-cycle test end to end with its peak memory. Takes about a minute once built.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --python
