@@ -57,8 +57,8 @@ pub const HISTORY_STEPS: u64 = 512;
 
 /// The transferred signals of the run's recent points, so an observer that needs every
 /// sample (the cycle monitor's peaks, the figure's recent cycles) reads them in one call
-/// where it acts instead of being called at every point: the loop's only work at a point no
-/// observer asks for is to store three numbers here.
+/// where it acts instead of being called at every point: at a point no observer asks for,
+/// the loop's only work besides the coupling is to store three numbers here.
 #[derive(Debug)]
 pub struct History {
     step_s: f64,
