@@ -371,10 +371,19 @@ fn sensor_noise_shows_how_each_estimator_is_conditioned() {
 
 #[test]
 fn fmu_state_round_trip_continues_bit_identically_over_the_paper_scenario() {
-    // Run the paper loop to the middle, save both FMUs' states (serialized bytes), finish and
-    // record; then restore into the same instances and into fresh ones, and finish again.
+    // Every machine: its grid of stiffness-following maps must be the same after a restore
+    // at a stiffness far from the first one (the middle of the paper's ramp).
+    for plant in harness::scenario::PlantKind::all() {
+        round_trip_continues_bit_identically(plant);
+    }
+}
+
+/// Run the paper loop to the middle, save both FMUs' states (serialized bytes), finish and
+/// record; then restore into the same instances and into fresh ones, and finish again.
+fn round_trip_continues_bit_identically(kind: harness::scenario::PlantKind) {
+    let plant_identifier = kind.model_identifier();
     let controller = open("fatigue_controller");
-    let plant = open("plant_hydraulic");
+    let plant = open(plant_identifier);
     let make = || {
         let slaves: Vec<Box<dyn Slave + '_>> = vec![
             Box::new(controller.instantiate("controller").unwrap()),
@@ -382,7 +391,11 @@ fn fmu_state_round_trip_continues_bit_identically_over_the_paper_scenario() {
         ];
         let mut s = harness::system::System::new(slaves, harness::scenario::Algorithm::GaussSeidel)
             .unwrap();
-        s.initialize(0.0, Some(200.0), |_| Ok(())).unwrap();
+        s.initialize(0.0, Some(200.0), |s| {
+            let actuator = harness::scenario::Value::Integer(i64::from(kind.actuator_code()));
+            harness::system::set_parameter(s.slave_mut(0), "actuator", &actuator)
+        })
+        .unwrap();
         s
     };
     let h = 1e-3;
@@ -410,7 +423,7 @@ fn fmu_state_round_trip_continues_bit_identically_over_the_paper_scenario() {
     }
     assert!(
         finish(&mut a) == reference,
-        "restored in place: the run differs"
+        "{plant_identifier} restored in place: the run differs"
     );
     drop(a);
     let mut b = make();
@@ -419,7 +432,7 @@ fn fmu_state_round_trip_continues_bit_identically_over_the_paper_scenario() {
     }
     assert!(
         finish(&mut b) == reference,
-        "restored into fresh instances: the run differs"
+        "{plant_identifier} restored into fresh instances: the run differs"
     );
 }
 
