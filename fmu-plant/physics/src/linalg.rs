@@ -267,13 +267,14 @@ const CACHED_NODES: usize = 5;
 ///   The bound grows as h^4: where a bound of |lambda| h (the balanced norm of A h) exceeds
 ///   16, the grid is refined in proportion, so the bound holds for any step.
 /// * K changed by less than a quarter of a fine segment since the previous step: linear in K
-///   between the cubic's maps at the ends of its segment of a grid [`SEGMENT_RATIO`] times
-///   the node spacing (two products a step; see there for the bound).
+///   between the cubic's maps at the ends of its segment of a grid about [`SEGMENT_RATIO`]
+///   times the node spacing, its width set from the measured curvature of the step map
+///   (two products a step; see there for the bound).
 ///
 /// The nodes and the segments' maps are pure functions of (j, h, A, B) and of the segment's
 /// index, and the choice between the cases depends on K and the previous K alone, so which
 /// caches happen to be built never changes a result: a restored FMU state continues bit for
-/// bit. Only the previous step's K is state; the caches are rebuilt on demand.
+/// bit. The previous step's K and the grid are state; the caches are rebuilt on demand.
 #[derive(Debug, Clone)]
 pub struct StiffnessZoh<const N: usize, const M: usize> {
     /// The stiffness of the previous step (decides between the exact and interpolated case).
@@ -281,6 +282,8 @@ pub struct StiffnessZoh<const N: usize, const M: usize> {
     /// The step the caches were built for, and the grid spacing used for it.
     step_s: f64,
     spacing: f64,
+    /// The width in ln K of the fine segments, chosen with the spacing.
+    segment_width: f64,
     exact: Option<(f64, Discrete<N, M>)>,
     nodes: [Option<(i64, Columns<N, M>)>; CACHED_NODES],
     /// The interval the last interpolation used.
@@ -298,6 +301,7 @@ impl<const N: usize, const M: usize> Default for StiffnessZoh<N, M> {
             previous_k: None,
             step_s: f64::NAN,
             spacing: LN_SPACING,
+            segment_width: LN_SPACING * SEGMENT_RATIO,
             exact: None,
             nodes: [None; CACHED_NODES],
             current: None,
@@ -307,16 +311,30 @@ impl<const N: usize, const M: usize> Default for StiffnessZoh<N, M> {
     }
 }
 
+/// The state: the previous K and the grid (the step, node spacing and segment width chosen
+/// at the first stiffness of that step), so a restored instance interpolates on the grid the
+/// saved one used, whatever its stiffness now; the caches are rebuilt on demand.
 impl<const N: usize, const M: usize> serde::Serialize for StiffnessZoh<N, M> {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        self.previous_k.serialize(s)
+        (
+            self.previous_k,
+            self.step_s,
+            self.spacing,
+            self.segment_width,
+        )
+            .serialize(s)
     }
 }
 
 impl<'de, const N: usize, const M: usize> serde::Deserialize<'de> for StiffnessZoh<N, M> {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (previous_k, step_s, spacing, segment_width) =
+            <(Option<f64>, f64, f64, f64)>::deserialize(d)?;
         Ok(Self {
-            previous_k: Option::<f64>::deserialize(d)?,
+            previous_k,
+            step_s,
+            spacing,
+            segment_width,
             ..Self::default()
         })
     }
@@ -347,6 +365,7 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
             self.clear();
             self.step_s = h;
             self.spacing = Self::spacing_for(&system, k, h);
+            self.segment_width = Self::segment_width_for::<T>(&system, k, h, self.spacing);
         }
         let previous = self.previous_k.replace(k);
         // A grid finer than MIN_SPACING (a step far longer than the plant's modes, or
@@ -362,7 +381,7 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         // K moving by less than a quarter of a fine segment per step: linear between the
         // segment's two maps; faster, the cubic directly (a segment would serve one step).
         // A choice by (K, previous K) alone, both state: a restored run continues bit for bit.
-        let sub = self.spacing * SEGMENT_RATIO;
+        let sub = self.segment_width;
         if previous.is_some_and(|p| (k - p).abs() < 0.25 * sub * p) {
             return self.segmented::<T>(k, h, &system, x, w);
         }
@@ -441,7 +460,7 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         h: f64,
         system: &impl LinearSystem<N, M>,
     ) -> Option<()> {
-        let sub = self.spacing * SEGMENT_RATIO;
+        let sub = self.segment_width;
         let stiffness = |i: i64| (i as f64 * sub).exp();
         let neighbour = self.segment.as_ref().and_then(|p| {
             if k >= p.high {
@@ -525,6 +544,36 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         } else {
             LN_SPACING
         }
+    }
+
+    /// The width in ln K of the fine segments for a node spacing `spacing`: [`SEGMENT_RATIO`]
+    /// of it, widened or narrowed by powers of sqrt 2 to the widest whose linear-interpolation
+    /// bound, with the step map's curvature in ln K measured at `k`, stays within
+    /// [`SEGMENT_ERROR`] (see [`SEGMENT_RATIO`]). Where the curvature cannot be measured, the
+    /// ratio itself.
+    fn segment_width_for<const T: usize>(
+        system: &impl LinearSystem<N, M>,
+        k: f64,
+        h: f64,
+        spacing: f64,
+    ) -> f64 {
+        let base = spacing * SEGMENT_RATIO;
+        let curvature = ln_k_curvature::<N, M, T>(system, k, h);
+        if !(curvature > 0.0 && curvature.is_finite()) {
+            return base;
+        }
+        let bound = |m: i32| {
+            let width = base * 2f64.powf(f64::from(m) / 2.0);
+            (width, width * width / 8.0 * curvature)
+        };
+        let mut m = 0;
+        while m > SEGMENT_STEPS.0 && bound(m).1 > SEGMENT_ERROR {
+            m -= 1;
+        }
+        while m < SEGMENT_STEPS.1 && bound(m + 1).1 <= SEGMENT_ERROR {
+            m += 1;
+        }
+        bound(m).0
     }
 
     fn exact_at<const T: usize>(
@@ -706,9 +755,71 @@ impl<const N: usize, const M: usize> Columns<N, M> {
 /// at most (K delta)^2 / 8 |d2 Phi/dK2|, with K^2 d2 Phi/dK2 = D2 - D1 bounded by
 /// 4^2 + 4 = 20 ||Phi|| as for the cubic: 20 / 8 * 2.5e-9 = 6.3e-9 of ||Phi|| on top of the
 /// cubic's 2.0e-7. The grid is refined with the node spacing, so the bound holds for any step.
-/// Measured over whole closed-loop runs against rebuilding the exponential at every step
-/// (`tests/stiffness_following.rs`): at most 7e-4 N of y, against 1e-5 N with the cubic alone.
+///
+/// That bound assumes the worst curvature; the width is set from the measured one instead
+/// (`ln_k_curvature`, at the first stiffness of a step size): widened or narrowed by powers
+/// of sqrt 2 until (width^2 / 8) times the curvature is at most [`SEGMENT_ERROR`], the
+/// servo-hydraulic machine's figure at this ratio. Measured at 3.5e7 N/m and 1 ms: 0.10
+/// (servo-hydraulic: the ratio itself), 1.4e-5 (DC motor: 64 times as wide, the most
+/// allowed), 0.048 (linear motor: 4 times, its node grid being refined 3.2 times for its
+/// current loop, which does not depend on K). Measured over whole closed-loop runs against
+/// rebuilding the exponential at every step (`tests/stiffness_following.rs`).
 pub const SEGMENT_RATIO: f64 = 0.005;
+
+/// The linear-interpolation bound a fine segment may have, (width^2 / 8) times the
+/// measured curvature: the servo-hydraulic machine's at [`SEGMENT_RATIO`] (its curvature
+/// 0.1015, width 5e-5), where its whole runs stay within 6e-4 N of rebuilding every step.
+const SEGMENT_ERROR: f64 = 3.2e-11;
+
+/// The powers of sqrt 2 the segment width may move by from [`SEGMENT_RATIO`] (narrower,
+/// wider).
+const SEGMENT_STEPS: (i32, i32) = (-24, 12);
+
+/// |K^2 d2 Phi/dK2| / |Phi| for the step map Phi = [Ad Bd] at stiffness `k`: D2 - D1 with Dn
+/// the n-th derivative in s = ln K, by central differences over 1 % of K. In the norm of the
+/// balanced A, since the plants mix newtons, metres and volts: each state's row of Ad is
+/// compared at the common scale balancing gives, each input's column of Bd against its own
+/// size. NaN where an exponential fails.
+fn ln_k_curvature<const N: usize, const M: usize, const T: usize>(
+    system: &impl LinearSystem<N, M>,
+    k: f64,
+    h: f64,
+) -> f64 {
+    let eps = LN_SPACING;
+    let at = |s: f64| {
+        let (a, b) = system(k * s.exp());
+        Discrete::<N, M>::zoh::<T>(&a, &b, h)
+    };
+    let (Some(minus), Some(centre), Some(plus)) = (at(-eps), at(0.0), at(eps)) else {
+        return f64::NAN;
+    };
+    let (mut a, _) = system(k);
+    let d = balance(&mut a);
+    let curvature =
+        |p: f64, c: f64, m: f64| (p - 2.0 * c + m) / (eps * eps) - (p - m) / (2.0 * eps);
+    let mut worst: f64 = 0.0;
+    for i in 0..N {
+        let (mut error, mut size) = (0.0, 0.0);
+        for j in 0..N {
+            let scale = d[j] / d[i];
+            error += (curvature(plus.ad[i][j], centre.ad[i][j], minus.ad[i][j]) * scale).abs();
+            size += (centre.ad[i][j] * scale).abs();
+        }
+        if size > 0.0 {
+            worst = worst.max(error / size);
+        }
+    }
+    for j in 0..M {
+        let column =
+            |f: &dyn Fn(usize) -> f64| (0..N).map(|i| (f(i) / d[i]).abs()).fold(0.0, f64::max);
+        let size = column(&|i| centre.bd[i][j]);
+        let error = column(&|i| curvature(plus.bd[i][j], centre.bd[i][j], minus.bd[i][j]));
+        if size > 0.0 {
+            worst = worst.max(error / size);
+        }
+    }
+    worst
+}
 
 /// A segment of the fine grid: its index, its ends in K (1 / width), and the step maps there.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -907,11 +1018,49 @@ mod tests {
     }
 
     #[test]
+    fn the_segments_are_as_wide_as_the_measured_curvature_allows() {
+        let h = 1e-3;
+        let base = LN_SPACING * SEGMENT_RATIO;
+        let width = |system: &dyn Fn(f64) -> ([[f64; 2]; 2], [[f64; 2]; 2]), k: f64| {
+            let w = StiffnessZoh::<2, 2>::segment_width_for::<4>(&system, k, h, LN_SPACING);
+            let r = ln_k_curvature::<2, 2, 4>(&system, k, h);
+            // The widest the bound allows, in steps of sqrt 2 (or the widest allowed).
+            assert!(
+                w * w / 8.0 * r <= SEGMENT_ERROR,
+                "k {k}: width {w}, curvature {r}"
+            );
+            let at_cap = (w / base - 2f64.powf(f64::from(SEGMENT_STEPS.1) / 2.0)).abs() < 1e-9;
+            assert!(
+                at_cap || 2.0 * w * w / 8.0 * r > SEGMENT_ERROR,
+                "k {k}: width {w}"
+            );
+            w
+        };
+        // The oscillator on a soft specimen (mode 150 rad/s): a flat map, wide segments.
+        let soft = width(&oscillator, 3.5e5);
+        assert!(soft >= 4.0 * base, "{soft}");
+        // On a stiff one (1.5e3 rad/s, a map more curved in ln K than the servo-hydraulic
+        // machine's, whose oil column is in series): narrower than the ratio.
+        let stiff = width(&oscillator, 3.5e7);
+        assert!(stiff < base, "{stiff}");
+        // The same spring on a mass a thousand times lighter (4.8e4 rad/s): narrower still.
+        let light = |k: f64| {
+            let m = 0.015;
+            (
+                [[0.0, 1.0], [-k / m, -2.0 / m]],
+                [[0.0, 0.0], [1.0 / m, 0.0]],
+            )
+        };
+        let fast = width(&light, 3.5e7);
+        assert!(fast < stiff, "{fast}");
+    }
+
+    #[test]
     fn the_interpolated_step_follows_the_exact_one_as_k_falls_or_rises() {
-        // 1e-4 of ln K a step takes the cubic; 1e-5 and 2e-6 (the paper's ramp, slower) the
-        // linear steps between the fine segment's maps, across thousands of segments (and
-        // with K rising).
-        for rate in [1e-4, 1e-5, 2e-6, -1e-5] {
+        // 1e-4 and 1e-5 of ln K a step take the cubic; 2e-6 the linear steps between the
+        // fine segment's maps (this oscillator's segments are 1.25e-5 wide), across
+        // thousands of segments (and with K rising).
+        for rate in [1e-4, 1e-5, 2e-6, -2e-6] {
             let mut zoh = StiffnessZoh::<2, 2>::default();
             let mut worst: f64 = 0.0;
             for n in 0..20_000 {

@@ -20,7 +20,8 @@ use crate::scenario::Scenario;
 /// 3: the figure's data (per-cycle envelope, windows, recent cycles) replaced the time envelope.
 /// 4: the controller's state holds the estimator's forgetting factor.
 /// 5: the figure's data holds the step, its recent cycles sample by step number.
-pub const VERSION: u32 = 5;
+/// 6: the plants' FMU states hold their stiffness grid.
+pub const VERSION: u32 = 6;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Meta {
