@@ -232,6 +232,11 @@ impl<const N: usize, const M: usize> Discrete<N, M> {
 /// 1 % apart.
 pub const LN_SPACING: f64 = 0.01;
 
+/// Relative difference below which [`StiffnessZoh`] takes a step size for the one its grid
+/// was built for: the maps of the two differ by about that fraction of the step's effect,
+/// far below the interpolation's error (2e-7 of the map).
+const STEP_TOLERANCE: f64 = 1e-9;
+
 /// The finest grid [`StiffnessZoh`] interpolates on.
 const MIN_SPACING: f64 = 1e-6;
 
@@ -361,12 +366,19 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         x: &[f64; N],
         w: &[f64; M],
     ) -> Option<[f64; N]> {
-        if h != self.step_s {
+        // A step within STEP_TOLERANCE of the grid's is that step (a master that takes h from
+        // differences of floating-point times, as libcosim does, moves it by an ulp or so):
+        // its maps are the grid's, built for the grid's step, so such a master runs on the
+        // same maps as one that passes h unchanged, and no cache is rebuilt for it.
+        // (False for the NaN of a fresh instance: its first step builds the grid.)
+        let grids_step = (h - self.step_s).abs() <= STEP_TOLERANCE * h.abs();
+        if !grids_step {
             self.clear();
             self.step_s = h;
             self.spacing = Self::spacing_for(&system, k, h);
             self.segment_width = Self::segment_width_for::<T>(&system, k, h, self.spacing);
         }
+        let h = self.step_s;
         let previous = self.previous_k.replace(k);
         // A grid finer than MIN_SPACING (a step far longer than the plant's modes, or
         // parameters without a finite bound) would build a node for nearly every step: there
@@ -762,8 +774,11 @@ impl<const N: usize, const M: usize> Columns<N, M> {
 /// servo-hydraulic machine's figure at this ratio. Measured at 3.5e7 N/m and 1 ms: 0.10
 /// (servo-hydraulic: the ratio itself), 1.4e-5 (DC motor: 64 times as wide, the most
 /// allowed), 0.048 (linear motor: 4 times, its node grid being refined 3.2 times for its
-/// current loop, which does not depend on K). Measured over whole closed-loop runs against
-/// rebuilding the exponential at every step (`tests/stiffness_following.rs`).
+/// current loop, which does not depend on K). The curvature is measured once and varies
+/// along a run (servo-hydraulic machine: 0.10 at 3.5e7 N/m, up to 0.12 down the paper's
+/// ramp, where the bound is exceeded by a sixth): what holds is measured over whole
+/// closed-loop runs against rebuilding the exponential at every step
+/// (`tests/stiffness_following.rs`).
 pub const SEGMENT_RATIO: f64 = 0.005;
 
 /// The linear-interpolation bound a fine segment may have, (width^2 / 8) times the
@@ -1015,6 +1030,33 @@ mod tests {
             [[0.0, 1.0], [-k / m, -2000.0 / m]],
             [[0.0, 0.0], [1.0 / m, 0.0]],
         )
+    }
+
+    #[test]
+    fn a_step_an_ulp_or_so_off_the_grids_is_the_grids_step() {
+        // A master taking h from differences of floating-point times (libcosim) moves it by
+        // about 1e-12 of itself: the same maps, bit for bit, as a master passing h itself.
+        let (mut exact_h, mut jittered) =
+            (StiffnessZoh::<2, 2>::default(), StiffnessZoh::default());
+        for n in 0..5_000 {
+            let k = 3.5e7 * (-1e-5 * f64::from(n)).exp();
+            let x = [1e-4, 0.01];
+            // The first step sets the grid's step; the later ones wander around it.
+            let jitter = match n {
+                0 => 1.0,
+                _ if n % 2 == 0 => 1.0 + 1.2e-12,
+                _ => 1.0 - 1.2e-12,
+            };
+            let a = exact_h.step::<4>(k, 1e-3, oscillator, &x, &[5000.0, 1.0]);
+            let b = jittered.step::<4>(k, 1e-3 * jitter, oscillator, &x, &[5000.0, 1.0]);
+            assert_eq!(a, b, "step {n}");
+        }
+        // A step that really differs builds its own grid.
+        let mut other = StiffnessZoh::<2, 2>::default();
+        let x = [1e-4, 0.01];
+        let a = other.step::<4>(3.5e7, 1e-3, oscillator, &x, &[5000.0, 1.0]);
+        let b = other.step::<4>(3.5e7, 2e-3, oscillator, &x, &[5000.0, 1.0]);
+        assert_ne!(a, b);
     }
 
     #[test]
