@@ -85,33 +85,11 @@ impl StepCalls {
         self.component
     }
 
-    /// fmi2GetReal for the first `min(vrs, values)` of both.
-    ///
-    /// # Safety
-    /// The slave these came from is alive, and nothing calls it meanwhile.
-    #[inline]
-    pub unsafe fn get(&self, vrs: &[u32], values: &mut [f64]) -> Status {
-        let n = vrs.len().min(values.len());
-        // SAFETY: a live component of this library, called by one caller (this function's
-        // contract); both arrays hold at least n elements.
-        unsafe { (self.get_real)(self.component, vrs.as_ptr(), n, values.as_mut_ptr()) }
-    }
-
-    /// fmi2SetReal for the first `min(vrs, values)` of both.
-    ///
-    /// # Safety
-    /// As for [`StepCalls::get`].
-    #[inline]
-    pub unsafe fn set(&self, vrs: &[u32], values: &[f64]) -> Status {
-        let n = vrs.len().min(values.len());
-        // SAFETY: as in `get`.
-        unsafe { (self.set_real)(self.component, vrs.as_ptr(), n, values.as_ptr()) }
-    }
-
     /// fmi2GetReal of `n` values into `values` (for a master's own resolved buffers).
     ///
     /// # Safety
-    /// As for [`StepCalls::get`], and `vrs` and `values` point to `n` elements each.
+    /// The slave these came from is alive, nothing calls it meanwhile, and `vrs` and
+    /// `values` point to `n` elements each.
     #[inline]
     pub unsafe fn get_raw(&self, vrs: *const u32, n: usize, values: *mut f64) -> Status {
         // SAFETY: this function's contract.
@@ -131,10 +109,10 @@ impl StepCalls {
     /// fmi2DoStep from `time_s` over `step_s` (no earlier state will be restored).
     ///
     /// # Safety
-    /// As for [`StepCalls::get`].
+    /// The slave these came from is alive, and nothing calls it meanwhile.
     #[inline]
     pub unsafe fn step(&self, time_s: f64, step_s: f64) -> Status {
-        // SAFETY: as in `get`.
+        // SAFETY: this function's contract.
         unsafe { (self.do_step)(self.component, time_s, step_s, 1) }
     }
 }

@@ -489,19 +489,17 @@ impl<'a> System<'a> {
         match self.algorithm {
             Algorithm::GaussSeidel => {
                 for t in &mut self.schedule {
-                    Self::fetch(&mut self.slaves, &self.step_calls, t)
-                        .and_then(|()| Self::deliver(&mut self.slaves, &self.step_calls, t))
+                    Self::fetch(&mut self.slaves, t)
+                        .and_then(|()| Self::deliver(&mut self.slaves, t))
                         .map_err(|e| e.at_time(now))?;
                 }
             }
             Algorithm::Jacobi => {
                 for t in &mut self.schedule {
-                    Self::fetch(&mut self.slaves, &self.step_calls, t)
-                        .map_err(|e| e.at_time(now))?;
+                    Self::fetch(&mut self.slaves, t).map_err(|e| e.at_time(now))?;
                 }
                 for t in &mut self.schedule {
-                    Self::deliver(&mut self.slaves, &self.step_calls, t)
-                        .map_err(|e| e.at_time(now))?;
+                    Self::deliver(&mut self.slaves, t).map_err(|e| e.at_time(now))?;
                 }
             }
         }
@@ -522,35 +520,14 @@ impl<'a> System<'a> {
             .at_time(self.time_s)
     }
 
-    /// The transfer's outputs from its slave.
-    #[inline]
-    fn fetch(
-        slaves: &mut [Box<dyn Slave + 'a>],
-        step_calls: &[Option<StepCalls>],
-        t: &mut Transfer,
-    ) -> Result<()> {
-        match step_calls[t.from_slave] {
-            Some(calls) => {
-                // SAFETY: the calls came from this system's slave, which it owns (never
-                // replaced while held: `slaves` is private) and calls only through `&mut`.
-                let status = unsafe { calls.get(&t.output_vrs, &mut t.values) };
-                if status_ok(status) {
-                    Ok(())
-                } else {
-                    Err(slaves[t.from_slave].step_call_failed("fmi2GetReal", status))
-                }
-            }
-            None => slaves[t.from_slave].get_real(&t.output_vrs, &mut t.values),
-        }
+    /// The transfer's outputs from its slave, through [`Slave`] (the general path; the
+    /// direct calls are `resolved`).
+    fn fetch(slaves: &mut [Box<dyn Slave + 'a>], t: &mut Transfer) -> Result<()> {
+        slaves[t.from_slave].get_real(&t.output_vrs, &mut t.values)
     }
 
-    /// The transfer's values into the inputs they feed.
-    #[inline]
-    fn deliver(
-        slaves: &mut [Box<dyn Slave + 'a>],
-        step_calls: &[Option<StepCalls>],
-        t: &mut Transfer,
-    ) -> Result<()> {
+    /// The transfer's values into the inputs they feed, through [`Slave`].
+    fn deliver(slaves: &mut [Box<dyn Slave + 'a>], t: &mut Transfer) -> Result<()> {
         for target in &t.targets {
             let values = if target.in_order {
                 &t.values[..target.input_vrs.len()]
@@ -560,16 +537,7 @@ impl<'a> System<'a> {
                 }
                 &t.scratch[..target.input_vrs.len()]
             };
-            match step_calls[target.slave] {
-                Some(calls) => {
-                    // SAFETY: as in `fetch`.
-                    let status = unsafe { calls.set(&target.input_vrs, values) };
-                    if !status_ok(status) {
-                        return Err(slaves[target.slave].step_call_failed("fmi2SetReal", status));
-                    }
-                }
-                None => slaves[target.slave].set_real(&target.input_vrs, values)?,
-            }
+            slaves[target.slave].set_real(&target.input_vrs, values)?;
         }
         Ok(())
     }
@@ -579,7 +547,8 @@ impl<'a> System<'a> {
         for (slave, calls) in self.slaves.iter_mut().zip(&self.step_calls) {
             match calls {
                 Some(calls) => {
-                    // SAFETY: as in `fetch`.
+                    // SAFETY: as in `propagate`: the system's own slave, called through
+                    // `&mut self` only.
                     let status = unsafe { calls.step(time_s, step_s) };
                     if !status_ok(status) {
                         return Err(slave.step_call_failed("fmi2DoStep", status).at_time(time_s));

@@ -25,6 +25,22 @@ fn fmu(id: &str) -> FmuArchive {
     FmuArchive::open(&path).expect("open the packaged FMU")
 }
 
+/// The controller and plant FMUs instantiated, coupled and initialized up to `stop_s`.
+fn coupled<'a>(
+    controller: &'a FmuArchive,
+    plant: &'a FmuArchive,
+    algorithm: Algorithm,
+    stop_s: f64,
+) -> System<'a> {
+    let slaves: Vec<Box<dyn Slave + 'a>> = vec![
+        Box::new(controller.instantiate("controller").unwrap()),
+        Box::new(plant.instantiate("plant").unwrap()),
+    ];
+    let mut system = System::new(slaves, algorithm).unwrap();
+    system.initialize(0.0, Some(stop_s), |_| Ok(())).unwrap();
+    system
+}
+
 /// A slave that counts every FMI call made through it: through its [`Slave`] methods, and
 /// with `direct`, through the [`StepCalls`] it hands the system (which count into
 /// `DIRECT_CALLS`).
@@ -59,12 +75,7 @@ unsafe extern "C" fn counting_get_real(
     DIRECT_CALLS.set(DIRECT_CALLS.get() + 1);
     // SAFETY: the system passes arrays of n elements, and the component is a live one the
     // forwarded calls belong to.
-    unsafe {
-        forward_to(c).get(
-            std::slice::from_raw_parts(vr, n),
-            std::slice::from_raw_parts_mut(v, n),
-        )
-    }
+    unsafe { forward_to(c).get_raw(vr, n, v) }
 }
 
 unsafe extern "C" fn counting_do_step(
@@ -86,12 +97,7 @@ unsafe extern "C" fn counting_set_real(
 ) -> Status {
     DIRECT_CALLS.set(DIRECT_CALLS.get() + 1);
     // SAFETY: as in counting_get_real.
-    unsafe {
-        forward_to(c).set(
-            std::slice::from_raw_parts(vr, n),
-            std::slice::from_raw_parts(v, n),
-        )
-    }
+    unsafe { forward_to(c).set_raw(vr, n, v) }
 }
 
 /// Delegate FMI calls to the inner slave, counting each.
@@ -308,16 +314,8 @@ impl Observer for AppliedU {
 
 #[test]
 fn with_jacobi_the_recorded_u_is_the_one_the_plant_received() {
-    let controller = fmu("fatigue_controller");
-    let plant = fmu("plant_hydraulic");
-    let slaves: Vec<Box<dyn Slave + '_>> = vec![
-        Box::new(controller.instantiate("controller").unwrap()),
-        Box::new(plant.instantiate("plant").unwrap()),
-    ];
-    let mut system = System::new(slaves, Algorithm::Jacobi).unwrap();
-    system
-        .initialize(0.0, Some(STEPS as f64 * H), |_| Ok(()))
-        .unwrap();
+    let (controller, plant) = (fmu("fatigue_controller"), fmu("plant_hydraulic"));
+    let mut system = coupled(&controller, &plant, Algorithm::Jacobi, STEPS as f64 * H);
     let dir = tempfile::tempdir().unwrap();
     let mut o = recording(&system, dir.path(), &Limits::default());
     let (rows, differs) = (Rc::new(Cell::new(0)), Rc::new(Cell::new(0)));
@@ -363,14 +361,8 @@ fn a_step_refused_in_the_loop_names_the_time_it_failed_at() {
     // The coupling steps the FMUs through their C functions directly: the error still names
     // the instance, the call and the step's time. A stop time of 10.5 steps: the FMU
     // refuses the step from t = 10 ms.
-    let controller = fmu("fatigue_controller");
-    let plant = fmu("plant_hydraulic");
-    let slaves: Vec<Box<dyn Slave + '_>> = vec![
-        Box::new(controller.instantiate("controller").unwrap()),
-        Box::new(plant.instantiate("plant").unwrap()),
-    ];
-    let mut system = System::new(slaves, Algorithm::GaussSeidel).unwrap();
-    system.initialize(0.0, Some(10.5 * H), |_| Ok(())).unwrap();
+    let (controller, plant) = (fmu("fatigue_controller"), fmu("plant_hydraulic"));
+    let mut system = coupled(&controller, &plant, Algorithm::GaussSeidel, 10.5 * H);
     let failure = (0..20u64).find_map(|n| {
         let t = n as f64 * H;
         system

@@ -94,13 +94,8 @@ impl History {
         self.samples[(self.newest_step % HISTORY_STEPS) as usize]
     }
 
-    /// The step of the newest point.
-    pub fn newest_step(&self) -> u64 {
-        self.newest_step
-    }
-
     /// The first point after step `after` (`None`: the first stored); the points from there
-    /// through [`History::newest_step`] are held.
+    /// through the newest are held.
     pub fn first_after(&self, after: Option<u64>) -> u64 {
         let oldest = self
             .first_step
