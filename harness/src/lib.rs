@@ -5,6 +5,7 @@
 //! harness knows the FMUs only through their modelDescription and the FMI API.
 
 pub mod catalogue;
+pub mod csv;
 pub mod error;
 pub mod fmi2;
 #[cfg(feature = "in-process")]

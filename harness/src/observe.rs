@@ -1,137 +1,10 @@
-//! Observers outside the stepping loop: the decimated time series, the per-cycle ISO 12108
-//! monitor, and the bounded envelope the figure is drawn from.
-//!
-//! Files are written in whole rows and flushed as the run goes, so a run stopped at any moment
-//! leaves CSV files that are valid up to their last row.
-
-use std::fs::File;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+//! What the observers of a run measure: the per-cycle ISO 12108 monitor (cycles.csv) and the
+//! bounded envelope the figure is drawn from.
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{HarnessError, Result};
-
-/// Bytes of whole rows collected before one write.
-const FLUSH_BYTES: usize = 64 * 1024;
-
-/// A CSV file written in whole rows.
-#[derive(Debug)]
-pub struct CsvWriter {
-    path: PathBuf,
-    file: File,
-    buffer: Vec<u8>,
-}
-
-impl CsvWriter {
-    /// Continue a file written by an earlier run, cut back to its first `len` bytes (the rows
-    /// that existed at a checkpoint).
-    pub fn resume(path: &Path, len: u64) -> Result<Self> {
-        let file = std::fs::OpenOptions::new()
-            .write(true)
-            .open(path)
-            .map_err(|e| HarnessError::io(path, e))?;
-        let actual = file
-            .metadata()
-            .map_err(|e| HarnessError::io(path, e))?
-            .len();
-        if actual < len {
-            return Err(HarnessError::Checkpoint {
-                path: path.to_path_buf(),
-                message: format!(
-                    "{actual} bytes, shorter than the {len} bytes the checkpoint recorded"
-                ),
-            });
-        }
-        file.set_len(len).map_err(|e| HarnessError::io(path, e))?;
-        let mut file = file;
-        use std::io::Seek;
-        file.seek(std::io::SeekFrom::End(0))
-            .map_err(|e| HarnessError::io(path, e))?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            file,
-            buffer: Vec::with_capacity(2 * FLUSH_BYTES),
-        })
-    }
-
-    /// Open a file written by an earlier run as it is, to append to (a resume then cuts it
-    /// back with [`CsvWriter::resume`]).
-    pub fn reopen(path: &Path) -> Result<Self> {
-        let len = std::fs::metadata(path)
-            .map_err(|e| HarnessError::io(path, e))?
-            .len();
-        Self::resume(path, len)
-    }
-
-    /// Bytes written to the file so far (after a flush: all rows).
-    pub fn written(&mut self) -> Result<u64> {
-        self.flush()?;
-        use std::io::Seek;
-        self.file
-            .stream_position()
-            .map_err(|e| HarnessError::io(&self.path, e))
-    }
-
-    pub fn create(path: &Path, header: &[&str]) -> Result<Self> {
-        let file = File::create(path).map_err(|e| HarnessError::io(path, e))?;
-        let mut w = Self {
-            path: path.to_path_buf(),
-            file,
-            buffer: Vec::with_capacity(2 * FLUSH_BYTES),
-        };
-        let names: Vec<String> = header.iter().map(|h| format!("\"{h}\"")).collect();
-        w.buffer.extend_from_slice(names.join(",").as_bytes());
-        w.buffer.push(b'\n');
-        w.flush()?;
-        Ok(w)
-    }
-
-    /// Append one row; `write!` into a Vec does not allocate once the buffer has grown.
-    pub fn row(&mut self, values: impl IntoIterator<Item = Cell>) -> Result<()> {
-        for (i, v) in values.into_iter().enumerate() {
-            if i > 0 {
-                self.buffer.push(b',');
-            }
-            let r = match v {
-                Cell::Real(x) => {
-                    // The shortest text that reads back to the same f64: exact, and a tenth
-                    // of the cost of a fixed 13-digit exponent format.
-                    self.buffer
-                        .extend_from_slice(zmij::Buffer::new().format(x).as_bytes());
-                    Ok(())
-                }
-                Cell::Fixed(x, digits) => write!(self.buffer, "{x:.digits$}"),
-                Cell::Int(i) => write!(self.buffer, "{i}"),
-                Cell::Bool(b) => write!(self.buffer, "{}", i32::from(b)),
-            };
-            r.map_err(|e| HarnessError::io(&self.path, e))?;
-        }
-        self.buffer.push(b'\n');
-        if self.buffer.len() >= FLUSH_BYTES {
-            self.flush()?;
-        }
-        Ok(())
-    }
-
-    /// Write the whole rows collected so far.
-    pub fn flush(&mut self) -> Result<()> {
-        self.file
-            .write_all(&self.buffer)
-            .map_err(|e| HarnessError::io(&self.path, e))?;
-        self.buffer.clear();
-        Ok(())
-    }
-}
-
-/// One CSV cell.
-#[derive(Debug, Clone, Copy)]
-pub enum Cell {
-    Real(f64),
-    Fixed(f64, usize),
-    Int(i64),
-    Bool(bool),
-}
+use crate::csv::{Cell, CsvWriter};
+use crate::error::Result;
 
 /// What ISO 12108 asks of each cycle: peak and range within a tolerance of the desired ones.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -601,16 +474,5 @@ mod tests {
         assert!((s[0].2 - 1.999).abs() < 1e-9);
         assert_eq!(e.series(1)[4].1, -9.999);
         assert_eq!(e.buckets.len(), 10);
-    }
-
-    #[test]
-    fn csv_rows_are_whole_and_quoted_header() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("a.csv");
-        let mut w = CsvWriter::create(&path, &["time", "y"]).unwrap();
-        w.row([Cell::Real(0.5), Cell::Int(3)]).unwrap();
-        w.flush().unwrap();
-        let text = std::fs::read_to_string(&path).unwrap();
-        assert_eq!(text, "\"time\",\"y\"\n0.5,3\n");
     }
 }

@@ -487,6 +487,7 @@ fn execute<'a>(
         limits: &scenario.limits,
         decimation,
         figure: (stop_s, frequency_hz, h),
+        background_writers: !options.lean,
         waveforms: (!options.lean).then(|| {
             (
                 match &scenario.waveform_cycles {

@@ -175,6 +175,7 @@ fn recording(system: &System, dir: &Path, limits: &Limits) -> Recording {
             // A 100-cycle test for the figure: its start window (cycles 0-2) is in this run.
             figure: (100.0, 1.0, H),
             waveforms: None,
+            background_writers: true,
         },
     )
     .unwrap()

@@ -10,8 +10,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::figure::{FigureData, FigureObserver};
+use crate::csv::{Cell, CsvWriter};
 use crate::error::{HarnessError, Result};
-use crate::observe::{CYCLES_HEADER, CsvWriter, CycleMonitor, CycleRecord, CycleSpec};
+use crate::observe::{CYCLES_HEADER, CycleMonitor, CycleRecord, CycleSpec};
 use crate::scenario::Limits;
 use crate::system::{Port, System, TransferSlot};
 
@@ -495,7 +496,6 @@ const READ_AT_OUTPUT: [(&str, &str); 4] = [
 #[derive(Debug)]
 pub struct ResultsWriter {
     writer: CsvWriter,
-    path: PathBuf,
     decimation: u64,
     reader: RowReader,
     next_output: u64,
@@ -544,10 +544,9 @@ impl RowReader {
 }
 
 impl ResultsWriter {
-    pub fn new(system: &System, writer: CsvWriter, path: &Path, decimation: u64) -> Result<Self> {
+    pub fn new(system: &System, writer: CsvWriter, decimation: u64) -> Result<Self> {
         Ok(Self {
             writer,
-            path: path.to_path_buf(),
             decimation: decimation.max(1),
             reader: RowReader::new(system)?,
             next_output: 0,
@@ -574,8 +573,7 @@ impl Observer for ResultsWriter {
         if due || point.last {
             let row = self.reader.row(point)?;
             self.writer.row(
-                std::iter::once(crate::observe::Cell::Real(point.time_s))
-                    .chain(row.iter().map(|&v| crate::observe::Cell::Real(v))),
+                std::iter::once(Cell::Real(point.time_s)).chain(row.iter().map(|&v| Cell::Real(v))),
             )?;
             self.last_row = Some((point.time_s, row));
             point.output_row = Some(row);
@@ -601,7 +599,7 @@ impl Observer for ResultsWriter {
     fn restore(&mut self, bytes: &[u8]) -> Result<()> {
         let (written, last_row): (u64, Option<(f64, [f64; RESULT_COLUMNS.len()])>) =
             postcard::from_bytes(bytes).map_err(|e| state_error(self.name(), e))?;
-        self.writer = CsvWriter::resume(&self.path, written)?;
+        self.writer.cut_back(written)?;
         self.last_row = last_row;
         Ok(())
     }
@@ -728,6 +726,9 @@ pub struct RecordingSpec<'l> {
     /// The cycles kept at full rate in waveforms.csv, and the test frequency that numbers
     /// them; `None`: no waveforms.csv.
     pub waveforms: Option<(WaveformSchedule, f64)>,
+    /// results.csv and waveforms.csv formatted on threads of their own
+    /// ([`CsvWriter::in_background`]): for runs that write many rows.
+    pub background_writers: bool,
 }
 
 impl Recording {
@@ -765,6 +766,14 @@ impl Recording {
         cycles: Option<CsvWriter>,
         waveforms: Option<CsvWriter>,
     ) -> Result<Self> {
+        let (results, waveforms) = if spec.background_writers {
+            (
+                results.in_background()?,
+                waveforms.map(CsvWriter::in_background).transpose()?,
+            )
+        } else {
+            (results, waveforms)
+        };
         let (stop_s, frequency_hz, step_s) = spec.figure;
         Ok(Self {
             cycles: CycleObserver::new(
@@ -774,17 +783,11 @@ impl Recording {
                 step_s,
             ),
             interlocks: Interlocks::new(system, spec.limits)?,
-            results: ResultsWriter::new(
-                system,
-                results,
-                &spec.out_dir.join("results.csv"),
-                spec.decimation,
-            )?,
+            results: ResultsWriter::new(system, results, spec.decimation)?,
             waveforms: match (waveforms, &spec.waveforms) {
                 (Some(writer), Some((schedule, frequency_hz))) => Some(WaveformWriter::new(
                     system,
                     writer,
-                    &spec.out_dir.join("waveforms.csv"),
                     schedule.clone(),
                     *frequency_hz,
                     spec.figure.2,
@@ -883,7 +886,6 @@ impl WaveformSchedule {
 #[derive(Debug)]
 pub struct WaveformWriter {
     writer: CsvWriter,
-    path: PathBuf,
     schedule: WaveformSchedule,
     frequency_hz: f64,
     step_s: f64,
@@ -904,14 +906,12 @@ impl WaveformWriter {
     pub fn new(
         system: &System,
         writer: CsvWriter,
-        path: &Path,
         schedule: WaveformSchedule,
         frequency_hz: f64,
         step_s: f64,
     ) -> Result<Self> {
         Ok(Self {
             writer,
-            path: path.to_path_buf(),
             schedule,
             frequency_hz,
             step_s,
@@ -950,12 +950,9 @@ impl Observer for WaveformWriter {
                 None => self.reader.row(point)?,
             };
             self.writer.row(
-                [
-                    crate::observe::Cell::Int(cycle as i64),
-                    crate::observe::Cell::Real(point.time_s),
-                ]
-                .into_iter()
-                .chain(row.iter().map(|&v| crate::observe::Cell::Real(v))),
+                [Cell::Int(cycle as i64), Cell::Real(point.time_s)]
+                    .into_iter()
+                    .chain(row.iter().map(|&v| Cell::Real(v))),
             )?;
         }
         Ok(Flow::Continue)
@@ -985,7 +982,7 @@ impl Observer for WaveformWriter {
 
     fn restore(&mut self, bytes: &[u8]) -> Result<()> {
         let written: u64 = postcard::from_bytes(bytes).map_err(|e| state_error(self.name(), e))?;
-        self.writer = CsvWriter::resume(&self.path, written)?;
+        self.writer.cut_back(written)?;
         Ok(())
     }
 }

@@ -48,6 +48,7 @@ fn recording(system: &System, dir: &std::path::Path, limits: &Limits) -> Recordi
             decimation: 10,
             figure: (10.0, 1.0, H),
             waveforms: None,
+            background_writers: false,
         },
     )
     .unwrap()
@@ -304,6 +305,7 @@ fn the_cycle_monitor_reading_the_history_finds_each_cycle_at_the_point_it_ends()
             decimation: 333,
             figure: (1000.0, 1.0, H),
             waveforms: None,
+            background_writers: false,
         },
     )
     .unwrap();

@@ -1,0 +1,568 @@
+//! CSV files written in whole rows, formatted where the rows are made or on a thread of the
+//! file's own.
+//!
+//! A run's results.csv takes a row every other step at the default interval, and printing
+//! eight numbers exactly costs about twice what the step itself does. On a thread of its own
+//! ([`CsvWriter::in_background`]) that work runs beside the stepping loop, which only hands
+//! over the cells in blocks. Either way the file grows in whole rows, so a run stopped at any
+//! moment leaves a file that is valid up to its last row.
+
+use std::fs::File;
+use std::io::{Seek, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, Sender, SyncSender};
+use std::thread::JoinHandle;
+
+use crate::error::{HarnessError, Result};
+
+/// Bytes of whole rows collected before one write.
+const FLUSH_BYTES: usize = 64 * 1024;
+
+/// Cells handed to a background writer at a time: about 2 000 rows of results.csv.
+const BLOCK_CELLS: usize = 16384;
+
+/// Blocks on their way to a background writer before the producer waits: memory stays
+/// bounded when the disk is slower than the run.
+const BLOCKS_IN_FLIGHT: usize = 4;
+
+/// One CSV cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cell {
+    /// The shortest text that reads back to the same f64.
+    Real(f64),
+    /// Fixed-point with this many digits after the point.
+    Fixed(f64, usize),
+    Int(i64),
+    Bool(bool),
+}
+
+/// A CSV file written in whole rows.
+#[derive(Debug)]
+pub struct CsvWriter {
+    path: PathBuf,
+    sink: Sink,
+}
+
+#[derive(Debug)]
+enum Sink {
+    /// Rows formatted as they come.
+    Inline(FileSink),
+    /// Rows formatted by a thread of the file's own.
+    Background(Background),
+    /// Between two states while one is being replaced, and for good after a failed
+    /// [`CsvWriter::cut_back`].
+    Moved,
+}
+
+impl CsvWriter {
+    /// A new file with a header row of quoted names.
+    pub fn create(path: &Path, header: &[&str]) -> Result<Self> {
+        let file = File::create(path).map_err(|e| HarnessError::io(path, e))?;
+        let mut sink = FileSink::new(file);
+        let names: Vec<String> = header.iter().map(|h| format!("\"{h}\"")).collect();
+        sink.buffer.extend_from_slice(names.join(",").as_bytes());
+        sink.buffer.push(b'\n');
+        sink.flush().map_err(|e| HarnessError::io(path, e))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            sink: Sink::Inline(sink),
+        })
+    }
+
+    /// Continue a file written by an earlier run, cut back to its first `len` bytes (the rows
+    /// that existed at a checkpoint).
+    pub fn resume(path: &Path, len: u64) -> Result<Self> {
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(|e| HarnessError::io(path, e))?;
+        let mut sink = FileSink::new(file);
+        sink.cut_back(path, len)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            sink: Sink::Inline(sink),
+        })
+    }
+
+    /// Open a file written by an earlier run as it is, to append to (a resume then cuts it
+    /// back with [`CsvWriter::cut_back`]).
+    pub fn reopen(path: &Path) -> Result<Self> {
+        let len = std::fs::metadata(path)
+            .map_err(|e| HarnessError::io(path, e))?
+            .len();
+        Self::resume(path, len)
+    }
+
+    /// The same file, its rows formatted and written from now on by a thread of its own.
+    pub fn in_background(mut self) -> Result<Self> {
+        if let Sink::Inline(sink) = std::mem::replace(&mut self.sink, Sink::Moved) {
+            self.sink = Sink::Background(Background::start(&self.path, sink)?);
+        }
+        Ok(self)
+    }
+
+    /// Cut the file back to its first `len` bytes and go on writing there (a resume from a
+    /// checkpoint that recorded `len`).
+    pub fn cut_back(&mut self, len: u64) -> Result<()> {
+        match std::mem::replace(&mut self.sink, Sink::Moved) {
+            Sink::Inline(mut sink) => {
+                sink.buffer.clear();
+                sink.cut_back(&self.path, len)?;
+                self.sink = Sink::Inline(sink);
+            }
+            Sink::Background(background) => {
+                let mut sink = background.stop(&self.path)?;
+                sink.buffer.clear();
+                sink.cut_back(&self.path, len)?;
+                self.sink = Sink::Background(Background::start(&self.path, sink)?);
+            }
+            Sink::Moved => return Err(closed(&self.path)),
+        }
+        Ok(())
+    }
+
+    /// Append one row.
+    pub fn row(&mut self, cells: impl IntoIterator<Item = Cell>) -> Result<()> {
+        match &mut self.sink {
+            Sink::Inline(sink) => sink
+                .push_row(cells)
+                .map_err(|e| HarnessError::io(&self.path, e)),
+            Sink::Background(background) => background.push_row(&self.path, cells),
+            Sink::Moved => Err(closed(&self.path)),
+        }
+    }
+
+    /// Write the whole rows collected so far (for a background writer: wait until it has).
+    pub fn flush(&mut self) -> Result<()> {
+        self.written().map(|_| ())
+    }
+
+    /// Bytes in the file after writing every row so far.
+    pub fn written(&mut self) -> Result<u64> {
+        match &mut self.sink {
+            Sink::Inline(sink) => sink
+                .flush()
+                .and_then(|()| sink.file.stream_position())
+                .map_err(|e| HarnessError::io(&self.path, e)),
+            Sink::Background(background) => background.written(&self.path),
+            Sink::Moved => Err(closed(&self.path)),
+        }
+    }
+}
+
+impl Drop for CsvWriter {
+    /// The rows not yet written are written (a run that ended on an error keeps them); a
+    /// failure here was already reported by the last [`CsvWriter::flush`] or is reported by
+    /// none.
+    fn drop(&mut self) {
+        match std::mem::replace(&mut self.sink, Sink::Moved) {
+            Sink::Inline(mut sink) => {
+                let _ = sink.flush();
+            }
+            Sink::Background(background) => {
+                let _ = background.stop(&self.path);
+            }
+            Sink::Moved => {}
+        }
+    }
+}
+
+/// The file and the whole rows formatted for it but not yet written.
+#[derive(Debug)]
+struct FileSink {
+    file: File,
+    buffer: Vec<u8>,
+}
+
+impl FileSink {
+    fn new(file: File) -> Self {
+        Self {
+            file,
+            buffer: Vec::with_capacity(2 * FLUSH_BYTES),
+        }
+    }
+
+    fn cut_back(&mut self, path: &Path, len: u64) -> Result<()> {
+        let actual = self
+            .file
+            .metadata()
+            .map_err(|e| HarnessError::io(path, e))?
+            .len();
+        if actual < len {
+            return Err(HarnessError::Checkpoint {
+                path: path.to_path_buf(),
+                message: format!(
+                    "{actual} bytes, shorter than the {len} bytes the checkpoint recorded"
+                ),
+            });
+        }
+        self.file
+            .set_len(len)
+            .and_then(|()| self.file.seek(std::io::SeekFrom::End(0)))
+            .map_err(|e| HarnessError::io(path, e))?;
+        Ok(())
+    }
+
+    /// Format one row into the buffer, and write the buffer once it is full.
+    fn push_row(&mut self, cells: impl IntoIterator<Item = Cell>) -> std::io::Result<()> {
+        for (i, cell) in cells.into_iter().enumerate() {
+            if i > 0 {
+                self.buffer.push(b',');
+            }
+            match cell {
+                // The shortest text that reads back to the same f64: exact, and a tenth of
+                // the cost of a fixed 13-digit exponent format.
+                Cell::Real(x) => self
+                    .buffer
+                    .extend_from_slice(zmij::Buffer::new().format(x).as_bytes()),
+                Cell::Fixed(x, digits) => write!(self.buffer, "{x:.digits$}")?,
+                Cell::Int(i) => write!(self.buffer, "{i}")?,
+                Cell::Bool(b) => self.buffer.push(if b { b'1' } else { b'0' }),
+            }
+        }
+        self.buffer.push(b'\n');
+        if self.buffer.len() >= FLUSH_BYTES {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.write_all(&self.buffer)?;
+        self.buffer.clear();
+        Ok(())
+    }
+}
+
+/// What the producer sends a background writer.
+enum Message {
+    /// Whole rows, `width` cells each.
+    Rows { cells: Vec<Cell>, width: usize },
+    /// Write everything received and answer with the file's length.
+    Flush,
+}
+
+/// The producer's side of a background writer: the block being filled, the channels to and
+/// from the thread, and the thread.
+#[derive(Debug)]
+struct Background {
+    block: Vec<Cell>,
+    /// Cells per row of `block` (0 while it is empty).
+    width: usize,
+    to_writer: SyncSender<Message>,
+    /// The writer's answers to [`Message::Flush`].
+    answers: Receiver<std::io::Result<u64>>,
+    /// Emptied blocks coming back, so a long run allocates none after its first few.
+    spare: Receiver<Vec<Cell>>,
+    /// Set by the writer when a write failed: the next block sent asks it why.
+    failed: Arc<AtomicBool>,
+    thread: JoinHandle<FileSink>,
+}
+
+impl Background {
+    fn start(path: &Path, sink: FileSink) -> Result<Self> {
+        let (to_writer, messages) = std::sync::mpsc::sync_channel(BLOCKS_IN_FLIGHT);
+        let (answer, answers) = std::sync::mpsc::channel();
+        let (give_back, spare) = std::sync::mpsc::channel();
+        let failed = Arc::new(AtomicBool::new(false));
+        let writer = Writer {
+            sink,
+            failed: failed.clone(),
+            error: None,
+        };
+        let name = path
+            .file_name()
+            .map_or_else(|| "csv".into(), |n| n.to_string_lossy().into_owned());
+        let thread = std::thread::Builder::new()
+            .name(name)
+            .spawn(move || writer.serve(&messages, &answer, &give_back))
+            .map_err(|e| HarnessError::io(path, e))?;
+        Ok(Self {
+            block: Vec::with_capacity(BLOCK_CELLS),
+            width: 0,
+            to_writer,
+            answers,
+            spare,
+            failed,
+            thread,
+        })
+    }
+
+    fn push_row(&mut self, path: &Path, cells: impl IntoIterator<Item = Cell>) -> Result<()> {
+        let before = self.block.len();
+        self.block.extend(cells);
+        let width = self.block.len() - before;
+        if self.width == 0 {
+            self.width = width;
+        } else if width != self.width {
+            // A row of another width starts a block of its own.
+            let row: Vec<Cell> = self.block.drain(before..).collect();
+            self.send(path)?;
+            self.block.extend(row);
+            self.width = width;
+        }
+        if self.block.len() + self.width > BLOCK_CELLS {
+            self.send(path)?;
+        }
+        Ok(())
+    }
+
+    /// Hand the block over (an empty one stays).
+    fn send(&mut self, path: &Path) -> Result<()> {
+        if self.block.is_empty() {
+            return Ok(());
+        }
+        if self.failed.load(Ordering::Relaxed) {
+            return self.written(path).map(|_| ());
+        }
+        let next = self
+            .spare
+            .try_recv()
+            .unwrap_or_else(|_| Vec::with_capacity(BLOCK_CELLS));
+        let cells = std::mem::replace(&mut self.block, next);
+        let width = std::mem::take(&mut self.width);
+        self.to_writer
+            .send(Message::Rows { cells, width })
+            .map_err(|_| writer_gone(path))
+    }
+
+    fn written(&mut self, path: &Path) -> Result<u64> {
+        let failed = self.failed.load(Ordering::Relaxed);
+        if !failed {
+            self.send(path)?;
+        }
+        self.to_writer
+            .send(Message::Flush)
+            .map_err(|_| writer_gone(path))?;
+        match self.answers.recv() {
+            Ok(Ok(len)) => Ok(len),
+            Ok(Err(e)) => Err(HarnessError::io(path, e)),
+            Err(_) => Err(writer_gone(path)),
+        }
+    }
+
+    /// Write what is left, end the thread and take the file back.
+    fn stop(mut self, path: &Path) -> Result<FileSink> {
+        let sent = self.send(path);
+        let Self {
+            to_writer, thread, ..
+        } = self;
+        drop(to_writer);
+        let sink = thread.join().map_err(|_| writer_gone(path))?;
+        sent.map(|()| sink)
+    }
+}
+
+fn writer_gone(path: &Path) -> HarnessError {
+    HarnessError::io(
+        path,
+        std::io::Error::other("the thread writing this file ended early"),
+    )
+}
+
+fn closed(path: &Path) -> HarnessError {
+    HarnessError::io(
+        path,
+        std::io::Error::other("closed after an earlier failure to cut it back"),
+    )
+}
+
+/// The background thread's side: formats the blocks it receives into the file.
+struct Writer {
+    sink: FileSink,
+    failed: Arc<AtomicBool>,
+    /// The first failed write: every later answer reports it, and nothing more is written
+    /// (rows after a gap would make the file a lie).
+    error: Option<(std::io::ErrorKind, String)>,
+}
+
+impl Writer {
+    fn serve(
+        mut self,
+        messages: &Receiver<Message>,
+        answer: &Sender<std::io::Result<u64>>,
+        give_back: &Sender<Vec<Cell>>,
+    ) -> FileSink {
+        for message in messages {
+            match message {
+                Message::Rows { mut cells, width } => {
+                    if self.error.is_none() && width > 0 {
+                        for row in cells.chunks_exact(width) {
+                            if let Err(e) = self.sink.push_row(row.iter().copied()) {
+                                self.fail(&e);
+                                break;
+                            }
+                        }
+                    }
+                    cells.clear();
+                    let _ = give_back.send(cells);
+                }
+                Message::Flush => {
+                    let result = match &self.error {
+                        Some((kind, text)) => Err(std::io::Error::new(*kind, text.clone())),
+                        None => self
+                            .sink
+                            .flush()
+                            .and_then(|()| self.sink.file.stream_position()),
+                    };
+                    if let Err(e) = &result {
+                        self.fail(e);
+                    }
+                    let _ = answer.send(result);
+                }
+            }
+        }
+        if self.error.is_none() {
+            let _ = self.sink.flush();
+        } else {
+            self.sink.buffer.clear();
+        }
+        self.sink
+    }
+
+    fn fail(&mut self, e: &std::io::Error) {
+        if self.error.is_none() {
+            self.error = Some((e.kind(), e.to_string()));
+        }
+        self.failed.store(true, Ordering::Relaxed);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    // Test code: a failed unwrap is a failed test.
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    fn rows(writer: &mut CsvWriter, from: i64, to: i64) {
+        for i in from..to {
+            writer
+                .row([
+                    Cell::Int(i),
+                    Cell::Real(i as f64 / 7.0),
+                    Cell::Fixed(0.5, 3),
+                ])
+                .unwrap();
+        }
+    }
+
+    /// The rows [`rows`] writes, from Rust's own shortest round-trip printing.
+    fn expected(from: i64, to: i64) -> String {
+        (from..to)
+            .map(|i| format!("{i},{:?},0.500\n", i as f64 / 7.0))
+            .collect()
+    }
+
+    /// Equal texts, or the first line where they differ.
+    fn same_text(got: &str, want: &str) {
+        if let Some((k, (g, w))) = got
+            .lines()
+            .zip(want.lines())
+            .enumerate()
+            .find(|(_, (g, w))| g != w)
+        {
+            panic!("line {}: {g:?}, expected {w:?}", k + 1);
+        }
+        assert_eq!(got.len(), want.len());
+    }
+
+    #[test]
+    fn csv_rows_are_whole_and_quoted_header() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.csv");
+        let mut w = CsvWriter::create(&path, &["time", "y"]).unwrap();
+        w.row([Cell::Real(0.5), Cell::Int(3)]).unwrap();
+        w.row([Cell::Bool(true), Cell::Bool(false)]).unwrap();
+        w.flush().unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text, "\"time\",\"y\"\n0.5,3\n1,0\n");
+    }
+
+    #[test]
+    fn a_background_writer_writes_what_the_inline_one_does() {
+        let dir = tempfile::tempdir().unwrap();
+        let (inline, background) = (dir.path().join("i.csv"), dir.path().join("b.csv"));
+        let mut a = CsvWriter::create(&inline, &["i", "x", "c"]).unwrap();
+        let mut b = CsvWriter::create(&background, &["i", "x", "c"])
+            .unwrap()
+            .in_background()
+            .unwrap();
+        // Many blocks, a row of another width among them, and the length asked midway.
+        for w in [&mut a, &mut b] {
+            rows(w, 0, 3000);
+            w.row([Cell::Int(-1)]).unwrap();
+            rows(w, 3000, 3001);
+        }
+        let (la, lb) = (a.written().unwrap(), b.written().unwrap());
+        assert_eq!(la, lb);
+        assert_eq!(lb, std::fs::metadata(&background).unwrap().len());
+        for w in [&mut a, &mut b] {
+            rows(w, 3001, 9000);
+        }
+        drop((a, b));
+        let text = std::fs::read_to_string(&background).unwrap();
+        same_text(&text, &std::fs::read_to_string(&inline).unwrap());
+        let want = format!(
+            "\"i\",\"x\",\"c\"\n{}-1\n{}",
+            expected(0, 3000),
+            expected(3000, 9000)
+        );
+        same_text(&text, &want);
+    }
+
+    #[test]
+    fn a_cut_back_writer_goes_on_where_it_was_cut() {
+        for background in [false, true] {
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("a.csv");
+            let mut w = CsvWriter::create(&path, &["i", "x", "c"]).unwrap();
+            if background {
+                w = w.in_background().unwrap();
+            }
+            rows(&mut w, 0, 100);
+            let len = w.written().unwrap();
+            rows(&mut w, 100, 5000);
+            w.cut_back(len).unwrap();
+            rows(&mut w, 100, 200);
+            drop(w);
+            let text = std::fs::read_to_string(&path).unwrap();
+            same_text(&text, &format!("\"i\",\"x\",\"c\"\n{}", expected(0, 200)));
+            // A length past the file's end is a checkpoint that does not belong to it.
+            let mut w = CsvWriter::reopen(&path).unwrap();
+            assert!(matches!(
+                w.cut_back(len * 10),
+                Err(HarnessError::Checkpoint { .. })
+            ));
+        }
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_failed_write_is_reported_with_the_file() {
+        // /dev/full refuses every write with ENOSPC.
+        let path = Path::new("/dev/full");
+        let file = std::fs::OpenOptions::new().write(true).open(path).unwrap();
+        let mut w = CsvWriter {
+            path: path.to_path_buf(),
+            sink: Sink::Inline(FileSink::new(file)),
+        }
+        .in_background()
+        .unwrap();
+        let mut first_error = None;
+        for i in 0..100_000 {
+            if let Err(e) = w.row([Cell::Int(i), Cell::Real(0.25)]) {
+                first_error = Some(e);
+                break;
+            }
+        }
+        let e = first_error.unwrap_or_else(|| w.flush().unwrap_err());
+        let text = e.to_string();
+        assert!(text.starts_with("/dev/full: "), "{text}");
+        assert!(matches!(e, HarnessError::Io { .. }));
+        // Later calls report it again.
+        assert!(w.flush().is_err());
+    }
+}
