@@ -379,6 +379,10 @@ fn execute<'a>(
         Some(p) => (p.meta.controller_fmu.clone(), p.meta.plant_fmu.clone()),
         None => fmu_paths(scenario, &options.fmu_dir),
     };
+    // The figure's data is kept from the start or not at all.
+    let keeps_figure = resume_from
+        .as_ref()
+        .map_or(options.figure, |p| p.meta.figure);
     let controller_fmu = archives.get(&controller_path)?;
     let plant_fmu = archives.get(&plant_path)?;
 
@@ -486,7 +490,8 @@ fn execute<'a>(
         cycles: spec,
         limits: &scenario.limits,
         decimation,
-        figure: (stop_s, frequency_hz, h),
+        planned: (stop_s, frequency_hz, h),
+        figure: keeps_figure,
         background_writers: !options.lean,
         waveforms: (!options.lean).then(|| {
             (
@@ -565,6 +570,7 @@ fn execute<'a>(
                 controller_fmu: controller_path.clone(),
                 plant_fmu: plant_path.clone(),
                 checkpoint_every_cycles: options.checkpoint_every_cycles,
+                figure: keeps_figure,
             };
             let controller_state = system.slave_mut(ci).save_state()?;
             let plant_state = system.slave_mut(pi).save_state()?;
@@ -658,7 +664,7 @@ fn execute<'a>(
             .collect(),
     };
     write_json(&options.out_dir.join("summary.json"), &summary)?;
-    if options.figure {
+    if let Some(figure) = recording.figure.as_ref().filter(|_| options.figure) {
         let title = format!(
             "{} on {} machine, estimator {} - max range error {:.3} %, ISO 12108 {}",
             scenario.name,
@@ -671,7 +677,7 @@ fn execute<'a>(
             &options.out_dir.join("figure.png"),
             &options.out_dir.join("figure.svg"),
             &title,
-            &recording.figure.data,
+            &figure.data,
             &spec,
         )?;
     }
@@ -781,14 +787,18 @@ enum RoundEnd {
     Stop(String, Option<u64>),
 }
 
-/// Which observers see which points: each at the step it asked for, the ones that follow
-/// every sample at every round, the ones that see events where an earlier one published
-/// one, all of them at the last point.
+/// Which observers see which points: each at the step it asked for and at least every
+/// [`HISTORY_STEPS`] steps where it follows every sample, the ones that see events where an
+/// earlier one published one, all of them at the last point. Where a round ends in a
+/// checkpoint or a stop, the ones that follow every sample catch up to its point, so their
+/// state is whole in what is saved and in what the run reports.
 struct Round {
     /// The next step each observer must see ([`Observer::next_step`]).
     due: Vec<u64>,
     follows: Vec<bool>,
     sees_events: Vec<bool>,
+    /// Which observers saw this round's point (kept here so a round allocates nothing).
+    saw: Vec<bool>,
     /// The first step any observer must see: the loop's only test at the other points.
     next: u64,
 }
@@ -799,6 +809,7 @@ impl Round {
             due: vec![first_step; observers.len()],
             follows: observers.iter().map(|o| o.follows_every_sample()).collect(),
             sees_events: observers.iter().map(|o| o.sees_events()).collect(),
+            saw: vec![false; observers.len()],
             next: first_step,
         }
     }
@@ -823,37 +834,57 @@ impl Round {
             output_row: None,
             system,
         };
+        self.saw.fill(false);
         let mut end = RoundEnd::Continue;
         for (k, observer) in observers.iter_mut().enumerate() {
             let event = point.finished_cycle.is_some() || point.output_row.is_some();
-            if !(self.due[k] <= n
-                || point.last
-                || self.follows[k]
-                || (self.sees_events[k] && event))
-            {
+            if !(self.due[k] <= n || point.last || (self.sees_events[k] && event)) {
                 continue;
             }
-            let flow = observer.observe(&mut point)?;
-            self.due[k] = observer.next_step(n);
-            if self.follows[k] {
-                self.due[k] = self.due[k].min(n + HISTORY_STEPS);
-            }
+            let flow = self.observe(k, &mut **observer, &mut point)?;
             match flow {
                 Flow::Continue => {}
                 Flow::Checkpoint => end = RoundEnd::Checkpoint,
                 Flow::Stop { reason, cycle } => {
                     // The stopping point is the run's last: the observers after this one
-                    // (the results writer among them) see it as such.
+                    // (the results writer among them) see it as such, and the ones before
+                    // it that follow every sample take their samples up to it.
                     point.last = true;
-                    for later in observers.iter_mut().skip(k + 1) {
-                        later.observe(&mut point)?;
+                    for (j, other) in observers.iter_mut().enumerate() {
+                        if j > k || (self.follows[j] && !self.saw[j]) {
+                            other.observe(&mut point)?;
+                        }
                     }
                     return Ok(RoundEnd::Stop(reason, cycle));
                 }
             }
         }
+        if end == RoundEnd::Checkpoint {
+            for (k, observer) in observers.iter_mut().enumerate() {
+                if self.follows[k] && !self.saw[k] {
+                    self.observe(k, &mut **observer, &mut point)?;
+                }
+            }
+        }
         self.next = self.due.iter().copied().min().unwrap_or(u64::MAX);
         Ok(end)
+    }
+
+    /// Observer `k` sees the point; its next due step is what it asks for, and within the
+    /// history's reach if it follows every sample.
+    fn observe(
+        &mut self,
+        k: usize,
+        observer: &mut dyn Observer,
+        point: &mut Point,
+    ) -> Result<Flow> {
+        let flow = observer.observe(point)?;
+        self.saw[k] = true;
+        self.due[k] = observer.next_step(point.step);
+        if self.follows[k] {
+            self.due[k] = self.due[k].min(point.step + HISTORY_STEPS);
+        }
+        Ok(flow)
     }
 }
 

@@ -173,7 +173,8 @@ fn recording(system: &System, dir: &Path, limits: &Limits) -> Recording {
             limits,
             decimation: DECIMATION,
             // A 100-cycle test for the figure: its start window (cycles 0-2) is in this run.
-            figure: (100.0, 1.0, H),
+            planned: (100.0, 1.0, H),
+            figure: true,
             waveforms: None,
             background_writers: true,
         },

@@ -21,7 +21,8 @@ use crate::scenario::Scenario;
 /// 4: the controller's state holds the estimator's forgetting factor.
 /// 5: the figure's data holds the step, its recent cycles sample by step number.
 /// 6: the plants' FMU states hold their stiffness grid.
-pub const VERSION: u32 = 6;
+/// 7: a run without the figure keeps no figure data ([`Meta::figure`]).
+pub const VERSION: u32 = 7;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Meta {
@@ -31,6 +32,8 @@ pub struct Meta {
     pub controller_fmu: PathBuf,
     pub plant_fmu: PathBuf,
     pub checkpoint_every_cycles: Option<f64>,
+    /// Whether the run keeps the figure's data (a resumed run draws the figure only then).
+    pub figure: bool,
 }
 
 /// A checkpoint read back.

@@ -178,9 +178,9 @@ pub trait Observer {
         step + 1
     }
     /// Whether this observer follows every sample through [`Point::history`]: the loop then
-    /// calls it at every point where it calls any observer (so its state is whole wherever
-    /// another one acts, such as a checkpoint or a stop) and at least every
-    /// [`HISTORY_STEPS`] steps. Default: no.
+    /// calls it at least every [`HISTORY_STEPS`] steps, and where a round ends in a
+    /// checkpoint or a stop (so its state is whole in what is saved and reported). Default:
+    /// no.
     fn follows_every_sample(&self) -> bool {
         false
     }
@@ -710,7 +710,8 @@ pub struct Recording {
     pub results: ResultsWriter,
     /// waveforms.csv, where the run keeps full-rate cycles.
     pub waveforms: Option<WaveformWriter>,
-    pub figure: FigureObserver,
+    /// The figure's data, where the run draws the figure.
+    pub figure: Option<FigureObserver>,
 }
 
 /// What a [`Recording`] is made of.
@@ -721,8 +722,10 @@ pub struct RecordingSpec<'l> {
     pub limits: &'l Limits,
     /// Steps between rows of results.csv.
     pub decimation: u64,
-    /// The figure's planned test: stop time (s), test frequency (Hz), step (s).
-    pub figure: (f64, f64, f64),
+    /// The planned test: stop time (s), test frequency (Hz), step (s).
+    pub planned: (f64, f64, f64),
+    /// Keep the figure's data.
+    pub figure: bool,
     /// The cycles kept at full rate in waveforms.csv, and the test frequency that numbers
     /// them; `None`: no waveforms.csv.
     pub waveforms: Option<(WaveformSchedule, f64)>,
@@ -774,7 +777,7 @@ impl Recording {
         } else {
             (results, waveforms)
         };
-        let (stop_s, frequency_hz, step_s) = spec.figure;
+        let (stop_s, frequency_hz, step_s) = spec.planned;
         Ok(Self {
             cycles: CycleObserver::new(
                 CycleMonitor::new(spec.cycles, 0.0, cycles),
@@ -790,11 +793,17 @@ impl Recording {
                     writer,
                     schedule.clone(),
                     *frequency_hz,
-                    spec.figure.2,
+                    step_s,
                 )?),
                 _ => None,
             },
-            figure: FigureObserver::new(system, FigureData::new(stop_s, frequency_hz, step_s))?,
+            figure: match spec.figure {
+                true => Some(FigureObserver::new(
+                    system,
+                    FigureData::new(stop_s, frequency_hz, step_s),
+                )?),
+                false => None,
+            },
         })
     }
 
@@ -805,7 +814,9 @@ impl Recording {
         if let Some(w) = self.waveforms.as_mut() {
             all.push(w);
         }
-        all.push(&mut self.figure);
+        if let Some(f) = self.figure.as_mut() {
+            all.push(f);
+        }
         all
     }
 
@@ -827,7 +838,9 @@ impl Recording {
         if let Some(w) = self.waveforms.as_mut() {
             stateful.push(w);
         }
-        stateful.push(&mut self.figure);
+        if let Some(f) = self.figure.as_mut() {
+            stateful.push(f);
+        }
         if states.len() != stateful.len() {
             return Err(HarnessError::CheckpointState {
                 observer: "observers",

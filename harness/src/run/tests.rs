@@ -46,7 +46,8 @@ fn recording(system: &System, dir: &std::path::Path, limits: &Limits) -> Recordi
             cycles: spec(),
             limits,
             decimation: 10,
-            figure: (10.0, 1.0, H),
+            planned: (10.0, 1.0, H),
+            figure: true,
             waveforms: None,
             background_writers: false,
         },
@@ -210,7 +211,7 @@ fn the_figure_holds_the_evaluated_cycles_and_the_windows_at_full_rate() {
         &mut |_, _, _| Ok(()),
     );
     assert!(outcome.error.is_none(), "{:?}", outcome.error);
-    let data = &o.figure.data;
+    let data = &o.figure.as_ref().unwrap().data;
     // Per cycle: cycles 3, 4 and 5 (the ramp's 0-2 are not evaluated), the peaks cycles.csv has.
     let peaks = data.per_cycle.series(super::figure::per_cycle::PEAK);
     let cycles_csv = std::fs::read_to_string(dir.path().join("cycles.csv")).unwrap();
@@ -251,7 +252,7 @@ fn the_figure_holds_the_evaluated_cycles_and_the_windows_at_full_rate() {
 }
 
 /// Follows the recording's observers without asking for any point itself: every point's
-/// force from the history, and the cycles published at the points it was called at.
+/// force from the history, and the cycles published as events.
 #[derive(Default)]
 struct Tap {
     samples: Vec<(u64, f64, f64)>,
@@ -287,6 +288,10 @@ impl super::pipeline::Observer for Tap {
     fn follows_every_sample(&self) -> bool {
         true
     }
+
+    fn sees_events(&self) -> bool {
+        true
+    }
 }
 
 #[test]
@@ -303,7 +308,8 @@ fn the_cycle_monitor_reading_the_history_finds_each_cycle_at_the_point_it_ends()
             cycles: spec(),
             limits: &limits,
             decimation: 333,
-            figure: (1000.0, 1.0, H),
+            planned: (1000.0, 1.0, H),
+            figure: true,
             waveforms: None,
             background_writers: false,
         },
