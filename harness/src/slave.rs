@@ -197,13 +197,14 @@ fn unpack_root() -> PathBuf {
 /// `.tmp-*` one, removed by the next unpack), and a sweep of thousands of runs unpacks each
 /// FMU once. Unpacked into a temporary sibling and renamed into place, so a reader never sees
 /// half a folder.
+///
+/// The content is named by the archive's own table of contents: each entry's name, size and
+/// CRC-32 (which the unpack checks), hashed. That identifies a rebuilt FMU as well as hashing
+/// every byte would, without reading the 1.4 MB a run's two FMUs hold (0.4 ms of a process's
+/// 5 ms start-up).
 fn unpack_cached(path: &Path, zip: &mut zip::ZipArchive<std::fs::File>) -> Result<PathBuf> {
-    use std::hash::{Hash, Hasher};
-    let bytes = std::fs::read(path).map_err(|e| fmu_error(path, format!("cannot read: {e}")))?;
-    let mut hasher = std::collections::hash_map::DefaultHasher::new();
-    bytes.hash(&mut hasher);
     let root = unpack_root();
-    let dir = root.join(format!("{:016x}-{}", hasher.finish(), bytes.len()));
+    let dir = root.join(content_key(path, zip)?);
     if dir.join("modelDescription.xml").is_file() {
         return Ok(dir);
     }
@@ -227,6 +228,25 @@ fn unpack_cached(path: &Path, zip: &mut zip::ZipArchive<std::fs::File>) -> Resul
         }
     }
     Ok(dir)
+}
+
+/// The folder name of an archive's content: the hash of its entries' names, sizes and CRC-32s,
+/// and their total size.
+fn content_key<R: std::io::Read + std::io::Seek>(
+    path: &Path,
+    zip: &mut zip::ZipArchive<R>,
+) -> Result<String> {
+    use std::hash::{Hash, Hasher};
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    let mut total: u64 = 0;
+    for i in 0..zip.len() {
+        let entry = zip
+            .by_index_raw(i)
+            .map_err(|e| fmu_error(path, format!("entry {i} cannot be read: {e}")))?;
+        (entry.name(), entry.size(), entry.crc32()).hash(&mut hasher);
+        total = total.saturating_add(entry.size());
+    }
+    Ok(format!("{:016x}-{total}", hasher.finish()))
 }
 
 /// Remove `.tmp-*` folders of unpacks that were killed (older than ten minutes).
@@ -698,5 +718,46 @@ impl Slave for FmiSlave<'_> {
         // SAFETY: the state was made above and is freed once.
         unsafe { (api.free)(self.component, &mut state) };
         self.check("fmi2SetFMUstate", status)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    // Test code: a failed unwrap is a failed test.
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    fn key_of(dir: &Path, name: &str, entries: &[(&str, &[u8])]) -> String {
+        let path = dir.join(name);
+        let entries: Vec<(String, Vec<u8>)> = entries
+            .iter()
+            .map(|(n, d)| (n.to_string(), d.to_vec()))
+            .collect();
+        crate::package::write_zip(&path, &entries).unwrap();
+        let mut zip = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
+        content_key(&path, &mut zip).unwrap()
+    }
+
+    #[test]
+    fn the_unpack_folder_follows_the_content_not_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let base: [(&str, &[u8]); 2] = [("modelDescription.xml", b"<a/>"), ("b.so", b"0123")];
+        let key = key_of(dir.path(), "a.fmu", &base);
+        // The same content under another name: the same folder.
+        assert_eq!(key_of(dir.path(), "copy.fmu", &base), key);
+        // One byte, one name or one more entry changed: another folder.
+        let changed: [&[(&str, &[u8])]; 3] = [
+            &[("modelDescription.xml", b"<a/>"), ("b.so", b"0124")],
+            &[("modelDescription.xml", b"<a/>"), ("c.so", b"0123")],
+            &[
+                ("modelDescription.xml", b"<a/>"),
+                ("b.so", b"0123"),
+                ("resources/x", b""),
+            ],
+        ];
+        for (k, entries) in changed.iter().enumerate() {
+            assert_ne!(key_of(dir.path(), &format!("{k}.fmu"), entries), key);
+        }
     }
 }
