@@ -20,11 +20,11 @@ use crate::error::{HarnessError, Result};
 /// Bytes of whole rows collected before one write.
 const FLUSH_BYTES: usize = 64 * 1024;
 
-/// Cells handed to a background writer at a time: about 2 000 rows of results.csv.
-const BLOCK_CELLS: usize = 16384;
+/// Cells handed to a background writer at a time: about 1 000 rows of results.csv in 128 KiB.
+const BLOCK_CELLS: usize = 8192;
 
 /// Blocks on their way to a background writer before the producer waits: memory stays
-/// bounded when the disk is slower than the run.
+/// bounded (about 1 MiB a file) when the disk is slower than the run.
 const BLOCKS_IN_FLIGHT: usize = 4;
 
 /// One CSV cell.
@@ -32,8 +32,8 @@ const BLOCKS_IN_FLIGHT: usize = 4;
 pub enum Cell {
     /// The shortest text that reads back to the same f64.
     Real(f64),
-    /// Fixed-point with this many digits after the point.
-    Fixed(f64, usize),
+    /// Fixed-point with this many digits after the point (a byte: a cell is 16 bytes).
+    Fixed(f64, u8),
     Int(i64),
     Bool(bool),
 }
@@ -217,7 +217,10 @@ impl FileSink {
                 Cell::Real(x) => self
                     .buffer
                     .extend_from_slice(zmij::Buffer::new().format(x).as_bytes()),
-                Cell::Fixed(x, digits) => write!(self.buffer, "{x:.digits$}")?,
+                Cell::Fixed(x, digits) => {
+                    let digits = usize::from(digits);
+                    write!(self.buffer, "{x:.digits$}")?;
+                }
                 Cell::Int(i) => write!(self.buffer, "{i}")?,
                 Cell::Bool(b) => self.buffer.push(if b { b'1' } else { b'0' }),
             }
@@ -436,6 +439,12 @@ mod tests {
     #![allow(clippy::unwrap_used)]
 
     use super::*;
+
+    #[test]
+    fn a_cell_is_two_words() {
+        // The blocks handed to a background writer are cells: their size is its memory.
+        assert_eq!(std::mem::size_of::<Cell>(), 16);
+    }
 
     fn rows(writer: &mut CsvWriter, from: i64, to: i64) {
         for i in from..to {
