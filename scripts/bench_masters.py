@@ -10,6 +10,7 @@ Usage: .venv/bin/python scripts/bench_masters.py [--seconds S]   (after `harness
 import argparse
 import json
 import pathlib
+import resource
 import subprocess
 import sys
 import tempfile
@@ -21,16 +22,22 @@ FMU_DIR = ROOT / "target" / "fmu"
 STEP = 1e-3
 
 
-def harness_run(out: pathlib.Path, seconds: float, *extra: str) -> float:
-    """The harness end to end (process start, FMU loading, every observer, files)."""
-    started = time.perf_counter()
+def harness_run(out: pathlib.Path, seconds: float, *extra: str) -> tuple[float, float]:
+    """The harness end to end (process start, FMU loading, every observer, files): wall time
+    and CPU time (user + system, of all its threads: results.csv is printed on one of its
+    own)."""
+    def cpu() -> float:
+        usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return usage.ru_utime + usage.ru_stime
+
+    started, cpu_before = time.perf_counter(), cpu()
     subprocess.run(
         [str(HARNESS), "run", "--quiet", "--no-figure", "--stop-time", str(seconds), "--out", str(out),
          *extra],
         check=True,
         stdout=subprocess.DEVNULL,
     )
-    return time.perf_counter() - started
+    return time.perf_counter() - started, cpu() - cpu_before
 
 
 def fmpy_loop(seconds: float, rows_to: pathlib.Path | None = None, every: int = 2) -> float:
@@ -121,9 +128,9 @@ def main() -> int:
         subprocess.run([str(HARNESS), "export-ssp", "--stop-time", str(args.seconds), "--out", str(ssp)],
                        check=True, stdout=subprocess.DEVNULL)
         # Best of three for the harness (its run is short enough to be noisy).
-        harness = min(harness_run(tmp / f"h{k}", args.seconds) for k in range(3))
-        sparse = min(harness_run(tmp / f"s{k}", args.seconds, "--output-interval", "1")
-                     for k in range(3))
+        harness, harness_cpu = min(harness_run(tmp / f"h{k}", args.seconds) for k in range(3))
+        sparse, sparse_cpu = min(harness_run(tmp / f"s{k}", args.seconds, "--output-interval", "1")
+                                 for k in range(3))
         summary = json.loads((tmp / "h0" / "summary.json").read_text())
         assert summary["iso12108_pass"], summary
         results = [
@@ -140,6 +147,8 @@ def main() -> int:
     for name, wall in results:
         print(f"{name:<50} {wall:>7.2f} s {wall / steps * 1e6:>9.3f} µs {wall / harness:>9.1f}x"
               f" {wall / sparse:>13.1f}x")
+    print(f"harness CPU time, all threads (the fastest run's): {harness_cpu:.3f} s every 2 ms, "
+          f"{sparse_cpu:.3f} s every 1 s")
     return 0
 
 
