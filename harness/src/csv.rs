@@ -205,8 +205,10 @@ impl FileSink {
         Ok(())
     }
 
-    /// Format one row into the buffer, and write the buffer once it is full.
+    /// Format one row into the buffer, and write the buffer once it is full. A row of no
+    /// cells is none (CSV has no empty records; a background writer could not tell it).
     fn push_row(&mut self, cells: impl IntoIterator<Item = Cell>) -> std::io::Result<()> {
+        let start = self.buffer.len();
         for (i, cell) in cells.into_iter().enumerate() {
             if i > 0 {
                 self.buffer.push(b',');
@@ -225,6 +227,9 @@ impl FileSink {
                 Cell::Bool(b) => self.buffer.push(if b { b'1' } else { b'0' }),
             }
         }
+        if self.buffer.len() == start {
+            return Ok(());
+        }
         self.buffer.push(b'\n');
         if self.buffer.len() >= FLUSH_BYTES {
             self.flush()?;
@@ -232,10 +237,12 @@ impl FileSink {
         Ok(())
     }
 
+    /// Write the buffer; after a failure its rows are dropped, not tried again (a retry
+    /// after a partial write would repeat part of a row).
     fn flush(&mut self) -> std::io::Result<()> {
-        self.file.write_all(&self.buffer)?;
+        let written = self.file.write_all(&self.buffer);
         self.buffer.clear();
-        Ok(())
+        written
     }
 }
 
@@ -297,6 +304,9 @@ impl Background {
         let before = self.block.len();
         self.block.extend(cells);
         let width = self.block.len() - before;
+        if width == 0 {
+            return Ok(());
+        }
         if self.width == 0 {
             self.width = width;
         } else if width != self.width {
@@ -485,6 +495,7 @@ mod tests {
         let mut w = CsvWriter::create(&path, &["time", "y"]).unwrap();
         w.row([Cell::Real(0.5), Cell::Int(3)]).unwrap();
         w.row([Cell::Bool(true), Cell::Bool(false)]).unwrap();
+        w.row([]).unwrap();
         w.flush().unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert_eq!(text, "\"time\",\"y\"\n0.5,3\n1,0\n");
@@ -499,9 +510,11 @@ mod tests {
             .unwrap()
             .in_background()
             .unwrap();
-        // Many blocks, a row of another width among them, and the length asked midway.
+        // Many blocks, an empty row and a row of another width among them, and the length
+        // asked midway.
         for w in [&mut a, &mut b] {
             rows(w, 0, 3000);
+            w.row([]).unwrap();
             w.row([Cell::Int(-1)]).unwrap();
             rows(w, 3000, 3001);
         }
