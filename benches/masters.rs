@@ -193,12 +193,14 @@ fn main() {
         // one row per second, which leaves the loop and its observers.
         let mut sparse = scenario.clone();
         sparse.output_interval_s = Some(1.0);
-        // Best of three of each, alternating, in this one run.
+        // Best of three of each, alternating, in this one run. Each harness run writes into
+        // a folder of its own, as a new test does: into the last run's folder it would also
+        // remove that run's files first (1–2 ms for a 6 MB results.csv's pages).
         let mut best = [f64::INFINITY; 3];
-        for _ in 0..3 {
-            let dir = out.path().join(k.to_string());
-            best[0] = best[0].min(harness_run(scenario, *steps, &dir));
-            best[1] = best[1].min(harness_run(&sparse, *steps, &dir));
+        for r in 0..3 {
+            let dir = |variant: &str| out.path().join(format!("{k}-{variant}-{r}"));
+            best[0] = best[0].min(harness_run(scenario, *steps, &dir("default")));
+            best[1] = best[1].min(harness_run(&sparse, *steps, &dir("1s")));
             best[2] = best[2].min(reference_loop(scenario, *steps));
         }
         println!(
