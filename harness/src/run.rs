@@ -556,7 +556,8 @@ fn execute<'a>(
     let mut write_checkpoint =
         |system: &mut System, step: u64, observers: &mut [&mut dyn Observer]| -> Result<()> {
             // The stateful observers' states in pipeline order: cycle monitor, results
-            // writer, waveform writer, figure data (the order a resume restores them in).
+            // writer, waveform writer and figure data where the run has them (the order a
+            // resume restores them in).
             let mut states = Vec::new();
             for o in observers.iter_mut() {
                 if let Some(state) = o.save()? {

@@ -4,7 +4,8 @@
 //! interval, an interlock for the signal it watches).
 //!
 //! Order in a run: cycle monitor (it publishes a finished cycle to the others), interlocks,
-//! results writer, waveform writer, figure data, progress, checkpointer.
+//! results writer, waveform writer, figure data (where the run draws the figure), progress,
+//! checkpointer.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -832,7 +833,7 @@ impl Recording {
     }
 
     /// Continue from [`Recording::save`]'s states (cycle monitor, results writer, waveform
-    /// writer if any, figure data).
+    /// writer and figure data where the run has them).
     pub fn restore(&mut self, states: &[Vec<u8>]) -> Result<()> {
         let mut stateful: Vec<&mut dyn Observer> = vec![&mut self.cycles, &mut self.results];
         if let Some(w) = self.waveforms.as_mut() {
