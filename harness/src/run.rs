@@ -851,24 +851,30 @@ impl Round {
                     // (the results writer among them) see it as such, and the ones before
                     // it that follow every sample take their samples up to it.
                     point.last = true;
-                    for (j, other) in observers.iter_mut().enumerate() {
-                        if j > k || (self.follows[j] && !self.saw[j]) {
-                            other.observe(&mut point)?;
-                        }
+                    self.catch_up(&mut observers[..k], &mut point)?;
+                    for later in observers.iter_mut().skip(k + 1) {
+                        later.observe(&mut point)?;
                     }
                     return Ok(RoundEnd::Stop(reason, cycle));
                 }
             }
         }
         if end == RoundEnd::Checkpoint {
-            for (k, observer) in observers.iter_mut().enumerate() {
-                if self.follows[k] && !self.saw[k] {
-                    self.observe(k, &mut **observer, &mut point)?;
-                }
-            }
+            self.catch_up(observers, &mut point)?;
         }
         self.next = self.due.iter().copied().min().unwrap_or(u64::MAX);
         Ok(end)
+    }
+
+    /// The ones of `observers` (the first of the round's) that follow every sample and did
+    /// not see this round's point see it now.
+    fn catch_up(&mut self, observers: &mut [&mut dyn Observer], point: &mut Point) -> Result<()> {
+        for (k, observer) in observers.iter_mut().enumerate() {
+            if self.follows[k] && !self.saw[k] {
+                self.observe(k, &mut **observer, point)?;
+            }
+        }
+        Ok(())
     }
 
     /// Observer `k` sees the point; its next due step is what it asks for, and within the
