@@ -419,21 +419,15 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         }
     }
 
-    /// The step map at `k` by the cubic through its interval's four nodes, as one matrix.
-    fn cubic_at<const T: usize>(
+    /// The cubic's four nodes around `k` (their cache slots) and their weights at `k`.
+    fn cubic_weights<const T: usize>(
         &mut self,
         k: f64,
         h: f64,
         system: &impl LinearSystem<N, M>,
-    ) -> Option<Columns<N, M>> {
+    ) -> Option<([usize; 4], [f64; 4])> {
         let interval = self.interval_holding::<T>(k, h, system)?;
-        let weights = interval.weights(k);
-        let mut map = Columns::zero();
-        for (&slot, &weight) in interval.slots.iter().zip(&weights) {
-            let (_, node) = self.nodes[slot].as_ref()?;
-            map.add_scaled(weight, node);
-        }
-        Some(map)
+        Some((interval.slots, interval.weights(k)))
     }
 
     /// The step at a slowly moving K: linear in K between the cubic's maps at the ends of the
@@ -457,10 +451,11 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         }
         let segment = self.segment.as_ref()?;
         let t = (k - segment.low) * segment.inverse_width;
-        let mut y = [0.0; N];
-        segment.low_map().accumulate(1.0 - t, x, w, &mut y);
-        segment.high_map().accumulate(t, x, w, &mut y);
-        Some(y)
+        // low + t (high - low): the two products are independent of each other, so they
+        // overlap instead of adding into one chain.
+        let base = segment.low_map().apply(x, w);
+        let change = segment.slope.apply(x, w);
+        Some(std::array::from_fn(|i| base[i] + t * change[i]))
     }
 
     /// Make the fine segment that holds k the current one. A slowly moving K crosses into a
@@ -486,20 +481,25 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         if let Some((index, low, high, up)) = neighbour {
             // Up: the old high end becomes the low one, the new high end is built; down:
             // the old low end becomes the high one, the new low end is built.
-            let map = self.cubic_at::<T>(if up { high } else { low }, h, system)?;
+            let (slots, weights) =
+                self.cubic_weights::<T>(if up { high } else { low }, h, system)?;
             let segment = self.segment.as_mut()?;
             let shared = if up {
                 1 - segment.low_slot
             } else {
                 segment.low_slot
             };
-            segment.maps[1 - shared] = map;
+            let built = cubic_into(&self.nodes, slots, weights, &mut segment.maps[1 - shared]);
             segment.low_slot = if up { shared } else { 1 - shared };
             segment.index = index;
             segment.low = low;
             segment.high = high;
             segment.inverse_width = 1.0 / (high - low);
-            return Some(());
+            segment.set_slope();
+            if built.is_none() {
+                self.segment = None;
+            }
+            return built;
         }
         let mut i = model_api::floor_i64(k.ln() / sub);
         for _ in 0..2 {
@@ -510,16 +510,20 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
             }
         }
         let (low, high) = (stiffness(i), stiffness(i + 1));
-        let low_map = self.cubic_at::<T>(low, h, system)?;
-        let high_map = self.cubic_at::<T>(high, h, system)?;
-        self.segment = Some(Segment {
-            index: i,
-            low,
-            high,
-            inverse_width: 1.0 / (high - low),
-            maps: [low_map, high_map],
-            low_slot: 0,
-        });
+        // Each end's map is summed before the other's interval is found (which may evict
+        // one of its nodes), into a segment taken out of the cache until it is whole.
+        let mut segment = self.segment.take().unwrap_or_else(Segment::empty);
+        let (slots, weights) = self.cubic_weights::<T>(low, h, system)?;
+        cubic_into(&self.nodes, slots, weights, &mut segment.maps[0])?;
+        let (slots, weights) = self.cubic_weights::<T>(high, h, system)?;
+        cubic_into(&self.nodes, slots, weights, &mut segment.maps[1])?;
+        segment.index = i;
+        segment.low = low;
+        segment.high = high;
+        segment.inverse_width = 1.0 / (high - low);
+        segment.low_slot = 0;
+        segment.set_slope();
+        self.segment = Some(segment);
         Some(())
     }
 
@@ -683,12 +687,15 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         x: &[f64; N],
         w: &[f64; M],
     ) -> Option<[f64; N]> {
-        let interval = self.interval_holding::<T>(k, h, system)?;
-        let weights = interval.weights(k);
+        let (slots, weights) = self.cubic_weights::<T>(k, h, system)?;
+        // The four nodes' steps are independent products, weighted and summed after.
         let mut y = [0.0; N];
-        for (&slot, &weight) in interval.slots.iter().zip(&weights) {
+        for (&slot, &weight) in slots.iter().zip(&weights) {
             let (_, node) = self.nodes[slot].as_ref()?;
-            node.accumulate(weight, x, w, &mut y);
+            let step = node.apply(x, w);
+            for i in 0..N {
+                y[i] += weight * step[i];
+            }
         }
         Some(y)
     }
@@ -740,20 +747,43 @@ impl<const N: usize, const M: usize> Columns<N, M> {
         c
     }
 
-    /// y += weight (Ad x + Bd w).
-    fn accumulate(&self, weight: f64, x: &[f64; N], w: &[f64; M], y: &mut [f64; N]) {
-        for (column, &xj) in self.ad.iter().zip(x) {
-            let c = weight * xj;
-            for i in 0..N {
-                y[i] += c * column[i];
+    /// self = weight * other.
+    fn set_scaled(&mut self, weight: f64, other: &Self) {
+        for (column, theirs) in self.ad.iter_mut().zip(&other.ad) {
+            for (a, b) in column.iter_mut().zip(theirs) {
+                *a = weight * b;
             }
         }
-        for (column, &wj) in self.bd.iter().zip(w) {
-            let c = weight * wj;
-            for i in 0..N {
-                y[i] += c * column[i];
+        for (column, theirs) in self.bd.iter_mut().zip(&other.bd) {
+            for (a, b) in column.iter_mut().zip(theirs) {
+                *a = weight * b;
             }
         }
+    }
+
+    /// self = high - low, element by element.
+    fn set_difference(&mut self, high: &Self, low: &Self) {
+        self.set_scaled(-1.0, low);
+        self.add_scaled(1.0, high);
+    }
+
+    /// Ad x + Bd w, as two partial sums over alternate columns: two short chains of
+    /// additions that run side by side instead of one as long as the columns.
+    #[inline]
+    fn apply(&self, x: &[f64; N], w: &[f64; M]) -> [f64; N] {
+        let mut a = [0.0; N];
+        let mut b = [0.0; N];
+        for (column, &v) in self.ad.iter().zip(x) {
+            for i in 0..N {
+                a[i] += v * column[i];
+            }
+        }
+        for (column, &v) in self.bd.iter().zip(w) {
+            for i in 0..N {
+                b[i] += v * column[i];
+            }
+        }
+        std::array::from_fn(|i| a[i] + b[i])
     }
 }
 
@@ -836,6 +866,25 @@ fn ln_k_curvature<const N: usize, const M: usize, const T: usize>(
     worst
 }
 
+/// The cubic's step map from the weighted nodes in `slots`, written into `map` in place (a
+/// map is too large to move about at every segment). `None` if a slot holds no node.
+fn cubic_into<const N: usize, const M: usize>(
+    nodes: &[Option<(i64, Columns<N, M>)>; CACHED_NODES],
+    slots: [usize; 4],
+    weights: [f64; 4],
+    map: &mut Columns<N, M>,
+) -> Option<()> {
+    for (n, (&slot, &weight)) in slots.iter().zip(&weights).enumerate() {
+        let (_, node) = nodes[slot].as_ref()?;
+        if n == 0 {
+            map.set_scaled(weight, node);
+        } else {
+            map.add_scaled(weight, node);
+        }
+    }
+    Some(())
+}
+
 /// A segment of the fine grid: its index, its ends in K (1 / width), and the step maps there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Segment<const N: usize, const M: usize> {
@@ -847,15 +896,33 @@ struct Segment<const N: usize, const M: usize> {
     /// swaps the roles instead of moving a map.
     maps: [Columns<N, M>; 2],
     low_slot: usize,
+    /// The high end's map minus the low end's, formed when the segment is entered.
+    slope: Columns<N, M>,
 }
 
 impl<const N: usize, const M: usize> Segment<N, M> {
-    fn low_map(&self) -> &Columns<N, M> {
-        &self.maps[self.low_slot & 1]
+    /// A segment to be filled in (no stiffness is inside it).
+    fn empty() -> Self {
+        Self {
+            index: 0,
+            low: f64::NAN,
+            high: f64::NAN,
+            inverse_width: f64::NAN,
+            maps: [Columns::zero(); 2],
+            low_slot: 0,
+            slope: Columns::zero(),
+        }
     }
 
-    fn high_map(&self) -> &Columns<N, M> {
-        &self.maps[(self.low_slot & 1) ^ 1]
+    /// The slope from the two end maps, after either changed.
+    fn set_slope(&mut self) {
+        let low = self.low_slot & 1;
+        self.slope
+            .set_difference(&self.maps[low ^ 1], &self.maps[low]);
+    }
+
+    fn low_map(&self) -> &Columns<N, M> {
+        &self.maps[self.low_slot & 1]
     }
 }
 
