@@ -229,12 +229,26 @@ impl<const N: usize, const M: usize> Discrete<N, M> {
 }
 
 /// Log-spacing of the stiffness grid of [`StiffnessZoh`]: nodes at K_j = e^(j LN_SPACING),
-/// 1 % apart.
+/// 1 % apart, the widest it uses (refined where the measured fourth derivative asks).
 pub const LN_SPACING: f64 = 0.01;
 
+/// max |(t+1) t (t-1) (t-2)| / 4! over [0, 1]: the cubic Lagrange interpolation's error
+/// factor at nodes one spacing apart (9/16 / 24).
+const CUBIC_ERROR_FACTOR: f64 = 0.0234375;
+
+/// The half-width in ln K of the stencil that measures the fourth derivative: five
+/// exponentials over +-10 % of K, about ten node spacings (a wider stencil overestimates the
+/// derivative a little, which errs on the safe side).
+const FOURTH_STENCIL: f64 = 0.05;
+
+/// How far K may rise above the stiffness the grid was measured at before it is measured
+/// again (the measured derivatives grow about as K^2 with it, see [`StiffnessZoh`]).
+const GRID_RISE: f64 = std::f64::consts::SQRT_2;
+
 /// Relative difference below which [`StiffnessZoh`] takes a step size for the one its grid
-/// was built for: the maps of the two differ by about that fraction of the step's effect,
-/// far below the interpolation's error (2e-7 of the map).
+/// was built for: a master's rounding of the same step (differences of floating-point
+/// times), not a new step; the maps of the two differ by about that fraction of the step's
+/// effect.
 const STEP_TOLERANCE: f64 = 1e-9;
 
 /// The finest grid [`StiffnessZoh`] interpolates on.
@@ -262,19 +276,28 @@ const CACHED_NODES: usize = 5;
 ///   Error bound. Phi is an entire function of K; with the node spacing about K Delta the
 ///   cubic's error is at most max|(t+1) t (t-1) (t-2)| / 4! = 0.0234 times
 ///   |d4 Phi/dK4| (K Delta)^4. In s = ln K, d/dK = K^-1 d/ds, so K^4 d4 Phi/dK4 is
-///   D4 - 6 D3 + 11 D2 - 6 D1, with Dn the n-th derivative in s. These come from the
-///   mechanical mode: d/ds of e^(lambda h) with lambda ~ i sqrt(K/m) is
-///   (lambda h / 2) e^(lambda h), so |Dn| <= (|lambda| h / 2)^n ||Phi||. For the stiffest
-///   mode of the three machines (about 8000 rad/s, h = 1 ms) that is
-///   4^4 + 6 4^3 + 11 4^2 + 6 4 = 840, and with Delta = 0.01 the bound is
-///   0.0234 * 840 * 1e-8 = 2.0e-7 of ||Phi|| — far below what moves the force by 0.01 N
-///   (`tests/stiffness_following.rs` compares whole runs against rebuilding every step).
-///   The bound grows as h^4: where a bound of |lambda| h (the balanced norm of A h) exceeds
-///   16, the grid is refined in proportion, so the bound holds for any step.
-/// * K changed by less than a quarter of a fine segment since the previous step: linear in K
-///   between the cubic's maps at the ends of its segment of a grid about [`SEGMENT_RATIO`]
-///   times the node spacing, its width set from the measured curvature of the step map
-///   (two products a step; see there for the bound).
+///   C4 = D4 - 6 D3 + 11 D2 - 6 D1, with Dn the n-th derivative in s. A bound from the
+///   eigenvalues alone (|Dn| <= (|lambda| h / 2)^n ||Phi||, a mode lambda ~ i sqrt(K/m))
+///   is far too loose to use: 840 ||Phi|| for 8000 rad/s at 1 ms, where the measured C4 is
+///   1e-2 ||Phi|| on the servo-hydraulic machine at 3.5e7 N/m, and it counts modes that do
+///   not depend on K at all (the linear motor's current loop, 51 000 rad/s). So C4 is
+///   measured (`ln_k_derivative`, five exponentials over +-10 % of K) where the grid is set
+///   up, and Delta is [`LN_SPACING`] or finer, to hold 0.0234 C4 Delta^4 within
+///   [`SEGMENT_ERROR`]: the cubic errs no more than the fine segments below. Measured at
+///   3.5e7 N/m and 1 ms (C4 / ||Phi||): servo-hydraulic 1.1e-2 (bound 2.6e-12 at 1 %),
+///   DC motor 1.9e-4, linear motor 2.2e-3; all three on the 1 % grid. C4 falls as K falls
+///   (the servo-hydraulic machine's to 2e-4 at a tenth of K), so a ramp down or a growing
+///   crack stays within the bound; it grows about as K^2 as K rises (0.14 at twice K), so a
+///   K that rises past [`GRID_RISE`] times the stiffness the grid was measured at sets the
+///   grid up again there. The same measurement at any step size refines the grid for long
+///   steps.
+/// * K changed by less than half a fine segment since the previous step: linear in K between
+///   the cubic's maps at the ends of its segment of a grid about [`SEGMENT_RATIO`] times the
+///   node spacing, its width set from the measured curvature of the step map (two products
+///   a step; see there for the bound). Half, because entering a segment costs about what
+///   three products do (one cubic as a matrix, one exp): at half a segment a step that is
+///   four products' worth a step at most, the cubic's own cost (measured on the paper's
+///   ramp: a quarter or a whole segment are both slower).
 ///
 /// The nodes and the segments' maps are pure functions of (j, h, A, B) and of the segment's
 /// index, and the choice between the cases depends on K and the previous K alone, so which
@@ -286,6 +309,8 @@ pub struct StiffnessZoh<const N: usize, const M: usize> {
     previous_k: Option<f64>,
     /// The step the caches were built for, and the grid spacing used for it.
     step_s: f64,
+    /// The stiffness the grid's derivatives were measured at.
+    grid_stiffness: f64,
     spacing: f64,
     /// The width in ln K of the fine segments, chosen with the spacing.
     segment_width: f64,
@@ -305,6 +330,7 @@ impl<const N: usize, const M: usize> Default for StiffnessZoh<N, M> {
         Self {
             previous_k: None,
             step_s: f64::NAN,
+            grid_stiffness: f64::NAN,
             spacing: LN_SPACING,
             segment_width: LN_SPACING * SEGMENT_RATIO,
             exact: None,
@@ -316,14 +342,15 @@ impl<const N: usize, const M: usize> Default for StiffnessZoh<N, M> {
     }
 }
 
-/// The state: the previous K and the grid (the step, node spacing and segment width chosen
-/// at the first stiffness of that step), so a restored instance interpolates on the grid the
-/// saved one used, whatever its stiffness now; the caches are rebuilt on demand.
+/// The state: the previous K and the grid (the step, the stiffness it was measured at, node
+/// spacing and segment width), so a restored instance interpolates on the grid the saved one
+/// used, whatever its stiffness now; the caches are rebuilt on demand.
 impl<const N: usize, const M: usize> serde::Serialize for StiffnessZoh<N, M> {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         (
             self.previous_k,
             self.step_s,
+            self.grid_stiffness,
             self.spacing,
             self.segment_width,
         )
@@ -333,11 +360,12 @@ impl<const N: usize, const M: usize> serde::Serialize for StiffnessZoh<N, M> {
 
 impl<'de, const N: usize, const M: usize> serde::Deserialize<'de> for StiffnessZoh<N, M> {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let (previous_k, step_s, spacing, segment_width) =
-            <(Option<f64>, f64, f64, f64)>::deserialize(d)?;
+        let (previous_k, step_s, grid_stiffness, spacing, segment_width) =
+            <(Option<f64>, f64, f64, f64, f64)>::deserialize(d)?;
         Ok(Self {
             previous_k,
             step_s,
+            grid_stiffness,
             spacing,
             segment_width,
             ..Self::default()
@@ -370,13 +398,16 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         // differences of floating-point times, as libcosim does, moves it by an ulp or so):
         // its maps are the grid's, built for the grid's step, so such a master runs on the
         // same maps as one that passes h unchanged, and no cache is rebuilt for it.
-        // (False for the NaN of a fresh instance: its first step builds the grid.)
+        // (False for the NaN of a fresh instance: its first step builds the grid.) A stiffness
+        // risen past what the grid was measured for measures it again (false for a NaN k).
         let grids_step = (h - self.step_s).abs() <= STEP_TOLERANCE * h.abs();
-        if !grids_step {
+        if !grids_step || k > GRID_RISE * self.grid_stiffness {
             self.clear();
-            self.step_s = h;
-            self.spacing = Self::spacing_for(&system, k, h);
-            self.segment_width = Self::segment_width_for::<T>(&system, k, h, self.spacing);
+            self.step_s = if grids_step { self.step_s } else { h };
+            self.grid_stiffness = k;
+            self.spacing = Self::spacing_for::<T>(&system, k, self.step_s);
+            self.segment_width =
+                Self::segment_width_for::<T>(&system, k, self.step_s, self.spacing);
         }
         let h = self.step_s;
         let previous = self.previous_k.replace(k);
@@ -390,11 +421,11 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         {
             return Some(self.exact_at::<T>(k, h, &system)?.step(x, w));
         }
-        // K moving by less than a quarter of a fine segment per step: linear between the
-        // segment's two maps; faster, the cubic directly (a segment would serve one step).
+        // K moving by less than half a fine segment per step: linear between the segment's
+        // two maps; faster, the cubic directly (a segment would serve one or two steps).
         // A choice by (K, previous K) alone, both state: a restored run continues bit for bit.
         let sub = self.segment_width;
-        if previous.is_some_and(|p| (k - p).abs() < 0.25 * sub * p) {
+        if previous.is_some_and(|p| (k - p).abs() < 0.5 * sub * p) {
             return self.segmented::<T>(k, h, &system, x, w);
         }
         self.interpolated::<T>(k, h, &system, x, w)
@@ -547,19 +578,20 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         self.segment = None;
     }
 
-    /// [`LN_SPACING`], refined in proportion where a bound of |lambda| h exceeds 16, with
-    /// lambda bounded by the balanced norm of A at 4 K (the grid may reach stiffer specimens
-    /// than the first one).
-    fn spacing_for(system: &impl LinearSystem<N, M>, k: f64, h: f64) -> f64 {
-        let (a, _) = system(4.0 * k.abs().max(1.0));
-        let lambda_h = spectral_bound(&a) * h.abs();
-        if !lambda_h.is_finite() {
-            0.0
-        } else if lambda_h > 16.0 {
-            LN_SPACING * 16.0 / lambda_h
-        } else {
-            LN_SPACING
+    /// [`LN_SPACING`], or finer where the cubic's bound with the fourth derivative measured
+    /// at `k` (see [`StiffnessZoh`]) would exceed [`SEGMENT_ERROR`]. 0 (every step exact)
+    /// where it cannot be measured.
+    fn spacing_for<const T: usize>(system: &impl LinearSystem<N, M>, k: f64, h: f64) -> f64 {
+        let fourth = ln_k_derivative::<N, M, T>(system, k, h, &FOURTH_DERIVATIVES);
+        if !fourth.is_finite() {
+            return 0.0;
         }
+        if fourth <= 0.0 {
+            return LN_SPACING;
+        }
+        (SEGMENT_ERROR / (CUBIC_ERROR_FACTOR * fourth))
+            .powf(0.25)
+            .min(LN_SPACING)
     }
 
     /// The width in ln K of the fine segments for a node spacing `spacing`: [`SEGMENT_RATIO`]
@@ -574,7 +606,7 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         spacing: f64,
     ) -> f64 {
         let base = spacing * SEGMENT_RATIO;
-        let curvature = ln_k_curvature::<N, M, T>(system, k, h);
+        let curvature = ln_k_derivative::<N, M, T>(system, k, h, &CURVATURE);
         if !(curvature > 0.0 && curvature.is_finite()) {
             return base;
         }
@@ -794,19 +826,16 @@ impl<const N: usize, const M: usize> Columns<N, M> {
 /// linearly in K between the cubic's maps at the ends of a segment 1/200 of the node spacing
 /// wide (5e-5 in ln K): two products a step, and the end maps rebuilt (by the cubic) only
 /// when K leaves its segment. Error bound: linear interpolation over a width K delta errs by
-/// at most (K delta)^2 / 8 |d2 Phi/dK2|, with K^2 d2 Phi/dK2 = D2 - D1 bounded by
-/// 4^2 + 4 = 20 ||Phi|| as for the cubic: 20 / 8 * 2.5e-9 = 6.3e-9 of ||Phi|| on top of the
-/// cubic's 2.0e-7. The grid is refined with the node spacing, so the bound holds for any step.
+/// at most (K delta)^2 / 8 |d2 Phi/dK2|, with K^2 d2 Phi/dK2 = D2 - D1 in s = ln K.
 ///
-/// That bound assumes the worst curvature; the width is set from the measured one instead
-/// (`ln_k_curvature`, at the first stiffness of a step size): widened or narrowed by powers
-/// of sqrt 2 until (width^2 / 8) times the curvature is at most [`SEGMENT_ERROR`], the
-/// servo-hydraulic machine's figure at this ratio. Measured at 3.5e7 N/m and 1 ms: 0.10
-/// (servo-hydraulic: the ratio itself), 1.4e-5 (DC motor: 64 times as wide, the most
-/// allowed), 0.048 (linear motor: 4 times, its node grid being refined 3.2 times for its
-/// current loop, which does not depend on K). The curvature is measured once and varies
-/// along a run (servo-hydraulic machine: 0.10 at 3.5e7 N/m, up to 0.12 down the paper's
-/// ramp, where the bound is exceeded by a sixth): what holds is measured over whole
+/// The width is set from the measured curvature (`ln_k_derivative`, where the grid is set
+/// up): widened or narrowed by powers of sqrt 2 until (width^2 / 8) times the curvature is
+/// at most [`SEGMENT_ERROR`], the servo-hydraulic machine's figure at this ratio. Measured at
+/// 3.5e7 N/m and 1 ms: 0.10 (servo-hydraulic: the ratio itself), 1.4e-5 (DC motor: 64 times
+/// as wide, the most allowed), 0.048 (linear motor: sqrt 2 times as wide). The curvature
+/// varies along a run (servo-hydraulic machine: 0.10 at 3.5e7 N/m, up to 0.12 down the
+/// paper's ramp, where the bound is exceeded by a sixth; it falls with K further down, and a
+/// K that rises is measured again past [`GRID_RISE`]): what holds is measured over whole
 /// closed-loop runs against rebuilding the exponential at every step
 /// (`tests/stiffness_following.rs`).
 pub const SEGMENT_RATIO: f64 = 0.005;
@@ -820,34 +849,90 @@ const SEGMENT_ERROR: f64 = 3.2e-11;
 /// wider).
 const SEGMENT_STEPS: (i32, i32) = (-24, 12);
 
-/// |K^2 d2 Phi/dK2| / |Phi| for the step map Phi = [Ad Bd] at stiffness `k`: D2 - D1 with Dn
-/// the n-th derivative in s = ln K, by central differences over 1 % of K. In the norm of the
-/// balanced A, since the plants mix newtons, metres and volts: each state's row of Ad is
+/// A combination of the step map's derivatives in s = ln K: the weights of a five-point
+/// stencil over Phi(K e^(j eps)), j = -2 ..= 2, and its half-width eps.
+struct Stencil {
+    eps: f64,
+    weights: [f64; 5],
+}
+
+/// K^2 d2 Phi/dK2 = D2 - D1, with Dn the n-th derivative in s, by central differences over
+/// 1 % of K.
+const CURVATURE: Stencil = {
+    let e = LN_SPACING;
+    Stencil {
+        eps: e,
+        weights: [
+            0.0,
+            1.0 / (e * e) + 1.0 / (2.0 * e),
+            -2.0 / (e * e),
+            1.0 / (e * e) - 1.0 / (2.0 * e),
+            0.0,
+        ],
+    }
+};
+
+/// K^4 d4 Phi/dK4 = D4 - 6 D3 + 11 D2 - 6 D1 by central differences over
+/// [`FOURTH_STENCIL`]: D1 = (f1 - f-1) / 2e, D2 = (f1 - 2 f0 + f-1) / e^2,
+/// D3 = (f2 - 2 f1 + 2 f-1 - f-2) / 2e^3, D4 = (f2 - 4 f1 + 6 f0 - 4 f-1 + f-2) / e^4.
+const FOURTH_DERIVATIVES: Stencil = {
+    let e = FOURTH_STENCIL;
+    let (e2, e3, e4) = (e * e, e * e * e, e * e * e * e);
+    Stencil {
+        eps: e,
+        weights: [
+            1.0 / e4 + 6.0 / (2.0 * e3),
+            -4.0 / e4 - 12.0 / (2.0 * e3) + 11.0 / e2 + 6.0 / (2.0 * e),
+            6.0 / e4 - 22.0 / e2,
+            -4.0 / e4 + 12.0 / (2.0 * e3) + 11.0 / e2 - 6.0 / (2.0 * e),
+            1.0 / e4 - 6.0 / (2.0 * e3),
+        ],
+    }
+};
+
+/// |the stencil's combination of derivatives of Phi = [Ad Bd] at `k`| / |Phi|. In the norm of
+/// the balanced A, since the plants mix newtons, metres and volts: each state's row of Ad is
 /// compared at the common scale balancing gives, each input's column of Bd against its own
 /// size. NaN where an exponential fails.
-fn ln_k_curvature<const N: usize, const M: usize, const T: usize>(
+fn ln_k_derivative<const N: usize, const M: usize, const T: usize>(
     system: &impl LinearSystem<N, M>,
     k: f64,
     h: f64,
+    stencil: &Stencil,
 ) -> f64 {
-    let eps = LN_SPACING;
-    let at = |s: f64| {
-        let (a, b) = system(k * s.exp());
+    let at = |j: i32| {
+        let (a, b) = system(k * (f64::from(j) * stencil.eps).exp());
         Discrete::<N, M>::zoh::<T>(&a, &b, h)
     };
-    let (Some(minus), Some(centre), Some(plus)) = (at(-eps), at(0.0), at(eps)) else {
-        return f64::NAN;
+    let zero = Discrete {
+        ad: [[0.0; N]; N],
+        bd: [[0.0; M]; N],
+    };
+    let mut points = [zero; 5];
+    for (j, point) in (-2..=2).zip(points.iter_mut()) {
+        if j == 0 || stencil.weights[(j + 2) as usize] != 0.0 {
+            match at(j) {
+                Some(d) => *point = d,
+                None => return f64::NAN,
+            }
+        }
+    }
+    let centre = &points[2];
+    let combined = |value: &dyn Fn(&Discrete<N, M>) -> f64| -> f64 {
+        points
+            .iter()
+            .zip(&stencil.weights)
+            .map(|(p, w)| w * value(p))
+            .sum()
     };
     let (mut a, _) = system(k);
     let d = balance(&mut a);
-    let curvature =
-        |p: f64, c: f64, m: f64| (p - 2.0 * c + m) / (eps * eps) - (p - m) / (2.0 * eps);
     let mut worst: f64 = 0.0;
     for i in 0..N {
         let (mut error, mut size) = (0.0, 0.0);
         for j in 0..N {
             let scale = d[j] / d[i];
-            error += (curvature(plus.ad[i][j], centre.ad[i][j], minus.ad[i][j]) * scale).abs();
+            error += (combined(&|p| p.ad[i][j]) * scale).abs();
             size += (centre.ad[i][j] * scale).abs();
         }
         if size > 0.0 {
@@ -858,7 +943,7 @@ fn ln_k_curvature<const N: usize, const M: usize, const T: usize>(
         let column =
             |f: &dyn Fn(usize) -> f64| (0..N).map(|i| (f(i) / d[i]).abs()).fold(0.0, f64::max);
         let size = column(&|i| centre.bd[i][j]);
-        let error = column(&|i| curvature(plus.bd[i][j], centre.bd[i][j], minus.bd[i][j]));
+        let error = column(&|i| combined(&|p| p.bd[i][j]));
         if size > 0.0 {
             worst = worst.max(error / size);
         }
@@ -950,13 +1035,6 @@ impl Interval {
             d0 * d1 * d2 * c[3],
         ]
     }
-}
-
-/// An upper bound of the spectral radius of A: its infinity norm after balancing.
-fn spectral_bound<const N: usize>(a: &Mat<N>) -> f64 {
-    let mut b = *a;
-    balance(&mut b);
-    norm_inf(&b)
 }
 
 /// serde for fixed-size 2-D arrays (serde implements arrays only up to 32 elements per level,
@@ -1132,7 +1210,7 @@ mod tests {
         let base = LN_SPACING * SEGMENT_RATIO;
         let width = |system: &dyn Fn(f64) -> ([[f64; 2]; 2], [[f64; 2]; 2]), k: f64| {
             let w = StiffnessZoh::<2, 2>::segment_width_for::<4>(&system, k, h, LN_SPACING);
-            let r = ln_k_curvature::<2, 2, 4>(&system, k, h);
+            let r = ln_k_derivative::<2, 2, 4>(&system, k, h, &CURVATURE);
             // The widest the bound allows, in steps of sqrt 2 (or the widest allowed).
             assert!(
                 w * w / 8.0 * r <= SEGMENT_ERROR,
@@ -1162,6 +1240,91 @@ mod tests {
         };
         let fast = width(&light, 3.5e7);
         assert!(fast < stiff, "{fast}");
+    }
+
+    /// An oscillator driven through a fast first-order lag (time constant 20 us, 5e4 rad/s)
+    /// that does not depend on K, as the linear motor's current loop drives its mass.
+    fn driven_oscillator(k: f64) -> ([[f64; 3]; 3], [[f64; 2]; 3]) {
+        let (m, tau) = (15.0, 2e-5);
+        (
+            [
+                [-1.0 / tau, 0.0, 0.0],
+                [0.0, 0.0, 1.0],
+                [100.0 / m, -k / m, -2000.0 / m],
+            ],
+            [[1.0 / tau, 0.0], [0.0, 0.0], [0.0, 1.0 / m]],
+        )
+    }
+
+    #[test]
+    fn the_node_grid_is_as_fine_as_the_measured_fourth_derivative_asks() {
+        let h = 1e-3;
+        let spacing = |system: &dyn Fn(f64) -> ([[f64; 2]; 2], [[f64; 2]; 2]), k: f64| {
+            let d = StiffnessZoh::<2, 2>::spacing_for::<4>(&system, k, h);
+            let fourth = ln_k_derivative::<2, 2, 4>(&system, k, h, &FOURTH_DERIVATIVES);
+            let bound = CUBIC_ERROR_FACTOR * fourth * d.powi(4);
+            assert!(
+                bound <= SEGMENT_ERROR * (1.0 + 1e-9),
+                "k {k}: {d}, C4 {fourth}"
+            );
+            assert!(
+                d == LN_SPACING || bound >= SEGMENT_ERROR * (1.0 - 1e-9),
+                "k {k}: {d}"
+            );
+            d
+        };
+        // The oscillator at 1.5e3 rad/s: the widest grid; on a mass a thousand times lighter
+        // (4.8e4 rad/s): refined.
+        assert_eq!(spacing(&oscillator, 3.5e7), LN_SPACING);
+        let light = |k: f64| {
+            let m = 0.015;
+            (
+                [[0.0, 1.0], [-k / m, -2.0 / m]],
+                [[0.0, 0.0], [1.0 / m, 0.0]],
+            )
+        };
+        assert!(spacing(&light, 3.5e7) < 0.5 * LN_SPACING);
+        // A fast mode that does not depend on K (|lambda| h = 50) leaves the grid as it is,
+        // and the interpolated steps still follow the exact ones.
+        assert_eq!(
+            StiffnessZoh::<3, 2>::spacing_for::<5>(&driven_oscillator, 3.5e7, h),
+            LN_SPACING
+        );
+        let mut zoh = StiffnessZoh::<3, 2>::default();
+        let mut worst: f64 = 0.0;
+        for n in 0..20_000 {
+            let k = 3.5e7 * (-1e-5 * f64::from(n)).exp();
+            let (x, w) = ([2.0, 1e-4, 0.01], [3.0, 5000.0]);
+            let y = zoh.step::<5>(k, h, driven_oscillator, &x, &w).unwrap();
+            let (a, b) = driven_oscillator(k);
+            let e = Discrete::<3, 2>::zoh::<5>(&a, &b, h).unwrap().step(&x, &w);
+            worst = worst.max(((y[1] - e[1]) / e[1]).abs());
+        }
+        assert!(worst < 1e-9, "relative deviation {worst}");
+    }
+
+    #[test]
+    fn a_stiffness_risen_past_the_grid_measures_it_again() {
+        let (x, w) = ([1e-4, 0.01], [5000.0, 1.0]);
+        let mut zoh = StiffnessZoh::<2, 2>::default();
+        zoh.step::<4>(3.5e7, 1e-3, oscillator, &x, &w).unwrap();
+        let width = zoh.segment_width;
+        // Up to GRID_RISE times the first stiffness, the grid stays ...
+        zoh.step::<4>(3.5e7 * 1.4, 1e-3, oscillator, &x, &w)
+            .unwrap();
+        assert_eq!(zoh.grid_stiffness, 3.5e7);
+        // ... beyond, it is measured there: a stiffer map, more curved, narrower segments.
+        zoh.step::<4>(3.5e7 * 1.5, 1e-3, oscillator, &x, &w)
+            .unwrap();
+        assert_eq!(zoh.grid_stiffness, 3.5e7 * 1.5);
+        assert!(
+            zoh.segment_width < width,
+            "{} vs {width}",
+            zoh.segment_width
+        );
+        // Falling K keeps it (the derivatives fall with K).
+        zoh.step::<4>(1e6, 1e-3, oscillator, &x, &w).unwrap();
+        assert_eq!(zoh.grid_stiffness, 3.5e7 * 1.5);
     }
 
     #[test]
@@ -1199,9 +1362,7 @@ mod tests {
             for n in 0..5_000 {
                 let k = 3.5e7 * (-rate * f64::from(n)).exp();
                 if n % 777 == 0 {
-                    let previous = restarted.previous_k;
-                    restarted = StiffnessZoh::default();
-                    restarted.previous_k = previous;
+                    restarted.clear();
                 }
                 let x = [1e-4, 0.01];
                 let a = running.step::<4>(k, 1e-3, oscillator, &x, &[5000.0, 1.0]);
@@ -1212,15 +1373,33 @@ mod tests {
     }
 
     #[test]
-    fn steps_far_longer_than_the_modes_fall_back_to_the_exact_map() {
-        // |lambda| h of about 1e9: a grid fine enough would need a node per step.
+    fn steps_far_longer_than_the_modes_interpolate_on_the_grid_their_derivatives_ask_for() {
+        // |lambda| h of about 1e9: the map is the static response, smooth in ln K, so the
+        // measured fourth derivative (not the eigenvalues) sizes the grid, and the
+        // interpolated steps agree with the exact ones.
         let mut zoh = StiffnessZoh::<2, 2>::default();
         for n in 0..10 {
             let k = 1e15 * (1.0 - 1e-3 * f64::from(n));
-            let y = zoh.step::<4>(k, 10.0, oscillator, &[0.0, 0.0], &[1.0, 1.0]);
-            assert!(y.is_some_and(|y| y.iter().all(|v| v.is_finite())));
+            let (x, w) = ([1e-12, 0.0], [1.0, 1.0]);
+            let y = zoh.step::<4>(k, 10.0, oscillator, &x, &w).unwrap();
+            let (a, b) = oscillator(k);
+            let exact = Discrete::<2, 2>::zoh::<4>(&a, &b, 10.0)
+                .unwrap()
+                .step(&x, &w);
+            // The static deflection 1/K to 1e-9 of itself; the velocity (zero, up to the
+            // exponential's rounding) to 1e-9 of that deflection times the mode's frequency.
+            let omega = (k / 15.0).sqrt();
+            assert!(
+                (y[0] - exact[0]).abs() <= 1e-9 * exact[0].abs(),
+                "step {n}: {y:?} {exact:?}"
+            );
+            assert!(
+                (y[1] - exact[1]).abs() <= 1e-9 * exact[0].abs() * omega,
+                "step {n}"
+            );
         }
-        assert_eq!(zoh.nodes.iter().filter(|n| n.is_some()).count(), 0);
+        assert!(zoh.spacing > MIN_SPACING && zoh.spacing <= LN_SPACING);
+        assert!(zoh.nodes.iter().any(Option::is_some));
     }
 
     #[test]
