@@ -242,7 +242,10 @@ const CUBIC_ERROR_FACTOR: f64 = 0.0234375;
 const FOURTH_STENCIL: f64 = 0.05;
 
 /// How far K may rise above the stiffness the grid was measured at before it is measured
-/// again (the measured derivatives grow about as K^2 with it, see [`StiffnessZoh`]).
+/// again. The measured derivatives grow with K (servo-hydraulic machine at twice K: the
+/// curvature 4.3 times, the fourth derivative 12 times; at sqrt 2 about 2 and 3.5 times), so
+/// just below this rise a segment may err up to about twice its bound, the cubic still
+/// within it (see [`StiffnessZoh`]).
 const GRID_RISE: f64 = std::f64::consts::SQRT_2;
 
 /// Relative difference below which [`StiffnessZoh`] takes a step size for the one its grid
@@ -287,17 +290,17 @@ const CACHED_NODES: usize = 5;
 ///   3.5e7 N/m and 1 ms (C4 / ||Phi||): servo-hydraulic 1.1e-2 (bound 2.6e-12 at 1 %),
 ///   DC motor 1.9e-4, linear motor 2.2e-3; all three on the 1 % grid. C4 falls as K falls
 ///   (the servo-hydraulic machine's to 2e-4 at a tenth of K), so a ramp down or a growing
-///   crack stays within the bound; it grows about as K^2 as K rises (0.14 at twice K), so a
-///   K that rises past [`GRID_RISE`] times the stiffness the grid was measured at sets the
-///   grid up again there. The same measurement at any step size refines the grid for long
+///   crack stays within the bound; it grows steeply as K rises (0.14, 12 times, at twice K),
+///   so a K that rises past [`GRID_RISE`] times the stiffness the grid was measured at sets
+///   the grid up again there. The same measurement at any step size refines the grid for long
 ///   steps.
 /// * K changed by less than half a fine segment since the previous step: linear in K between
 ///   the cubic's maps at the ends of its segment of a grid about [`SEGMENT_RATIO`] times the
 ///   node spacing, its width set from the measured curvature of the step map (two products
-///   a step; see there for the bound). Half, because entering a segment costs about what
-///   three products do (one cubic as a matrix, one exp): at half a segment a step that is
-///   four products' worth a step at most, the cubic's own cost (measured on the paper's
-///   ramp: a quarter or a whole segment are both slower).
+///   a step; see there for the bound). Half: entering a segment costs about three products
+///   (the cubic as one matrix, one exp), so a segment that serves two steps costs about
+///   2 + 3/2 products a step, still below the cubic's four (measured on the paper's ramp: a
+///   quarter and a whole segment are both slower).
 ///
 /// The nodes and the segments' maps are pure functions of (j, h, A, B) and of the segment's
 /// index, and the choice between the cases depends on K and the previous K alone, so which
