@@ -12,8 +12,9 @@ use std::io::{Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, Sender, SyncSender};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, SyncSender};
 use std::thread::JoinHandle;
+use std::time::Duration;
 
 use crate::error::{HarnessError, Result};
 
@@ -26,6 +27,18 @@ const BLOCK_CELLS: usize = 8192;
 /// Blocks on their way to a background writer before the producer waits: memory stays
 /// bounded (about 1 MiB a file) when the disk is slower than the run.
 const BLOCKS_IN_FLIGHT: usize = 4;
+
+/// How long an idle background writer sleeps between looks at its blocks: from the shortest
+/// while blocks come, doubling to the longest while none do.
+///
+/// Why it polls: a thread parked on a channel is woken by the sender's futex call, which on
+/// this kind of machine (a VM with two vCPUs) costs the sending loop 13-18 us a block,
+/// 1.5 ms of a 44 ms run of 100 000 rows. A writer that sleeps on a timer of its own is
+/// woken on its own core; the loop's hand-over is a few atomic operations. A flush or the
+/// end still wakes it at once (it waits for those on a channel of their own). At the
+/// longest interval the four blocks in flight last 4 096 rows: a loop that fills them
+/// faster waits, as it would for a slow disk.
+const POLL_S: (f64, f64) = (100e-6, 2e-3);
 
 /// One CSV cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -246,11 +259,15 @@ impl FileSink {
     }
 }
 
-/// What the producer sends a background writer.
-enum Message {
-    /// Whole rows, `width` cells each.
-    Rows { cells: Vec<Cell>, width: usize },
-    /// Write everything received and answer with the file's length.
+/// Whole rows for a background writer, `width` cells each.
+struct Block {
+    cells: Vec<Cell>,
+    width: usize,
+}
+
+/// What the producer asks a background writer besides writing blocks.
+enum Control {
+    /// Write every block sent before this and answer with the file's length.
     Flush,
 }
 
@@ -261,7 +278,10 @@ struct Background {
     block: Vec<Cell>,
     /// Cells per row of `block` (0 while it is empty).
     width: usize,
-    to_writer: SyncSender<Message>,
+    /// Blocks: the writer only looks (never waits) here, so a send wakes no thread.
+    to_writer: SyncSender<Block>,
+    /// Flushes: the writer waits here between its looks, so a flush is served at once.
+    control: Sender<Control>,
     /// The writer's answers to [`Message::Flush`].
     answers: Receiver<std::io::Result<u64>>,
     /// Emptied blocks coming back, so a long run allocates none after its first few.
@@ -273,7 +293,8 @@ struct Background {
 
 impl Background {
     fn start(path: &Path, sink: FileSink) -> Result<Self> {
-        let (to_writer, messages) = std::sync::mpsc::sync_channel(BLOCKS_IN_FLIGHT);
+        let (to_writer, blocks) = std::sync::mpsc::sync_channel(BLOCKS_IN_FLIGHT);
+        let (control, requests) = std::sync::mpsc::channel();
         let (answer, answers) = std::sync::mpsc::channel();
         let (give_back, spare) = std::sync::mpsc::channel();
         let failed = Arc::new(AtomicBool::new(false));
@@ -287,12 +308,13 @@ impl Background {
             .map_or_else(|| "csv".into(), |n| n.to_string_lossy().into_owned());
         let thread = std::thread::Builder::new()
             .name(name)
-            .spawn(move || writer.serve(&messages, &answer, &give_back))
+            .spawn(move || writer.serve(&blocks, &requests, &answer, &give_back))
             .map_err(|e| HarnessError::io(path, e))?;
         Ok(Self {
             block: Vec::with_capacity(BLOCK_CELLS),
             width: 0,
             to_writer,
+            control,
             answers,
             spare,
             failed,
@@ -337,7 +359,7 @@ impl Background {
         let cells = std::mem::replace(&mut self.block, next);
         let width = std::mem::take(&mut self.width);
         self.to_writer
-            .send(Message::Rows { cells, width })
+            .send(Block { cells, width })
             .map_err(|_| writer_gone(path))
     }
 
@@ -346,8 +368,8 @@ impl Background {
         if !failed {
             self.send(path)?;
         }
-        self.to_writer
-            .send(Message::Flush)
+        self.control
+            .send(Control::Flush)
             .map_err(|_| writer_gone(path))?;
         match self.answers.recv() {
             Ok(Ok(len)) => Ok(len),
@@ -360,9 +382,13 @@ impl Background {
     fn stop(mut self, path: &Path) -> Result<FileSink> {
         let sent = self.send(path);
         let Self {
-            to_writer, thread, ..
+            to_writer,
+            control,
+            thread,
+            ..
         } = self;
         drop(to_writer);
+        drop(control);
         let sink = thread.join().map_err(|_| writer_gone(path))?;
         sent.map(|()| sink)
     }
@@ -394,25 +420,27 @@ struct Writer {
 impl Writer {
     fn serve(
         mut self,
-        messages: &Receiver<Message>,
+        blocks: &Receiver<Block>,
+        requests: &Receiver<Control>,
         answer: &Sender<std::io::Result<u64>>,
         give_back: &Sender<Vec<Cell>>,
     ) -> FileSink {
-        for message in messages {
-            match message {
-                Message::Rows { mut cells, width } => {
-                    if self.error.is_none() && width > 0 {
-                        for row in cells.chunks_exact(width) {
-                            if let Err(e) = self.sink.push_row(row.iter().copied()) {
-                                self.fail(&e);
-                                break;
-                            }
-                        }
-                    }
-                    cells.clear();
-                    let _ = give_back.send(cells);
-                }
-                Message::Flush => {
+        let (shortest, longest) = (
+            Duration::from_secs_f64(POLL_S.0),
+            Duration::from_secs_f64(POLL_S.1),
+        );
+        let mut sleep = shortest;
+        loop {
+            let wrote = self.write_waiting(blocks, give_back);
+            sleep = if wrote {
+                shortest
+            } else {
+                (sleep * 2).min(longest)
+            };
+            match requests.recv_timeout(sleep) {
+                Ok(Control::Flush) => {
+                    // Every block sent before the flush is in the channel by now.
+                    self.write_waiting(blocks, give_back);
                     let result = match &self.error {
                         Some((kind, text)) => Err(std::io::Error::new(*kind, text.clone())),
                         None => self
@@ -425,6 +453,12 @@ impl Writer {
                     }
                     let _ = answer.send(result);
                 }
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => {
+                    // The producer is done: what it sent last, then the end.
+                    self.write_waiting(blocks, give_back);
+                    break;
+                }
             }
         }
         if self.error.is_none() {
@@ -433,6 +467,25 @@ impl Writer {
             self.sink.buffer.clear();
         }
         self.sink
+    }
+
+    /// Write the blocks waiting in the channel and give them back; whether there were any.
+    fn write_waiting(&mut self, blocks: &Receiver<Block>, give_back: &Sender<Vec<Cell>>) -> bool {
+        let mut wrote = false;
+        while let Ok(Block { mut cells, width }) = blocks.try_recv() {
+            wrote = true;
+            if self.error.is_none() && width > 0 {
+                for row in cells.chunks_exact(width) {
+                    if let Err(e) = self.sink.push_row(row.iter().copied()) {
+                        self.fail(&e);
+                        break;
+                    }
+                }
+            }
+            cells.clear();
+            let _ = give_back.send(cells);
+        }
+        wrote
     }
 
     fn fail(&mut self, e: &std::io::Error) {
@@ -533,6 +586,31 @@ mod tests {
             expected(3000, 9000)
         );
         same_text(&text, &want);
+    }
+
+    #[test]
+    fn a_writer_that_slept_its_longest_still_writes_everything_and_answers_a_flush() {
+        // Blocks sent after pauses longer than the writer's longest sleep (so it has backed
+        // off to it), a flush while it sleeps, and the end.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("slow.csv");
+        let mut w = CsvWriter::create(&path, &["i", "x", "c"])
+            .unwrap()
+            .in_background()
+            .unwrap();
+        let pause = Duration::from_secs_f64(4.0 * POLL_S.1);
+        let per_block = (BLOCK_CELLS / 3) as i64;
+        for k in 0..3 {
+            std::thread::sleep(pause);
+            rows(&mut w, k * per_block, (k + 1) * per_block);
+        }
+        std::thread::sleep(pause);
+        let length = w.written().unwrap();
+        assert_eq!(length, std::fs::metadata(&path).unwrap().len());
+        rows(&mut w, 3 * per_block, 3 * per_block + 10);
+        drop(w);
+        let want = format!("\"i\",\"x\",\"c\"\n{}", expected(0, 3 * per_block + 10));
+        same_text(&std::fs::read_to_string(&path).unwrap(), &want);
     }
 
     #[test]
