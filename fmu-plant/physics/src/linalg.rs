@@ -752,25 +752,8 @@ impl<const N: usize, const M: usize> Columns<N, M> {
         }
     }
 
-    /// self += weight * other.
-    fn add_scaled(&mut self, weight: f64, other: &Self) {
-        for (column, theirs) in self.ad.iter_mut().zip(&other.ad) {
-            for (a, b) in column.iter_mut().zip(theirs) {
-                *a += weight * b;
-            }
-        }
-        for (column, theirs) in self.bd.iter_mut().zip(&other.bd) {
-            for (a, b) in column.iter_mut().zip(theirs) {
-                *a += weight * b;
-            }
-        }
-    }
-
     fn of(d: &Discrete<N, M>) -> Self {
-        let mut c = Self {
-            ad: [[0.0; N]; N],
-            bd: [[0.0; N]; M],
-        };
+        let mut c = Self::zero();
         for i in 0..N {
             for j in 0..N {
                 c.ad[j][i] = d.ad[i][j];
@@ -782,28 +765,22 @@ impl<const N: usize, const M: usize> Columns<N, M> {
         c
     }
 
-    /// self = weight * other.
-    fn set_scaled(&mut self, weight: f64, other: &Self) {
-        for (column, theirs) in self.ad.iter_mut().zip(&other.ad) {
-            for (a, b) in column.iter_mut().zip(theirs) {
-                *a = weight * b;
-            }
-        }
-        for (column, theirs) in self.bd.iter_mut().zip(&other.bd) {
-            for (a, b) in column.iter_mut().zip(theirs) {
-                *a = weight * b;
-            }
-        }
-    }
-
     /// self = high - low, element by element.
     fn set_difference(&mut self, high: &Self, low: &Self) {
-        self.set_scaled(-1.0, low);
-        self.add_scaled(1.0, high);
+        for j in 0..N {
+            for i in 0..N {
+                self.ad[j][i] = high.ad[j][i] - low.ad[j][i];
+            }
+        }
+        for j in 0..M {
+            for i in 0..N {
+                self.bd[j][i] = high.bd[j][i] - low.bd[j][i];
+            }
+        }
     }
 
-    /// Ad x + Bd w, as two partial sums over alternate columns: two short chains of
-    /// additions that run side by side instead of one as long as the columns.
+    /// Ad x + Bd w, as two partial sums (the state's columns, the inputs'): two short
+    /// chains of additions that run side by side instead of one as long as the columns.
     #[inline]
     fn apply(&self, x: &[f64; N], w: &[f64; M]) -> [f64; N] {
         let mut a = [0.0; N];
@@ -962,12 +939,19 @@ fn cubic_into<const N: usize, const M: usize>(
     weights: [f64; 4],
     map: &mut Columns<N, M>,
 ) -> Option<()> {
-    for (n, (&slot, &weight)) in slots.iter().zip(&weights).enumerate() {
-        let (_, node) = nodes[slot].as_ref()?;
-        if n == 0 {
-            map.set_scaled(weight, node);
-        } else {
-            map.add_scaled(weight, node);
+    let node = |n: usize| nodes[slots[n]].as_ref().map(|(_, node)| node);
+    let (n0, n1, n2, n3) = (node(0)?, node(1)?, node(2)?, node(3)?);
+    let [w0, w1, w2, w3] = weights;
+    // One pass over the four nodes, summed in slot order.
+    let sum = |a: f64, b: f64, c: f64, d: f64| w0 * a + w1 * b + w2 * c + w3 * d;
+    for j in 0..N {
+        for i in 0..N {
+            map.ad[j][i] = sum(n0.ad[j][i], n1.ad[j][i], n2.ad[j][i], n3.ad[j][i]);
+        }
+    }
+    for j in 0..M {
+        for i in 0..N {
+            map.bd[j][i] = sum(n0.bd[j][i], n1.bd[j][i], n2.bd[j][i], n3.bd[j][i]);
         }
     }
     Some(())
