@@ -326,6 +326,8 @@ pub struct StiffnessZoh<const N: usize, const M: usize> {
     /// The reference the accuracy tests compare against: the exact discretization rebuilt at
     /// every step whose K differs from the last (the method before this type existed).
     rebuild_every_step: bool,
+    /// Whether the interpolation's loops run in their wide form ([`wide_available`]).
+    wide: bool,
 }
 
 impl<const N: usize, const M: usize> Default for StiffnessZoh<N, M> {
@@ -341,6 +343,7 @@ impl<const N: usize, const M: usize> Default for StiffnessZoh<N, M> {
             current: None,
             segment: None,
             rebuild_every_step: false,
+            wide: wide_available(),
         }
     }
 }
@@ -485,11 +488,7 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         }
         let segment = self.segment.as_ref()?;
         let t = (k - segment.low) * segment.inverse_width;
-        // low + t (high - low): the two products are independent of each other, so they
-        // overlap instead of adding into one chain.
-        let base = segment.low_map().apply(x, w);
-        let change = segment.slope.apply(x, w);
-        Some(std::array::from_fn(|i| base[i] + t * change[i]))
+        Some(on_wide(self.wide, || segment.step(t, x, w)))
     }
 
     /// Make the fine segment that holds k the current one. A slowly moving K crosses into a
@@ -523,13 +522,14 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
             } else {
                 segment.low_slot
             };
-            let built = cubic_into(&self.nodes, slots, weights, &mut segment.maps[1 - shared]);
+            let map = &mut segment.maps[1 - shared];
+            let built = on_wide(self.wide, || cubic_into(&self.nodes, slots, weights, map));
             segment.low_slot = if up { shared } else { 1 - shared };
             segment.index = index;
             segment.low = low;
             segment.high = high;
             segment.inverse_width = 1.0 / (high - low);
-            segment.set_slope();
+            on_wide(self.wide, || segment.set_slope());
             if built.is_none() {
                 self.segment = None;
             }
@@ -551,12 +551,14 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         cubic_into(&self.nodes, slots, weights, &mut segment.maps[0])?;
         let (slots, weights) = self.cubic_weights::<T>(high, h, system)?;
         cubic_into(&self.nodes, slots, weights, &mut segment.maps[1])?;
+        // (A segment found anew is rare: its ends are summed in the narrow form, which gives
+        // the same bits.)
         segment.index = i;
         segment.low = low;
         segment.high = high;
         segment.inverse_width = 1.0 / (high - low);
         segment.low_slot = 0;
-        segment.set_slope();
+        on_wide(self.wide, || segment.set_slope());
         self.segment = Some(segment);
         Some(())
     }
@@ -766,6 +768,7 @@ impl<const N: usize, const M: usize> Columns<N, M> {
     }
 
     /// self = high - low, element by element.
+    #[inline(always)]
     fn set_difference(&mut self, high: &Self, low: &Self) {
         for j in 0..N {
             for i in 0..N {
@@ -781,7 +784,7 @@ impl<const N: usize, const M: usize> Columns<N, M> {
 
     /// Ad x + Bd w, as two partial sums (the state's columns, the inputs'): two short
     /// chains of additions that run side by side instead of one as long as the columns.
-    #[inline]
+    #[inline(always)]
     fn apply(&self, x: &[f64; N], w: &[f64; M]) -> [f64; N] {
         let mut a = [0.0; N];
         let mut b = [0.0; N];
@@ -933,6 +936,7 @@ fn ln_k_derivative<const N: usize, const M: usize, const T: usize>(
 
 /// The cubic's step map from the weighted nodes in `slots`, written into `map` in place (a
 /// map is too large to move about at every segment). `None` if a slot holds no node.
+#[inline(always)]
 fn cubic_into<const N: usize, const M: usize>(
     nodes: &[Option<(i64, Columns<N, M>)>; CACHED_NODES],
     slots: [usize; 4],
@@ -955,6 +959,42 @@ fn cubic_into<const N: usize, const M: usize>(
         }
     }
     Some(())
+}
+
+/// Whether this CPU runs the wide form of the interpolation's loops: AVX, four numbers at a
+/// time where the baseline x86-64 target the FMUs are built for does two. The loops
+/// vectorize across a column's elements, each computed by the same multiplications and
+/// additions in the same order (AVX without fused multiply-add), so both forms give the same
+/// bits on every machine; the wide one makes a segment's step and its entry about a tenth
+/// cheaper (measured on the paper's ramp, `cargo bench --bench model_steps`).
+fn wide_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// `f`, compiled for AVX where `wide` (from [`wide_available`]) says the CPU has it.
+#[inline(always)]
+fn on_wide<R>(wide: bool, f: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    if wide {
+        // SAFETY: `wide` is true only where the CPU reported AVX.
+        return unsafe { with_avx(f) };
+    }
+    let _ = wide;
+    f()
+}
+
+/// `f` inlined into a function compiled for AVX (the caller checks that the CPU has it).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn with_avx<R>(f: impl FnOnce() -> R) -> R {
+    f()
 }
 
 /// A segment of the fine grid: its index, its ends in K (1 / width), and the step maps there.
@@ -987,6 +1027,7 @@ impl<const N: usize, const M: usize> Segment<N, M> {
     }
 
     /// The slope from the two end maps, after either changed.
+    #[inline(always)]
     fn set_slope(&mut self) {
         let low = self.low_slot & 1;
         self.slope
@@ -995,6 +1036,16 @@ impl<const N: usize, const M: usize> Segment<N, M> {
 
     fn low_map(&self) -> &Columns<N, M> {
         &self.maps[self.low_slot & 1]
+    }
+
+    /// The step at `t` of the way from the low end to the high one: low + t (high - low).
+    /// The two products are independent of each other, so they overlap instead of adding
+    /// into one chain.
+    #[inline(always)]
+    fn step(&self, t: f64, x: &[f64; N], w: &[f64; M]) -> [f64; N] {
+        let base = self.low_map().apply(x, w);
+        let change = self.slope.apply(x, w);
+        std::array::from_fn(|i| base[i] + t * change[i])
     }
 }
 
@@ -1334,6 +1385,42 @@ mod tests {
                 worst = worst.max(((y[0] - e[0]) / e[0]).abs());
             }
             assert!(worst < 1e-7, "rate {rate}: relative deviation {worst}");
+        }
+    }
+
+    #[test]
+    fn the_wide_and_the_narrow_loops_give_the_same_bits() {
+        // On a CPU with AVX (this one has it: the assertion below says so), the same run
+        // with the wide loops and with the baseline ones: segments entered up and down, found
+        // anew, and the cubic's steps.
+        assert!(
+            !cfg!(target_arch = "x86_64") || wide_available(),
+            "this test needs a CPU with AVX to compare the two forms"
+        );
+        for rate in [1e-5, -1e-5, 3e-4] {
+            let mut wide = StiffnessZoh::<3, 2>::default();
+            let mut narrow = StiffnessZoh::<3, 2> {
+                wide: false,
+                ..Default::default()
+            };
+            for n in 0..5_000 {
+                let k = 3.5e7 * (-rate * f64::from(n)).exp();
+                let (x, w) = ([2.0, 1e-4, 0.01], [3.0, 5000.0]);
+                let a = wide.step::<5>(k, 1e-3, driven_oscillator, &x, &w).unwrap();
+                let b = narrow
+                    .step::<5>(k, 1e-3, driven_oscillator, &x, &w)
+                    .unwrap();
+                assert_eq!(
+                    a.map(f64::to_bits),
+                    b.map(f64::to_bits),
+                    "rate {rate}, step {n}"
+                );
+                if n % 1000 == 999 {
+                    // A segment found anew.
+                    wide.segment = None;
+                    narrow.segment = None;
+                }
+            }
         }
     }
 
