@@ -121,13 +121,11 @@ impl CsvWriter {
     pub fn cut_back(&mut self, len: u64) -> Result<()> {
         match std::mem::replace(&mut self.sink, Sink::Moved) {
             Sink::Inline(mut sink) => {
-                sink.buffer.clear();
                 sink.cut_back(&self.path, len)?;
                 self.sink = Sink::Inline(sink);
             }
             Sink::Background(background) => {
                 let mut sink = background.stop(&self.path)?;
-                sink.buffer.clear();
                 sink.cut_back(&self.path, len)?;
                 self.sink = Sink::Background(Background::start(&self.path, sink)?);
             }
@@ -197,7 +195,9 @@ impl FileSink {
         }
     }
 
+    /// Drop the rows not yet written and cut the file back to its first `len` bytes.
     fn cut_back(&mut self, path: &Path, len: u64) -> Result<()> {
+        self.buffer.clear();
         let actual = self
             .file
             .metadata()

@@ -468,7 +468,7 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
     }
 
     /// The step at a slowly moving K: linear in K between the cubic's maps at the ends of the
-    /// fine segment [K_i, K_i+1), K_i = e^(i Delta SEGMENT_RATIO), that holds k. Two
+    /// fine segment [K_i, K_i+1), K_i = e^(i width), that holds k. Two
     /// matrix-vector products a step, and two cubic evaluations (one when the next segment
     /// is a neighbour) each time K leaves a segment.
     fn segmented<const T: usize>(
@@ -524,12 +524,8 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
             };
             let map = &mut segment.maps[1 - shared];
             let built = on_wide(self.wide, || cubic_into(&self.nodes, slots, weights, map));
-            segment.low_slot = if up { shared } else { 1 - shared };
-            segment.index = index;
-            segment.low = low;
-            segment.high = high;
-            segment.inverse_width = 1.0 / (high - low);
-            on_wide(self.wide, || segment.set_slope());
+            let low_slot = if up { shared } else { 1 - shared };
+            segment.place(index, (low, high), low_slot, self.wide);
             if built.is_none() {
                 self.segment = None;
             }
@@ -553,12 +549,7 @@ impl<const N: usize, const M: usize> StiffnessZoh<N, M> {
         cubic_into(&self.nodes, slots, weights, &mut segment.maps[1])?;
         // (A segment found anew is rare: its ends are summed in the narrow form, which gives
         // the same bits.)
-        segment.index = i;
-        segment.low = low;
-        segment.high = high;
-        segment.inverse_width = 1.0 / (high - low);
-        segment.low_slot = 0;
-        on_wide(self.wide, || segment.set_slope());
+        segment.place(i, (low, high), 0, self.wide);
         self.segment = Some(segment);
         Some(())
     }
@@ -1026,12 +1017,19 @@ impl<const N: usize, const M: usize> Segment<N, M> {
         }
     }
 
-    /// The slope from the two end maps, after either changed.
-    #[inline(always)]
-    fn set_slope(&mut self) {
-        let low = self.low_slot & 1;
-        self.slope
-            .set_difference(&self.maps[low ^ 1], &self.maps[low]);
+    /// Segment `index` over [low, high), its low end's map in `maps[low_slot]`, once its
+    /// end maps are in place: the bounds and the slope follow.
+    fn place(&mut self, index: i64, (low, high): (f64, f64), low_slot: usize, wide: bool) {
+        self.index = index;
+        self.low = low;
+        self.high = high;
+        self.inverse_width = 1.0 / (high - low);
+        self.low_slot = low_slot;
+        let low = low_slot & 1;
+        on_wide(wide, || {
+            self.slope
+                .set_difference(&self.maps[low ^ 1], &self.maps[low]);
+        });
     }
 
     fn low_map(&self) -> &Columns<N, M> {

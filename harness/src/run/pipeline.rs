@@ -798,13 +798,10 @@ impl Recording {
                 )?),
                 _ => None,
             },
-            figure: match spec.figure {
-                true => Some(FigureObserver::new(
-                    system,
-                    FigureData::new(stop_s, frequency_hz, step_s),
-                )?),
-                false => None,
-            },
+            figure: spec
+                .figure
+                .then(|| FigureObserver::new(system, FigureData::new(stop_s, frequency_hz, step_s)))
+                .transpose()?,
         })
     }
 
