@@ -734,41 +734,47 @@ pub fn simulate(
     };
     let mut round = Round::new(observers, plan.first_step);
     let mut history = History::new(plan.first_step, h);
+    // The points no observer is due at take only the propagation, three stores and the
+    // step.
     for n in plan.first_step..=plan.steps {
         let t = n as f64 * h;
-        let result = (|| -> Result<Option<RoundEnd>> {
-            system.propagate()?;
-            history.push(n, slots.read(system));
-            let last = n == plan.steps;
-            let mut end = RoundEnd::Continue;
-            if n >= round.next || last {
-                end = round.run(observers, system, &history, n, t, last)?;
-                if let RoundEnd::Stop(reason, cycle) = end {
+        if let Err(e) = system.propagate() {
+            outcome.error = Some(e);
+            break;
+        }
+        history.push(n, slots.read(system));
+        let last = n == plan.steps;
+        let mut end = RoundEnd::Continue;
+        if n >= round.next || last {
+            match round.run(observers, system, &history, n, t, last) {
+                Ok(RoundEnd::Stop(reason, cycle)) => {
                     let cycle =
                         cycle.unwrap_or_else(|| (t * plan.frequency_hz + 1e-9).floor() as u64);
                     outcome.stop = Some((reason, t, cycle));
-                    return Ok(None);
+                    outcome.completed_steps = n;
+                    break;
+                }
+                Ok(e) => end = e,
+                Err(e) => {
+                    outcome.error = Some(e);
+                    break;
                 }
             }
-            if !last {
-                system.step(t, h)?;
+        }
+        if !last {
+            let stepped = system.step(t, h).and_then(|()| {
                 if end == RoundEnd::Checkpoint {
-                    checkpoint(system, n + 1, observers)?;
+                    checkpoint(system, n + 1, observers)
+                } else {
+                    Ok(())
                 }
-            }
-            Ok(Some(end))
-        })();
-        match result {
-            Ok(Some(_)) => outcome.completed_steps = n,
-            Ok(None) => {
-                outcome.completed_steps = n;
-                break;
-            }
-            Err(e) => {
+            });
+            if let Err(e) = stepped {
                 outcome.error = Some(e);
                 break;
             }
         }
+        outcome.completed_steps = n;
     }
     for observer in observers.iter_mut() {
         if let Err(e) = observer.finish() {
@@ -794,23 +800,36 @@ enum RoundEnd {
 /// checkpoint or a stop, the ones that follow every sample catch up to its point, so their
 /// state is whole in what is saved and in what the run reports.
 struct Round {
-    /// The next step each observer must see ([`Observer::next_step`]).
-    due: Vec<u64>,
-    follows: Vec<bool>,
-    sees_events: Vec<bool>,
-    /// Which observers saw this round's point (kept here so a round allocates nothing).
-    saw: Vec<bool>,
+    /// One per observer, in pipeline order.
+    schedule: Vec<Due>,
     /// The first step any observer must see: the loop's only test at the other points.
     next: u64,
+}
+
+/// When one observer is due, and what it asked for.
+#[derive(Debug, Clone, Copy)]
+struct Due {
+    /// The next step it must see ([`Observer::next_step`]).
+    step: u64,
+    follows: bool,
+    sees_events: bool,
+    /// The last point it saw (`None`: none yet): it saw this round's point if that is the
+    /// round's step, with nothing to clear between rounds.
+    saw: Option<u64>,
 }
 
 impl Round {
     fn new(observers: &[&mut dyn Observer], first_step: u64) -> Self {
         Self {
-            due: vec![first_step; observers.len()],
-            follows: observers.iter().map(|o| o.follows_every_sample()).collect(),
-            sees_events: observers.iter().map(|o| o.sees_events()).collect(),
-            saw: vec![false; observers.len()],
+            schedule: observers
+                .iter()
+                .map(|o| Due {
+                    step: first_step,
+                    follows: o.follows_every_sample(),
+                    sees_events: o.sees_events(),
+                    saw: None,
+                })
+                .collect(),
             next: first_step,
         }
     }
@@ -835,61 +854,63 @@ impl Round {
             output_row: None,
             system,
         };
-        self.saw.fill(false);
         let mut end = RoundEnd::Continue;
-        for (k, observer) in observers.iter_mut().enumerate() {
+        let mut next = u64::MAX;
+        for (k, (observer, due)) in observers.iter_mut().zip(&mut self.schedule).enumerate() {
             let event = point.finished_cycle.is_some() || point.output_row.is_some();
-            if !(self.due[k] <= n || point.last || (self.sees_events[k] && event)) {
-                continue;
-            }
-            let flow = self.observe(k, &mut **observer, &mut point)?;
-            match flow {
-                Flow::Continue => {}
-                Flow::Checkpoint => end = RoundEnd::Checkpoint,
-                Flow::Stop { reason, cycle } => {
-                    // The stopping point is the run's last: the observers after this one
-                    // (the results writer among them) see it as such, and the ones before
-                    // it that follow every sample take their samples up to it.
-                    point.last = true;
-                    self.catch_up(&mut observers[..k], &mut point)?;
-                    for later in observers.iter_mut().skip(k + 1) {
-                        later.observe(&mut point)?;
+            if due.step <= n || point.last || (due.sees_events && event) {
+                match due.observe(&mut **observer, &mut point)? {
+                    Flow::Continue => {}
+                    Flow::Checkpoint => end = RoundEnd::Checkpoint,
+                    Flow::Stop { reason, cycle } => {
+                        // The stopping point is the run's last: the observers after this one
+                        // (the results writer among them) see it as such, and the ones
+                        // before it that follow every sample take their samples up to it.
+                        point.last = true;
+                        self.catch_up(&mut observers[..k], &mut point)?;
+                        for later in observers.iter_mut().skip(k + 1) {
+                            later.observe(&mut point)?;
+                        }
+                        return Ok(RoundEnd::Stop(reason, cycle));
                     }
-                    return Ok(RoundEnd::Stop(reason, cycle));
                 }
             }
+            next = next.min(due.step);
         }
         if end == RoundEnd::Checkpoint {
             self.catch_up(observers, &mut point)?;
+            next = self
+                .schedule
+                .iter()
+                .map(|d| d.step)
+                .min()
+                .unwrap_or(u64::MAX);
         }
-        self.next = self.due.iter().copied().min().unwrap_or(u64::MAX);
+        self.next = next;
         Ok(end)
     }
 
     /// The ones of `observers` (the first of the round's) that follow every sample and did
     /// not see this round's point see it now.
     fn catch_up(&mut self, observers: &mut [&mut dyn Observer], point: &mut Point) -> Result<()> {
-        for (k, observer) in observers.iter_mut().enumerate() {
-            if self.follows[k] && !self.saw[k] {
-                self.observe(k, &mut **observer, point)?;
+        for (observer, due) in observers.iter_mut().zip(&mut self.schedule) {
+            if due.follows && due.saw != Some(point.step) {
+                due.observe(&mut **observer, point)?;
             }
         }
         Ok(())
     }
+}
 
-    /// Observer `k` sees the point; its next due step is what it asks for, and within the
+impl Due {
+    /// The observer sees the point; its next due step is what it asks for, and within the
     /// history's reach if it follows every sample.
-    fn observe(
-        &mut self,
-        k: usize,
-        observer: &mut dyn Observer,
-        point: &mut Point,
-    ) -> Result<Flow> {
+    fn observe(&mut self, observer: &mut dyn Observer, point: &mut Point) -> Result<Flow> {
         let flow = observer.observe(point)?;
-        self.saw[k] = true;
-        self.due[k] = observer.next_step(point.step);
-        if self.follows[k] {
-            self.due[k] = self.due[k].min(point.step + HISTORY_STEPS);
+        self.saw = Some(point.step);
+        self.step = observer.next_step(point.step);
+        if self.follows {
+            self.step = self.step.min(point.step + HISTORY_STEPS);
         }
         Ok(flow)
     }

@@ -465,7 +465,12 @@ impl<'a> System<'a> {
     }
 
     /// Bring every connected input up to date with the outputs at the current point.
+    /// Inline: at every step of a run this is the walk down the resolved calls.
+    #[inline]
     pub fn propagate(&mut self) -> Result<()> {
+        if self.resolved.is_empty() {
+            return self.propagate_through_slaves();
+        }
         for (k, call) in self.resolved.iter().enumerate() {
             // SAFETY: the calls came from this system's slaves, which it owns (never replaced
             // while held: `slaves` is private) and calls only through `&mut self`; the
@@ -482,9 +487,12 @@ impl<'a> System<'a> {
                 return Err(self.resolved_call_failed(k, status));
             }
         }
-        if !self.resolved.is_empty() {
-            return Ok(());
-        }
+        Ok(())
+    }
+
+    /// [`System::propagate`] through the [`Slave`] methods, where the calls are not resolved.
+    #[inline(never)]
+    fn propagate_through_slaves(&mut self) -> Result<()> {
         let now = self.time_s;
         match self.algorithm {
             Algorithm::GaussSeidel => {
@@ -569,6 +577,20 @@ impl<'a> System<'a> {
     /// fmi2GetReal of one slave's `vrs` (for an observer), with the current time on failure.
     pub fn get_reals(&mut self, slave: usize, vrs: &[u32], values: &mut [f64]) -> Result<()> {
         let now = self.time_s;
+        // The direct call where the slave has one (an output row's reads: two a row).
+        if let Some(Some(calls)) = self.step_calls.get(slave)
+            && vrs.len() == values.len()
+        {
+            // SAFETY: as in `propagate`: the system's own slave, called through `&mut self`
+            // only; both arrays hold vrs.len() elements.
+            let status = unsafe { calls.get_raw(vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+            if status_ok(status) {
+                return Ok(());
+            }
+            return Err(self.slaves[slave]
+                .step_call_failed("fmi2GetReal", status)
+                .at_time(now));
+        }
         self.slaves[slave]
             .get_real(vrs, values)
             .map_err(|e| e.at_time(now))

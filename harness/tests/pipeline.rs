@@ -275,11 +275,13 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
             expected,
             "{interlock_calls} interlock reads per step, {interlock_calls_per_cycle} per cycle, direct calls {direct}"
         );
-        // With direct calls, the coupling's four gets and sets of every point and the two
-        // doSteps of every step go through them, and nothing else does.
+        // With direct calls, every fmi2GetReal, fmi2SetReal and fmi2DoStep goes through
+        // them (the coupling's and the observers' reads), and only the specimen_failed
+        // flag's fmi2GetBoolean through the slave.
+        let boolean_reads = finished_cycles * interlock_calls_per_cycle;
         assert_eq!(
             direct_calls,
-            if direct { points * 4 + STEPS * 2 } else { 0 }
+            if direct { expected - boolean_reads } else { 0 }
         );
     }
 }

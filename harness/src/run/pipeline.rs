@@ -492,6 +492,19 @@ const READ_AT_OUTPUT: [(&str, &str); 4] = [
     ("controller", "K_sp_hat"),
 ];
 
+/// A row's cells: `first`, then `row`'s values, as one array (a writer takes an array's
+/// cells in one copy, where a chain of iterators is taken cell by cell).
+fn cells<const N: usize, const W: usize>(
+    first: [Cell; N],
+    row: &[f64; RESULT_COLUMNS.len()],
+) -> [Cell; W] {
+    const { assert!(W == N + RESULT_COLUMNS.len()) };
+    std::array::from_fn(|k| match k.checked_sub(N) {
+        None => first[k],
+        Some(j) => Cell::Real(row[j]),
+    })
+}
+
 /// The decimated time series `results.csv`, one row every `decimation` steps, at the last
 /// point, and at the point an interlock stopped the run.
 #[derive(Debug)]
@@ -508,21 +521,40 @@ pub struct ResultsWriter {
 /// assembles a row with the transferred ones.
 #[derive(Debug)]
 pub struct RowReader {
-    groups: Vec<(usize, Vec<u32>, Vec<usize>)>,
+    groups: Vec<ReadGroup>,
+}
+
+/// One slave's share of [`READ_AT_OUTPUT`]: its first `len` value references and the
+/// columns they fill.
+#[derive(Debug, Clone, Copy)]
+struct ReadGroup {
+    slave: usize,
+    len: usize,
+    vrs: [u32; READ_AT_OUTPUT.len()],
+    columns: [usize; READ_AT_OUTPUT.len()],
 }
 
 impl RowReader {
     pub fn new(system: &System) -> Result<Self> {
-        let mut groups: Vec<(usize, Vec<u32>, Vec<usize>)> = Vec::new();
+        let mut groups: Vec<ReadGroup> = Vec::new();
         for (k, (instance, name)) in READ_AT_OUTPUT.iter().enumerate() {
             let port = system.real_port(instance, name)?;
-            match groups.iter_mut().find(|g| g.0 == port.slave) {
-                Some(g) => {
-                    g.1.push(port.value_reference);
-                    g.2.push(k);
+            let at = match groups.iter().position(|g| g.slave == port.slave) {
+                Some(at) => at,
+                None => {
+                    groups.push(ReadGroup {
+                        slave: port.slave,
+                        len: 0,
+                        vrs: [0; READ_AT_OUTPUT.len()],
+                        columns: [0; READ_AT_OUTPUT.len()],
+                    });
+                    groups.len() - 1
                 }
-                None => groups.push((port.slave, vec![port.value_reference], vec![k])),
-            }
+            };
+            let g = &mut groups[at];
+            g.vrs[g.len] = port.value_reference;
+            g.columns[g.len] = k;
+            g.len += 1;
         }
         Ok(Self { groups })
     }
@@ -530,12 +562,16 @@ impl RowReader {
     /// A row in [`RESULT_COLUMNS`] order at this point.
     pub fn row(&mut self, point: &mut Point) -> Result<[f64; RESULT_COLUMNS.len()]> {
         let mut read = [0.0; READ_AT_OUTPUT.len()];
-        let mut buffer = [0.0; READ_AT_OUTPUT.len()];
-        for (slave, vrs, columns) in &self.groups {
-            let values = &mut buffer[..vrs.len()];
-            point.system.get_reals(*slave, vrs, values)?;
-            for (&k, &v) in columns.iter().zip(values.iter()) {
-                read[k] = v;
+        for g in &self.groups {
+            let mut values = [0.0; READ_AT_OUTPUT.len()];
+            let len = g.len.min(READ_AT_OUTPUT.len());
+            point
+                .system
+                .get_reals(g.slave, &g.vrs[..len], &mut values[..len])?;
+            for (&k, &v) in g.columns[..len].iter().zip(&values) {
+                if let Some(cell) = read.get_mut(k) {
+                    *cell = v;
+                }
             }
         }
         let [y_ref, e0, k_sp, k_sp_hat] = read;
@@ -573,9 +609,8 @@ impl Observer for ResultsWriter {
         }
         if due || point.last {
             let row = self.reader.row(point)?;
-            self.writer.row(
-                std::iter::once(Cell::Real(point.time_s)).chain(row.iter().map(|&v| Cell::Real(v))),
-            )?;
+            let cells: [Cell; 1 + RESULT_COLUMNS.len()] = cells([Cell::Real(point.time_s)], &row);
+            self.writer.row(cells)?;
             self.last_row = Some((point.time_s, row));
             point.output_row = Some(row);
         }
@@ -960,11 +995,9 @@ impl Observer for WaveformWriter {
                 Some(row) => row,
                 None => self.reader.row(point)?,
             };
-            self.writer.row(
-                [Cell::Int(cycle as i64), Cell::Real(point.time_s)]
-                    .into_iter()
-                    .chain(row.iter().map(|&v| Cell::Real(v))),
-            )?;
+            let cells: [Cell; 2 + RESULT_COLUMNS.len()] =
+                cells([Cell::Int(cycle as i64), Cell::Real(point.time_s)], &row);
+            self.writer.row(cells)?;
         }
         Ok(Flow::Continue)
     }
