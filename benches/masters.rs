@@ -1,10 +1,13 @@
 //! The harness's run against the thinnest possible master on the same FMUs, in one run:
 //! the reference loop calls the FMUs' C functions directly (getReal, setReal, doStep; no
-//! observers, no error context), in the same Gauss-Seidel order. Also the controller period's
-//! latency (set y, mu + doStep + get u) as percentiles.
+//! observers, no error context), in the same Gauss-Seidel order. It runs three ways: the
+//! six calls of a coupled step only; with the two reads of results.csv's row at the default
+//! interval (the outputs any master must fetch to report them); and with those rows also
+//! printed into a file in its own thread. Also the controller period's latency (set y, mu +
+//! doStep + get u) as percentiles.
 //!
 //! `cargo bench --bench masters` (packages the FMUs first). Prints, per case, µs per coupled
-//! step of each and the ratio harness / reference.
+//! step of each and the ratios of the harness to each reference.
 
 // Bench code: a failed unwrap is a failed benchmark.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -12,6 +15,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use harness::csv::{Cell, CsvWriter};
 use harness::run::{Archives, Instances, RunOptions, fmu_paths, run_with};
 use harness::scenario::{Duration, PlantKind, Scenario, Value, paper};
 use harness::slave::{FmiSlave, FmuArchive, Slave};
@@ -23,17 +27,38 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The FMUs, packaged from the current sources.
+/// Where the FMUs are: packaged from the current sources, or (for `one`, run under an
+/// instruction counter) those `harness package` left in target/fmu.
+static FMU_DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+
 fn fmu_dir() -> PathBuf {
-    harness::package::packaged_fmus().expect("packaging the FMUs")
+    FMU_DIR
+        .get_or_init(|| harness::package::packaged_fmus().expect("packaging the FMUs"))
+        .clone()
 }
 
 fn fmu(id: &str) -> FmuArchive {
     FmuArchive::open(&fmu_dir().join(format!("{id}.fmu"))).expect("open the packaged FMU")
 }
 
-/// The thinnest master: the six calls of a coupled step through raw function pointers.
-fn reference_loop(scenario: &Scenario, steps: u64) -> f64 {
+/// What the reference loop does with results.csv's rows (time, y_ref, y, u, e0, K_sp,
+/// K_sp_hat, mu every `decimation` steps, as a run at the default interval writes them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Rows {
+    /// Nothing: the six calls of a coupled step only.
+    None,
+    /// The two calls that read a row's four outputs the coupling does not transfer
+    /// (y_ref, e0, K_sp_hat from the controller; K_sp from the plant), at every row: what
+    /// any master reporting those columns must call.
+    Read { decimation: u64 },
+    /// Those reads, and the rows printed as results.csv is (the shortest text that reads
+    /// back to the same f64) into a file, in the loop's own thread.
+    Write { decimation: u64 },
+}
+
+/// The thinnest master: the six calls of a coupled step through raw function pointers, and
+/// with `rows` the reads (and the file) a scenario's results.csv asks for.
+fn reference_loop(scenario: &Scenario, steps: u64, rows: Rows, out: &Path) -> f64 {
     let controller = fmu("fatigue_controller");
     let plant = fmu(scenario.plant.model_identifier());
     // Timed from instantiation on, as the harness's run (both on FMUs opened already).
@@ -47,10 +72,27 @@ fn reference_loop(scenario: &Scenario, steps: u64) -> f64 {
         [vr(&controller, "u")],
         [vr(&plant, "u")],
     );
+    let ctrl_row = [
+        vr(&controller, "y_ref"),
+        vr(&controller, "e0"),
+        vr(&controller, "K_sp_hat"),
+    ];
+    let plant_row = [vr(&plant, "K_sp")];
+    let (decimation, mut file) = match rows {
+        Rows::None => (u64::MAX, None),
+        Rows::Read { decimation } => (decimation, None),
+        Rows::Write { decimation } => {
+            let header = ["time", "y_ref", "y", "u", "e0", "K_sp", "K_sp_hat", "mu"];
+            let path = out.join("reference-results.csv");
+            (decimation, Some(CsvWriter::create(&path, &header).unwrap()))
+        }
+    };
     configure(&mut c, &mut p, scenario, steps);
     let ((capi, c), (papi, p)) = (c.raw(), p.raw());
     let mut yv = [0.0; 2];
     let mut u = [0.0];
+    let (mut ctrl_values, mut plant_values) = ([0.0; 3], [0.0]);
+    let mut next_row = if rows == Rows::None { u64::MAX } else { 0 };
     for n in 0..steps {
         let t = n as f64 * H;
         // SAFETY: live components of these libraries; arrays of the lengths passed.
@@ -59,10 +101,30 @@ fn reference_loop(scenario: &Scenario, steps: u64) -> f64 {
             (capi.set_real)(c, ctrl_in.as_ptr(), 2, yv.as_ptr());
             (capi.get_real)(c, ctrl_out.as_ptr(), 1, u.as_mut_ptr());
             (papi.set_real)(p, plant_in.as_ptr(), 1, u.as_ptr());
+        }
+        if n == next_row {
+            next_row += decimation;
+            // SAFETY: as above.
+            unsafe {
+                (capi.get_real)(c, ctrl_row.as_ptr(), 3, ctrl_values.as_mut_ptr());
+                (papi.get_real)(p, plant_row.as_ptr(), 1, plant_values.as_mut_ptr());
+            }
+            if let Some(file) = file.as_mut() {
+                let [y_ref, e0, k_hat] = ctrl_values;
+                let row = [t, y_ref, yv[0], u[0], e0, plant_values[0], k_hat, yv[1]];
+                file.row(row.map(Cell::Real)).unwrap();
+            }
+        }
+        // SAFETY: as above.
+        unsafe {
             (capi.do_step)(c, t, H, 1);
             (papi.do_step)(p, t, H, 1);
         }
     }
+    if let Some(mut file) = file {
+        file.flush().unwrap();
+    }
+    std::hint::black_box((ctrl_values, plant_values));
     started.elapsed().as_secs_f64() * 1e6 / steps as f64
 }
 
@@ -169,7 +231,52 @@ fn controller_latency(steps: u64) -> [f64; 3] {
     [at(0.5), at(0.99), at(0.999)]
 }
 
+/// `one <case> <variant> <seconds>`: a single run, for an instruction counter
+/// (`scripts/bench_instructions.sh`): case `paper` or `constant`, variant `harness`,
+/// `harness-1s`, `reference`, `reads` or `file`.
+fn one(args: &[String]) {
+    let [case, variant, seconds] = args else {
+        panic!(
+            "usage: masters one <paper|constant> <harness|harness-1s|reference|reads|file> <seconds>"
+        );
+    };
+    FMU_DIR.set(root().join("target/fmu")).unwrap();
+    let mut scenario = paper();
+    if case == "constant" {
+        scenario
+            .plant_parameters
+            .insert("K_sp_profile".into(), Value::Integer(0));
+    }
+    let seconds: f64 = seconds.parse().unwrap();
+    let steps = (seconds / H).round() as u64;
+    scenario.duration = Duration::Seconds(seconds);
+    // The default interval of the full scenario: a row every 2 ms.
+    scenario.output_interval_s = Some(2e-3);
+    let out = tempfile::tempdir().unwrap();
+    let decimation = 2;
+    let us = match variant.as_str() {
+        "harness" => harness_run(&scenario, steps, out.path()),
+        "harness-1s" => {
+            scenario.output_interval_s = Some(1.0);
+            harness_run(&scenario, steps, out.path())
+        }
+        "reference" => reference_loop(&scenario, steps, Rows::None, out.path()),
+        "reads" => reference_loop(&scenario, steps, Rows::Read { decimation }, out.path()),
+        "file" => reference_loop(&scenario, steps, Rows::Write { decimation }, out.path()),
+        other => panic!("unknown variant {other}"),
+    };
+    println!("{case} {variant} {steps} steps: {us:.3} µs per coupled step");
+}
+
 fn main() {
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| a != "--bench")
+        .collect();
+    if args.first().is_some_and(|a| a == "one") {
+        one(&args[1..]);
+        return;
+    }
     let out = tempfile::tempdir().unwrap();
     let mut paper_scenario = paper();
     paper_scenario.name = "paper".into();
@@ -185,31 +292,53 @@ fn main() {
         ("Paris-law slice, 2 000 cycles", slice, 2_000_000),
     ];
     println!(
-        "{:<34} {:>14} {:>14} {:>12} {:>8} {:>9}",
-        "case", "harness", "harness 1 s", "reference", "ratio", "ratio 1 s"
+        "{:<31} {:>10} {:>11} {:>10} {:>11} {:>11} {:>7} {:>7} {:>7} {:>7}",
+        "case (µs per coupled step)",
+        "harness",
+        "harness 1s",
+        "reference",
+        "ref+reads",
+        "ref+file",
+        "h/ref",
+        "h1s/ref",
+        "h/reads",
+        "h/file"
     );
     for (k, (name, scenario, steps)) in cases.iter().enumerate() {
         // "harness": results.csv at the default interval (100 000 rows at most); "harness 1 s":
         // one row per second, which leaves the loop and its observers.
         let mut sparse = scenario.clone();
         sparse.output_interval_s = Some(1.0);
-        // Best of three of each, alternating, in this one run. Each harness run writes into
+        // The default interval's rows, as a run spaces them: 100 000 at most.
+        let decimation = (steps / 100_000).max(1);
+        // Best of five of each, alternating, in this one run. Each harness run writes into
         // a folder of its own, as a new test does: into the last run's folder it would also
         // remove that run's files first (1–2 ms for a 6 MB results.csv's pages).
-        let mut best = [f64::INFINITY; 3];
-        for r in 0..3 {
-            let dir = |variant: &str| out.path().join(format!("{k}-{variant}-{r}"));
-            best[0] = best[0].min(harness_run(scenario, *steps, &dir("default")));
-            best[1] = best[1].min(harness_run(&sparse, *steps, &dir("1s")));
-            best[2] = best[2].min(reference_loop(scenario, *steps));
+        let mut best = [f64::INFINITY; 5];
+        for r in 0..5 {
+            let dir = |variant: &str| {
+                let dir = out.path().join(format!("{k}-{variant}-{r}"));
+                std::fs::create_dir_all(&dir).unwrap();
+                dir
+            };
+            let times = [
+                harness_run(scenario, *steps, &dir("default")),
+                harness_run(&sparse, *steps, &dir("1s")),
+                reference_loop(scenario, *steps, Rows::None, &dir("ref")),
+                reference_loop(scenario, *steps, Rows::Read { decimation }, &dir("read")),
+                reference_loop(scenario, *steps, Rows::Write { decimation }, &dir("write")),
+            ];
+            for (b, t) in best.iter_mut().zip(times) {
+                *b = b.min(t);
+            }
         }
+        let [harness, harness_1s, reference, reads, file] = best;
         println!(
-            "{name:<34} {:>11.3} µs {:>11.3} µs {:>9.3} µs {:>7.2}x {:>8.2}x",
-            best[0],
-            best[1],
-            best[2],
-            best[0] / best[2],
-            best[1] / best[2]
+            "{name:<31} {harness:>10.3} {harness_1s:>11.3} {reference:>10.3} {reads:>11.3} {file:>11.3} {:>6.2}x {:>6.2}x {:>6.2}x {:>6.2}x",
+            harness / reference,
+            harness_1s / reference,
+            harness / reads,
+            harness / file,
         );
     }
     // The changing stiffness against a constant one, per machine, through the FMUs (the
@@ -226,7 +355,7 @@ fn main() {
             s.plant_parameters
                 .insert("K_sp_profile".into(), Value::Integer(profile));
             (0..3)
-                .map(|_| reference_loop(&s, 200_000))
+                .map(|_| reference_loop(&s, 200_000, Rows::None, out.path()))
                 .fold(f64::INFINITY, f64::min)
         });
         println!(

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Every benchmark, in one run on this machine (figures in README's Benchmarks section):
-# the harness against the thinnest master and the controller-period latency, one model step
-# in-process, the masters a user would otherwise pick (fmpy, libcosim), and the full
-# 130 000-cycle test end to end with its peak memory. Takes about a minute once built.
+# the harness against the thinnest master and the controller-period latency, the same in
+# instructions per step (valgrind), one model step in-process, the masters a user would
+# otherwise pick (fmpy, libcosim), and the full 130 000-cycle test end to end with its peak
+# memory. Takes about two and a half minutes once built.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --python
@@ -14,6 +15,9 @@ cargo run --release -q -p harness -- package >/dev/null
 
 echo "== harness vs the thinnest master (cargo bench --bench masters)"
 cargo bench -q --bench masters
+echo
+echo "== the same, in instructions (scripts/bench_instructions.sh)"
+scripts/bench_instructions.sh
 echo
 echo "== one model step in-process (cargo bench --bench model_steps)"
 cargo bench -q --bench model_steps

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Instructions per coupled step of the harness and of the thinnest master on the same FMUs,
+# counted by valgrind's callgrind: the same figure on every run, where the wall times of
+# `cargo bench --bench masters` on a shared VM move by up to a factor of two from run to run.
+# Each figure is the difference between a 40 s and a 20 s run of the paper scenario (so the
+# start-up, the same in both, drops out), over the 20 000 steps between; "loop" counts the
+# thread that steps the FMUs, "all" adds the CSV writer threads (an upper bound: they look
+# for blocks on a timer, which fires about 50 times as often per step under valgrind as
+# natively). The ratios are of the loop thread's. Takes about a minute.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if ! command -v valgrind >/dev/null; then
+  if [ "$(id -u)" -eq 0 ]; then SUDO=""; else SUDO="sudo"; fi
+  $SUDO apt-get update -qq && $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq valgrind >/dev/null
+fi
+cargo run --release -q -p harness -- package >/dev/null
+cargo bench -q --bench masters --no-run 2>&1 | grep -v '^ *Finished' || true
+bench=$(cargo bench -q --bench masters --no-run --message-format=json 2>/dev/null \
+  | python3 -c 'import json, sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] == "masters":
+        print(m["executable"])')
+if [ -z "$bench" ]; then
+  echo "bench_instructions: the masters bench did not build" >&2
+  exit 1
+fi
+python3 - "$bench" <<'PY'
+import glob, os, subprocess, sys, tempfile
+
+bench = sys.argv[1]
+SHORT, LONG = 20, 40
+steps = (LONG - SHORT) * 1000
+
+
+def counts(case, variant, seconds, tmp):
+    """Instructions of the stepping thread and of all threads, for one run."""
+    stem = os.path.join(tmp, f"{case}-{variant}-{seconds}")
+    subprocess.run(
+        ["valgrind", "--tool=callgrind", "--separate-threads=yes", f"--callgrind-out-file={stem}",
+         bench, "one", case, variant, str(seconds)],
+        check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    totals = {}
+    for path in glob.glob(stem + "-*"):
+        with open(path) as f:
+            for line in f:
+                if line.startswith("totals:"):
+                    totals[path.rsplit("-", 1)[1]] = int(line.split()[1])
+    return totals["01"], sum(totals.values())
+
+
+variants = ["harness", "harness-1s", "reference", "reads", "file"]
+print(f"instructions per coupled step (callgrind, {LONG} s minus {SHORT} s of the scenario), loop thread / all threads")
+print(f"{'case':<10}" + "".join(f"{v:>16}" for v in variants)
+      + f"{'h/ref':>8}{'h1s/ref':>9}{'h/reads':>9}{'h/file':>8}")
+with tempfile.TemporaryDirectory() as tmp:
+    for case in ["paper", "constant"]:
+        per_step = {}
+        for v in variants:
+            short, long = counts(case, v, SHORT, tmp), counts(case, v, LONG, tmp)
+            per_step[v] = tuple((b - a) / steps for a, b in zip(short, long))
+        loop = {v: per_step[v][0] for v in variants}
+        cells = "".join(f"{per_step[v][0]:>9.0f} / {per_step[v][1]:<4.0f}" for v in variants)
+        print(f"{case:<10}{cells}"
+              f"{loop['harness'] / loop['reference']:>7.2f}x{loop['harness-1s'] / loop['reference']:>8.2f}x"
+              f"{loop['harness'] / loop['reads']:>8.2f}x{loop['harness'] / loop['file']:>7.2f}x")
+PY
