@@ -575,25 +575,50 @@ impl<'a> System<'a> {
     }
 
     /// fmi2GetReal of one slave's `vrs` (for an observer), with the current time on failure.
+    /// Inline: an output row's reads, two a row.
+    #[inline]
     pub fn get_reals(&mut self, slave: usize, vrs: &[u32], values: &mut [f64]) -> Result<()> {
-        let now = self.time_s;
-        // The direct call where the slave has one (an output row's reads: two a row).
         if let Some(Some(calls)) = self.step_calls.get(slave)
             && vrs.len() == values.len()
         {
             // SAFETY: as in `propagate`: the system's own slave, called through `&mut self`
             // only; both arrays hold vrs.len() elements.
             let status = unsafe { calls.get_raw(vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
-            if status_ok(status) {
-                return Ok(());
+            if !status_ok(status) {
+                return Err(self.direct_call_failed(slave, "fmi2GetReal", status));
             }
-            return Err(self.slaves[slave]
-                .step_call_failed("fmi2GetReal", status)
-                .at_time(now));
+            return Ok(());
         }
+        self.get_reals_through_slave(slave, vrs, values)
+    }
+
+    /// [`System::get_reals`] through the [`Slave`] method (no direct call, or lengths that
+    /// differ, which it refuses).
+    #[inline(never)]
+    fn get_reals_through_slave(
+        &mut self,
+        slave: usize,
+        vrs: &[u32],
+        values: &mut [f64],
+    ) -> Result<()> {
+        let now = self.time_s;
         self.slaves[slave]
             .get_real(vrs, values)
             .map_err(|e| e.at_time(now))
+    }
+
+    /// The error of a direct call of `slave`'s that returned `status`, at the current time.
+    #[cold]
+    #[inline(never)]
+    fn direct_call_failed(
+        &self,
+        slave: usize,
+        function: &'static str,
+        status: crate::fmi2::Status,
+    ) -> HarnessError {
+        self.slaves[slave]
+            .step_call_failed(function, status)
+            .at_time(self.time_s)
     }
 
     /// fmi2GetBoolean of one slave's `vrs` (for an observer), with the current time on
