@@ -523,9 +523,7 @@ impl<'a> System<'a> {
             Some(c) => (c.slave, "fmi2GetReal"),
             None => (0, "fmi2GetReal"),
         };
-        self.slaves[slave]
-            .step_call_failed(function, status)
-            .at_time(self.time_s)
+        self.direct_call_failed(slave, function, status)
     }
 
     /// The transfer's outputs from its slave, through [`Slave`] (the general path; the

@@ -55,6 +55,9 @@ thread_local! {
     /// thread), and the FMU's own calls they forward to.
     static DIRECT_CALLS: Cell<u64> = const { Cell::new(0) };
     static FORWARD_TO: RefCell<Vec<StepCalls>> = const { RefCell::new(Vec::new()) };
+    /// A direct fmi2GetReal that asks for this component's value reference fails once it
+    /// has been answered this many more times.
+    static REFUSE_READ: Cell<Option<(Component, u32, u64)>> = const { Cell::new(None) };
 }
 
 fn forward_to(component: Component) -> StepCalls {
@@ -73,6 +76,17 @@ unsafe extern "C" fn counting_get_real(
     v: *mut f64,
 ) -> Status {
     DIRECT_CALLS.set(DIRECT_CALLS.get() + 1);
+    if let Some((component, refused, answers)) = REFUSE_READ.get()
+        && component == c
+        && n > 0
+        // SAFETY: the system passes n value references (n > 0: a non-null array).
+        && unsafe { std::slice::from_raw_parts(vr, n) }.contains(&refused)
+    {
+        if answers == 0 {
+            return harness::fmi2::ERROR;
+        }
+        REFUSE_READ.set(Some((component, refused, answers - 1)));
+    }
     // SAFETY: the system passes arrays of n elements, and the component is a live one the
     // forwarded calls belong to.
     unsafe { forward_to(c).get_raw(vr, n, v) }
@@ -391,4 +405,73 @@ fn a_step_refused_in_the_loop_names_the_time_it_failed_at() {
         }
         other => panic!("{other:?}"),
     }
+}
+
+#[test]
+fn an_observer_read_refused_through_the_direct_calls_ends_the_run_where_it_was_refused() {
+    // The results writer reads its row's outputs through the system's direct calls: a
+    // refused read ends the run with the instance, the call and the point's time, and the
+    // files hold the rows before it.
+    let (controller, plant) = (fmu("fatigue_controller"), fmu("plant_hydraulic"));
+    let plant_slave = plant.instantiate("plant").unwrap();
+    let plant_component = plant_slave.step_calls().unwrap().component();
+    let k_sp = plant
+        .description
+        .variable("K_sp")
+        .unwrap()
+        .1
+        .value_reference;
+    let slaves: Vec<Box<dyn Slave + '_>> = vec![
+        Box::new(Counting {
+            inner: controller.instantiate("controller").unwrap(),
+            calls: Rc::new(Cell::new(0)),
+            direct: true,
+        }),
+        Box::new(Counting {
+            inner: plant_slave,
+            calls: Rc::new(Cell::new(0)),
+            direct: true,
+        }),
+    ];
+    let mut system = System::new(slaves, Algorithm::GaussSeidel).unwrap();
+    system
+        .initialize(0.0, Some(STEPS as f64 * H), |_| Ok(()))
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut o = recording(&system, dir.path(), &Limits::default());
+    let slots = TransferSlots::new(&system).unwrap();
+    let plan = Plan {
+        first_step: 0,
+        steps: STEPS,
+        step_s: H,
+        frequency_hz: 1.0,
+    };
+    // K_sp is read only for results.csv's rows: the fourth row's read is refused.
+    REFUSE_READ.set(Some((plant_component, k_sp, 3)));
+    let mut observers = o.observers();
+    let outcome = simulate(
+        &mut system,
+        &slots,
+        &plan,
+        &mut observers,
+        &mut no_checkpoint,
+    );
+    REFUSE_READ.set(None);
+    let refused_at = 3 * DECIMATION;
+    match outcome.error {
+        Some(harness::HarnessError::Call {
+            instance,
+            function,
+            time_s,
+            ..
+        }) => {
+            assert_eq!((instance.as_str(), function), ("plant", "fmi2GetReal"));
+            assert!((time_s - refused_at as f64 * H).abs() < 1e-15, "{time_s}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(outcome.completed_steps, refused_at - 1);
+    drop(observers);
+    let text = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
+    assert_eq!(text.lines().count(), 1 + 3, "{text}");
 }
