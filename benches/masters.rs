@@ -232,20 +232,31 @@ fn controller_latency(steps: u64) -> [f64; 3] {
 }
 
 /// `one <case> <variant> <seconds>`: a single run, for an instruction counter
-/// (`scripts/bench_instructions.sh`): case `paper` or `constant`, variant `harness`,
-/// `harness-1s`, `reference`, `reads` or `file`.
+/// (`scripts/bench_instructions.sh`): case `paper`, `constant` (the paper scenario at a
+/// constant K_sp) or `<plant>:<K_sp_profile>` (the 130k test's parameters on that machine,
+/// as the stiffness table below), variant `harness`, `harness-1s`, `reference`, `reads` or
+/// `file`.
 fn one(args: &[String]) {
     let [case, variant, seconds] = args else {
         panic!(
-            "usage: masters one <paper|constant> <harness|harness-1s|reference|reads|file> <seconds>"
+            "usage: masters one <paper|constant|PLANT:PROFILE> <harness|harness-1s|reference|reads|file> <seconds>"
         );
     };
     FMU_DIR.set(root().join("target/fmu")).unwrap();
     let mut scenario = paper();
+    let profile = |s: &mut Scenario, profile: i64| {
+        s.plant_parameters
+            .insert("K_sp_profile".into(), Value::Integer(profile));
+    };
     if case == "constant" {
-        scenario
-            .plant_parameters
-            .insert("K_sp_profile".into(), Value::Integer(0));
+        profile(&mut scenario, 0);
+    } else if let Some((plant, k_profile)) = case.split_once(':') {
+        scenario = load("scenarios/carbon-steel-130k.toml");
+        scenario.plant = PlantKind::all()
+            .into_iter()
+            .find(|p| p.name() == plant)
+            .unwrap_or_else(|| panic!("unknown plant {plant}"));
+        profile(&mut scenario, k_profile.parse().unwrap());
     }
     let seconds: f64 = seconds.parse().unwrap();
     let steps = (seconds / H).round() as u64;

@@ -6,7 +6,8 @@
 # start-up, the same in both, drops out), over the 20 000 steps between; "loop" counts the
 # thread that steps the FMUs, "all" adds the CSV writer threads (an upper bound: they look
 # for blocks on a timer, which fires about 50 times as often per step under valgrind as
-# natively). The ratios are of the loop thread's. Takes about a minute.
+# natively). The ratios are of the loop thread's. Then the reference loop per machine at a
+# constant, a ramped and a growing K_sp. Takes about two minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if ! command -v valgrind >/dev/null; then
@@ -64,4 +65,18 @@ with tempfile.TemporaryDirectory() as tmp:
         print(f"{case:<10}{cells}"
               f"{loop['harness'] / loop['reference']:>7.2f}x{loop['harness-1s'] / loop['reference']:>8.2f}x"
               f"{loop['harness'] / loop['reads']:>8.2f}x{loop['harness'] / loop['file']:>7.2f}x")
+    # A changing stiffness against a constant one, per machine, through the FMUs (the
+    # reference loop, the 130k test's parameters): K_sp_profile 0, 1 (the paper's ramp), 3
+    # (Paris-law growth).
+    print()
+    print("the reference loop on the 130k test's parameters, instructions per coupled step")
+    print(f"{'plant':<14}{'constant K_sp':>15}{'ramp':>8}{'growth':>8}{'ramp/const':>12}{'growth/const':>14}")
+    for plant in ["hydraulic", "dc-motor", "linear-motor"]:
+        per_step = []
+        for profile in [0, 1, 3]:
+            case = f"{plant}:{profile}"
+            short, long = counts(case, "reference", SHORT, tmp), counts(case, "reference", LONG, tmp)
+            per_step.append((long[0] - short[0]) / steps)
+        constant, ramp, growth = per_step
+        print(f"{plant:<14}{constant:>15.0f}{ramp:>8.0f}{growth:>8.0f}{ramp / constant:>11.2f}x{growth / constant:>13.2f}x")
 PY
