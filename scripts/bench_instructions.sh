@@ -5,8 +5,8 @@
 # Each figure is the difference between a 40 s and a 20 s run of the paper scenario (so the
 # start-up, the same in both, drops out), over the 20 000 steps between; "loop" counts the
 # thread that steps the FMUs, "all" adds the CSV writer threads (an upper bound: they look
-# for blocks on a timer, which fires about 50 times as often per step under valgrind as
-# natively). The ratios are of the loop thread's. Then the reference loop per machine at a
+# for blocks on a timer, which under valgrind's slowdown fires many times as often per step
+# as natively). The ratios are of the loop thread's. Then the reference loop per machine at a
 # constant, a ramped and a growing K_sp. Takes about two minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
