@@ -50,6 +50,12 @@ def counts(case, variant, seconds, tmp):
     return totals["01"], sum(totals.values())
 
 
+# A first run after the FMUs changed unpacks them into the user's cache: do that once for
+# every FMU here, outside the counts.
+for plant in ["hydraulic", "dc-motor", "linear-motor"]:
+    subprocess.run([bench, "one", f"{plant}:0", "reference", "0.01"], check=True,
+                   stdout=subprocess.DEVNULL)
+
 variants = ["harness", "harness-1s", "reference", "reads", "file"]
 print(f"instructions per coupled step (callgrind, {LONG} s minus {SHORT} s of the scenario), loop thread / all threads")
 print(f"{'case':<10}" + "".join(f"{v:>16}" for v in variants)

@@ -55,27 +55,43 @@ unsafe fn call<M: Model>(
     }));
     match result {
         Ok(Ok(())) => OK,
-        Ok(Err(Refusal { status, message })) => {
-            instance.log(
-                status,
-                Category::for_status(status),
-                &format!("{function}: {message}"),
-            );
-            status
-        }
-        Err(payload) => {
-            instance.phase = Phase::Fatal;
-            instance.log(
-                FATAL,
-                Category::StatusFatal,
-                &format!(
-                    "{function}: internal error (panic): {}",
-                    panic_message(&*payload)
-                ),
-            );
-            FATAL
-        }
+        Ok(Err(refusal)) => refused(instance, function, refusal),
+        Err(payload) => panicked(instance, function, &*payload),
     }
+}
+
+/// Log a refused call's reason; its status. Out of line: the accepted call, made at every
+/// step, then stays a few instructions.
+#[cold]
+#[inline(never)]
+fn refused<M: Model>(instance: &Instance<M>, function: &str, refusal: Refusal) -> Status {
+    let Refusal { status, message } = refusal;
+    instance.log(
+        status,
+        Category::for_status(status),
+        &format!("{function}: {message}"),
+    );
+    status
+}
+
+/// A panic inside a call: the instance is in the fatal state from here on.
+#[cold]
+#[inline(never)]
+fn panicked<M: Model>(
+    instance: &mut Instance<M>,
+    function: &str,
+    payload: &(dyn std::any::Any + Send),
+) -> Status {
+    instance.phase = Phase::Fatal;
+    instance.log(
+        FATAL,
+        Category::StatusFatal,
+        &format!(
+            "{function}: internal error (panic): {}",
+            panic_message(payload)
+        ),
+    );
+    FATAL
 }
 
 /// A slice from a C array, refusing null pointers and implausible lengths.
