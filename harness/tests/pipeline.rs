@@ -196,6 +196,43 @@ fn recording(system: &System, dir: &Path, limits: &Limits) -> Recording {
     .unwrap()
 }
 
+/// The controller and the plant, each behind a [`Counting`] slave (counting into `calls`),
+/// coupled Gauss-Seidel and initialized for [`whole_run`].
+fn counting_system<'a, S: Slave + 'a>(
+    controller: S,
+    plant: S,
+    calls: &Rc<Cell<u64>>,
+    direct: bool,
+) -> System<'a> {
+    let slaves: Vec<Box<dyn Slave + 'a>> = vec![
+        Box::new(Counting {
+            inner: controller,
+            calls: calls.clone(),
+            direct,
+        }),
+        Box::new(Counting {
+            inner: plant,
+            calls: calls.clone(),
+            direct,
+        }),
+    ];
+    let mut system = System::new(slaves, Algorithm::GaussSeidel).unwrap();
+    system
+        .initialize(0.0, Some(STEPS as f64 * H), |_| Ok(()))
+        .unwrap();
+    system
+}
+
+/// Points 0 ..= STEPS of a 1 Hz test.
+fn whole_run() -> Plan {
+    Plan {
+        first_step: 0,
+        steps: STEPS,
+        step_s: H,
+        frequency_hz: 1.0,
+    }
+}
+
 fn no_checkpoint(_: &mut System, _: u64, _: &mut [&mut dyn Observer]) -> Result<()> {
     panic!("no checkpoint was asked for")
 }
@@ -232,31 +269,16 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
     let runs = cases.iter().flat_map(|c| [(c, false), (c, true)]);
     for (&(ref limits, interlock_calls, interlock_calls_per_cycle), direct) in runs {
         let calls = Rc::new(Cell::new(0));
-        let slaves: Vec<Box<dyn Slave + '_>> = vec![
-            Box::new(Counting {
-                inner: controller.instantiate("controller").unwrap(),
-                calls: calls.clone(),
-                direct,
-            }),
-            Box::new(Counting {
-                inner: plant.instantiate("plant").unwrap(),
-                calls: calls.clone(),
-                direct,
-            }),
-        ];
-        let mut system = System::new(slaves, Algorithm::GaussSeidel).unwrap();
-        system
-            .initialize(0.0, Some(STEPS as f64 * H), |_| Ok(()))
-            .unwrap();
+        let mut system = counting_system(
+            controller.instantiate("controller").unwrap(),
+            plant.instantiate("plant").unwrap(),
+            &calls,
+            direct,
+        );
         let dir = tempfile::tempdir().unwrap();
         let mut o = recording(&system, dir.path(), limits);
         let slots = TransferSlots::new(&system).unwrap();
-        let plan = Plan {
-            first_step: 0,
-            steps: STEPS,
-            step_s: H,
-            frequency_hz: 1.0,
-        };
+        let plan = whole_run();
         calls.set(0);
         DIRECT_CALLS.set(0);
         let mut observers = o.observers();
@@ -344,12 +366,7 @@ fn with_jacobi_the_recorded_u_is_the_one_the_plant_received() {
         controller_u: system.real_port("controller", "u").unwrap(),
     };
     let slots = TransferSlots::new(&system).unwrap();
-    let plan = Plan {
-        first_step: 0,
-        steps: STEPS,
-        step_s: H,
-        frequency_hz: 1.0,
-    };
+    let plan = whole_run();
     let mut observers = o.observers();
     observers.insert(3, &mut probe);
     let outcome = simulate(
@@ -421,31 +438,13 @@ fn an_observer_read_refused_through_the_direct_calls_ends_the_run_where_it_was_r
         .unwrap()
         .1
         .value_reference;
-    let slaves: Vec<Box<dyn Slave + '_>> = vec![
-        Box::new(Counting {
-            inner: controller.instantiate("controller").unwrap(),
-            calls: Rc::new(Cell::new(0)),
-            direct: true,
-        }),
-        Box::new(Counting {
-            inner: plant_slave,
-            calls: Rc::new(Cell::new(0)),
-            direct: true,
-        }),
-    ];
-    let mut system = System::new(slaves, Algorithm::GaussSeidel).unwrap();
-    system
-        .initialize(0.0, Some(STEPS as f64 * H), |_| Ok(()))
-        .unwrap();
+    let controller_slave = controller.instantiate("controller").unwrap();
+    let calls = Rc::new(Cell::new(0));
+    let mut system = counting_system(controller_slave, plant_slave, &calls, true);
     let dir = tempfile::tempdir().unwrap();
     let mut o = recording(&system, dir.path(), &Limits::default());
     let slots = TransferSlots::new(&system).unwrap();
-    let plan = Plan {
-        first_step: 0,
-        steps: STEPS,
-        step_s: H,
-        frequency_hz: 1.0,
-    };
+    let plan = whole_run();
     // K_sp is read only for results.csv's rows: the fourth row's read is refused.
     REFUSE_READ.set(Some((plant_component, k_sp, 3)));
     let mut observers = o.observers();
