@@ -12,7 +12,7 @@ use harness::Result;
 use harness::fmi2::{Component, Status};
 use harness::observe::CycleSpec;
 use harness::run::pipeline::{Flow, Observer, Point, Recording, RecordingSpec, TransferSlots};
-use harness::run::{Plan, simulate};
+use harness::run::{Outcome, Plan, simulate};
 use harness::scenario::{Algorithm, Limits};
 use harness::slave::{FmuArchive, Slave, StepCalls};
 use harness::system::System;
@@ -197,7 +197,7 @@ fn recording(system: &System, dir: &Path, limits: &Limits) -> Recording {
 }
 
 /// The controller and the plant, each behind a [`Counting`] slave (counting into `calls`),
-/// coupled Gauss-Seidel and initialized for [`whole_run`].
+/// coupled Gauss-Seidel and initialized for [`simulate_whole_run`].
 fn counting_system<'a, S: Slave + 'a>(
     controller: S,
     plant: S,
@@ -223,14 +223,19 @@ fn counting_system<'a, S: Slave + 'a>(
     system
 }
 
-/// Points 0 ..= STEPS of a 1 Hz test.
-fn whole_run() -> Plan {
-    Plan {
+/// The run loop over points 0 ..= STEPS of a 1 Hz test, asking for no checkpoint.
+fn simulate_whole_run(
+    system: &mut System,
+    slots: &TransferSlots,
+    observers: &mut [&mut dyn Observer],
+) -> Outcome {
+    let plan = Plan {
         first_step: 0,
         steps: STEPS,
         step_s: H,
         frequency_hz: 1.0,
-    }
+    };
+    simulate(system, slots, &plan, observers, &mut no_checkpoint)
 }
 
 fn no_checkpoint(_: &mut System, _: u64, _: &mut [&mut dyn Observer]) -> Result<()> {
@@ -278,17 +283,10 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
         let dir = tempfile::tempdir().unwrap();
         let mut o = recording(&system, dir.path(), limits);
         let slots = TransferSlots::new(&system).unwrap();
-        let plan = whole_run();
         calls.set(0);
         DIRECT_CALLS.set(0);
         let mut observers = o.observers();
-        let outcome = simulate(
-            &mut system,
-            &slots,
-            &plan,
-            &mut observers,
-            &mut no_checkpoint,
-        );
+        let outcome = simulate_whole_run(&mut system, &slots, &mut observers);
         assert!(outcome.error.is_none(), "{:?}", outcome.error);
         assert!(outcome.stop.is_none());
         let points = STEPS + 1;
@@ -366,16 +364,9 @@ fn with_jacobi_the_recorded_u_is_the_one_the_plant_received() {
         controller_u: system.real_port("controller", "u").unwrap(),
     };
     let slots = TransferSlots::new(&system).unwrap();
-    let plan = whole_run();
     let mut observers = o.observers();
     observers.insert(3, &mut probe);
-    let outcome = simulate(
-        &mut system,
-        &slots,
-        &plan,
-        &mut observers,
-        &mut no_checkpoint,
-    );
+    let outcome = simulate_whole_run(&mut system, &slots, &mut observers);
     assert!(outcome.error.is_none(), "{:?}", outcome.error);
     assert_eq!(rows.get(), STEPS / DECIMATION + 1);
     // The controller's u, read after y was set, is not what the plant got: reading it (as the
@@ -444,17 +435,10 @@ fn an_observer_read_refused_through_the_direct_calls_ends_the_run_where_it_was_r
     let dir = tempfile::tempdir().unwrap();
     let mut o = recording(&system, dir.path(), &Limits::default());
     let slots = TransferSlots::new(&system).unwrap();
-    let plan = whole_run();
     // K_sp is read only for results.csv's rows: the fourth row's read is refused.
     REFUSE_READ.set(Some((plant_component, k_sp, 3)));
     let mut observers = o.observers();
-    let outcome = simulate(
-        &mut system,
-        &slots,
-        &plan,
-        &mut observers,
-        &mut no_checkpoint,
-    );
+    let outcome = simulate_whole_run(&mut system, &slots, &mut observers);
     REFUSE_READ.set(None);
     let refused_at = 3 * DECIMATION;
     match outcome.error {
