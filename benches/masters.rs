@@ -51,6 +51,10 @@ enum Rows {
     /// (y_ref, e0, K_sp_hat from the controller; K_sp from the plant), at every row: what
     /// any master reporting those columns must call.
     Read { decimation: u64 },
+    /// The same four outputs read in the coupling's own two fmi2GetReal calls at a row's
+    /// step (K_sp with the plant's y and mu, the controller's three with u), so a row costs
+    /// no call of its own.
+    Merged { decimation: u64 },
     /// Those reads, and the rows printed as results.csv is (the shortest text that reads
     /// back to the same f64) into a file, in the loop's own thread.
     Write { decimation: u64 },
@@ -59,6 +63,20 @@ enum Rows {
 /// The thinnest master: the six calls of a coupled step through raw function pointers, and
 /// with `rows` the reads (and the file) a scenario's results.csv asks for.
 fn reference_loop(scenario: &Scenario, steps: u64, rows: Rows, out: &Path) -> f64 {
+    match rows {
+        Rows::Merged { .. } => reference_loop_as::<true>(scenario, steps, rows, out),
+        _ => reference_loop_as::<false>(scenario, steps, rows, out),
+    }
+}
+
+/// [`reference_loop`], compiled for `MERGED` (the rows' reads in the coupling's gets) or
+/// not, so the loop without rows is the six calls and the step count's test alone.
+fn reference_loop_as<const MERGED: bool>(
+    scenario: &Scenario,
+    steps: u64,
+    rows: Rows,
+    out: &Path,
+) -> f64 {
     let controller = fmu("fatigue_controller");
     let plant = fmu(scenario.plant.model_identifier());
     // Timed from instantiation on, as the harness's run (both on FMUs opened already).
@@ -66,21 +84,21 @@ fn reference_loop(scenario: &Scenario, steps: u64, rows: Rows, out: &Path) -> f6
     let mut c = controller.instantiate("controller").unwrap();
     let mut p = plant.instantiate("plant").unwrap();
     let vr = |s: &FmuArchive, name: &str| s.description.variable(name).unwrap().1.value_reference;
-    let (plant_out, ctrl_in, ctrl_out, plant_in) = (
-        [vr(&plant, "y"), vr(&plant, "mu")],
+    let (ctrl_in, plant_in) = (
         [vr(&controller, "y"), vr(&controller, "mu")],
-        [vr(&controller, "u")],
         [vr(&plant, "u")],
     );
-    let ctrl_row = [
+    // The coupling's outputs first, then a row's (read with them where `rows` merges).
+    let plant_out = [vr(&plant, "y"), vr(&plant, "mu"), vr(&plant, "K_sp")];
+    let ctrl_out = [
+        vr(&controller, "u"),
         vr(&controller, "y_ref"),
         vr(&controller, "e0"),
         vr(&controller, "K_sp_hat"),
     ];
-    let plant_row = [vr(&plant, "K_sp")];
     let (decimation, mut file) = match rows {
         Rows::None => (u64::MAX, None),
-        Rows::Read { decimation } => (decimation, None),
+        Rows::Read { decimation } | Rows::Merged { decimation } => (decimation, None),
         Rows::Write { decimation } => {
             let header = ["time", "y_ref", "y", "u", "e0", "K_sp", "K_sp_hat", "mu"];
             let path = out.join("reference-results.csv");
@@ -89,29 +107,38 @@ fn reference_loop(scenario: &Scenario, steps: u64, rows: Rows, out: &Path) -> f6
     };
     configure(&mut c, &mut p, scenario, steps);
     let ((capi, c), (papi, p)) = (c.raw(), p.raw());
-    let mut yv = [0.0; 2];
-    let mut u = [0.0];
-    let (mut ctrl_values, mut plant_values) = ([0.0; 3], [0.0]);
+    let mut plant_values = [0.0; 3];
+    let mut ctrl_values = [0.0; 4];
     let mut next_row = if rows == Rows::None { u64::MAX } else { 0 };
     for n in 0..steps {
         let t = n as f64 * H;
-        // SAFETY: live components of these libraries; arrays of the lengths passed.
+        let row = n == next_row;
+        let (plant_len, ctrl_len) = if MERGED && row { (3, 4) } else { (2, 1) };
+        // SAFETY: live components of these libraries; arrays of at least the lengths passed.
         unsafe {
-            (papi.get_real)(p, plant_out.as_ptr(), 2, yv.as_mut_ptr());
-            (capi.set_real)(c, ctrl_in.as_ptr(), 2, yv.as_ptr());
-            (capi.get_real)(c, ctrl_out.as_ptr(), 1, u.as_mut_ptr());
-            (papi.set_real)(p, plant_in.as_ptr(), 1, u.as_ptr());
+            (papi.get_real)(p, plant_out.as_ptr(), plant_len, plant_values.as_mut_ptr());
+            (capi.set_real)(c, ctrl_in.as_ptr(), 2, plant_values.as_ptr());
+            (capi.get_real)(c, ctrl_out.as_ptr(), ctrl_len, ctrl_values.as_mut_ptr());
+            (papi.set_real)(p, plant_in.as_ptr(), 1, ctrl_values.as_ptr());
         }
-        if n == next_row {
+        if row {
             next_row += decimation;
-            // SAFETY: as above.
-            unsafe {
-                (capi.get_real)(c, ctrl_row.as_ptr(), 3, ctrl_values.as_mut_ptr());
-                (papi.get_real)(p, plant_row.as_ptr(), 1, plant_values.as_mut_ptr());
+            if !MERGED {
+                // SAFETY: as above; the row's outputs follow the coupling's in the arrays.
+                unsafe {
+                    (capi.get_real)(c, ctrl_out[1..].as_ptr(), 3, ctrl_values[1..].as_mut_ptr());
+                    (papi.get_real)(
+                        p,
+                        plant_out[2..].as_ptr(),
+                        1,
+                        plant_values[2..].as_mut_ptr(),
+                    );
+                }
             }
             if let Some(file) = file.as_mut() {
-                let [y_ref, e0, k_hat] = ctrl_values;
-                let row = [t, y_ref, yv[0], u[0], e0, plant_values[0], k_hat, yv[1]];
+                let [y, mu, k_sp] = plant_values;
+                let [u, y_ref, e0, k_hat] = ctrl_values;
+                let row = [t, y_ref, y, u, e0, k_sp, k_hat, mu];
                 file.row(row.map(Cell::Real)).unwrap();
             }
         }
@@ -273,6 +300,7 @@ fn one(args: &[String]) {
         }
         "reference" => reference_loop(&scenario, steps, Rows::None, out.path()),
         "reads" => reference_loop(&scenario, steps, Rows::Read { decimation }, out.path()),
+        "merged" => reference_loop(&scenario, steps, Rows::Merged { decimation }, out.path()),
         "file" => reference_loop(&scenario, steps, Rows::Write { decimation }, out.path()),
         other => panic!("unknown variant {other}"),
     };

@@ -516,7 +516,7 @@ fn execute<'a>(
             {
                 slave.restore_state(state)?;
             }
-            let mut recording = Recording::reopen(&system, &recording_spec)?;
+            let mut recording = Recording::reopen(&mut system, &recording_spec)?;
             recording.restore(&point.observers)?;
             first_step = point.meta.step;
             system.continue_at(first_step as f64 * h);
@@ -530,7 +530,7 @@ fn execute<'a>(
                 &options.out_dir.join("units.json"),
                 &units(controller_fmu, plant_fmu),
             )?;
-            Recording::create(&system, &recording_spec)?
+            Recording::create(&mut system, &recording_spec)?
         }
     };
     let mut progress = options.progress.then(|| {
@@ -714,8 +714,9 @@ pub struct Outcome {
     pub error: Option<HarnessError>,
 }
 
-/// The run loop: at each point propagate the outputs, store the transferred values in the
-/// history, let the observers due there see the point, then step. `checkpoint(system,
+/// The run loop: at each point propagate the outputs (with the riders where observers are
+/// due: [`System::reading`]), store the transferred values in the history, let the
+/// observers due there see the point, then step. `checkpoint(system,
 /// next_step, observers)` is called after a step an observer asked a checkpoint for. After
 /// the last point every observer is finished (also when an error ended the run, so the
 /// files end on whole rows).
@@ -735,17 +736,23 @@ pub fn simulate(
     let mut round = Round::new(observers, plan.first_step);
     let mut history = History::new(plan.first_step, h);
     // The points no observer is due at take only the propagation, three stores and the
-    // step.
+    // step; at the others the propagation's gets also fetch what the observers read.
     for n in plan.first_step..=plan.steps {
         let t = n as f64 * h;
-        if let Err(e) = system.propagate() {
+        let last = n == plan.steps;
+        let observed = n >= round.next || last;
+        let propagated = if observed {
+            system.propagate_with_riders()
+        } else {
+            system.propagate()
+        };
+        if let Err(e) = propagated {
             outcome.error = Some(e);
             break;
         }
         history.push(n, slots.read(system));
-        let last = n == plan.steps;
         let mut end = RoundEnd::Continue;
-        if n >= round.next || last {
+        if observed {
             match round.run(observers, system, &history, n, t, last) {
                 Ok(RoundEnd::Stop(reason, cycle)) => {
                     let cycle =

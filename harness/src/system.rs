@@ -38,8 +38,11 @@ pub struct Connection {
 #[derive(Debug, Clone)]
 struct Transfer {
     from_slave: usize,
+    /// The transferred outputs first (`coupled` of them), then the riders: outputs an
+    /// observer reads, fetched in the same call at the points observers see.
     output_vrs: Vec<u32>,
     values: Vec<f64>,
+    coupled: usize,
     targets: Vec<Target>,
     scratch: Vec<f64>,
 }
@@ -64,7 +67,29 @@ struct ResolvedCall {
     set: bool,
     vrs: *const u32,
     values: *mut f64,
+    /// The values the coupling needs.
     len: usize,
+    /// With the riders (a get's; a set's is `len`).
+    len_with_riders: usize,
+}
+
+/// An output an observer reads: where it rides along with the propagation's get of its
+/// slave (see [`System::reading`]), the value that get fetched; else a call of its own.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Reading {
+    port: Port,
+    rider: Option<TransferSlot>,
+}
+
+impl Reading {
+    pub fn port(self) -> Port {
+        self.port
+    }
+
+    /// Whether the value comes with the propagation's get (no call of its own).
+    pub fn rides(self) -> bool {
+        self.rider.is_some()
+    }
 }
 
 pub struct System<'a> {
@@ -84,6 +109,9 @@ pub struct System<'a> {
     /// They point into `schedule`'s buffers, which are never resized once built and are
     /// written only through these calls while the list is in use.
     resolved: Vec<ResolvedCall>,
+    /// The latest propagation fetched the riders, and no slave stepped or was handed out
+    /// since: their values in the buffers are the outputs' current ones.
+    riders_fresh: bool,
 }
 
 impl std::fmt::Debug for System<'_> {
@@ -238,6 +266,7 @@ impl<'a> System<'a> {
             algorithm,
             schedule,
             resolved: Vec::new(),
+            riders_fresh: false,
         };
         system.resolved = system.resolve().unwrap_or_default();
         Ok(system)
@@ -252,25 +281,29 @@ impl<'a> System<'a> {
         for t in &mut self.schedule {
             let calls = step_calls.get(t.from_slave).copied().flatten()?;
             let values = t.values.as_mut_ptr();
+            let len_with_riders = t.output_vrs.len().min(t.values.len());
             gets.push(ResolvedCall {
                 calls,
                 slave: t.from_slave,
                 set: false,
                 vrs: t.output_vrs.as_ptr(),
                 values,
-                len: t.output_vrs.len().min(t.values.len()),
+                len: t.coupled.min(len_with_riders),
+                len_with_riders,
             });
             for target in &t.targets {
                 if !target.in_order {
                     return None;
                 }
+                let len = target.input_vrs.len().min(t.values.len());
                 sets.push(ResolvedCall {
                     calls: step_calls.get(target.slave).copied().flatten()?,
                     slave: target.slave,
                     set: true,
                     vrs: target.input_vrs.as_ptr(),
                     values,
-                    len: target.input_vrs.len().min(t.values.len()),
+                    len,
+                    len_with_riders: len,
                 });
             }
             if self.algorithm == Algorithm::GaussSeidel {
@@ -368,6 +401,7 @@ impl<'a> System<'a> {
                         from_slave: o.slave,
                         output_vrs: Vec::new(),
                         values: Vec::new(),
+                        coupled: 0,
                         targets: Vec::new(),
                         scratch: Vec::new(),
                     });
@@ -378,6 +412,7 @@ impl<'a> System<'a> {
             let value_index = t.output_vrs.len();
             t.output_vrs.push(o.value_reference);
             t.values.push(0.0);
+            t.coupled += 1;
             for c in connections.iter().filter(|c| c.from == o) {
                 match t
                     .targets
@@ -445,10 +480,12 @@ impl<'a> System<'a> {
     }
 
     pub fn slave_mut(&mut self, index: usize) -> &mut (dyn Slave + 'a) {
+        self.riders_fresh = false;
         self.slaves[index].as_mut()
     }
 
     pub fn slaves_mut(&mut self) -> impl Iterator<Item = &mut (dyn Slave + 'a)> {
+        self.riders_fresh = false;
         self.slaves.iter_mut().map(|s| s.as_mut())
     }
 
@@ -456,6 +493,7 @@ impl<'a> System<'a> {
     pub fn take_slaves(&mut self) -> Vec<Box<dyn Slave + 'a>> {
         self.step_calls.clear();
         self.resolved.clear();
+        self.riders_fresh = false;
         self.schedule.clear();
         std::mem::take(&mut self.slaves)
     }
@@ -465,11 +503,26 @@ impl<'a> System<'a> {
     }
 
     /// Bring every connected input up to date with the outputs at the current point.
-    /// Inline: at every step of a run this is the walk down the resolved calls.
     #[inline]
     pub fn propagate(&mut self) -> Result<()> {
+        self.propagate_fetching(false)
+    }
+
+    /// [`System::propagate`], its gets also fetching the riders ([`System::reading`]): at
+    /// the points observers see.
+    #[inline]
+    pub fn propagate_with_riders(&mut self) -> Result<()> {
+        self.propagate_fetching(true)
+    }
+
+    /// Inline: at every step of a run this is the walk down the resolved calls.
+    #[inline]
+    fn propagate_fetching(&mut self, riders: bool) -> Result<()> {
+        self.riders_fresh = false;
         if self.resolved.is_empty() {
-            return self.propagate_through_slaves();
+            self.propagate_through_slaves(riders)?;
+            self.riders_fresh = riders;
+            return Ok(());
         }
         for (k, call) in self.resolved.iter().enumerate() {
             // SAFETY: the calls came from this system's slaves, which it owns (never replaced
@@ -480,31 +533,37 @@ impl<'a> System<'a> {
                 if call.set {
                     call.calls.set_raw(call.vrs, call.len, call.values)
                 } else {
-                    call.calls.get_raw(call.vrs, call.len, call.values)
+                    let len = if riders {
+                        call.len_with_riders
+                    } else {
+                        call.len
+                    };
+                    call.calls.get_raw(call.vrs, len, call.values)
                 }
             };
             if !status_ok(status) {
                 return Err(self.resolved_call_failed(k, status));
             }
         }
+        self.riders_fresh = riders;
         Ok(())
     }
 
     /// [`System::propagate`] through the [`Slave`] methods, where the calls are not resolved.
     #[inline(never)]
-    fn propagate_through_slaves(&mut self) -> Result<()> {
+    fn propagate_through_slaves(&mut self, riders: bool) -> Result<()> {
         let now = self.time_s;
         match self.algorithm {
             Algorithm::GaussSeidel => {
                 for t in &mut self.schedule {
-                    Self::fetch(&mut self.slaves, t)
+                    Self::fetch(&mut self.slaves, t, riders)
                         .and_then(|()| Self::deliver(&mut self.slaves, t))
                         .map_err(|e| e.at_time(now))?;
                 }
             }
             Algorithm::Jacobi => {
                 for t in &mut self.schedule {
-                    Self::fetch(&mut self.slaves, t).map_err(|e| e.at_time(now))?;
+                    Self::fetch(&mut self.slaves, t, riders).map_err(|e| e.at_time(now))?;
                 }
                 for t in &mut self.schedule {
                     Self::deliver(&mut self.slaves, t).map_err(|e| e.at_time(now))?;
@@ -526,10 +585,15 @@ impl<'a> System<'a> {
         self.direct_call_failed(slave, function, status)
     }
 
-    /// The transfer's outputs from its slave, through [`Slave`] (the general path; the
-    /// direct calls are `resolved`).
-    fn fetch(slaves: &mut [Box<dyn Slave + 'a>], t: &mut Transfer) -> Result<()> {
-        slaves[t.from_slave].get_real(&t.output_vrs, &mut t.values)
+    /// The transfer's outputs from its slave (with its riders, if `riders`), through
+    /// [`Slave`] (the general path; the direct calls are `resolved`).
+    fn fetch(slaves: &mut [Box<dyn Slave + 'a>], t: &mut Transfer, riders: bool) -> Result<()> {
+        let len = if riders {
+            t.output_vrs.len()
+        } else {
+            t.coupled
+        };
+        slaves[t.from_slave].get_real(&t.output_vrs[..len], &mut t.values[..len])
     }
 
     /// The transfer's values into the inputs they feed, through [`Slave`].
@@ -550,6 +614,7 @@ impl<'a> System<'a> {
 
     /// Step every slave from `time_s` over `step_s`.
     pub fn step(&mut self, time_s: f64, step_s: f64) -> Result<()> {
+        self.riders_fresh = false;
         for (slave, calls) in self.slaves.iter_mut().zip(&self.step_calls) {
             match calls {
                 Some(calls) => {
@@ -570,6 +635,86 @@ impl<'a> System<'a> {
     /// Continue at `time_s` (after the slaves' states were restored there).
     pub fn continue_at(&mut self, time_s: f64) {
         self.time_s = time_s;
+        self.riders_fresh = false;
+    }
+
+    /// How an observer reads output `port` at the points it sees. Where no input the output
+    /// depends on directly (its ModelStructure) is set after the propagation's last get
+    /// from its slave, it rides along with that get: the value fetched there is the one
+    /// after the whole propagation, and the read costs no FMI call of its own (a row of
+    /// results.csv costs none). Else (Jacobi's gets all come before its sets; an output
+    /// with direct feedthrough from an input set later; a variable that is no output) it is
+    /// read by a call of its own.
+    pub fn reading(&mut self, port: Port) -> Reading {
+        let Some(transfer) = self.rider_transfer(port) else {
+            return Reading { port, rider: None };
+        };
+        let t = &mut self.schedule[transfer];
+        let value = match t
+            .output_vrs
+            .iter()
+            .position(|&vr| vr == port.value_reference)
+        {
+            Some(value) => value,
+            None => {
+                t.output_vrs.push(port.value_reference);
+                t.values.push(0.0);
+                // The buffers moved: resolve the calls into them again.
+                self.resolved = self.resolve().unwrap_or_default();
+                self.riders_fresh = false;
+                self.schedule[transfer].output_vrs.len() - 1
+            }
+        };
+        Reading {
+            port,
+            rider: Some(TransferSlot { transfer, value }),
+        }
+    }
+
+    /// The transfer whose get `port` can ride along with (see [`System::reading`]).
+    fn rider_transfer(&self, port: Port) -> Option<usize> {
+        let md = self.slaves.get(port.slave)?.description();
+        let index = md.model_variables.variables.iter().position(|v| {
+            v.value_reference == port.value_reference && v.causality() == Causality::Output
+        })?;
+        let depends_on: Vec<u32> = direct_dependencies(md, index)
+            .iter()
+            .filter_map(|&d| md.model_variables.variables.get(d))
+            .map(|input| input.value_reference)
+            .collect();
+        // Gauss-Seidel sets a transfer's targets right after its get; Jacobi gets all first.
+        let set_later = |get: usize| {
+            let first = match self.algorithm {
+                Algorithm::GaussSeidel => get,
+                Algorithm::Jacobi => 0,
+            };
+            self.schedule[first..]
+                .iter()
+                .flat_map(|t| &t.targets)
+                .filter(|target| target.slave == port.slave)
+                .flat_map(|target| &target.input_vrs)
+                .any(|vr| depends_on.contains(vr))
+        };
+        (0..self.schedule.len())
+            .rev()
+            .find(|&t| self.schedule[t].from_slave == port.slave)
+            .filter(|&t| !set_later(t))
+    }
+
+    /// The value of `reading` at the current point: the one its get fetched where the
+    /// latest propagation fetched the riders, else by a call of its own.
+    #[inline]
+    pub fn read(&mut self, reading: Reading) -> Result<f64> {
+        if self.riders_fresh
+            && let Some(slot) = reading.rider
+            && let Some(&value) = self
+                .schedule
+                .get(slot.transfer)
+                .and_then(|t| t.values.get(slot.value))
+        {
+            return Ok(value);
+        }
+        self.get(reading.port)
     }
 
     /// fmi2GetReal of one slave's `vrs` (for an observer), with the current time on failure.

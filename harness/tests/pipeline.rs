@@ -178,7 +178,7 @@ const STEPS: u64 = 5000;
 const DECIMATION: u64 = 10;
 
 /// The run's observers writing into `dir`.
-fn recording(system: &System, dir: &Path, limits: &Limits) -> Recording {
+fn recording(system: &mut System, dir: &Path, limits: &Limits) -> Recording {
     Recording::create(
         system,
         &RecordingSpec {
@@ -197,12 +197,13 @@ fn recording(system: &System, dir: &Path, limits: &Limits) -> Recording {
 }
 
 /// The controller and the plant, each behind a [`Counting`] slave (counting into `calls`),
-/// coupled Gauss-Seidel and initialized for [`simulate_whole_run`].
+/// coupled by `algorithm` and initialized for [`simulate_whole_run`].
 fn counting_system<'a, S: Slave + 'a>(
     controller: S,
     plant: S,
     calls: &Rc<Cell<u64>>,
     direct: bool,
+    algorithm: Algorithm,
 ) -> System<'a> {
     let slaves: Vec<Box<dyn Slave + 'a>> = vec![
         Box::new(Counting {
@@ -216,7 +217,7 @@ fn counting_system<'a, S: Slave + 'a>(
             direct,
         }),
     ];
-    let mut system = System::new(slaves, Algorithm::GaussSeidel).unwrap();
+    let mut system = System::new(slaves, algorithm).unwrap();
     system
         .initialize(0.0, Some(STEPS as f64 * H), |_| Ok(()))
         .unwrap();
@@ -246,9 +247,9 @@ fn no_checkpoint(_: &mut System, _: u64, _: &mut [&mut dyn Observer]) -> Result<
 fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interlocks() {
     let controller = fmu("fatigue_controller");
     let plant = fmu("plant_hydraulic");
-    // (limits, interlock calls per point beyond the six, per finished cycle): the default
-    // specimen_failed flag reads one boolean where a cycle ends; a displacement limit reads
-    // z at every point; no interlock reads nothing.
+    // (limits, interlock calls per finished cycle): the default specimen_failed flag reads
+    // one boolean where a cycle ends; a displacement limit reads z at every point, riding
+    // along with the plant's get; no interlock reads nothing.
     let cases = [
         (
             Limits {
@@ -258,30 +259,34 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
                 ..Limits::default()
             },
             0,
-            0,
         ),
-        (Limits::default(), 0, 1),
+        (Limits::default(), 1),
         (
             Limits {
                 displacement_max: Some(1.0),
                 ..Limits::default()
             },
             1,
-            1,
         ),
     ];
-    // Through the slaves' methods, and through the direct calls the system makes in a run.
-    let runs = cases.iter().flat_map(|c| [(c, false), (c, true)]);
-    for (&(ref limits, interlock_calls, interlock_calls_per_cycle), direct) in runs {
+    // Through the slaves' methods, and through the direct calls the system makes in a run;
+    // Gauss-Seidel, and Jacobi (whose gets all come before its sets).
+    let runs = cases.iter().flat_map(|c| {
+        [false, true].into_iter().flat_map(move |direct| {
+            [Algorithm::GaussSeidel, Algorithm::Jacobi].map(|algorithm| (c, direct, algorithm))
+        })
+    });
+    for (&(ref limits, interlock_calls_per_cycle), direct, algorithm) in runs {
         let calls = Rc::new(Cell::new(0));
         let mut system = counting_system(
             controller.instantiate("controller").unwrap(),
             plant.instantiate("plant").unwrap(),
             &calls,
             direct,
+            algorithm,
         );
         let dir = tempfile::tempdir().unwrap();
-        let mut o = recording(&system, dir.path(), limits);
+        let mut o = recording(&mut system, dir.path(), limits);
         let slots = TransferSlots::new(&system).unwrap();
         calls.set(0);
         DIRECT_CALLS.set(0);
@@ -292,26 +297,27 @@ fn a_coupled_step_makes_the_six_calls_the_coupling_needs_plus_the_enabled_interl
         let points = STEPS + 1;
         let output_points = STEPS / DECIMATION + 1;
         // Per point: get y, mu; set y, mu; get u; set u (4) and, but at the last point, two
-        // doSteps; the results writer reads two groups (controller, plant) at output points;
-        // the cycle monitor reads a_hat and crack_length once per finished cycle (cycles 0 to
-        // 4; the last point, t = 5 s, finishes cycle 4); the figure reads y_ref in its start
-        // window (t < 3 s) where the results writer did not read it.
+        // doSteps. The observers' real outputs (a row's y_ref, e0, K_sp_hat and K_sp, the
+        // figure's y_ref, the interlock's z) come with those two gets, except under Jacobi
+        // the row's e0 = y_ref - y: the controller's get comes before y is set, so e0 takes
+        // a call of its own at every output point. The cycle monitor reads a_hat and
+        // crack_length by two calls of their own once per finished cycle (cycles 0 to 4; the
+        // last point, t = 5 s, finishes cycle 4).
+        let own_reads = match algorithm {
+            Algorithm::GaussSeidel => 0,
+            Algorithm::Jacobi => output_points,
+        };
         let finished_cycles = 5;
-        let window_points = 3000 - 3000 / DECIMATION;
-        let expected = points * (4 + interlock_calls)
-            + STEPS * 2
-            + output_points * 2
-            + finished_cycles * (2 + interlock_calls_per_cycle)
-            + window_points;
+        let expected =
+            points * 4 + STEPS * 2 + own_reads + finished_cycles * (2 + interlock_calls_per_cycle);
         let direct_calls = DIRECT_CALLS.get();
         assert_eq!(
             calls.get() + direct_calls,
             expected,
-            "{interlock_calls} interlock reads per step, {interlock_calls_per_cycle} per cycle, direct calls {direct}"
+            "{interlock_calls_per_cycle} interlock reads per cycle, direct calls {direct}, {algorithm:?}"
         );
         // With direct calls, every fmi2GetReal, fmi2SetReal and fmi2DoStep goes through
-        // them (the coupling's and the observers' reads), and only the specimen_failed
-        // flag's fmi2GetBoolean through the slave.
+        // them, and only the specimen_failed flag's fmi2GetBoolean through the slave.
         let boolean_reads = finished_cycles * interlock_calls_per_cycle;
         assert_eq!(
             direct_calls,
@@ -355,7 +361,7 @@ fn with_jacobi_the_recorded_u_is_the_one_the_plant_received() {
     let (controller, plant) = (fmu("fatigue_controller"), fmu("plant_hydraulic"));
     let mut system = coupled(&controller, &plant, Algorithm::Jacobi, STEPS as f64 * H);
     let dir = tempfile::tempdir().unwrap();
-    let mut o = recording(&system, dir.path(), &Limits::default());
+    let mut o = recording(&mut system, dir.path(), &Limits::default());
     let (rows, differs) = (Rc::new(Cell::new(0)), Rc::new(Cell::new(0)));
     let mut probe = AppliedU {
         rows: rows.clone(),
@@ -417,9 +423,9 @@ fn a_step_refused_in_the_loop_names_the_time_it_failed_at() {
 
 #[test]
 fn an_observer_read_refused_through_the_direct_calls_ends_the_run_where_it_was_refused() {
-    // The results writer reads its row's outputs through the system's direct calls: a
-    // refused read ends the run with the instance, the call and the point's time, and the
-    // files hold the rows before it.
+    // The observers' outputs come with the propagation's direct calls: a refused read ends
+    // the run with the instance, the call and the point's time, and the files hold the rows
+    // before it.
     let (controller, plant) = (fmu("fatigue_controller"), fmu("plant_hydraulic"));
     let plant_slave = plant.instantiate("plant").unwrap();
     let plant_component = plant_slave.step_calls().unwrap().component();
@@ -431,16 +437,24 @@ fn an_observer_read_refused_through_the_direct_calls_ends_the_run_where_it_was_r
         .value_reference;
     let controller_slave = controller.instantiate("controller").unwrap();
     let calls = Rc::new(Cell::new(0));
-    let mut system = counting_system(controller_slave, plant_slave, &calls, true);
+    let mut system = counting_system(
+        controller_slave,
+        plant_slave,
+        &calls,
+        true,
+        Algorithm::GaussSeidel,
+    );
     let dir = tempfile::tempdir().unwrap();
-    let mut o = recording(&system, dir.path(), &Limits::default());
+    let mut o = recording(&mut system, dir.path(), &Limits::default());
     let slots = TransferSlots::new(&system).unwrap();
-    // K_sp is read only for results.csv's rows: the fourth row's read is refused.
-    REFUSE_READ.set(Some((plant_component, k_sp, 3)));
+    // K_sp (a results.csv column) rides along with the plant's get at the points the
+    // observers see: every point of the figure's start window (t < 3 s). The get at the
+    // 31st such point (t = 0.03 s, before the fourth row) is refused.
+    let refused_at = 3 * DECIMATION;
+    REFUSE_READ.set(Some((plant_component, k_sp, refused_at)));
     let mut observers = o.observers();
     let outcome = simulate_whole_run(&mut system, &slots, &mut observers);
     REFUSE_READ.set(None);
-    let refused_at = 3 * DECIMATION;
     match outcome.error {
         Some(harness::HarnessError::Call {
             instance,

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::pipeline::{Flow, Observer, Point, RESULT_COLUMNS, state_error};
 use crate::error::Result;
 use crate::observe::Envelope;
-use crate::system::{Port, System};
+use crate::system::{Reading, System};
 
 /// Signals of [`FigureData::per_cycle`], over the cycle number.
 pub mod per_cycle {
@@ -218,7 +218,7 @@ impl FigureData {
 #[derive(Debug)]
 pub struct FigureObserver {
     pub data: FigureData,
-    y_ref: Port,
+    y_ref: Reading,
     /// The window the points are in, and the time the next one starts or this one ends: a
     /// point outside every window costs one comparison.
     active: Option<usize>,
@@ -233,10 +233,11 @@ pub struct FigureObserver {
 }
 
 impl FigureObserver {
-    pub fn new(system: &System, data: FigureData) -> Result<Self> {
+    pub fn new(system: &mut System, data: FigureData) -> Result<Self> {
+        let y_ref = system.real_port("controller", "y_ref")?;
         Ok(Self {
             data,
-            y_ref: system.real_port("controller", "y_ref")?,
+            y_ref: system.reading(y_ref),
             active: None,
             next_event_s: f64::NEG_INFINITY,
             next_window_step: 0,
@@ -311,7 +312,7 @@ impl Observer for FigureObserver {
         if let Some(w) = self.active.and_then(|k| self.data.windows.get_mut(k)) {
             let y_ref = match &point.output_row {
                 Some(row) => row[Y_REF_COLUMN],
-                None => point.system.get(self.y_ref)?,
+                None => point.system.read(self.y_ref)?,
             };
             w.signals.add_signal(point.time_s, window::Y_REF, y_ref);
             w.signals

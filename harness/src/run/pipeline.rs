@@ -15,7 +15,7 @@ use crate::csv::{Cell, CsvWriter};
 use crate::error::{HarnessError, Result};
 use crate::observe::{CYCLES_HEADER, CycleMonitor, CycleRecord, CycleSpec};
 use crate::scenario::Limits;
-use crate::system::{Port, System, TransferSlot};
+use crate::system::{Port, Reading, System, TransferSlot};
 
 /// The signals the master transfers at every point (the contract of names): the plant's
 /// force y and actuator signal mu into the controller, the controller's command u into the
@@ -219,7 +219,9 @@ pub struct CycleObserver {
     pub monitor: CycleMonitor,
     path: PathBuf,
     /// The controller's crack-length estimate and the plant's crack length, read once per
-    /// finished cycle where the FMUs have them.
+    /// finished cycle where the FMUs have them, by calls of their own: they do not ride
+    /// along with the propagation ([`System::reading`]), which would have the FMUs compute
+    /// them (a_hat inverts the compliance curve) at every point the observers see.
     crack_ports: [Option<Port>; 2],
     step_s: f64,
     /// The last point whose sample the monitor took (`None`: none in this process yet).
@@ -333,13 +335,13 @@ impl Observer for CycleObserver {
 #[derive(Debug)]
 pub struct Interlocks {
     limits: Limits,
-    displacement: Option<Port>,
-    stiffness_estimate: Option<Port>,
+    displacement: Option<Reading>,
+    stiffness_estimate: Option<Reading>,
     failed_flag: Option<(usize, u32)>,
 }
 
 impl Interlocks {
-    pub fn new(system: &System, limits: &Limits) -> Result<Self> {
+    pub fn new(system: &mut System, limits: &Limits) -> Result<Self> {
         let displacement = match limits.displacement_max {
             Some(_) => Some(system.real_port("plant", "z")?),
             None => None,
@@ -348,6 +350,10 @@ impl Interlocks {
             Some(_) => Some(system.real_port("controller", "K_sp_hat")?),
             None => None,
         };
+        let (displacement, stiffness_estimate) = (
+            displacement.map(|port| system.reading(port)),
+            stiffness_estimate.map(|port| system.reading(port)),
+        );
         let failed_flag = if limits.stop_on_specimen_failure.unwrap_or(true) {
             let plant = system
                 .index_of("plant")
@@ -396,7 +402,7 @@ impl Interlocks {
             return Ok(Some((reason, None)));
         }
         if let (Some(max), Some(port)) = (l.displacement_max, self.displacement) {
-            let z = point.system.get(port)?;
+            let z = point.system.read(port)?;
             if z.abs() > max {
                 let reason = format!(
                     "displacement limit: |z| = {:.6} m above displacement_max = {max} m",
@@ -406,7 +412,7 @@ impl Interlocks {
             }
         }
         if let (Some(min), Some(port)) = (l.stiffness_min, self.stiffness_estimate) {
-            let k_hat = point.system.get(port)?;
+            let k_hat = point.system.read(port)?;
             if k_hat < min {
                 let reason = format!(
                     "specimen failure: K_sp_hat = {k_hat:.4e} N/m below stiffness_min = {min:.4e} N/m"
@@ -517,15 +523,18 @@ pub struct ResultsWriter {
     pub last_row: Option<(f64, [f64; RESULT_COLUMNS.len()])>,
 }
 
-/// Reads the non-transferred results columns now, grouped per slave for one call each, and
-/// assembles a row with the transferred ones.
+/// Reads the non-transferred results columns at a point and assembles a row with the
+/// transferred ones: the outputs that ride along with the propagation's gets
+/// ([`System::reading`]) from there, the others grouped per slave for one call each.
 #[derive(Debug)]
 pub struct RowReader {
+    /// The columns (index into [`READ_AT_OUTPUT`]) whose outputs ride along.
+    riders: Vec<(usize, Reading)>,
     groups: Vec<ReadGroup>,
 }
 
-/// One slave's share of [`READ_AT_OUTPUT`]: its first `len` value references and the
-/// columns they fill.
+/// One slave's share of the [`READ_AT_OUTPUT`] outputs read by a call of their own: its
+/// first `len` value references and the columns they fill.
 #[derive(Debug, Clone, Copy)]
 struct ReadGroup {
     slave: usize,
@@ -535,10 +544,18 @@ struct ReadGroup {
 }
 
 impl RowReader {
-    pub fn new(system: &System) -> Result<Self> {
+    pub fn new(system: &mut System) -> Result<Self> {
+        let mut riders = Vec::new();
         let mut groups: Vec<ReadGroup> = Vec::new();
         for (k, (instance, name)) in READ_AT_OUTPUT.iter().enumerate() {
-            let port = system.real_port(instance, name)?;
+            let reading = system
+                .real_port(instance, name)
+                .map(|p| system.reading(p))?;
+            if reading.rides() {
+                riders.push((k, reading));
+                continue;
+            }
+            let port = reading.port();
             let at = match groups.iter().position(|g| g.slave == port.slave) {
                 Some(at) => at,
                 None => {
@@ -556,12 +573,18 @@ impl RowReader {
             g.columns[g.len] = k;
             g.len += 1;
         }
-        Ok(Self { groups })
+        Ok(Self { riders, groups })
     }
 
     /// A row in [`RESULT_COLUMNS`] order at this point.
     pub fn row(&mut self, point: &mut Point) -> Result<[f64; RESULT_COLUMNS.len()]> {
         let mut read = [0.0; READ_AT_OUTPUT.len()];
+        for &(k, reading) in &self.riders {
+            let value = point.system.read(reading)?;
+            if let Some(cell) = read.get_mut(k) {
+                *cell = value;
+            }
+        }
         for g in &self.groups {
             let mut values = [0.0; READ_AT_OUTPUT.len()];
             let len = g.len.min(READ_AT_OUTPUT.len());
@@ -581,7 +604,7 @@ impl RowReader {
 }
 
 impl ResultsWriter {
-    pub fn new(system: &System, writer: CsvWriter, decimation: u64) -> Result<Self> {
+    pub fn new(system: &mut System, writer: CsvWriter, decimation: u64) -> Result<Self> {
         Ok(Self {
             writer,
             decimation: decimation.max(1),
@@ -773,7 +796,7 @@ pub struct RecordingSpec<'l> {
 impl Recording {
     /// New files in `spec.out_dir` (which must exist): results.csv and cycles.csv with their
     /// headers.
-    pub fn create(system: &System, spec: &RecordingSpec) -> Result<Self> {
+    pub fn create(system: &mut System, spec: &RecordingSpec) -> Result<Self> {
         let mut header = vec!["time"];
         header.extend(RESULT_COLUMNS);
         let results = CsvWriter::create(&spec.out_dir.join("results.csv"), &header)?;
@@ -789,7 +812,7 @@ impl Recording {
     }
 
     /// The files of a run in `spec.out_dir` as they are, for [`Recording::restore`].
-    pub fn reopen(system: &System, spec: &RecordingSpec) -> Result<Self> {
+    pub fn reopen(system: &mut System, spec: &RecordingSpec) -> Result<Self> {
         let results = CsvWriter::reopen(&spec.out_dir.join("results.csv"))?;
         let waveforms = match spec.waveforms {
             Some(_) => Some(CsvWriter::reopen(&spec.out_dir.join("waveforms.csv"))?),
@@ -799,7 +822,7 @@ impl Recording {
     }
 
     fn with(
-        system: &System,
+        system: &mut System,
         spec: &RecordingSpec,
         results: CsvWriter,
         cycles: Option<CsvWriter>,
@@ -950,7 +973,7 @@ pub fn waveform_header() -> Vec<&'static str> {
 
 impl WaveformWriter {
     pub fn new(
-        system: &System,
+        system: &mut System,
         writer: CsvWriter,
         schedule: WaveformSchedule,
         frequency_hz: f64,

@@ -38,7 +38,7 @@ fn spec() -> CycleSpec {
 }
 
 /// The observers of a run, writing into `dir`.
-fn recording(system: &System, dir: &std::path::Path, limits: &Limits) -> Recording {
+fn recording(system: &mut System, dir: &std::path::Path, limits: &Limits) -> Recording {
     Recording::create(
         system,
         &RecordingSpec {
@@ -106,7 +106,7 @@ fn an_interlock_stops_the_run_at_the_point_it_trips_and_the_last_row_is_written(
         force_max: Some(7000.0),
         ..Limits::default()
     };
-    let mut o = recording(&s, dir.path(), &limits);
+    let mut o = recording(&mut s, dir.path(), &limits);
     let slots = TransferSlots::new(&s).unwrap();
     let outcome = simulate(
         &mut s,
@@ -140,7 +140,7 @@ fn a_run_continued_from_saved_states_ends_where_the_uninterrupted_one_does() {
     // Uninterrupted.
     let dir = tempfile::tempdir().unwrap();
     let mut s = system(Algorithm::GaussSeidel);
-    let mut o = recording(&s, dir.path(), &Limits::default());
+    let mut o = recording(&mut s, dir.path(), &Limits::default());
     let slots = TransferSlots::new(&s).unwrap();
     let outcome = simulate(
         &mut s,
@@ -155,7 +155,7 @@ fn a_run_continued_from_saved_states_ends_where_the_uninterrupted_one_does() {
     // To step 2500, the states saved; then new slaves restored from them go on.
     let dir = tempfile::tempdir().unwrap();
     let mut first = system(Algorithm::GaussSeidel);
-    let mut o = recording(&first, dir.path(), &Limits::default());
+    let mut o = recording(&mut first, dir.path(), &Limits::default());
     let slots = TransferSlots::new(&first).unwrap();
     let _ = simulate(
         &mut first,
@@ -177,7 +177,7 @@ fn a_run_continued_from_saved_states_ends_where_the_uninterrupted_one_does() {
     // The continued run's observers write their own folder, holding the files as they were
     // at the save (their states record those files' lengths).
     let dir2 = tempfile::tempdir().unwrap();
-    let mut o2 = recording(&second, dir2.path(), &Limits::default());
+    let mut o2 = recording(&mut second, dir2.path(), &Limits::default());
     drop(o);
     for file in ["results.csv", "cycles.csv"] {
         std::fs::copy(dir.path().join(file), dir2.path().join(file)).unwrap();
@@ -200,7 +200,7 @@ fn a_run_continued_from_saved_states_ends_where_the_uninterrupted_one_does() {
 fn the_figure_holds_the_evaluated_cycles_and_the_windows_at_full_rate() {
     let mut s = system(Algorithm::GaussSeidel);
     let dir = tempfile::tempdir().unwrap();
-    let mut o = recording(&s, dir.path(), &Limits::default());
+    let mut o = recording(&mut s, dir.path(), &Limits::default());
     let slots = TransferSlots::new(&s).unwrap();
     // 6 of the 10 planned cycles: the end window (cycles 7-9) is not reached.
     let outcome = simulate(
@@ -302,7 +302,7 @@ fn the_cycle_monitor_reading_the_history_finds_each_cycle_at_the_point_it_ends()
     // cycles (a planned 1000 s test): most cycle ends are points only the monitor asks for.
     let limits = Limits::default();
     let mut o = Recording::create(
-        &s,
+        &mut s,
         &RecordingSpec {
             out_dir: dir.path().to_path_buf(),
             cycles: spec(),
@@ -350,4 +350,68 @@ fn the_cycle_monitor_reading_the_history_finds_each_cycle_at_the_point_it_ends()
     );
     assert_eq!(o.cycles.monitor.stats, one_by_one.stats);
     assert_eq!(o.cycles.monitor.last, expected.last().map(|(_, r)| *r));
+}
+
+#[test]
+fn an_output_rides_along_with_its_slaves_get_where_no_later_set_can_change_it() {
+    // e0 = y_ref - y depends on the controller's input y: under Gauss-Seidel the
+    // controller's get comes after y is set, under Jacobi before every set.
+    let outputs = [
+        ("controller", "y_ref"),
+        ("controller", "e0"),
+        ("controller", "K_sp_hat"),
+        ("plant", "K_sp"),
+        ("plant", "z"),
+    ];
+    for (algorithm, e0_rides) in [(Algorithm::GaussSeidel, true), (Algorithm::Jacobi, false)] {
+        let mut s = system(algorithm);
+        let readings = outputs.map(|(instance, name)| {
+            let port = s.real_port(instance, name).unwrap();
+            (name, s.reading(port))
+        });
+        for (name, reading) in readings {
+            assert_eq!(
+                reading.rides(),
+                name != "e0" || e0_rides,
+                "{name}, {algorithm:?}"
+            );
+        }
+        // A rider's value is what a call of its own reads once the propagation is done, at
+        // every point; the coupling's own values do not move.
+        let slots = TransferSlots::new(&s).unwrap();
+        for n in 0..3000u32 {
+            let t = f64::from(n) * H;
+            if n % 3 == 0 {
+                s.propagate_with_riders().unwrap();
+            } else {
+                s.propagate().unwrap();
+            }
+            let transferred = slots.read(&s);
+            for (name, reading) in readings {
+                let own = s.get(reading.port()).unwrap();
+                assert_eq!(
+                    s.read(reading).unwrap().to_bits(),
+                    own.to_bits(),
+                    "{name} at {n}"
+                );
+            }
+            assert_eq!(slots.read(&s), transferred);
+            s.step(t, H).unwrap();
+        }
+    }
+}
+
+#[test]
+fn a_rider_read_after_the_step_is_the_outputs_new_value() {
+    // The riders' buffers hold the values of the propagation that fetched them: once the
+    // slaves stepped, a read asks the slave.
+    let mut s = system(Algorithm::GaussSeidel);
+    let port = s.real_port("controller", "y_ref").unwrap();
+    let reading = s.reading(port);
+    for n in 0..500u32 {
+        s.propagate_with_riders().unwrap();
+        s.step(f64::from(n) * H, H).unwrap();
+        let own = s.get(port).unwrap();
+        assert_eq!(s.read(reading).unwrap().to_bits(), own.to_bits(), "at {n}");
+    }
 }
