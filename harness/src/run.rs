@@ -23,7 +23,7 @@ use crate::scenario::{Algorithm, Duration, Scenario, Value};
 use crate::slave::FmuArchive;
 use crate::system::{System, set_parameter};
 use pipeline::{
-    Checkpointer, Flow, HISTORY_STEPS, History, Observer, Point, Progress, Recording,
+    Checkpointer, Events, Flow, HISTORY_STEPS, History, Observer, Point, Progress, Recording,
     RecordingSpec, TransferSlots, WaveformSchedule,
 };
 
@@ -819,7 +819,7 @@ struct Due {
     /// The next step it must see ([`Observer::next_step`]).
     step: u64,
     follows: bool,
-    sees_events: bool,
+    sees_events: Events,
     /// The last point it saw (`None`: none yet): it saw this round's point if that is the
     /// round's step, with nothing to clear between rounds.
     saw: Option<u64>,
@@ -864,8 +864,7 @@ impl Round {
         let mut end = RoundEnd::Continue;
         let mut next = u64::MAX;
         for (k, (observer, due)) in observers.iter_mut().zip(&mut self.schedule).enumerate() {
-            let event = point.finished_cycle.is_some() || point.output_row.is_some();
-            if due.step <= n || point.last || (due.sees_events && event) {
+            if due.step <= n || point.last || due.sees_events.at(&point) {
                 match due.observe(&mut **observer, &mut point)? {
                     Flow::Continue => {}
                     Flow::Checkpoint => end = RoundEnd::Checkpoint,

@@ -705,16 +705,26 @@ impl<'a> System<'a> {
     /// latest propagation fetched the riders, else by a call of its own.
     #[inline]
     pub fn read(&mut self, reading: Reading) -> Result<f64> {
-        if self.riders_fresh
-            && let Some(slot) = reading.rider
-            && let Some(&value) = self
-                .schedule
-                .get(slot.transfer)
-                .and_then(|t| t.values.get(slot.value))
-        {
-            return Ok(value);
+        match self.rider_value(reading) {
+            Some(value) => Ok(value),
+            None => self.read_own(reading.port),
         }
-        self.get(reading.port)
+    }
+
+    #[inline]
+    fn rider_value(&self, reading: Reading) -> Option<f64> {
+        let slot = reading.rider.filter(|_| self.riders_fresh)?;
+        self.schedule
+            .get(slot.transfer)?
+            .values
+            .get(slot.value)
+            .copied()
+    }
+
+    /// [`System::read`] by a call of its own: out of line of the riders' path.
+    #[inline(never)]
+    fn read_own(&mut self, port: Port) -> Result<f64> {
+        self.get(port)
     }
 
     /// fmi2GetReal of one slave's `vrs` (for an observer), with the current time on failure.

@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::pipeline::{Flow, Observer, Point, RESULT_COLUMNS, state_error};
+use super::pipeline::{Events, Flow, Observer, Point, RESULT_COLUMNS, state_error};
 use crate::error::Result;
 use crate::observe::Envelope;
 use crate::system::{Reading, System};
@@ -335,8 +335,8 @@ impl Observer for FigureObserver {
         true
     }
 
-    fn sees_events(&self) -> bool {
-        true
+    fn sees_events(&self) -> Events {
+        Events::ALL
     }
 
     fn save(&mut self) -> Result<Option<Vec<u8>>> {

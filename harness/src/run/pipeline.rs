@@ -151,6 +151,33 @@ impl std::fmt::Debug for Point<'_, '_> {
     }
 }
 
+/// Which events an observer sees ([`Observer::sees_events`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Events {
+    /// Points where a load cycle ended ([`Point::finished_cycle`]).
+    pub finished_cycles: bool,
+    /// Points where results.csv got a row ([`Point::output_row`]).
+    pub output_rows: bool,
+}
+
+impl Events {
+    pub const NONE: Self = Self {
+        finished_cycles: false,
+        output_rows: false,
+    };
+    pub const ALL: Self = Self {
+        finished_cycles: true,
+        output_rows: true,
+    };
+
+    /// Whether `point` carries one of these events so far in its round.
+    #[inline]
+    pub fn at(self, point: &Point) -> bool {
+        (self.finished_cycles && point.finished_cycle.is_some())
+            || (self.output_rows && point.output_row.is_some())
+    }
+}
+
 /// What an observer asks of the loop after a point.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Flow {
@@ -185,11 +212,10 @@ pub trait Observer {
     fn follows_every_sample(&self) -> bool {
         false
     }
-    /// Whether this observer also sees every point that carries an event an earlier
-    /// observer published (a finished cycle, an output row), whatever
-    /// [`Observer::next_step`] asked for. Default: no.
-    fn sees_events(&self) -> bool {
-        false
+    /// The events published by an earlier observer whose points this observer also sees,
+    /// whatever [`Observer::next_step`] asked for. Default: none.
+    fn sees_events(&self) -> Events {
+        Events::NONE
     }
     /// The run is over (after the last point): write what is pending.
     fn finish(&mut self) -> Result<()> {
@@ -482,8 +508,12 @@ impl Observer for Interlocks {
         if every_step { step + 1 } else { u64::MAX }
     }
 
-    fn sees_events(&self) -> bool {
-        true
+    /// The points that end a cycle (not the output rows: no limit watches those).
+    fn sees_events(&self) -> Events {
+        Events {
+            finished_cycles: true,
+            output_rows: false,
+        }
     }
 }
 

@@ -289,8 +289,8 @@ impl super::pipeline::Observer for Tap {
         true
     }
 
-    fn sees_events(&self) -> bool {
-        true
+    fn sees_events(&self) -> super::pipeline::Events {
+        super::pipeline::Events::ALL
     }
 }
 
