@@ -331,16 +331,18 @@ fn main() {
         ("Paris-law slice, 2 000 cycles", slice, 2_000_000),
     ];
     println!(
-        "{:<31} {:>10} {:>11} {:>10} {:>11} {:>11} {:>7} {:>7} {:>7} {:>7}",
+        "{:<31} {:>10} {:>11} {:>10} {:>11} {:>11} {:>11} {:>7} {:>7} {:>7} {:>8} {:>7}",
         "case (µs per coupled step)",
         "harness",
         "harness 1s",
         "reference",
         "ref+reads",
+        "ref+merged",
         "ref+file",
         "h/ref",
         "h1s/ref",
         "h/reads",
+        "h/merged",
         "h/file"
     );
     for (k, (name, scenario, steps)) in cases.iter().enumerate() {
@@ -353,7 +355,7 @@ fn main() {
         // Best of five of each, alternating, in this one run. Each harness run writes into
         // a folder of its own, as a new test does: into the last run's folder it would also
         // remove that run's files first (1–2 ms for a 6 MB results.csv's pages).
-        let mut best = [f64::INFINITY; 5];
+        let mut best = [f64::INFINITY; 6];
         for r in 0..5 {
             let dir = |variant: &str| {
                 let dir = out.path().join(format!("{k}-{variant}-{r}"));
@@ -365,18 +367,20 @@ fn main() {
                 harness_run(&sparse, *steps, &dir("1s")),
                 reference_loop(scenario, *steps, Rows::None, &dir("ref")),
                 reference_loop(scenario, *steps, Rows::Read { decimation }, &dir("read")),
+                reference_loop(scenario, *steps, Rows::Merged { decimation }, &dir("merge")),
                 reference_loop(scenario, *steps, Rows::Write { decimation }, &dir("write")),
             ];
             for (b, t) in best.iter_mut().zip(times) {
                 *b = b.min(t);
             }
         }
-        let [harness, harness_1s, reference, reads, file] = best;
+        let [harness, harness_1s, reference, reads, merged, file] = best;
         println!(
-            "{name:<31} {harness:>10.3} {harness_1s:>11.3} {reference:>10.3} {reads:>11.3} {file:>11.3} {:>6.2}x {:>6.2}x {:>6.2}x {:>6.2}x",
+            "{name:<31} {harness:>10.3} {harness_1s:>11.3} {reference:>10.3} {reads:>11.3} {merged:>11.3} {file:>11.3} {:>6.2}x {:>6.2}x {:>6.2}x {:>7.2}x {:>6.2}x",
             harness / reference,
             harness_1s / reference,
             harness / reads,
+            harness / merged,
             harness / file,
         );
     }

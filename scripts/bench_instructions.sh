@@ -56,10 +56,10 @@ for plant in ["hydraulic", "dc-motor", "linear-motor"]:
     subprocess.run([bench, "one", f"{plant}:0", "reference", "0.01"], check=True,
                    stdout=subprocess.DEVNULL)
 
-variants = ["harness", "harness-1s", "reference", "reads", "file"]
+variants = ["harness", "harness-1s", "reference", "reads", "merged", "file"]
 print(f"instructions per coupled step (callgrind, {LONG} s minus {SHORT} s of the scenario), loop thread / all threads")
 print(f"{'case':<10}" + "".join(f"{v:>16}" for v in variants)
-      + f"{'h/ref':>8}{'h1s/ref':>9}{'h/reads':>9}{'h/file':>8}")
+      + f"{'h/ref':>8}{'h1s/ref':>9}{'h/reads':>9}{'h/merged':>10}{'h/file':>8}")
 with tempfile.TemporaryDirectory() as tmp:
     for case in ["paper", "constant"]:
         per_step = {}
@@ -70,7 +70,8 @@ with tempfile.TemporaryDirectory() as tmp:
         cells = "".join(f"{per_step[v][0]:>9.0f} / {per_step[v][1]:<4.0f}" for v in variants)
         print(f"{case:<10}{cells}"
               f"{loop['harness'] / loop['reference']:>7.2f}x{loop['harness-1s'] / loop['reference']:>8.2f}x"
-              f"{loop['harness'] / loop['reads']:>8.2f}x{loop['harness'] / loop['file']:>7.2f}x")
+              f"{loop['harness'] / loop['reads']:>8.2f}x{loop['harness'] / loop['merged']:>9.2f}x"
+              f"{loop['harness'] / loop['file']:>7.2f}x")
     # A changing stiffness against a constant one, per machine, through the FMUs (the
     # reference loop, the 130k test's parameters): K_sp_profile 0, 1 (the paper's ramp), 3
     # (Paris-law growth).
