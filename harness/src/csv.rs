@@ -232,10 +232,7 @@ impl FileSink {
                 Cell::Real(x) => self
                     .buffer
                     .extend_from_slice(zmij::Buffer::new().format(x).as_bytes()),
-                Cell::Fixed(x, digits) => {
-                    let digits = usize::from(digits);
-                    write!(self.buffer, "{x:.digits$}")?;
-                }
+                Cell::Fixed(x, digits) => push_fixed(&mut self.buffer, x, digits)?,
                 Cell::Int(i) => write!(self.buffer, "{i}")?,
                 Cell::Bool(b) => self.buffer.push(if b { b'1' } else { b'0' }),
             }
@@ -257,6 +254,52 @@ impl FileSink {
         self.buffer.clear();
         written
     }
+}
+
+/// `x` with `digits` digits after the point, as `format!("{x:.digits$}")` prints it (the
+/// exact binary value rounded half to even), in a tenth of its time where that is sure: a
+/// cycles.csv row has eight such cells, and Rust's exact formatter often takes its bignum
+/// path (about 1 500 instructions a cell).
+///
+/// The fast path scales by 10^digits (exact for digits <= 22) in one rounded product: below
+/// 2^40 its error is at most 2^-13, so where the scaled value's fraction is more than 2^-12
+/// from one half, it rounds to the integer the exact value rounds to. Elsewhere (near a tie,
+/// large or non-finite values, more than 15 digits) the standard formatter prints it.
+fn push_fixed(buffer: &mut Vec<u8>, x: f64, digits: u8) -> std::io::Result<()> {
+    const LIMIT: f64 = (1u64 << 40) as f64;
+    const MARGIN: f64 = 1.0 / 4096.0;
+    let scale = 10f64.powi(i32::from(digits));
+    let scaled = x.abs() * scale;
+    let fraction = scaled - scaled.floor();
+    if digits > 15 || !(scaled < LIMIT) || (fraction - 0.5).abs() <= MARGIN {
+        let digits = usize::from(digits);
+        return write!(buffer, "{x:.digits$}");
+    }
+    // Below 2^40 and with the tie ruled out: `round` is the exact value's nearest integer.
+    let units = scaled.round() as u64;
+    let divisor = 10u64.pow(u32::from(digits));
+    if x.is_sign_negative() {
+        buffer.push(b'-');
+    }
+    push_decimal(buffer, units / divisor, 1);
+    if digits > 0 {
+        buffer.push(b'.');
+        push_decimal(buffer, units % divisor, usize::from(digits));
+    }
+    Ok(())
+}
+
+/// `n` in decimal, with leading zeros to at least `width` digits.
+fn push_decimal(buffer: &mut Vec<u8>, mut n: u64, width: usize) {
+    let mut text = [b'0'; 20];
+    let mut start = text.len();
+    while n > 0 {
+        start -= 1;
+        text[start] = b'0' + (n % 10) as u8;
+        n /= 10;
+    }
+    let start = start.min(text.len().saturating_sub(width));
+    buffer.extend_from_slice(&text[start..]);
 }
 
 /// Whole rows for a background writer, `width` cells each.
@@ -502,6 +545,60 @@ mod tests {
     #![allow(clippy::unwrap_used)]
 
     use super::*;
+
+    #[test]
+    fn fixed_cells_print_as_rusts_own_formatter_does() {
+        // Values of cycles.csv's kinds (forces in N, errors in %, crack lengths in m), their
+        // negatives, exact ties and near-ties, and values past the fast path's range.
+        let mut values = vec![
+            0.0,
+            -0.0,
+            0.5,
+            1.5,
+            2.5,
+            -2.5,
+            0.125,
+            0.375,
+            1e-7,
+            -1e-7,
+            0.00005,
+            0.00015,
+            1e12,
+            1.1e15,
+            1e300,
+            -1e300,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            8000.00005,
+            4999.99995,
+            0.0119,
+            0.0317,
+            0.012_345_678_9,
+        ];
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        for _ in 0..200_000 {
+            // xorshift: a spread of magnitudes and of last digits.
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let mantissa = (state >> 11) as f64 / (1u64 << 53) as f64;
+            let exponent = (state % 24) as i32 - 12;
+            values.push((mantissa - 0.5) * 10f64.powi(exponent));
+        }
+        for &x in &values {
+            for digits in [0u8, 1, 4, 6, 9, 15, 17] {
+                let mut got = Vec::new();
+                push_fixed(&mut got, x, digits).unwrap();
+                let want = format!("{x:.prec$}", prec = usize::from(digits));
+                assert_eq!(
+                    String::from_utf8(got).unwrap(),
+                    want,
+                    "{x:e} to {digits} digits"
+                );
+            }
+        }
+    }
 
     #[test]
     fn a_cell_is_two_words() {

@@ -711,6 +711,16 @@ impl<'a> System<'a> {
         }
     }
 
+    /// [`System::read`] of each of `readings`.
+    #[inline]
+    pub fn read_all<const N: usize>(&mut self, readings: &[Reading; N]) -> Result<[f64; N]> {
+        let mut values = [0.0; N];
+        for (value, &reading) in values.iter_mut().zip(readings) {
+            *value = self.read(reading)?;
+        }
+        Ok(values)
+    }
+
     #[inline]
     fn rider_value(&self, reading: Reading) -> Option<f64> {
         let slot = reading.rider.filter(|_| self.riders_fresh)?;

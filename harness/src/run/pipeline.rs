@@ -553,81 +553,35 @@ pub struct ResultsWriter {
     pub last_row: Option<(f64, [f64; RESULT_COLUMNS.len()])>,
 }
 
-/// Reads the non-transferred results columns at a point and assembles a row with the
-/// transferred ones: the outputs that ride along with the propagation's gets
-/// ([`System::reading`]) from there, the others grouped per slave for one call each.
+/// Reads the non-transferred results columns at a point ([`READ_AT_OUTPUT`]) and assembles
+/// a row with the transferred ones. The outputs ride along with the propagation's gets
+/// where they can ([`System::reading`]): a row then costs no FMI call.
 #[derive(Debug)]
 pub struct RowReader {
-    /// The columns (index into [`READ_AT_OUTPUT`]) whose outputs ride along.
-    riders: Vec<(usize, Reading)>,
-    groups: Vec<ReadGroup>,
-}
-
-/// One slave's share of the [`READ_AT_OUTPUT`] outputs read by a call of their own: its
-/// first `len` value references and the columns they fill.
-#[derive(Debug, Clone, Copy)]
-struct ReadGroup {
-    slave: usize,
-    len: usize,
-    vrs: [u32; READ_AT_OUTPUT.len()],
-    columns: [usize; READ_AT_OUTPUT.len()],
+    readings: [Reading; READ_AT_OUTPUT.len()],
 }
 
 impl RowReader {
     pub fn new(system: &mut System) -> Result<Self> {
-        let mut riders = Vec::new();
-        let mut groups: Vec<ReadGroup> = Vec::new();
-        for (k, (instance, name)) in READ_AT_OUTPUT.iter().enumerate() {
-            let reading = system
-                .real_port(instance, name)
-                .map(|p| system.reading(p))?;
-            if reading.rides() {
-                riders.push((k, reading));
-                continue;
-            }
-            let port = reading.port();
-            let at = match groups.iter().position(|g| g.slave == port.slave) {
-                Some(at) => at,
-                None => {
-                    groups.push(ReadGroup {
-                        slave: port.slave,
-                        len: 0,
-                        vrs: [0; READ_AT_OUTPUT.len()],
-                        columns: [0; READ_AT_OUTPUT.len()],
-                    });
-                    groups.len() - 1
-                }
-            };
-            let g = &mut groups[at];
-            g.vrs[g.len] = port.value_reference;
-            g.columns[g.len] = k;
-            g.len += 1;
-        }
-        Ok(Self { riders, groups })
+        let mut reading = |(instance, name): (&str, &str)| -> Result<Reading> {
+            let port = system.real_port(instance, name)?;
+            Ok(system.reading(port))
+        };
+        let [y_ref, e0, k_sp, k_sp_hat] = READ_AT_OUTPUT;
+        Ok(Self {
+            readings: [
+                reading(y_ref)?,
+                reading(e0)?,
+                reading(k_sp)?,
+                reading(k_sp_hat)?,
+            ],
+        })
     }
 
     /// A row in [`RESULT_COLUMNS`] order at this point.
+    #[inline]
     pub fn row(&mut self, point: &mut Point) -> Result<[f64; RESULT_COLUMNS.len()]> {
-        let mut read = [0.0; READ_AT_OUTPUT.len()];
-        for &(k, reading) in &self.riders {
-            let value = point.system.read(reading)?;
-            if let Some(cell) = read.get_mut(k) {
-                *cell = value;
-            }
-        }
-        for g in &self.groups {
-            let mut values = [0.0; READ_AT_OUTPUT.len()];
-            let len = g.len.min(READ_AT_OUTPUT.len());
-            point
-                .system
-                .get_reals(g.slave, &g.vrs[..len], &mut values[..len])?;
-            for (&k, &v) in g.columns[..len].iter().zip(&values) {
-                if let Some(cell) = read.get_mut(k) {
-                    *cell = v;
-                }
-            }
-        }
-        let [y_ref, e0, k_sp, k_sp_hat] = read;
+        let [y_ref, e0, k_sp, k_sp_hat] = point.system.read_all(&self.readings)?;
         let t = point.transferred;
         Ok([y_ref, t.y, t.u, e0, k_sp, k_sp_hat, t.mu])
     }
