@@ -271,7 +271,7 @@ fn push_fixed(buffer: &mut Vec<u8>, x: f64, digits: u8) -> std::io::Result<()> {
     let scale = 10f64.powi(i32::from(digits));
     let scaled = x.abs() * scale;
     let fraction = scaled - scaled.floor();
-    if digits > 15 || !(scaled < LIMIT) || (fraction - 0.5).abs() <= MARGIN {
+    if digits > 15 || scaled.is_nan() || scaled >= LIMIT || (fraction - 0.5).abs() <= MARGIN {
         let digits = usize::from(digits);
         return write!(buffer, "{x:.digits$}");
     }
