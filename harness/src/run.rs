@@ -751,9 +751,11 @@ pub fn simulate(
             break;
         }
         history.push(n, slots.read(system));
-        let mut end = RoundEnd::Continue;
+        let mut checkpoint_after_step = false;
         if observed {
             match round.run(observers, system, &history, n, t, last) {
+                Ok(RoundEnd::Continue) => {}
+                Ok(RoundEnd::Checkpoint) => checkpoint_after_step = true,
                 Ok(RoundEnd::Stop(reason, cycle)) => {
                     let cycle =
                         cycle.unwrap_or_else(|| (t * plan.frequency_hz + 1e-9).floor() as u64);
@@ -761,7 +763,6 @@ pub fn simulate(
                     outcome.completed_steps = n;
                     break;
                 }
-                Ok(e) => end = e,
                 Err(e) => {
                     outcome.error = Some(e);
                     break;
@@ -770,7 +771,7 @@ pub fn simulate(
         }
         if !last {
             let stepped = system.step(t, h).and_then(|()| {
-                if end == RoundEnd::Checkpoint {
+                if checkpoint_after_step {
                     checkpoint(system, n + 1, observers)
                 } else {
                     Ok(())

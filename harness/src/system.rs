@@ -711,9 +711,33 @@ impl<'a> System<'a> {
         }
     }
 
-    /// [`System::read`] of each of `readings`.
+    /// [`System::read`] of each of `readings`: where all of them ride and were fetched, a
+    /// copy out of the buffers with no error path per value.
     #[inline]
     pub fn read_all<const N: usize>(&mut self, readings: &[Reading; N]) -> Result<[f64; N]> {
+        if self.riders_fresh {
+            let mut values = [0.0; N];
+            let mut all = true;
+            for (value, reading) in values.iter_mut().zip(readings) {
+                match reading.rider.and_then(|slot| {
+                    self.schedule
+                        .get(slot.transfer)
+                        .and_then(|t| t.values.get(slot.value))
+                }) {
+                    Some(&v) => *value = v,
+                    None => all = false,
+                }
+            }
+            if all {
+                return Ok(values);
+            }
+        }
+        self.read_each(readings)
+    }
+
+    /// [`System::read_all`] one by one, where some reading takes a call of its own.
+    #[inline(never)]
+    fn read_each<const N: usize>(&mut self, readings: &[Reading; N]) -> Result<[f64; N]> {
         let mut values = [0.0; N];
         for (value, &reading) in values.iter_mut().zip(readings) {
             *value = self.read(reading)?;

@@ -67,7 +67,8 @@ pub struct History {
     /// The first point stored in this run (its start, or where it resumed).
     first_step: u64,
     newest_step: u64,
-    samples: Box<[Transferred]>,
+    /// A fixed-size ring: an index taken modulo its length needs no bounds check.
+    samples: Box<[Transferred; HISTORY_STEPS as usize]>,
 }
 
 impl History {
@@ -76,17 +77,14 @@ impl History {
             step_s,
             first_step,
             newest_step: first_step,
-            samples: vec![Transferred::default(); HISTORY_STEPS as usize].into_boxed_slice(),
+            samples: Box::new([Transferred::default(); HISTORY_STEPS as usize]),
         }
     }
 
     /// Store the signals transferred at `step` (the loop's points come in order).
     #[inline]
     pub fn push(&mut self, step: u64, transferred: Transferred) {
-        let slot = (step % HISTORY_STEPS) as usize;
-        if let Some(s) = self.samples.get_mut(slot) {
-            *s = transferred;
-        }
+        self.samples[(step % HISTORY_STEPS) as usize] = transferred;
         self.newest_step = step;
     }
 
@@ -114,6 +112,18 @@ impl History {
     #[inline]
     pub fn at(&self, step: u64) -> Transferred {
         self.samples[(step % HISTORY_STEPS) as usize]
+    }
+
+    /// The signals of held points `from .. through` (see [`History::first_after`]) as at most
+    /// two runs of the ring, in order: a loop over them needs no index arithmetic per point.
+    pub fn between(&self, from: u64, through: u64) -> [&[Transferred]; 2] {
+        let len = through.saturating_sub(from).min(HISTORY_STEPS) as usize;
+        let start = (from % HISTORY_STEPS) as usize;
+        let first = len.min(self.samples.len() - start);
+        [
+            &self.samples[start..start + first],
+            &self.samples[..len - first],
+        ]
     }
 
     /// The time of a point, as the loop computes it.
@@ -288,8 +298,9 @@ impl Observer for CycleObserver {
         if through > from && self.monitor.in_current_cycle(history.time_s(through - 1)) {
             // Every sample before this point's is in the current cycle (the cycle index
             // never falls): only the peak, valley and mean to follow.
-            self.monitor
-                .extend_current((from..through).map(|step| history.at(step).y));
+            for run in history.between(from, through) {
+                self.monitor.extend_current(run.iter().map(|s| s.y));
+            }
             from_each = through;
         }
         for step in from_each..through + 1 {

@@ -415,3 +415,33 @@ fn a_rider_read_after_the_step_is_the_outputs_new_value() {
         assert_eq!(s.read(reading).unwrap().to_bits(), own.to_bits(), "at {n}");
     }
 }
+
+#[test]
+fn the_history_between_two_points_is_the_points_in_order_also_across_the_rings_end() {
+    use super::pipeline::{HISTORY_STEPS, History, Transferred};
+    let mut history = History::new(3, H);
+    let sample = |step: u64| Transferred {
+        y: step as f64,
+        mu: -(step as f64),
+        u: 0.5 * step as f64,
+    };
+    for step in 3..3 + 3 * HISTORY_STEPS {
+        history.push(step, sample(step));
+        // Every stretch the history holds that ends at this point, from one point to all.
+        let oldest = history.first_after(None);
+        for from in [
+            step,
+            step.saturating_sub(1).max(oldest),
+            oldest,
+            (oldest + step) / 2,
+        ] {
+            let got: Vec<Transferred> = history
+                .between(from, step + 1)
+                .iter()
+                .flat_map(|run| run.iter().copied())
+                .collect();
+            let want: Vec<Transferred> = (from..=step).map(sample).collect();
+            assert_eq!(got, want, "{from} ..= {step}");
+        }
+    }
+}
