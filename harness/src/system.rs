@@ -106,8 +106,9 @@ pub struct System<'a> {
     schedule: Vec<Transfer>,
     /// The propagation's calls in order, where every slave has [`StepCalls`] and every
     /// target takes its values in the order they were read (else empty: the general path).
-    /// They point into `schedule`'s buffers, which are never resized once built and are
-    /// written only through these calls while the list is in use.
+    /// They point into `schedule`'s buffers, which are written only through these calls
+    /// while the list is in use and resized only by [`System::reading`], which resolves the
+    /// list again at once.
     resolved: Vec<ResolvedCall>,
     /// The latest propagation fetched the riders, and no slave stepped or was handed out
     /// since: their values in the buffers are the outputs' current ones.

@@ -379,18 +379,17 @@ pub struct Interlocks {
 
 impl Interlocks {
     pub fn new(system: &mut System, limits: &Limits) -> Result<Self> {
-        let displacement = match limits.displacement_max {
-            Some(_) => Some(system.real_port("plant", "z")?),
-            None => None,
+        let mut reading = |limit: Option<f64>, instance: &str, name: &str| -> Result<_> {
+            match limit {
+                Some(_) => {
+                    let port = system.real_port(instance, name)?;
+                    Ok(Some(system.reading(port)))
+                }
+                None => Ok(None),
+            }
         };
-        let stiffness_estimate = match limits.stiffness_min {
-            Some(_) => Some(system.real_port("controller", "K_sp_hat")?),
-            None => None,
-        };
-        let (displacement, stiffness_estimate) = (
-            displacement.map(|port| system.reading(port)),
-            stiffness_estimate.map(|port| system.reading(port)),
-        );
+        let displacement = reading(limits.displacement_max, "plant", "z")?;
+        let stiffness_estimate = reading(limits.stiffness_min, "controller", "K_sp_hat")?;
         let failed_flag = if limits.stop_on_specimen_failure.unwrap_or(true) {
             let plant = system
                 .index_of("plant")
