@@ -427,8 +427,9 @@ fn the_history_between_two_points_is_the_points_in_order_also_across_the_rings_e
     };
     for step in 3..3 + 3 * HISTORY_STEPS {
         history.push(step, sample(step));
-        // Every stretch the history holds that ends at this point, from one point to all.
-        let oldest = history.first_after(None);
+        // Every stretch the history holds that ends at this point, from one point to all
+        // (it holds the last HISTORY_STEPS points since step 3).
+        let oldest = 3.max((step + 1).saturating_sub(HISTORY_STEPS));
         for from in [
             step,
             step.saturating_sub(1).max(oldest),
