@@ -257,9 +257,9 @@ impl FileSink {
 }
 
 /// `x` with `digits` digits after the point, as `format!("{x:.digits$}")` prints it (the
-/// exact binary value rounded half to even), in a tenth of its time where that is sure: a
-/// cycles.csv row has eight such cells, and Rust's exact formatter often takes its bignum
-/// path (about 1 500 instructions a cell).
+/// exact binary value rounded half to even), without the standard formatter where the
+/// result is sure: a cycles.csv row has eight such cells, and that formatter often takes its
+/// bignum path (about 1 500 instructions a cell on average in a run's profile).
 ///
 /// The fast path scales by 10^digits (exact for digits <= 22) in one rounded product: below
 /// 2^40 its error is at most 2^-13, so where the scaled value's fraction is more than 2^-12
