@@ -1,9 +1,10 @@
 //! The harness's run against the thinnest possible master on the same FMUs, in one run:
 //! the reference loop calls the FMUs' C functions directly (getReal, setReal, doStep; no
-//! observers, no error context), in the same Gauss-Seidel order. It runs three ways: the
+//! observers, no error context), in the same Gauss-Seidel order. It runs four ways: the
 //! six calls of a coupled step only; with the two reads of results.csv's row at the default
-//! interval (the outputs any master must fetch to report them); and with those rows also
-//! printed into a file in its own thread. Also the controller period's latency (set y, mu +
+//! interval (the outputs any master must fetch to report them); with those outputs read in
+//! the coupling's own two gets instead; and with the two reads and the rows printed into a
+//! file by the loop itself. Also the controller period's latency (set y, mu +
 //! doStep + get u) as percentiles.
 //!
 //! `cargo bench --bench masters` (packages the FMUs first). Prints, per case, µs per coupled
@@ -261,12 +262,12 @@ fn controller_latency(steps: u64) -> [f64; 3] {
 /// `one <case> <variant> <seconds>`: a single run, for an instruction counter
 /// (`scripts/bench_instructions.sh`): case `paper`, `constant` (the paper scenario at a
 /// constant K_sp) or `<plant>:<K_sp_profile>` (the 130k test's parameters on that machine,
-/// as the stiffness table below), variant `harness`, `harness-1s`, `reference`, `reads` or
-/// `file`.
+/// as the stiffness table below), variant `harness`, `harness-1s`, `reference`, `reads`,
+/// `merged` or `file`.
 fn one(args: &[String]) {
     let [case, variant, seconds] = args else {
         panic!(
-            "usage: masters one <paper|constant|PLANT:PROFILE> <harness|harness-1s|reference|reads|file> <seconds>"
+            "usage: masters one <paper|constant|PLANT:PROFILE> <harness|harness-1s|reference|reads|merged|file> <seconds>"
         );
     };
     FMU_DIR.set(root().join("target/fmu")).unwrap();

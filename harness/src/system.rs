@@ -131,6 +131,22 @@ impl std::fmt::Debug for System<'_> {
     }
 }
 
+/// The value references of the inputs output `vr` depends on directly (see
+/// [`direct_dependencies`]); `None` where `vr` is no output of `md`.
+fn output_depends_on(md: &ModelDescription, vr: u32) -> Option<Vec<u32>> {
+    let variables = &md.model_variables.variables;
+    let index = variables
+        .iter()
+        .position(|v| v.value_reference == vr && v.causality() == Causality::Output)?;
+    Some(
+        direct_dependencies(md, index)
+            .iter()
+            .filter_map(|&d| variables.get(d))
+            .map(|input| input.value_reference)
+            .collect(),
+    )
+}
+
 /// The 0-based indices of the inputs an output depends on directly, or all inputs where the
 /// description leaves the dependencies out.
 fn direct_dependencies(md: &ModelDescription, output_index: usize) -> Vec<usize> {
@@ -333,30 +349,13 @@ impl<'a> System<'a> {
             Algorithm::GaussSeidel => {
                 // An output depends on the outputs that feed its direct-dependency inputs.
                 let preds = |o: &Port| -> Vec<Port> {
-                    let md = slaves[o.slave].description();
-                    let index = md
-                        .model_variables
-                        .variables
-                        .iter()
-                        .position(|v| {
-                            v.value_reference == o.value_reference
-                                && v.causality() == Causality::Output
-                        })
-                        .unwrap_or(usize::MAX);
-                    let deps = if index == usize::MAX {
-                        Vec::new()
-                    } else {
-                        direct_dependencies(md, index)
-                    };
-                    deps.iter()
-                        .filter_map(|&d| md.model_variables.variables.get(d))
+                    output_depends_on(slaves[o.slave].description(), o.value_reference)
+                        .unwrap_or_default()
+                        .into_iter()
                         .filter_map(|input| {
                             connections
                                 .iter()
-                                .find(|c| {
-                                    c.to.slave == o.slave
-                                        && c.to.value_reference == input.value_reference
-                                })
+                                .find(|c| c.to.slave == o.slave && c.to.value_reference == input)
                                 .map(|c| c.from)
                         })
                         .collect()
@@ -675,14 +674,7 @@ impl<'a> System<'a> {
     /// The transfer whose get `port` can ride along with (see [`System::reading`]).
     fn rider_transfer(&self, port: Port) -> Option<usize> {
         let md = self.slaves.get(port.slave)?.description();
-        let index = md.model_variables.variables.iter().position(|v| {
-            v.value_reference == port.value_reference && v.causality() == Causality::Output
-        })?;
-        let depends_on: Vec<u32> = direct_dependencies(md, index)
-            .iter()
-            .filter_map(|&d| md.model_variables.variables.get(d))
-            .map(|input| input.value_reference)
-            .collect();
+        let depends_on = output_depends_on(md, port.value_reference)?;
         // Gauss-Seidel sets a transfer's targets right after its get; Jacobi gets all first.
         let set_later = |get: usize| {
             let first = match self.algorithm {
@@ -720,12 +712,8 @@ impl<'a> System<'a> {
             let mut values = [0.0; N];
             let mut all = true;
             for (value, reading) in values.iter_mut().zip(readings) {
-                match reading.rider.and_then(|slot| {
-                    self.schedule
-                        .get(slot.transfer)
-                        .and_then(|t| t.values.get(slot.value))
-                }) {
-                    Some(&v) => *value = v,
+                match reading.rider.and_then(|slot| self.buffered(slot)) {
+                    Some(v) => *value = v,
                     None => all = false,
                 }
             }
@@ -749,6 +737,12 @@ impl<'a> System<'a> {
     #[inline]
     fn rider_value(&self, reading: Reading) -> Option<f64> {
         let slot = reading.rider.filter(|_| self.riders_fresh)?;
+        self.buffered(slot)
+    }
+
+    /// The value the latest get left in a transfer's buffer (fresh or not).
+    #[inline]
+    fn buffered(&self, slot: TransferSlot) -> Option<f64> {
         self.schedule
             .get(slot.transfer)?
             .values
@@ -762,8 +756,8 @@ impl<'a> System<'a> {
         self.get(port)
     }
 
-    /// fmi2GetReal of one slave's `vrs` (for an observer), with the current time on failure.
-    /// Inline: an output row's reads, two a row.
+    /// fmi2GetReal of one slave's `vrs` (an observer's read of its own), with the current
+    /// time on failure.
     #[inline]
     pub fn get_reals(&mut self, slave: usize, vrs: &[u32], values: &mut [f64]) -> Result<()> {
         if let Some(Some(calls)) = self.step_calls.get(slave)
