@@ -210,6 +210,18 @@ fn variable<M: Model>(vr: u32) -> CallResult<&'static Variable<M>> {
         .ok_or_else(|| Refusal::error(format!("unknown value reference {vr}")))
 }
 
+/// Why `vr` cannot be read as a `expected` ([`Instance::read`]'s refusal).
+#[cold]
+#[inline(never)]
+fn unreadable<M: Model>(vr: u32, expected: BaseType) -> Refusal {
+    match variable::<M>(vr).and_then(|v| check_type(v, vr, expected)) {
+        Err(refusal) => refusal,
+        Ok(()) => Refusal::error(format!(
+            "value reference {vr} cannot be read as a {expected:?}"
+        )),
+    }
+}
+
 fn check_type<M>(v: &Variable<M>, vr: u32, expected: BaseType) -> CallResult {
     let actual = v.access.base_type();
     if actual == expected {
@@ -365,6 +377,9 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// The values of `vrs`, each by `get` from its variable: every reference is checked first
+    /// (a refused call reads nothing), and the accepted call is two short loops, its errors
+    /// built out of line.
     fn read<T>(
         &mut self,
         vrs: &[u32],
@@ -372,13 +387,18 @@ impl<M: Model> Instance<M> {
         base: BaseType,
         get: impl Fn(&Variable<M>, &M) -> Option<T>,
     ) -> CallResult {
-        for &vr in vrs {
-            check_type(variable::<M>(vr)?, vr, base)?;
+        let variables = M::variables();
+        let readable = |vr: u32| {
+            variables
+                .get(vr as usize)
+                .is_some_and(|v| v.access.base_type() == base)
+        };
+        if let Some(&vr) = vrs.iter().find(|&&vr| !readable(vr)) {
+            return Err(unreadable::<M>(vr, base));
         }
         self.refresh_outputs()?;
         for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let v = variable::<M>(vr)?;
-            if let Some(x) = get(v, &self.model) {
+            if let Some(x) = variables.get(vr as usize).and_then(|v| get(v, &self.model)) {
                 *value = x;
             }
         }

@@ -421,6 +421,15 @@ fn null_pointers_and_unknown_references_are_refused() {
         assert_eq!(fmi2GetReal(f.c, &99, 1, &mut v), ERROR);
         assert!(f.last_message().contains("unknown value reference 99"));
         assert_eq!(fmi2GetReal(f.c, &Y, usize::MAX, &mut v), ERROR);
+        // Every reference is checked before any value is read: a refused call reads none.
+        let mut both = [-7.0; 2];
+        assert_eq!(
+            fmi2GetReal(f.c, [Y, 99].as_ptr(), 2, both.as_mut_ptr()),
+            ERROR
+        );
+        assert_eq!(both, [-7.0; 2]);
+        assert_eq!(fmi2GetReal(f.c, [Y, Y].as_ptr(), 2, both.as_mut_ptr()), OK);
+        assert_ne!(both, [-7.0; 2]);
         let mut i = 0;
         assert_eq!(fmi2GetInteger(f.c, &Y, 1, &mut i), ERROR);
         assert!(f.last_message().contains("is a Real, not a Integer"));
