@@ -145,6 +145,19 @@ impl CsvWriter {
         }
     }
 
+    /// Append one row of reals, each as [`Cell::Real`] prints it: the row every results.csv
+    /// point writes, handed to a background writer as one copy of its values (no cells).
+    #[inline]
+    pub fn reals(&mut self, row: &[f64]) -> Result<()> {
+        match &mut self.sink {
+            Sink::Inline(sink) => sink
+                .push_row(row.iter().map(|&x| Cell::Real(x)))
+                .map_err(|e| HarnessError::io(&self.path, e)),
+            Sink::Background(background) => background.push_reals(&self.path, row),
+            Sink::Moved => Err(closed(&self.path)),
+        }
+    }
+
     /// Write the whole rows collected so far (for a background writer: wait until it has).
     pub fn flush(&mut self) -> Result<()> {
         self.written().map(|_| ())
@@ -302,10 +315,23 @@ fn push_decimal(buffer: &mut Vec<u8>, mut n: u64, width: usize) {
     buffer.extend_from_slice(&text[start..]);
 }
 
-/// Whole rows for a background writer, `width` cells each.
-struct Block {
-    cells: Vec<Cell>,
-    width: usize,
+/// Whole rows for a background writer, `width` values each.
+enum Block {
+    Cells {
+        cells: Vec<Cell>,
+        width: usize,
+    },
+    /// Rows of reals only ([`CsvWriter::reals`]).
+    Reals {
+        values: Vec<f64>,
+        width: usize,
+    },
+}
+
+/// An emptied block's buffer on its way back to the producer.
+enum Spare {
+    Cells(Vec<Cell>),
+    Reals(Vec<f64>),
 }
 
 /// What the producer asks a background writer besides writing blocks.
@@ -319,7 +345,9 @@ enum Control {
 #[derive(Debug)]
 struct Background {
     block: Vec<Cell>,
-    /// Cells per row of `block` (0 while it is empty).
+    /// The rows of reals being collected: at most one of `block` and `reals` holds rows.
+    reals: Vec<f64>,
+    /// Values per row of whichever holds rows (0 while both are empty).
     width: usize,
     /// Blocks: the writer only looks (never waits) here, so a send wakes no thread.
     to_writer: SyncSender<Block>,
@@ -328,7 +356,7 @@ struct Background {
     /// The writer's answers to [`Message::Flush`].
     answers: Receiver<std::io::Result<u64>>,
     /// Emptied blocks coming back, so a long run allocates none after its first few.
-    spare: Receiver<Vec<Cell>>,
+    spare: Receiver<Spare>,
     /// Set by the writer when a write failed: the next block sent asks it why.
     failed: Arc<AtomicBool>,
     thread: JoinHandle<FileSink>,
@@ -354,7 +382,8 @@ impl Background {
             .spawn(move || writer.serve(&blocks, &requests, &answer, &give_back))
             .map_err(|e| HarnessError::io(path, e))?;
         Ok(Self {
-            block: Vec::with_capacity(BLOCK_CELLS),
+            block: Vec::new(),
+            reals: Vec::new(),
             width: 0,
             to_writer,
             control,
@@ -366,6 +395,10 @@ impl Background {
     }
 
     fn push_row(&mut self, path: &Path, cells: impl IntoIterator<Item = Cell>) -> Result<()> {
+        if !self.reals.is_empty() {
+            // A row of cells after rows of reals starts a block of its own.
+            self.send(path)?;
+        }
         let before = self.block.len();
         self.block.extend(cells);
         let width = self.block.len() - before;
@@ -387,23 +420,63 @@ impl Background {
         Ok(())
     }
 
-    /// Hand the block over (an empty one stays).
+    /// [`Background::push_row`] of reals: one copy into the block of reals.
+    #[inline]
+    fn push_reals(&mut self, path: &Path, row: &[f64]) -> Result<()> {
+        if row.len() != self.width || !self.block.is_empty() {
+            if row.is_empty() {
+                return Ok(());
+            }
+            self.start_reals(path, row.len())?;
+        }
+        self.reals.extend_from_slice(row);
+        if self.reals.len() + self.width > BLOCK_CELLS {
+            self.send(path)?;
+        }
+        Ok(())
+    }
+
+    /// Rows of reals `width` long from now on: what was collected before goes first.
+    #[cold]
+    fn start_reals(&mut self, path: &Path, width: usize) -> Result<()> {
+        self.send(path)?;
+        self.width = width;
+        if self.reals.capacity() == 0 {
+            self.reals.reserve(BLOCK_CELLS);
+        }
+        Ok(())
+    }
+
+    /// Hand the rows collected over (none: nothing is sent).
     fn send(&mut self, path: &Path) -> Result<()> {
-        if self.block.is_empty() {
+        if self.block.is_empty() && self.reals.is_empty() {
             return Ok(());
         }
         if self.failed.load(Ordering::Relaxed) {
             return self.written(path).map(|_| ());
         }
-        let next = self
-            .spare
-            .try_recv()
-            .unwrap_or_else(|_| Vec::with_capacity(BLOCK_CELLS));
-        let cells = std::mem::replace(&mut self.block, next);
         let width = std::mem::take(&mut self.width);
-        self.to_writer
-            .send(Block { cells, width })
-            .map_err(|_| writer_gone(path))
+        let spare = self.spare.try_recv().ok();
+        let block = if self.reals.is_empty() {
+            let next = match spare {
+                Some(Spare::Cells(cells)) => cells,
+                _ => Vec::with_capacity(BLOCK_CELLS),
+            };
+            Block::Cells {
+                cells: std::mem::replace(&mut self.block, next),
+                width,
+            }
+        } else {
+            let next = match spare {
+                Some(Spare::Reals(values)) => values,
+                _ => Vec::with_capacity(BLOCK_CELLS),
+            };
+            Block::Reals {
+                values: std::mem::replace(&mut self.reals, next),
+                width,
+            }
+        };
+        self.to_writer.send(block).map_err(|_| writer_gone(path))
     }
 
     fn written(&mut self, path: &Path) -> Result<u64> {
@@ -466,7 +539,7 @@ impl Writer {
         blocks: &Receiver<Block>,
         requests: &Receiver<Control>,
         answer: &Sender<std::io::Result<u64>>,
-        give_back: &Sender<Vec<Cell>>,
+        give_back: &Sender<Spare>,
     ) -> FileSink {
         let (shortest, longest) = (
             Duration::from_secs_f64(POLL_S.0),
@@ -513,22 +586,48 @@ impl Writer {
     }
 
     /// Write the blocks waiting in the channel and give them back; whether there were any.
-    fn write_waiting(&mut self, blocks: &Receiver<Block>, give_back: &Sender<Vec<Cell>>) -> bool {
+    fn write_waiting(&mut self, blocks: &Receiver<Block>, give_back: &Sender<Spare>) -> bool {
         let mut wrote = false;
-        while let Ok(Block { mut cells, width }) = blocks.try_recv() {
+        while let Ok(block) = blocks.try_recv() {
             wrote = true;
-            if self.error.is_none() && width > 0 {
-                for row in cells.chunks_exact(width) {
-                    if let Err(e) = self.sink.push_row(row.iter().copied()) {
-                        self.fail(&e);
-                        break;
-                    }
+            let written = match &block {
+                Block::Cells { cells, width } => self.write_rows(cells, *width, |&c| c),
+                Block::Reals { values, width } => {
+                    self.write_rows(values, *width, |&x| Cell::Real(x))
                 }
+            };
+            if let Err(e) = written {
+                self.fail(&e);
             }
-            cells.clear();
-            let _ = give_back.send(cells);
+            let _ = give_back.send(match block {
+                Block::Cells { mut cells, .. } => {
+                    cells.clear();
+                    Spare::Cells(cells)
+                }
+                Block::Reals { mut values, .. } => {
+                    values.clear();
+                    Spare::Reals(values)
+                }
+            });
         }
         wrote
+    }
+
+    /// Format `values` as rows of `width`, each value the cell `cell` makes of it (nothing
+    /// after an earlier failure).
+    fn write_rows<T>(
+        &mut self,
+        values: &[T],
+        width: usize,
+        cell: impl Fn(&T) -> Cell + Copy,
+    ) -> std::io::Result<()> {
+        if self.error.is_some() || width == 0 {
+            return Ok(());
+        }
+        for row in values.chunks_exact(width) {
+            self.sink.push_row(row.iter().map(cell))?;
+        }
+        Ok(())
     }
 
     fn fail(&mut self, e: &std::io::Error) {
@@ -683,6 +782,46 @@ mod tests {
             expected(3000, 9000)
         );
         same_text(&text, &want);
+    }
+
+    #[test]
+    fn rows_of_reals_are_the_rows_of_real_cells_inline_and_in_background() {
+        let dir = tempfile::tempdir().unwrap();
+        let paths = ["cells.csv", "inline.csv", "background.csv"].map(|n| dir.path().join(n));
+        let mut cells = CsvWriter::create(&paths[0], &["t", "x"]).unwrap();
+        let mut inline = CsvWriter::create(&paths[1], &["t", "x"]).unwrap();
+        let mut background = CsvWriter::create(&paths[2], &["t", "x"])
+            .unwrap()
+            .in_background()
+            .unwrap();
+        let real = |i: usize| (i as f64).mul_add(0.37, -1e-7 * i as f64) / 3.0;
+        // Blocks of reals full and part-full, rows of cells of the same and of other widths
+        // between them, an empty row of reals, the length asked midway.
+        for k in 0..4000 {
+            let row = [real(k), -real(k + 1), real(k) * 1e9];
+            let width = if k % 1500 < 1000 { 2 } else { 3 };
+            cells
+                .row(row[..width].iter().map(|&x| Cell::Real(x)))
+                .unwrap();
+            for w in [&mut inline, &mut background] {
+                w.reals(&row[..width]).unwrap();
+            }
+            if k % 997 == 0 {
+                for w in [&mut cells, &mut inline, &mut background] {
+                    w.row([Cell::Bool(true)]).unwrap();
+                    w.row([Cell::Int(k as i64), Cell::Real(real(k))]).unwrap();
+                    w.reals(&[]).unwrap();
+                }
+            }
+            if k == 2222 {
+                assert_eq!(inline.written().unwrap(), background.written().unwrap());
+            }
+        }
+        drop((cells, inline, background));
+        let [cells, inline, background] = paths.map(|p| std::fs::read_to_string(p).unwrap());
+        assert_eq!(cells.lines().count(), 1 + 4000 + 5 * 2);
+        same_text(&inline, &cells);
+        same_text(&background, &cells);
     }
 
     #[test]

@@ -559,8 +559,10 @@ pub struct ResultsWriter {
     decimation: u64,
     reader: RowReader,
     next_output: u64,
-    /// The last row written (time and the columns), for the summary.
-    pub last_row: Option<(f64, [f64; RESULT_COLUMNS.len()])>,
+    /// The last row written: its time, then the columns (what a checkpoint keeps), filled in
+    /// place; meaningful once `wrote` is set.
+    line: [f64; 1 + RESULT_COLUMNS.len()],
+    wrote: bool,
 }
 
 /// Reads the non-transferred results columns at a point ([`READ_AT_OUTPUT`]) and assembles
@@ -589,11 +591,24 @@ impl RowReader {
     }
 
     /// A row in [`RESULT_COLUMNS`] order at this point.
-    #[inline]
     pub fn row(&mut self, point: &mut Point) -> Result<[f64; RESULT_COLUMNS.len()]> {
         let [y_ref, e0, k_sp, k_sp_hat] = point.system.read_all(&self.readings)?;
         let t = point.transferred;
         Ok([y_ref, t.y, t.u, e0, k_sp, k_sp_hat, t.mu])
+    }
+
+    /// The point's time and its row, as results.csv has them, written in place (the row
+    /// goes on to the file without a copy of its own).
+    #[inline]
+    pub fn line(
+        &mut self,
+        point: &mut Point,
+        line: &mut [f64; 1 + RESULT_COLUMNS.len()],
+    ) -> Result<()> {
+        let [y_ref, e0, k_sp, k_sp_hat] = point.system.read_all(&self.readings)?;
+        let t = point.transferred;
+        *line = [point.time_s, y_ref, t.y, t.u, e0, k_sp, k_sp_hat, t.mu];
+        Ok(())
     }
 }
 
@@ -604,8 +619,16 @@ impl ResultsWriter {
             decimation: decimation.max(1),
             reader: RowReader::new(system)?,
             next_output: 0,
-            last_row: None,
+            line: [0.0; 1 + RESULT_COLUMNS.len()],
+            wrote: false,
         })
+    }
+
+    /// The last row written: its time and the columns.
+    pub fn last_row(&self) -> Option<(f64, [f64; RESULT_COLUMNS.len()])> {
+        let [time, y_ref, y, u, e0, k_sp, k_sp_hat, mu] = self.line;
+        self.wrote
+            .then_some((time, [y_ref, y, u, e0, k_sp, k_sp_hat, mu]))
     }
 }
 
@@ -625,11 +648,11 @@ impl Observer for ResultsWriter {
             self.next_output += self.decimation;
         }
         if due || point.last {
-            let row = self.reader.row(point)?;
-            let cells: [Cell; 1 + RESULT_COLUMNS.len()] = cells([Cell::Real(point.time_s)], &row);
-            self.writer.row(cells)?;
-            self.last_row = Some((point.time_s, row));
-            point.output_row = Some(row);
+            self.reader.line(point, &mut self.line)?;
+            self.wrote = true;
+            self.writer.reals(&self.line)?;
+            let [_, y_ref, y, u, e0, k_sp, k_sp_hat, mu] = self.line;
+            point.output_row = Some([y_ref, y, u, e0, k_sp, k_sp_hat, mu]);
         }
         Ok(Flow::Continue)
     }
@@ -644,7 +667,7 @@ impl Observer for ResultsWriter {
 
     fn save(&mut self) -> Result<Option<Vec<u8>>> {
         let written = self.writer.written()?;
-        postcard::to_allocvec(&(written, &self.last_row))
+        postcard::to_allocvec(&(written, self.last_row()))
             .map(Some)
             .map_err(|e| state_error(self.name(), e))
     }
@@ -653,7 +676,10 @@ impl Observer for ResultsWriter {
         let (written, last_row): (u64, Option<(f64, [f64; RESULT_COLUMNS.len()])>) =
             postcard::from_bytes(bytes).map_err(|e| state_error(self.name(), e))?;
         self.writer.cut_back(written)?;
-        self.last_row = last_row;
+        self.wrote = last_row.is_some();
+        if let Some((time, [y_ref, y, u, e0, k_sp, k_sp_hat, mu])) = last_row {
+            self.line = [time, y_ref, y, u, e0, k_sp, k_sp_hat, mu];
+        }
         Ok(())
     }
 }
