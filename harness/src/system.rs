@@ -20,11 +20,11 @@ pub struct Port {
     pub value_reference: u32,
 }
 
-/// Where one transferred value is kept in the master's schedule.
+/// Where one transferred value is kept in the master's schedule: its place in the system's
+/// value buffer, which never moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TransferSlot {
-    transfer: usize,
-    value: usize,
+    index: usize,
 }
 
 #[derive(Debug, Clone)]
@@ -41,7 +41,11 @@ struct Transfer {
     /// The transferred outputs first (`coupled` of them), then the riders: outputs an
     /// observer reads, fetched in the same call at the points observers see.
     output_vrs: Vec<u32>,
-    values: Vec<f64>,
+    /// Where the values of `output_vrs` are in the system's buffer, in their order.
+    start: usize,
+    /// The values the buffer has room for from `start`: the coupled ones and one per
+    /// output of the slave, so a rider never moves a value.
+    room: usize,
     coupled: usize,
     targets: Vec<Target>,
     scratch: Vec<f64>,
@@ -104,11 +108,14 @@ pub struct System<'a> {
     pub connections: Vec<Connection>,
     algorithm: Algorithm,
     schedule: Vec<Transfer>,
+    /// Every transfer's values, each in its region (`start`, `room`): one buffer allocated
+    /// with the schedule and never resized, so a [`TransferSlot`] is one index and the
+    /// resolved calls' pointers into it stay valid.
+    values: Vec<f64>,
     /// The propagation's calls in order, where every slave has [`StepCalls`] and every
     /// target takes its values in the order they were read (else empty: the general path).
-    /// They point into `schedule`'s buffers, which are written only through these calls
-    /// while the list is in use and resized only by [`System::reading`], which resolves the
-    /// list again at once.
+    /// They point into `values`, which is written only through these calls while the list
+    /// is in use; [`System::reading`] resolves the list again for a get's new length.
     resolved: Vec<ResolvedCall>,
     /// The latest propagation fetched the riders, and no slave stepped or was handed out
     /// since: their values in the buffers are the outputs' current ones.
@@ -275,6 +282,7 @@ impl<'a> System<'a> {
             }
         }
         let schedule = Self::schedule(&slaves, &connections, algorithm)?;
+        let values = vec![0.0; schedule.last().map_or(0, |t| t.start + t.room)];
         let mut system = Self {
             step_calls: slaves.iter().map(|s| s.step_calls()).collect(),
             time_s: 0.0,
@@ -282,6 +290,7 @@ impl<'a> System<'a> {
             connections,
             algorithm,
             schedule,
+            values,
             resolved: Vec::new(),
             riders_fresh: false,
         };
@@ -295,10 +304,11 @@ impl<'a> System<'a> {
         let step_calls = &self.step_calls;
         let mut gets = Vec::new();
         let mut sets = Vec::new();
-        for t in &mut self.schedule {
+        for t in &self.schedule {
             let calls = step_calls.get(t.from_slave).copied().flatten()?;
-            let values = t.values.as_mut_ptr();
-            let len_with_riders = t.output_vrs.len().min(t.values.len());
+            let region = self.values.get_mut(t.start..t.start + t.room)?;
+            let values = region.as_mut_ptr();
+            let len_with_riders = t.output_vrs.len().min(region.len());
             gets.push(ResolvedCall {
                 calls,
                 slave: t.from_slave,
@@ -312,7 +322,7 @@ impl<'a> System<'a> {
                 if !target.in_order {
                     return None;
                 }
-                let len = target.input_vrs.len().min(t.values.len());
+                let len = target.input_vrs.len().min(region.len());
                 sets.push(ResolvedCall {
                     calls: step_calls.get(target.slave).copied().flatten()?,
                     slave: target.slave,
@@ -400,7 +410,8 @@ impl<'a> System<'a> {
                     schedule.push(Transfer {
                         from_slave: o.slave,
                         output_vrs: Vec::new(),
-                        values: Vec::new(),
+                        start: 0,
+                        room: 0,
                         coupled: 0,
                         targets: Vec::new(),
                         scratch: Vec::new(),
@@ -411,7 +422,6 @@ impl<'a> System<'a> {
             };
             let value_index = t.output_vrs.len();
             t.output_vrs.push(o.value_reference);
-            t.values.push(0.0);
             t.coupled += 1;
             for c in connections.iter().filter(|c| c.from == o) {
                 match t
@@ -432,7 +442,18 @@ impl<'a> System<'a> {
                 }
             }
         }
+        let mut start = 0;
         for t in &mut schedule {
+            let outputs = slaves[t.from_slave]
+                .description()
+                .model_variables
+                .variables
+                .iter()
+                .filter(|v| v.causality() == Causality::Output)
+                .count();
+            t.start = start;
+            t.room = t.coupled + outputs;
+            start += t.room;
             for target in &mut t.targets {
                 target.in_order = target
                     .value_index
@@ -556,17 +577,20 @@ impl<'a> System<'a> {
         match self.algorithm {
             Algorithm::GaussSeidel => {
                 for t in &mut self.schedule {
-                    Self::fetch(&mut self.slaves, t, riders)
-                        .and_then(|()| Self::deliver(&mut self.slaves, t))
+                    let values = &mut self.values[t.start..t.start + t.room];
+                    Self::fetch(&mut self.slaves, t, values, riders)
+                        .and_then(|()| Self::deliver(&mut self.slaves, t, values))
                         .map_err(|e| e.at_time(now))?;
                 }
             }
             Algorithm::Jacobi => {
                 for t in &mut self.schedule {
-                    Self::fetch(&mut self.slaves, t, riders).map_err(|e| e.at_time(now))?;
+                    let values = &mut self.values[t.start..t.start + t.room];
+                    Self::fetch(&mut self.slaves, t, values, riders).map_err(|e| e.at_time(now))?;
                 }
                 for t in &mut self.schedule {
-                    Self::deliver(&mut self.slaves, t).map_err(|e| e.at_time(now))?;
+                    let values = &self.values[t.start..t.start + t.room];
+                    Self::deliver(&mut self.slaves, t, values).map_err(|e| e.at_time(now))?;
                 }
             }
         }
@@ -585,25 +609,32 @@ impl<'a> System<'a> {
         self.direct_call_failed(slave, function, status)
     }
 
-    /// The transfer's outputs from its slave (with its riders, if `riders`), through
-    /// [`Slave`] (the general path; the direct calls are `resolved`).
-    fn fetch(slaves: &mut [Box<dyn Slave + 'a>], t: &mut Transfer, riders: bool) -> Result<()> {
+    /// The transfer's outputs from its slave (with its riders, if `riders`) into `values`,
+    /// its region of the buffer, through [`Slave`] (the general path; the direct calls are
+    /// `resolved`).
+    fn fetch(
+        slaves: &mut [Box<dyn Slave + 'a>],
+        t: &Transfer,
+        values: &mut [f64],
+        riders: bool,
+    ) -> Result<()> {
         let len = if riders {
             t.output_vrs.len()
         } else {
             t.coupled
         };
-        slaves[t.from_slave].get_real(&t.output_vrs[..len], &mut t.values[..len])
+        slaves[t.from_slave].get_real(&t.output_vrs[..len], &mut values[..len])
     }
 
-    /// The transfer's values into the inputs they feed, through [`Slave`].
-    fn deliver(slaves: &mut [Box<dyn Slave + 'a>], t: &mut Transfer) -> Result<()> {
+    /// The transfer's values (its region of the buffer) into the inputs they feed, through
+    /// [`Slave`].
+    fn deliver(slaves: &mut [Box<dyn Slave + 'a>], t: &mut Transfer, values: &[f64]) -> Result<()> {
         for target in &t.targets {
             let values = if target.in_order {
-                &t.values[..target.input_vrs.len()]
+                &values[..target.input_vrs.len()]
             } else {
                 for (k, &i) in target.value_index.iter().enumerate() {
-                    t.scratch[k] = t.values[i];
+                    t.scratch[k] = values[i];
                 }
                 &t.scratch[..target.input_vrs.len()]
             };
@@ -656,18 +687,22 @@ impl<'a> System<'a> {
             .position(|&vr| vr == port.value_reference)
         {
             Some(value) => value,
-            None => {
+            // Never short of room (one place per output of the slave); if it were, a call
+            // of its own.
+            None if t.output_vrs.len() < t.room => {
                 t.output_vrs.push(port.value_reference);
-                t.values.push(0.0);
-                // The buffers moved: resolve the calls into them again.
+                // The get is longer now: resolve the calls again.
                 self.resolved = self.resolve().unwrap_or_default();
                 self.riders_fresh = false;
                 self.schedule[transfer].output_vrs.len() - 1
             }
+            None => return Reading { port, rider: None },
         };
         Reading {
             port,
-            rider: Some(TransferSlot { transfer, value }),
+            rider: Some(TransferSlot {
+                index: self.schedule[transfer].start + value,
+            }),
         }
     }
 
@@ -743,11 +778,7 @@ impl<'a> System<'a> {
     /// The value the latest get left in a transfer's buffer (fresh or not).
     #[inline]
     fn buffered(&self, slot: TransferSlot) -> Option<f64> {
-        self.schedule
-            .get(slot.transfer)?
-            .values
-            .get(slot.value)
-            .copied()
+        self.values.get(slot.index).copied()
     }
 
     /// [`System::read`] by a call of its own: out of line of the riders' path.
@@ -828,20 +859,15 @@ impl<'a> System<'a> {
             })?;
         self.schedule
             .iter()
-            .enumerate()
-            .find_map(|(t, transfer)| {
-                (transfer.from_slave == connection.from.slave)
-                    .then(|| {
-                        transfer
-                            .output_vrs
-                            .iter()
-                            .position(|&vr| vr == connection.from.value_reference)
-                            .map(|v| TransferSlot {
-                                transfer: t,
-                                value: v,
-                            })
+            .filter(|transfer| transfer.from_slave == connection.from.slave)
+            .find_map(|transfer| {
+                transfer
+                    .output_vrs
+                    .iter()
+                    .position(|&vr| vr == connection.from.value_reference)
+                    .map(|v| TransferSlot {
+                        index: transfer.start + v,
                     })
-                    .flatten()
             })
             .ok_or_else(|| HarnessError::NotConnected {
                 instance: instance.to_string(),
@@ -851,7 +877,7 @@ impl<'a> System<'a> {
 
     /// The value last transferred through `slot` (by the latest [`System::propagate`]).
     pub fn transferred(&self, slot: TransferSlot) -> f64 {
-        self.schedule[slot.transfer].values[slot.value]
+        self.values[slot.index]
     }
 
     pub fn index_of(&self, instance: &str) -> Option<usize> {
