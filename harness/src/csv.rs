@@ -458,21 +458,21 @@ impl Background {
         let width = std::mem::take(&mut self.width);
         let spare = self.spare.try_recv().ok();
         let block = if self.reals.is_empty() {
-            let next = match spare {
-                Some(Spare::Cells(cells)) => cells,
-                _ => Vec::with_capacity(BLOCK_CELLS),
+            let spare = match spare {
+                Some(Spare::Cells(cells)) => Some(cells),
+                _ => None,
             };
             Block::Cells {
-                cells: std::mem::replace(&mut self.block, next),
+                cells: take_rows(&mut self.block, spare),
                 width,
             }
         } else {
-            let next = match spare {
-                Some(Spare::Reals(values)) => values,
-                _ => Vec::with_capacity(BLOCK_CELLS),
+            let spare = match spare {
+                Some(Spare::Reals(values)) => Some(values),
+                _ => None,
             };
             Block::Reals {
-                values: std::mem::replace(&mut self.reals, next),
+                values: take_rows(&mut self.reals, spare),
                 width,
             }
         };
@@ -508,6 +508,15 @@ impl Background {
         let sink = thread.join().map_err(|_| writer_gone(path))?;
         sent.map(|()| sink)
     }
+}
+
+/// The rows collected in `buffer`, which is left empty with room for a block: the `spare`
+/// buffer where an emptied one came back, else a new one.
+fn take_rows<T>(buffer: &mut Vec<T>, spare: Option<Vec<T>>) -> Vec<T> {
+    std::mem::replace(
+        buffer,
+        spare.unwrap_or_else(|| Vec::with_capacity(BLOCK_CELLS)),
+    )
 }
 
 fn writer_gone(path: &Path) -> HarnessError {

@@ -63,7 +63,8 @@ struct Target {
 }
 
 /// One get or set of the propagation, resolved once: the slave's functions and pointers
-/// into a [`Transfer`]'s buffers, so propagating is a walk down a short list of calls.
+/// into the system's value buffer and a [`Transfer`]'s lists, so propagating is a walk down a
+/// short list of calls.
 #[derive(Debug, Clone, Copy)]
 struct ResolvedCall {
     calls: StepCalls,
@@ -548,8 +549,9 @@ impl<'a> System<'a> {
         for (k, call) in self.resolved.iter().enumerate() {
             // SAFETY: the calls came from this system's slaves, which it owns (never replaced
             // while held: `slaves` is private) and calls only through `&mut self`; the
-            // pointers are into `schedule`'s buffers of `len` elements, never resized while
-            // `resolved` holds them.
+            // value pointers are into `values` (never resized) and the value references' into
+            // the schedule's lists, which only `reading` changes, resolving the calls again
+            // at once; each has the call's `len_with_riders` elements.
             let status = unsafe {
                 if call.set {
                     call.calls.set_raw(call.vrs, call.len, call.values)
