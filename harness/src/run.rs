@@ -869,7 +869,7 @@ impl Round {
                 match due.observe(&mut **observer, &mut point)? {
                     Flow::Continue => {}
                     Flow::Checkpoint => end = RoundEnd::Checkpoint,
-                    Flow::Stop { reason, cycle } => {
+                    Flow::Stop(stop) => {
                         // The stopping point is the run's last: the observers after this one
                         // (the results writer among them) see it as such, and the ones
                         // before it that follow every sample take their samples up to it.
@@ -878,7 +878,7 @@ impl Round {
                         for later in observers.iter_mut().skip(k + 1) {
                             later.observe(&mut point)?;
                         }
-                        return Ok(RoundEnd::Stop(reason, cycle));
+                        return Ok(RoundEnd::Stop(stop.reason, stop.cycle));
                     }
                 }
             }

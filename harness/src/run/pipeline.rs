@@ -188,19 +188,25 @@ impl Events {
     }
 }
 
-/// What an observer asks of the loop after a point.
+/// What an observer asks of the loop after a point. One word: the loop reads it back from
+/// every observer it calls, and a larger value (the stop's reason inline) was copied out of
+/// the return slot by a load wider than the stores that wrote it, which stalled the loop.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Flow {
     Continue,
     /// Stop the test here (an interlock).
-    Stop {
-        reason: String,
-        /// The load cycle the test ended in, where the reason is about a cycle that ended
-        /// at this point (`None`: the cycle of the point's time).
-        cycle: Option<u64>,
-    },
+    Stop(Box<Stop>),
     /// Write a checkpoint once this point's step is done.
     Checkpoint,
+}
+
+/// Why and where an interlock stops the test.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stop {
+    pub reason: String,
+    /// The load cycle the test ended in, where the reason is about a cycle that ended at
+    /// this point (`None`: the cycle of the point's time).
+    pub cycle: Option<u64>,
 }
 
 /// Something that watches a run.
@@ -501,7 +507,7 @@ impl Observer for Interlocks {
 
     fn observe(&mut self, point: &mut Point) -> Result<Flow> {
         Ok(match self.check(point)? {
-            Some((reason, cycle)) => Flow::Stop { reason, cycle },
+            Some((reason, cycle)) => Flow::Stop(Box::new(Stop { reason, cycle })),
             None => Flow::Continue,
         })
     }
