@@ -188,9 +188,10 @@ impl Events {
     }
 }
 
-/// What an observer asks of the loop after a point. One word: the loop reads it back from
-/// every observer it calls, and a larger value (the stop's reason inline) was copied out of
-/// the return slot by a load wider than the stores that wrote it, which stalled the loop.
+/// What an observer asks of the loop after a point. Small (a tag and a box): the loop reads
+/// it back from every observer it calls, and with the stop's reason inline the loop copied
+/// it out of the return slot by a load wider than the stores that wrote it, which cannot
+/// forward and waits for them.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Flow {
     Continue,
