@@ -399,6 +399,10 @@ impl Background {
             // A row of cells after rows of reals starts a block of its own.
             self.send(path)?;
         }
+        if self.block.capacity() == 0 {
+            // A file that writes cells gets a block's room once (results.csv never does).
+            self.block.reserve(BLOCK_CELLS);
+        }
         let before = self.block.len();
         self.block.extend(cells);
         let width = self.block.len() - before;

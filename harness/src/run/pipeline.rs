@@ -558,6 +558,13 @@ fn cells<const N: usize, const W: usize>(
     })
 }
 
+/// A results.csv line (the time, then the row in [`RESULT_COLUMNS`] order) as its time and
+/// its row.
+fn split_line(line: [f64; 1 + RESULT_COLUMNS.len()]) -> (f64, [f64; RESULT_COLUMNS.len()]) {
+    let [time, y_ref, y, u, e0, k_sp, k_sp_hat, mu] = line;
+    (time, [y_ref, y, u, e0, k_sp, k_sp_hat, mu])
+}
+
 /// The decimated time series `results.csv`, one row every `decimation` steps, at the last
 /// point, and at the point an interlock stopped the run.
 #[derive(Debug)]
@@ -599,9 +606,9 @@ impl RowReader {
 
     /// A row in [`RESULT_COLUMNS`] order at this point.
     pub fn row(&mut self, point: &mut Point) -> Result<[f64; RESULT_COLUMNS.len()]> {
-        let [y_ref, e0, k_sp, k_sp_hat] = point.system.read_all(&self.readings)?;
-        let t = point.transferred;
-        Ok([y_ref, t.y, t.u, e0, k_sp, k_sp_hat, t.mu])
+        let mut line = [0.0; 1 + RESULT_COLUMNS.len()];
+        self.line(point, &mut line)?;
+        Ok(split_line(line).1)
     }
 
     /// The point's time and its row, as results.csv has them, written in place (the row
@@ -633,9 +640,7 @@ impl ResultsWriter {
 
     /// The last row written: its time and the columns.
     pub fn last_row(&self) -> Option<(f64, [f64; RESULT_COLUMNS.len()])> {
-        let [time, y_ref, y, u, e0, k_sp, k_sp_hat, mu] = self.line;
-        self.wrote
-            .then_some((time, [y_ref, y, u, e0, k_sp, k_sp_hat, mu]))
+        self.wrote.then(|| split_line(self.line))
     }
 }
 
@@ -658,8 +663,7 @@ impl Observer for ResultsWriter {
             self.reader.line(point, &mut self.line)?;
             self.wrote = true;
             self.writer.reals(&self.line)?;
-            let [_, y_ref, y, u, e0, k_sp, k_sp_hat, mu] = self.line;
-            point.output_row = Some([y_ref, y, u, e0, k_sp, k_sp_hat, mu]);
+            point.output_row = Some(split_line(self.line).1);
         }
         Ok(Flow::Continue)
     }
@@ -684,8 +688,9 @@ impl Observer for ResultsWriter {
             postcard::from_bytes(bytes).map_err(|e| state_error(self.name(), e))?;
         self.writer.cut_back(written)?;
         self.wrote = last_row.is_some();
-        if let Some((time, [y_ref, y, u, e0, k_sp, k_sp_hat, mu])) = last_row {
-            self.line = [time, y_ref, y, u, e0, k_sp, k_sp_hat, mu];
+        if let Some((time, row)) = last_row {
+            self.line[0] = time;
+            self.line[1..].copy_from_slice(&row);
         }
         Ok(())
     }
