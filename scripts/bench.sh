@@ -3,7 +3,8 @@
 # the harness against the thinnest master and the controller-period latency, the same in
 # instructions per step (valgrind), one model step in-process, the masters a user would
 # otherwise pick (fmpy, libcosim), and the full 130 000-cycle test end to end with its peak
-# memory. Takes about two and a half minutes once built.
+# memory, beside the thinnest master over as many steps of it. Takes about three and a half
+# minutes once built.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --python
@@ -37,7 +38,13 @@ if [ "$status" -ne 0 ] && [ "$status" -ne 3 ]; then
   echo "bench: the 130k run failed (exit $status)" >&2
   exit "$status"
 fi
+harness_us=$(python3 -c "import json,sys; s=json.load(open(sys.argv[1])); print(f\"{s['wall_s'] / s['steps'] * 1e6:.4f}\")" "$out/run/summary.json")
 python3 -c "import json,sys; s=json.load(open(sys.argv[1])); print(f\"{s['steps']} steps, {s['wall_s'] / s['steps'] * 1e6:.3f} µs per coupled step\")" "$out/run/summary.json"
+# The floor under that figure: the thinnest master (set/get/doStep, no observers) over as
+# many steps of the same test on the same FMUs, right after it.
+floor=$(cargo bench -q --bench masters -- one hydraulic:3 reference 129700)
+echo "the thinnest master over the same test: $floor"
+python3 -c "import re,sys; r=float(re.search(r'([0-9.]+) µs', sys.argv[2]).group(1)); print(f'harness / thinnest master: {float(sys.argv[1]) / r:.2f}x; the thinnest master takes {r * 129.7:.1f} s for the 129.7e6 steps')" "$harness_us" "$floor"
 echo
 echo "== harness sweep: 40 points with --jobs 1 and --jobs 2 (benches/sweep-40.toml)"
 one=$(target/release/harness sweep --plan benches/sweep-40.toml --out "$out/sweep1" --jobs 1 --quiet)
