@@ -3,8 +3,8 @@
 # the harness against the thinnest master and the controller-period latency, the same in
 # instructions per step (valgrind), one model step in-process, the masters a user would
 # otherwise pick (fmpy, libcosim), and the full 130 000-cycle test end to end with its peak
-# memory, beside the thinnest master over as many steps of it. Takes about three and a half
-# minutes once built.
+# memory, beside the thinnest master over as many steps of it. Takes two and a half to four
+# minutes once built (2 min 22 s on 2026-12-17), as the shared host runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --python
