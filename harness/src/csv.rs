@@ -328,10 +328,44 @@ enum Block {
     },
 }
 
+impl Block {
+    /// Its buffer, emptied, to go back to the producer.
+    fn emptied(self) -> Spare {
+        match self {
+            Block::Cells { mut cells, .. } => {
+                cells.clear();
+                Spare::Cells(cells)
+            }
+            Block::Reals { mut values, .. } => {
+                values.clear();
+                Spare::Reals(values)
+            }
+        }
+    }
+}
+
 /// An emptied block's buffer on its way back to the producer.
 enum Spare {
     Cells(Vec<Cell>),
     Reals(Vec<f64>),
+}
+
+impl Spare {
+    /// A buffer for a block of cells, if this is one.
+    fn cells(self) -> Option<Vec<Cell>> {
+        match self {
+            Spare::Cells(cells) => Some(cells),
+            Spare::Reals(_) => None,
+        }
+    }
+
+    /// A buffer for a block of reals, if this is one.
+    fn reals(self) -> Option<Vec<f64>> {
+        match self {
+            Spare::Reals(values) => Some(values),
+            Spare::Cells(_) => None,
+        }
+    }
 }
 
 /// What the producer asks a background writer besides writing blocks.
@@ -462,23 +496,11 @@ impl Background {
         let width = std::mem::take(&mut self.width);
         let spare = self.spare.try_recv().ok();
         let block = if self.reals.is_empty() {
-            let spare = match spare {
-                Some(Spare::Cells(cells)) => Some(cells),
-                _ => None,
-            };
-            Block::Cells {
-                cells: take_rows(&mut self.block, spare),
-                width,
-            }
+            let cells = take_rows(&mut self.block, spare.and_then(Spare::cells));
+            Block::Cells { cells, width }
         } else {
-            let spare = match spare {
-                Some(Spare::Reals(values)) => Some(values),
-                _ => None,
-            };
-            Block::Reals {
-                values: take_rows(&mut self.reals, spare),
-                width,
-            }
+            let values = take_rows(&mut self.reals, spare.and_then(Spare::reals));
+            Block::Reals { values, width }
         };
         self.to_writer.send(block).map_err(|_| writer_gone(path))
     }
@@ -612,16 +634,7 @@ impl Writer {
             if let Err(e) = written {
                 self.fail(&e);
             }
-            let _ = give_back.send(match block {
-                Block::Cells { mut cells, .. } => {
-                    cells.clear();
-                    Spare::Cells(cells)
-                }
-                Block::Reals { mut values, .. } => {
-                    values.clear();
-                    Spare::Reals(values)
-                }
-            });
+            let _ = give_back.send(block.emptied());
         }
         wrote
     }

@@ -51,12 +51,19 @@ struct Transfer {
     scratch: Vec<f64>,
 }
 
+impl Transfer {
+    /// Its region of the system's value buffer.
+    fn region(&self) -> std::ops::Range<usize> {
+        self.start..self.start + self.room
+    }
+}
+
 /// The inputs of one slave that a [`Transfer`] sets.
 #[derive(Debug, Clone)]
 struct Target {
     slave: usize,
     input_vrs: Vec<u32>,
-    /// Index into the transfer's `values` per input.
+    /// Index into the transfer's values (its region of the buffer) per input.
     value_index: Vec<usize>,
     /// `value_index` is 0, 1, 2, ...: the values go out as they came in, without a copy.
     in_order: bool,
@@ -283,7 +290,7 @@ impl<'a> System<'a> {
             }
         }
         let schedule = Self::schedule(&slaves, &connections, algorithm)?;
-        let values = vec![0.0; schedule.last().map_or(0, |t| t.start + t.room)];
+        let values = vec![0.0; schedule.last().map_or(0, |t| t.region().end)];
         let mut system = Self {
             step_calls: slaves.iter().map(|s| s.step_calls()).collect(),
             time_s: 0.0,
@@ -307,7 +314,7 @@ impl<'a> System<'a> {
         let mut sets = Vec::new();
         for t in &self.schedule {
             let calls = step_calls.get(t.from_slave).copied().flatten()?;
-            let region = self.values.get_mut(t.start..t.start + t.room)?;
+            let region = self.values.get_mut(t.region())?;
             let values = region.as_mut_ptr();
             let len_with_riders = t.output_vrs.len().min(region.len());
             gets.push(ResolvedCall {
@@ -579,7 +586,7 @@ impl<'a> System<'a> {
         match self.algorithm {
             Algorithm::GaussSeidel => {
                 for t in &mut self.schedule {
-                    let values = &mut self.values[t.start..t.start + t.room];
+                    let values = &mut self.values[t.region()];
                     Self::fetch(&mut self.slaves, t, values, riders)
                         .and_then(|()| Self::deliver(&mut self.slaves, t, values))
                         .map_err(|e| e.at_time(now))?;
@@ -587,11 +594,11 @@ impl<'a> System<'a> {
             }
             Algorithm::Jacobi => {
                 for t in &mut self.schedule {
-                    let values = &mut self.values[t.start..t.start + t.room];
+                    let values = &mut self.values[t.region()];
                     Self::fetch(&mut self.slaves, t, values, riders).map_err(|e| e.at_time(now))?;
                 }
                 for t in &mut self.schedule {
-                    let values = &self.values[t.start..t.start + t.room];
+                    let values = &self.values[t.region()];
                     Self::deliver(&mut self.slaves, t, values).map_err(|e| e.at_time(now))?;
                 }
             }
