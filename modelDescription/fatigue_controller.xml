@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{74deb625-67a4-e2c8-6e94-698dd5a30a42}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{a101d0f1-fbfd-8a59-0a29-c5584b97e053}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="fatigue_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -14,6 +14,9 @@
     <Unit name="1">
       <BaseUnit/>
     </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
     <Unit name="Hz">
       <BaseUnit s="-1"/>
     </Unit>
@@ -23,8 +26,8 @@
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
-    <Unit name="1/s">
-      <BaseUnit s="-1"/>
+    <Unit name="1/s2">
+      <BaseUnit s="-2"/>
     </Unit>
     <Unit name="kg">
       <BaseUnit kg="1"/>
@@ -47,6 +50,7 @@
     <Unit name="m">
       <BaseUnit m="1"/>
     </Unit>
+    <Unit name="MPa.sqrt(m)"/>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Events: initialization, resets, estimator covariance resets"/>
@@ -78,8 +82,8 @@
     <ScalarVariable name="theta" valueReference="6" description="Estimator parameter: a0 in 1/s2 (actuator-force model) or K_m in N/(s.V) (command model)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="P" valueReference="7" description="Estimator covariance P (for the normalized regressor)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="1"/>
+    <ScalarVariable name="P" valueReference="7" description="Estimator covariance P (for the normalized regressor, so in 1/s: m^2 = 1 + kappa phi^2 P)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1/s"/>
     </ScalarVariable>
     <ScalarVariable name="eps" valueReference="8" description="Last prediction error theta phi - z" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
@@ -117,91 +121,97 @@
     <ScalarVariable name="kappa_d" valueReference="19" description="Derivative gain of the error equation" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="T_f" valueReference="20" description="Time constant of the filtered derivative of y used for e0'" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="kappa_i" valueReference="20" description="Integral gain: u gains kappa_i int e0 / K_m_hat, with anti-windup at u_max (0 = the paper's P + FF law); removes the steady error of leakage and null bias" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s2" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="u_i" valueReference="21" description="Integral term of the command (0 unless kappa_i &gt; 0)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="V"/>
+    </ScalarVariable>
+    <ScalarVariable name="T_f" valueReference="22" description="Time constant of the filtered derivative of y used for e0'" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="0.002"/>
     </ScalarVariable>
-    <ScalarVariable name="u_max" valueReference="21" description="Saturation of the control input" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="u_max" valueReference="23" description="Saturation of the control input: set it to the drive's input range (a servo-valve's 10 V) so that the integral term knows the limit" causality="parameter" variability="fixed" initial="exact">
       <Real unit="V" min="0" start="1000"/>
     </ScalarVariable>
-    <ScalarVariable name="actuator" valueReference="22" description="Machine type, selects v and K_sp_hat of Eq. 15-17 and 26-28: 1 = hydraulic, 2 = DC motor, 3 = linear motor" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="actuator" valueReference="24" description="Machine type, selects v and K_sp_hat of Eq. 15-17 and 26-28: 1 = hydraulic, 2 = DC motor, 3 = linear motor" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="3" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="M_sp" valueReference="23" description="Moving mass (as in the plant)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="M_sp" valueReference="25" description="Moving mass (as in the plant)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" start="15"/>
     </ScalarVariable>
-    <ScalarVariable name="B_sp" valueReference="24" description="Viscous damping of the moving parts (as in the plant)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_sp" valueReference="26" description="Viscous damping of the moving parts (as in the plant)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" min="0" start="2000"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="25" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="g" valueReference="27" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0" start="9.81"/>
     </ScalarVariable>
-    <ScalarVariable name="N_gear" valueReference="26" description="DC motor: transmission ratio N = theta_motor / z in rad/m (gearbox times screw)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="N_gear" valueReference="28" description="DC motor: transmission ratio N = theta_motor / z in rad/m (gearbox times screw)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/m" min="0" start="12566.370614359173"/>
     </ScalarVariable>
-    <ScalarVariable name="J_m" valueReference="27" description="DC motor: rotor inertia" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="J_m" valueReference="29" description="DC motor: rotor inertia" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="0" start="0.0001"/>
     </ScalarVariable>
-    <ScalarVariable name="B_m" valueReference="28" description="DC motor: viscous friction" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_m" valueReference="30" description="DC motor: viscous friction" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" min="0" start="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator_on" valueReference="29" description="Use the on-line stiffness estimate; false = fixed K_sp_nom" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="estimator_on" valueReference="31" description="Use the on-line stiffness estimate; false = fixed K_sp_nom" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator_model" valueReference="30" description="0 = by machine (1 on the hydraulic and linear-motor machines, 2 on the DC motor); 1 = the paper's actuator-force model (Eq. 14-21, needs mu); 2 = command-to-force model (Eq. 9)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="estimator_model" valueReference="32" description="0 = by machine (1 on the hydraulic and linear-motor machines, 2 on the DC motor); 1 = the paper's actuator-force model (Eq. 14-21, needs mu); 2 = command-to-force model (Eq. 9)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="2" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_nom" valueReference="31" description="Nominal specimen stiffness: the estimator's start value, the fixed value when it is off" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_nom" valueReference="33" description="Nominal specimen stiffness: the estimator's start value, the fixed value when it is off" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="31500000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_min" valueReference="32" description="Lower projection bound of K_sp_hat (keeps the law's division safe, assumption A0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_min" valueReference="34" description="Lower projection bound of K_sp_hat (keeps the law's division safe, assumption A0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="100000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_max" valueReference="33" description="Upper projection bound of K_sp_hat" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_max" valueReference="35" description="Upper projection bound of K_sp_hat" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="1000000000"/>
     </ScalarVariable>
-    <ScalarVariable name="lambda_per_hz" valueReference="34" description="Pole of the estimator filter Lambda(s) = (s + lambda)^2 per hertz of the test frequency: lambda = lambda_per_hz * f in rad/s (20 rad/s at 1 Hz)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="lambda_per_hz" valueReference="36" description="Pole of the estimator filter Lambda(s) = (s + lambda)^2 per hertz of the test frequency: lambda = lambda_per_hz * f in rad/s (20 rad/s at 1 Hz)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="20"/>
     </ScalarVariable>
-    <ScalarVariable name="kappa_cycles" valueReference="35" description="Normalization m^2 = 1 + kappa phi^2 P (Eq. 25) with kappa = kappa_cycles / f in s: with a large P the estimate adapts in about kappa_cycles load cycles" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="kappa_cycles" valueReference="37" description="Normalization m^2 = 1 + kappa phi^2 P (Eq. 25) with kappa = kappa_cycles / f in s: with a large P the estimate adapts in about kappa_cycles load cycles" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="P0" valueReference="36" description="Initial and reset covariance, for the regressor normalized to |phi| of about 1 at the test frequency" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" start="1000000"/>
+    <ScalarVariable name="P0" valueReference="38" description="Initial and reset covariance, for the regressor normalized to |phi| of about 1 at the test frequency" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0" start="1000000"/>
     </ScalarVariable>
-    <ScalarVariable name="reset_period_cycles" valueReference="37" description="Covariance reset period in load cycles (0 = never; the default forgets instead)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="reset_period_cycles" valueReference="39" description="Covariance reset period in load cycles (0 = never; the default forgets instead)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="P_floor" valueReference="38" description="Reset the covariance when P falls below this (0 = never)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" start="0"/>
+    <ScalarVariable name="P_floor" valueReference="40" description="Reset the covariance when P falls below this (0 = never)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="forgetting_per_cycle" valueReference="39" description="Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 per load cycle: beta = forgetting_per_cycle * f in 1/s; 10 = the estimate weighs about the last tenth of a cycle (0 = none)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="forgetting_per_cycle" valueReference="41" description="Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 per load cycle: beta = forgetting_per_cycle * f in 1/s; 10 = the estimate weighs about the last tenth of a cycle (0 = none)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="10"/>
     </ScalarVariable>
-    <ScalarVariable name="P_max" valueReference="40" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" start="1000000"/>
+    <ScalarVariable name="P_max" valueReference="42" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0" start="1000000"/>
     </ScalarVariable>
-    <ScalarVariable name="a_hat" valueReference="41" description="Crack length estimated by compliance: K_sp_hat on the C(T) compliance curve (aW_start .. K_sp_end, W_specimen), as ASTM E647 crack-growth tests measure it" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="a_hat" valueReference="43" description="Crack length estimated by compliance: K_sp_hat on the C(T) compliance curve (aW_start .. K_sp_end, W_specimen), as ASTM E647 crack-growth tests measure it" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="dK_hat" valueReference="42" description="Stress-intensity range in MPa sqrt(m) at a_hat for the desired force range 2 A_d (C(T), B_specimen, W_specimen)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="1"/>
+    <ScalarVariable name="dK_hat" valueReference="44" description="Stress-intensity range in MPa sqrt(m) at a_hat for the desired force range 2 A_d (C(T), B_specimen, W_specimen)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="MPa.sqrt(m)"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_start" valueReference="43" description="C(T) curve for a_hat: crack length over width where the stiffness is K_sp_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_start" valueReference="45" description="C(T) curve for a_hat: crack length over width where the stiffness is K_sp_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.62"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_end" valueReference="44" description="C(T) curve for a_hat: a/W where the stiffness is K_sp_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_end" valueReference="46" description="C(T) curve for a_hat: a/W where the stiffness is K_sp_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.87"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_start" valueReference="45" description="C(T) curve for a_hat: stiffness at aW_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_start" valueReference="47" description="C(T) curve for a_hat: stiffness at aW_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="35000000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_end" valueReference="46" description="C(T) curve for a_hat: stiffness at aW_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_end" valueReference="48" description="C(T) curve for a_hat: stiffness at aW_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="3500000"/>
     </ScalarVariable>
-    <ScalarVariable name="B_specimen" valueReference="47" description="C(T) specimen thickness B, for dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_specimen" valueReference="49" description="C(T) specimen thickness B, for dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.0125"/>
     </ScalarVariable>
-    <ScalarVariable name="W_specimen" valueReference="48" description="C(T) specimen width W, for a_hat and dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="W_specimen" valueReference="50" description="C(T) specimen width W, for a_hat and dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.05"/>
     </ScalarVariable>
   </ModelVariables>
@@ -217,22 +227,24 @@
       <Unknown index="10" dependencies=""/>
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
-      <Unknown index="42" dependencies=""/>
-      <Unknown index="43" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="3" dependencies="1 2 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 44 45 46 47 48 49"/>
-      <Unknown index="4" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 44 45 46 47 48 49"/>
-      <Unknown index="5" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 44 45 46 47 48 49"/>
-      <Unknown index="6" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 44 45 46 47 48 49"/>
-      <Unknown index="7" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 44 45 46 47 48 49"/>
-      <Unknown index="8" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 44 45 46 47 48 49"/>
-      <Unknown index="9" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 44 45 46 47 48 49"/>
-      <Unknown index="10" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 44 45 46 47 48 49"/>
-      <Unknown index="11" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 44 45 46 47 48 49"/>
-      <Unknown index="12" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 44 45 46 47 48 49"/>
-      <Unknown index="42" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 44 45 46 47 48 49"/>
-      <Unknown index="43" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 44 45 46 47 48 49"/>
+      <Unknown index="3" dependencies="1 2 13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
+      <Unknown index="4" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
+      <Unknown index="5" dependencies="1 13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
+      <Unknown index="6" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
+      <Unknown index="7" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
+      <Unknown index="8" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
+      <Unknown index="9" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
+      <Unknown index="10" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
+      <Unknown index="11" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
+      <Unknown index="12" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
+      <Unknown index="22" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
+      <Unknown index="44" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
+      <Unknown index="45" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, rotary DC motor" guid="{782e0c45-8da6-982d-bad0-3938fdb17260}" description="Velocity-PI DC drive, armature circuit, gearbox and screw 1:N with optional backlash, specimen (Eq. 2-5); y = K_sp z, mu = tau_m = k_i i_a" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, rotary DC motor" guid="{5ec622d6-6a1b-bd5b-bbe9-47bf0337a2a2}" description="Velocity-PI DC drive, armature circuit, gearbox and screw 1:N with optional backlash, specimen (Eq. 2-5); y = K_sp z, mu = tau_m = k_i i_a" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_dc_motor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -70,6 +70,10 @@
     </Unit>
     <Unit name="Pa">
       <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+    <Unit name="(m/cycle)/(MPa.sqrt(m))^m"/>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -144,91 +148,118 @@
     <ScalarVariable name="c_mesh" valueReference="20" description="With backlash: contact damping of the engaged transmission" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" min="0" start="20000"/>
     </ScalarVariable>
-    <ScalarVariable name="max_substep" valueReference="21" description="Largest RK4 substep with backlash (the rigid plant is stepped exactly)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="V_max" valueReference="21" description="Largest armature voltage of the drive's bridge (0 = unlimited, the paper's model); the velocity PI stops integrating while clipped" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="I_max" valueReference="22" description="Current limit of the drive (0 = unlimited, the paper's model)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="A" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="max_substep" valueReference="23" description="Largest RK4 substep with backlash, drive limits or friction (the linear plant is stepped exactly)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.00000001" max="1" start="0.00002"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp" valueReference="22" description="True specimen stiffness, for evaluation only (the controller never reads it)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="K_sp" valueReference="24" description="True specimen stiffness, for evaluation only (the controller never reads it)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N/m"/>
     </ScalarVariable>
-    <ScalarVariable name="crack_length" valueReference="23" description="Crack length a (0 for the constant and cycle-table profiles)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="crack_length" valueReference="25" description="Crack length a (0 for the constant and cycle-table profiles)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="specimen_failed" valueReference="24" description="The specimen has failed: a/W reached aW_fail, or K_sp fell to K_sp_fail" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="specimen_failed" valueReference="26" description="The specimen has failed: a/W reached aW_fail, or K_sp fell to K_sp_fail" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <ScalarVariable name="M_sp" valueReference="25" description="Moving mass of the load train (piston or carriage, grips, specimen half)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="M_sp" valueReference="27" description="Moving mass of the load train (piston or carriage, grips, specimen half)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" start="15"/>
     </ScalarVariable>
-    <ScalarVariable name="B_sp" valueReference="26" description="Viscous damping of the moving parts" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_sp" valueReference="28" description="Viscous damping of the moving parts" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" min="0" start="2000"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="27" description="Gravitational acceleration acting on the moving mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="g" valueReference="29" description="Gravitational acceleration acting on the moving mass" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0" start="9.81"/>
     </ScalarVariable>
-    <ScalarVariable name="y_start" valueReference="28" description="Specimen force at the start (preload; the plant starts at rest in equilibrium)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="y_start" valueReference="30" description="Specimen force at the start (preload; the plant starts at rest in equilibrium)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="5000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_profile" valueReference="29" description="Specimen stiffness over the run: 0 = constant K_sp_const, 1 = a/W ramp on the C(T) compliance curve, 2 = table of cycles -&gt; K_sp, 3 = Paris-law crack growth" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_profile" valueReference="31" description="Specimen stiffness over the run: 0 = constant K_sp_const, 1 = a/W ramp on the C(T) compliance curve, 2 = table of cycles -&gt; K_sp, 3 = Paris-law crack growth" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="3" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_const" valueReference="30" description="Specimen stiffness of profile 0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_const" valueReference="32" description="Specimen stiffness of profile 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="35000000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_start" valueReference="31" description="Profiles 1, 3: stiffness at aW_start (the compliance curve is mapped affinely onto K_sp_start, K_sp_end)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_start" valueReference="33" description="Profiles 1, 3: stiffness at aW_start (the compliance curve is mapped affinely onto K_sp_start, K_sp_end)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="35000000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_end" valueReference="32" description="Profiles 1, 3: stiffness at aW_end" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_end" valueReference="34" description="Profiles 1, 3: stiffness at aW_end" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="3500000"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_start" valueReference="33" description="Profiles 1, 3: crack length over specimen width at the start" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_start" valueReference="35" description="Profiles 1, 3: crack length over specimen width at the start" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.62"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_end" valueReference="34" description="Profiles 1, 3: a/W where the stiffness is K_sp_end (profile 1: the end of the ramp)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_end" valueReference="36" description="Profiles 1, 3: a/W where the stiffness is K_sp_end (profile 1: the end of the ramp)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.87"/>
     </ScalarVariable>
-    <ScalarVariable name="profile_cycles" valueReference="35" description="Profile 1: load cycles over which a/W rises linearly from aW_start to aW_end" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="profile_cycles" valueReference="37" description="Profile 1: load cycles over which a/W rises linearly from aW_start to aW_end" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="200"/>
     </ScalarVariable>
-    <ScalarVariable name="f_cycle" valueReference="36" description="Loading frequency used to count cycles (cycles = f_cycle t)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="f_cycle" valueReference="38" description="Loading frequency used to count cycles (cycles = f_cycle t)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Hz" min="0" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="E" valueReference="37" description="Young's modulus of the specimen material" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="E" valueReference="39" description="Young's modulus of the specimen material" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa" min="0" start="205000000000"/>
     </ScalarVariable>
-    <ScalarVariable name="nu" valueReference="38" description="Poisson's ratio for E' = E/(1-nu^2); 0 = plane stress, E' = E" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="nu" valueReference="40" description="Poisson's ratio for E' = E/(1-nu^2); 0 = plane stress, E' = E" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="0.499" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="B_specimen" valueReference="39" description="C(T) specimen thickness B" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_specimen" valueReference="41" description="C(T) specimen thickness B" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.0125"/>
     </ScalarVariable>
-    <ScalarVariable name="W_specimen" valueReference="40" description="C(T) specimen width W" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="W_specimen" valueReference="42" description="C(T) specimen width W" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_table" valueReference="41" description="CSV table (header, two columns): 'cycles,K_sp' for profile 2, 'crack_length,K_sp' for profile 3 (empty: C(T) compliance); absolute, or relative to the FMU's resources folder" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_table" valueReference="43" description="CSV table (header, two columns): 'cycles,K_sp' for profile 2, 'crack_length,K_sp' for profile 3 (empty: C(T) compliance); absolute, or relative to the FMU's resources folder" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <ScalarVariable name="C_paris" valueReference="42" description="Profile 3: Paris coefficient C in m/cycle for dK in MPa sqrt(m) (ferritic-pearlitic steel in air, Barsom)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" start="0.0000000000069"/>
+    <ScalarVariable name="C_paris" valueReference="44" description="Profile 3: Paris coefficient C in m/cycle for dK in MPa sqrt(m) (ferritic-pearlitic steel in air, Barsom)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="(m/cycle)/(MPa.sqrt(m))^m" min="0" start="0.0000000000069"/>
     </ScalarVariable>
-    <ScalarVariable name="m_paris" valueReference="43" description="Profile 3: Paris exponent m" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="m_paris" valueReference="45" description="Profile 3: Paris exponent m" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="3"/>
     </ScalarVariable>
-    <ScalarVariable name="acceleration" valueReference="44" description="Profile 3: factor on the crack growth rate, to shorten a test" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="acceleration" valueReference="46" description="Profile 3: factor on the crack growth rate, to shorten a test" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_fail" valueReference="45" description="Profile 3: a/W at which the specimen has failed (the crack stops there)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_fail" valueReference="47" description="Profile 3: a/W at which the specimen has failed (the crack stops there)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.95"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_fail" valueReference="46" description="Failure when K_sp falls to this value (0 = off)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_fail" valueReference="48" description="Failure when K_sp falls to this value (0 = off)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_y" valueReference="47" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_load" valueReference="49" description="Stiffness the actuator pushes against: K_sp in series with k_series (equals K_sp with a rigid load train)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N/m"/>
+    </ScalarVariable>
+    <ScalarVariable name="k_series" valueReference="50" description="Stiffness of frame, load cell, grips and screw in series with the specimen (0 = rigid, the paper's model)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_coulomb" valueReference="51" description="Coulomb friction of seals and guides on the moving mass (0 = none); stepped with RK4 substeps" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_mu" valueReference="48" description="Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="v_coulomb" valueReference="52" description="Speed over which the Coulomb force is smoothed, F = F_coulomb tanh(v / v_coulomb)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="0" start="0.0001"/>
+    </ScalarVariable>
+    <ScalarVariable name="u_offset" valueReference="53" description="Null offset added to the command by the drive (servo-valve null bias, drive input offset)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="u_range" valueReference="54" description="Input range of the drive: commands beyond +-u_range are clipped (a servo-valve's rated 10 V; 0 = unlimited)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="offset_y" valueReference="55" description="Load-cell zero offset added to y" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_y" valueReference="56" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_mu" valueReference="57" description="Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_seed" valueReference="49" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_seed" valueReference="58" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
   </ModelVariables>
@@ -240,20 +271,22 @@
       <Unknown index="5" dependencies=""/>
       <Unknown index="6" dependencies=""/>
       <Unknown index="7" dependencies=""/>
-      <Unknown index="23" dependencies=""/>
-      <Unknown index="24" dependencies=""/>
       <Unknown index="25" dependencies=""/>
+      <Unknown index="26" dependencies=""/>
+      <Unknown index="27" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="2" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50"/>
-      <Unknown index="3" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50"/>
-      <Unknown index="4" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50"/>
-      <Unknown index="5" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50"/>
-      <Unknown index="6" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50"/>
-      <Unknown index="7" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50"/>
-      <Unknown index="23" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50"/>
-      <Unknown index="24" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50"/>
-      <Unknown index="25" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50"/>
+      <Unknown index="2" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 51 52 53 54 55 56 57 58 59"/>
+      <Unknown index="3" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 51 52 53 54 55 56 57 58 59"/>
+      <Unknown index="4" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 51 52 53 54 55 56 57 58 59"/>
+      <Unknown index="5" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 51 52 53 54 55 56 57 58 59"/>
+      <Unknown index="6" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 51 52 53 54 55 56 57 58 59"/>
+      <Unknown index="7" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 51 52 53 54 55 56 57 58 59"/>
+      <Unknown index="25" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 51 52 53 54 55 56 57 58 59"/>
+      <Unknown index="26" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 51 52 53 54 55 56 57 58 59"/>
+      <Unknown index="27" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 51 52 53 54 55 56 57 58 59"/>
+      <Unknown index="50" dependencies="8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 51 52 53 54 55 56 57 58 59"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

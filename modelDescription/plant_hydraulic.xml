@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{fc9bb2f4-2b10-2dff-26e7-6b0f9c1d5b89}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{094255a5-db57-4d46-2b0a-7256a4a00ba6}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_hydraulic" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -50,6 +50,7 @@
     <Unit name="Hz">
       <BaseUnit s="-1"/>
     </Unit>
+    <Unit name="(m/cycle)/(MPa.sqrt(m))^m"/>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Events: initialization, resets, estimator covariance resets"/>
@@ -169,7 +170,7 @@
       <String start=""/>
     </ScalarVariable>
     <ScalarVariable name="C_paris" valueReference="36" description="Profile 3: Paris coefficient C in m/cycle for dK in MPa sqrt(m) (ferritic-pearlitic steel in air, Barsom)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" start="0.0000000000069"/>
+      <Real unit="(m/cycle)/(MPa.sqrt(m))^m" min="0" start="0.0000000000069"/>
     </ScalarVariable>
     <ScalarVariable name="m_paris" valueReference="37" description="Profile 3: Paris exponent m" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="3"/>
@@ -183,13 +184,34 @@
     <ScalarVariable name="K_sp_fail" valueReference="40" description="Failure when K_sp falls to this value (0 = off)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_y" valueReference="41" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_load" valueReference="41" description="Stiffness the actuator pushes against: K_sp in series with k_series (equals K_sp with a rigid load train)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N/m"/>
+    </ScalarVariable>
+    <ScalarVariable name="k_series" valueReference="42" description="Stiffness of frame, load cell, grips and screw in series with the specimen (0 = rigid, the paper's model)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_coulomb" valueReference="43" description="Coulomb friction of seals and guides on the moving mass (0 = none); stepped with RK4 substeps" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_mu" valueReference="42" description="Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="v_coulomb" valueReference="44" description="Speed over which the Coulomb force is smoothed, F = F_coulomb tanh(v / v_coulomb)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="0" start="0.0001"/>
+    </ScalarVariable>
+    <ScalarVariable name="u_offset" valueReference="45" description="Null offset added to the command by the drive (servo-valve null bias, drive input offset)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="u_range" valueReference="46" description="Input range of the drive: commands beyond +-u_range are clipped (a servo-valve's rated 10 V; 0 = unlimited)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="offset_y" valueReference="47" description="Load-cell zero offset added to y" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_y" valueReference="48" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_mu" valueReference="49" description="Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_seed" valueReference="43" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_seed" valueReference="50" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
   </ModelVariables>
@@ -204,17 +226,19 @@
       <Unknown index="17" dependencies=""/>
       <Unknown index="18" dependencies=""/>
       <Unknown index="19" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="2" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="3" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="4" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="5" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="6" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="7" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="17" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="18" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="19" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="2" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 44 45 46 47 48 49 50 51"/>
+      <Unknown index="3" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 44 45 46 47 48 49 50 51"/>
+      <Unknown index="4" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 44 45 46 47 48 49 50 51"/>
+      <Unknown index="5" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 44 45 46 47 48 49 50 51"/>
+      <Unknown index="6" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 44 45 46 47 48 49 50 51"/>
+      <Unknown index="7" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 44 45 46 47 48 49 50 51"/>
+      <Unknown index="17" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 44 45 46 47 48 49 50 51"/>
+      <Unknown index="18" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 44 45 46 47 48 49 50 51"/>
+      <Unknown index="19" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 44 45 46 47 48 49 50 51"/>
+      <Unknown index="42" dependencies="8 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 44 45 46 47 48 49 50 51"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

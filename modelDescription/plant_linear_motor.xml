@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, linear motor" guid="{fb1ce29e-321b-f0d3-2c02-0787d621f690}" description="Linear motor with velocity PI and dq current loop, phase currents by inverse Park/Clarke, specimen (Eq. 7); y = K_sp z, mu = F_L from the phase currents" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, linear motor" guid="{07211623-051a-72e4-9e56-f2ef40d3080d}" description="Linear motor with velocity PI and dq current loop, phase currents by inverse Park/Clarke, specimen (Eq. 7); y = K_sp z, mu = F_L from the phase currents" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_linear_motor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -53,6 +53,7 @@
     <Unit name="Pa">
       <BaseUnit kg="1" m="-1" s="-2"/>
     </Unit>
+    <Unit name="(m/cycle)/(MPa.sqrt(m))^m"/>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Events: initialization, resets, estimator covariance resets"/>
@@ -108,91 +109,118 @@
     <ScalarVariable name="K_f" valueReference="14" description="Force constant F_L = K_f i_q" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/A" min="0" start="120"/>
     </ScalarVariable>
-    <ScalarVariable name="tau_p" valueReference="15" description="Pole pitch: the electrical angle is pi z / tau_p" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="I_max" valueReference="15" description="Current limit on the q-axis reference (0 = unlimited, the paper's model); the velocity PI stops integrating while limited" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="A" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="max_substep" valueReference="16" description="Largest RK4 substep with the current limit or friction (the linear plant is stepped exactly)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.00000001" max="1" start="0.00001"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau_p" valueReference="17" description="Pole pitch: the electrical angle is pi z / tau_p" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.03"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp" valueReference="16" description="True specimen stiffness, for evaluation only (the controller never reads it)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="K_sp" valueReference="18" description="True specimen stiffness, for evaluation only (the controller never reads it)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N/m"/>
     </ScalarVariable>
-    <ScalarVariable name="crack_length" valueReference="17" description="Crack length a (0 for the constant and cycle-table profiles)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="crack_length" valueReference="19" description="Crack length a (0 for the constant and cycle-table profiles)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="specimen_failed" valueReference="18" description="The specimen has failed: a/W reached aW_fail, or K_sp fell to K_sp_fail" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="specimen_failed" valueReference="20" description="The specimen has failed: a/W reached aW_fail, or K_sp fell to K_sp_fail" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <ScalarVariable name="M_sp" valueReference="19" description="Moving mass of the load train (piston or carriage, grips, specimen half)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="M_sp" valueReference="21" description="Moving mass of the load train (piston or carriage, grips, specimen half)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" start="15"/>
     </ScalarVariable>
-    <ScalarVariable name="B_sp" valueReference="20" description="Viscous damping of the moving parts" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_sp" valueReference="22" description="Viscous damping of the moving parts" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" min="0" start="2000"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="21" description="Gravitational acceleration acting on the moving mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="g" valueReference="23" description="Gravitational acceleration acting on the moving mass" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0" start="9.81"/>
     </ScalarVariable>
-    <ScalarVariable name="y_start" valueReference="22" description="Specimen force at the start (preload; the plant starts at rest in equilibrium)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="y_start" valueReference="24" description="Specimen force at the start (preload; the plant starts at rest in equilibrium)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="5000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_profile" valueReference="23" description="Specimen stiffness over the run: 0 = constant K_sp_const, 1 = a/W ramp on the C(T) compliance curve, 2 = table of cycles -&gt; K_sp, 3 = Paris-law crack growth" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_profile" valueReference="25" description="Specimen stiffness over the run: 0 = constant K_sp_const, 1 = a/W ramp on the C(T) compliance curve, 2 = table of cycles -&gt; K_sp, 3 = Paris-law crack growth" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="3" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_const" valueReference="24" description="Specimen stiffness of profile 0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_const" valueReference="26" description="Specimen stiffness of profile 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="35000000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_start" valueReference="25" description="Profiles 1, 3: stiffness at aW_start (the compliance curve is mapped affinely onto K_sp_start, K_sp_end)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_start" valueReference="27" description="Profiles 1, 3: stiffness at aW_start (the compliance curve is mapped affinely onto K_sp_start, K_sp_end)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="35000000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_end" valueReference="26" description="Profiles 1, 3: stiffness at aW_end" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_end" valueReference="28" description="Profiles 1, 3: stiffness at aW_end" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="3500000"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_start" valueReference="27" description="Profiles 1, 3: crack length over specimen width at the start" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_start" valueReference="29" description="Profiles 1, 3: crack length over specimen width at the start" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.62"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_end" valueReference="28" description="Profiles 1, 3: a/W where the stiffness is K_sp_end (profile 1: the end of the ramp)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_end" valueReference="30" description="Profiles 1, 3: a/W where the stiffness is K_sp_end (profile 1: the end of the ramp)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.87"/>
     </ScalarVariable>
-    <ScalarVariable name="profile_cycles" valueReference="29" description="Profile 1: load cycles over which a/W rises linearly from aW_start to aW_end" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="profile_cycles" valueReference="31" description="Profile 1: load cycles over which a/W rises linearly from aW_start to aW_end" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="200"/>
     </ScalarVariable>
-    <ScalarVariable name="f_cycle" valueReference="30" description="Loading frequency used to count cycles (cycles = f_cycle t)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="f_cycle" valueReference="32" description="Loading frequency used to count cycles (cycles = f_cycle t)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Hz" min="0" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="E" valueReference="31" description="Young's modulus of the specimen material" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="E" valueReference="33" description="Young's modulus of the specimen material" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa" min="0" start="205000000000"/>
     </ScalarVariable>
-    <ScalarVariable name="nu" valueReference="32" description="Poisson's ratio for E' = E/(1-nu^2); 0 = plane stress, E' = E" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="nu" valueReference="34" description="Poisson's ratio for E' = E/(1-nu^2); 0 = plane stress, E' = E" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="0.499" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="B_specimen" valueReference="33" description="C(T) specimen thickness B" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_specimen" valueReference="35" description="C(T) specimen thickness B" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.0125"/>
     </ScalarVariable>
-    <ScalarVariable name="W_specimen" valueReference="34" description="C(T) specimen width W" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="W_specimen" valueReference="36" description="C(T) specimen width W" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_table" valueReference="35" description="CSV table (header, two columns): 'cycles,K_sp' for profile 2, 'crack_length,K_sp' for profile 3 (empty: C(T) compliance); absolute, or relative to the FMU's resources folder" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_table" valueReference="37" description="CSV table (header, two columns): 'cycles,K_sp' for profile 2, 'crack_length,K_sp' for profile 3 (empty: C(T) compliance); absolute, or relative to the FMU's resources folder" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <ScalarVariable name="C_paris" valueReference="36" description="Profile 3: Paris coefficient C in m/cycle for dK in MPa sqrt(m) (ferritic-pearlitic steel in air, Barsom)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" start="0.0000000000069"/>
+    <ScalarVariable name="C_paris" valueReference="38" description="Profile 3: Paris coefficient C in m/cycle for dK in MPa sqrt(m) (ferritic-pearlitic steel in air, Barsom)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="(m/cycle)/(MPa.sqrt(m))^m" min="0" start="0.0000000000069"/>
     </ScalarVariable>
-    <ScalarVariable name="m_paris" valueReference="37" description="Profile 3: Paris exponent m" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="m_paris" valueReference="39" description="Profile 3: Paris exponent m" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="3"/>
     </ScalarVariable>
-    <ScalarVariable name="acceleration" valueReference="38" description="Profile 3: factor on the crack growth rate, to shorten a test" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="acceleration" valueReference="40" description="Profile 3: factor on the crack growth rate, to shorten a test" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_fail" valueReference="39" description="Profile 3: a/W at which the specimen has failed (the crack stops there)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_fail" valueReference="41" description="Profile 3: a/W at which the specimen has failed (the crack stops there)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.95"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_fail" valueReference="40" description="Failure when K_sp falls to this value (0 = off)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_fail" valueReference="42" description="Failure when K_sp falls to this value (0 = off)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_y" valueReference="41" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_load" valueReference="43" description="Stiffness the actuator pushes against: K_sp in series with k_series (equals K_sp with a rigid load train)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N/m"/>
+    </ScalarVariable>
+    <ScalarVariable name="k_series" valueReference="44" description="Stiffness of frame, load cell, grips and screw in series with the specimen (0 = rigid, the paper's model)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_coulomb" valueReference="45" description="Coulomb friction of seals and guides on the moving mass (0 = none); stepped with RK4 substeps" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_mu" valueReference="42" description="Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="v_coulomb" valueReference="46" description="Speed over which the Coulomb force is smoothed, F = F_coulomb tanh(v / v_coulomb)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="0" start="0.0001"/>
+    </ScalarVariable>
+    <ScalarVariable name="u_offset" valueReference="47" description="Null offset added to the command by the drive (servo-valve null bias, drive input offset)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="u_range" valueReference="48" description="Input range of the drive: commands beyond +-u_range are clipped (a servo-valve's rated 10 V; 0 = unlimited)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="offset_y" valueReference="49" description="Load-cell zero offset added to y" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_y" valueReference="50" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_mu" valueReference="51" description="Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_seed" valueReference="43" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_seed" valueReference="52" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
   </ModelVariables>
@@ -206,22 +234,24 @@
       <Unknown index="7" dependencies=""/>
       <Unknown index="8" dependencies=""/>
       <Unknown index="9" dependencies=""/>
-      <Unknown index="17" dependencies=""/>
-      <Unknown index="18" dependencies=""/>
       <Unknown index="19" dependencies=""/>
+      <Unknown index="20" dependencies=""/>
+      <Unknown index="21" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="2" dependencies="10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="3" dependencies="10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="4" dependencies="10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="5" dependencies="10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="6" dependencies="10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="7" dependencies="10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="8" dependencies="10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="9" dependencies="10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="17" dependencies="10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="18" dependencies="10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
-      <Unknown index="19" dependencies="10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="2" dependencies="10 11 12 13 14 15 16 17 18 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="3" dependencies="10 11 12 13 14 15 16 17 18 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="4" dependencies="10 11 12 13 14 15 16 17 18 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="5" dependencies="10 11 12 13 14 15 16 17 18 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="6" dependencies="10 11 12 13 14 15 16 17 18 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="7" dependencies="10 11 12 13 14 15 16 17 18 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="8" dependencies="10 11 12 13 14 15 16 17 18 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="9" dependencies="10 11 12 13 14 15 16 17 18 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="19" dependencies="10 11 12 13 14 15 16 17 18 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="20" dependencies="10 11 12 13 14 15 16 17 18 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="21" dependencies="10 11 12 13 14 15 16 17 18 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="44" dependencies="10 11 12 13 14 15 16 17 18 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 45 46 47 48 49 50 51 52 53"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

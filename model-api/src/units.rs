@@ -11,6 +11,10 @@ pub struct UnitDef {
     pub a: i32,
     pub rad: i32,
     pub factor: f64,
+    /// Whether the unit has SI base-unit exponents: a unit with a fractional exponent
+    /// (MPa sqrt(m)) or one that depends on a parameter (a Paris coefficient) is declared by
+    /// name alone, as FMI 2.0 allows.
+    pub has_base_unit: bool,
 }
 
 const fn unit(name: &'static str, kg: i32, m: i32, s: i32, a: i32, rad: i32) -> UnitDef {
@@ -22,6 +26,15 @@ const fn unit(name: &'static str, kg: i32, m: i32, s: i32, a: i32, rad: i32) -> 
         a,
         rad,
         factor: 1.0,
+        has_base_unit: true,
+    }
+}
+
+/// A unit declared by its name alone (no integral SI exponents exist for it).
+const fn named_unit(name: &'static str) -> UnitDef {
+    UnitDef {
+        has_base_unit: false,
+        ..unit(name, 0, 0, 0, 0, 0)
     }
 }
 
@@ -67,6 +80,8 @@ pub const CATALOGUE: &[UnitDef] = &[
     unit("H", 1, 2, -2, -2, 0),
     unit("1/m", 0, -1, 0, 0, 0),
     unit("1/s2", 0, 0, -2, 0, 0),
+    named_unit("MPa.sqrt(m)"),
+    named_unit("(m/cycle)/(MPa.sqrt(m))^m"),
 ];
 
 /// The definition of a unit by name.

@@ -516,7 +516,7 @@ fn generate_without_guid<M: Model>() -> Result<ModelDescription, DescriptionErro
         .filter_map(|name| units::lookup(name))
         .map(|u| Unit {
             name: u.name.to_string(),
-            base_unit: Some(BaseUnit {
+            base_unit: u.has_base_unit.then(|| BaseUnit {
                 kg: u.kg,
                 m: u.m,
                 s: u.s,

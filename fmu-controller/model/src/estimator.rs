@@ -152,21 +152,27 @@ impl Memory {
     /// One step of the normalized least squares for a frozen regressor `phi` and error `eps`:
     /// the new information q and the unprojected theta, with q kept at or above `q_min`.
     ///
-    /// With E = q + kappa phi^2 (= q m^2): q_new = q (decay E + gain phi^2) / E, and
-    /// theta' = -P phi eps / m^2 with P at the step's end (unconditionally stable) is a step
-    /// of h phi eps / (decay E + gain phi^2). Two independent divisions; the covariance form
-    /// needs four in a chain.
+    /// With E = q + kappa phi^2 (= q m^2) and m^2 frozen over the step: q_new = q (decay E +
+    /// gain phi^2) / E. theta' = -P phi (theta phi - z) / m^2 is linear in theta, and its
+    /// exact solution over the step is a step of gain phi eps / (decay E + gain phi^2)
+    /// (docs/equations.md: the integral of P phi^2 / m^2 is beta h + ln(q_new / q)); without
+    /// forgetting gain = h. While P is held at P_max the same ODE with P = P_max gives
+    /// eps / phi (1 - e^(-x)), x = h P_max phi^2 / m^2.
     fn update(&self, q: f64, theta: f64, phi: f64, eps: f64) -> (f64, f64) {
-        let (h, q_min) = (self.step_s, self.q_min);
+        let q_min = self.q_min;
         let phi2 = phi * phi;
         let e = q + self.kappa * phi2;
         let den = self.decay * e + self.gain * phi2;
         let q_new = q * den / e;
         if q_new >= q_min {
-            (q_new, theta - h * phi * eps / den)
+            (q_new, theta - self.gain * phi * eps / den)
         } else {
-            // P held at P_max: the step with q_new = 1/P_max.
-            (q_min, theta - h * phi * eps * q / (q_min * e))
+            // P held at P_max: x = h phi^2 q / (q_min E); the step is h phi eps q / (q_min E)
+            // times (1 - e^(-x)) / x, which tends to 1 for small x.
+            let rate = q / (q_min * e);
+            let x = self.step_s * phi2 * rate;
+            let shrink = if x > 1e-12 { -(-x).exp_m1() / x } else { 1.0 };
+            (q_min, theta - self.step_s * phi * eps * rate * shrink)
         }
     }
 
@@ -610,35 +616,49 @@ mod tests {
     }
 
     #[test]
-    fn the_information_form_is_the_covariance_form() {
-        // P' = beta P - P^2 phi^2 / m^2 (q = 1/P: q' = -beta q + phi^2 / m^2), m^2 = 1 +
-        // kappa phi^2 P, theta' = -P phi eps / m^2 with P at the step's end, written out in
-        // P as the paper states them.
-        let covariance_form =
-            |p: f64, theta: f64, phi: f64, eps: f64, kappa: f64, h: f64, beta: f64, p_max: f64| {
-                let m2 = 1.0 + kappa * phi * phi * p;
-                let g = phi * phi / m2;
-                let q_new = if beta > 0.0 {
-                    let d = (-beta * h).exp();
-                    d / p + g / beta * (1.0 - d)
-                } else {
-                    1.0 / p + g * h
-                };
-                let p_new = if beta > 0.0 {
-                    (1.0 / q_new).min(p_max)
-                } else {
-                    1.0 / q_new
-                };
-                (p_new, theta - h * p_new * phi * eps / m2)
+    fn one_step_is_the_exact_solution_of_the_update_odes() {
+        // q = 1/P: q' = -beta q + phi^2 / m^2 (P held at P_max: q' >= 0 at q = 1/P_max),
+        // theta' = -P phi (theta phi - z) / m^2 with phi, z and m^2 = 1 + kappa phi^2 P frozen
+        // at the step's start, integrated with 20 000 RK4 substeps as the reference.
+        let reference = |p: f64, phi: f64, eps: f64, kappa: f64, h: f64, beta: f64, p_max: f64| {
+            let m2 = 1.0 + kappa * phi * phi * p;
+            // The step d = theta - theta_0 is integrated (not theta itself, whose size would
+            // round the small step away): eps = eps_0 + phi d.
+            let q_min = if beta > 0.0 { 1.0 / p_max } else { 0.0 };
+            let f = |x: [f64; 2]| {
+                let mut dq = -beta * x[0] + phi * phi / m2;
+                if x[0] <= q_min && dq < 0.0 {
+                    dq = 0.0;
+                }
+                [dq, -phi * (eps + phi * x[1]) / (m2 * x[0])]
             };
-        for &(p, phi, eps, beta, p_max) in &[
-            (1e6, 0.7, 0.03, 0.0, 1e6),
-            (3e2, -1.3, -0.2, 0.0, 1e6),
-            (5e5, 0.01, 1.5, 10.0, 1e6),
-            (9.9e5, 1e-4, 0.4, 50.0, 1e6),
-            (2.0, 2.5, 0.1, 10.0, 1e6),
+            let n = 20_000;
+            let dt = h / f64::from(n);
+            let mut x = [1.0 / p, 0.0];
+            for _ in 0..n {
+                let k1 = f(x);
+                let k2 = f([x[0] + 0.5 * dt * k1[0], x[1] + 0.5 * dt * k1[1]]);
+                let k3 = f([x[0] + 0.5 * dt * k2[0], x[1] + 0.5 * dt * k2[1]]);
+                let k4 = f([x[0] + dt * k3[0], x[1] + dt * k3[1]]);
+                for i in 0..2 {
+                    x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+                }
+                x[0] = x[0].max(q_min);
+            }
+            (1.0 / x[0], x[1])
+        };
+        // Without forgetting; with forgetting at 10 and 50 per second, P below P_max; at
+        // P_max and held there (a weak regressor); a long step where beta h is 0.5.
+        for &(p, phi, eps, beta, p_max, h) in &[
+            (1e6, 0.7, 0.03, 0.0, 1e6, 1e-3),
+            (3e2, -1.3, -0.2, 0.0, 1e6, 1e-3),
+            (5e5, 0.01, 1.5, 10.0, 1e6, 1e-3),
+            (1e6, 1e-3, 0.4, 50.0, 1e6, 1e-3),
+            (2.0, 2.5, 0.1, 10.0, 1e6, 1e-3),
+            (2.0, 0.8, 0.1, 50.0, 1e6, 1e-2),
         ] {
-            let (kappa, h, theta) = (0.01, 1e-3, 2.3e6);
+            // theta of order 1, so that theta_new - theta keeps the step's digits.
+            let (kappa, theta) = (0.01, 2.3);
             let m = Memory::new(
                 &EstimatorSettings {
                     kappa,
@@ -649,17 +669,17 @@ mod tests {
                 h,
             );
             let (q_new, theta_new) = m.update(1.0 / p, theta, phi, eps);
-            let (p_ref, theta_ref) = covariance_form(p, theta, phi, eps, kappa, h, beta, p_max);
+            let (p_ref, step_ref) = reference(p, phi, eps, kappa, h, beta, p_max);
             assert!(
-                (1.0 / q_new / p_ref - 1.0).abs() < 1e-12,
+                (1.0 / q_new / p_ref - 1.0).abs() < 1e-9,
                 "P: {} vs {p_ref}",
                 1.0 / q_new
             );
             assert!(
-                ((theta_new - theta) / (theta_ref - theta) - 1.0).abs() < 1e-9,
-                "theta step: {} vs {}",
+                ((theta_new - theta) / step_ref - 1.0).abs() < 1e-9,
+                "p {p}, phi {phi}, beta {beta}: theta step {} vs {}",
                 theta_new - theta,
-                theta_ref - theta
+                step_ref
             );
         }
     }

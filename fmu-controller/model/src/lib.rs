@@ -37,6 +37,8 @@ pub struct ControllerParams {
     pub tau_s: f64,
     pub kappa_p_per_s: f64,
     pub kappa_d: f64,
+    /// Integral gain of the error equation, 1/s^2 (0 = the paper's P + FF law).
+    pub kappa_i_per_s2: f64,
     pub derivative_filter_s: f64,
     pub u_max_v: f64,
     pub actuator: i32,
@@ -82,6 +84,7 @@ impl Default for ControllerParams {
             tau_s: 0.01,
             kappa_p_per_s: 50.0,
             kappa_d: 0.0,
+            kappa_i_per_s2: 0.0,
             derivative_filter_s: 2e-3,
             u_max_v: 1000.0,
             actuator: ACTUATOR_HYDRAULIC,
@@ -304,6 +307,16 @@ impl ControllerParams {
                 ),
             );
         }
+        let memory = self.forgetting_per_cycle * self.kappa_cycles;
+        if memory >= 1.0 {
+            return refuse(
+                "forgetting_per_cycle",
+                format!(
+                    "{} times kappa_cycles = {} is {memory}, which must stay below 1: beyond it the information 1/P forgets faster than any regressor refills it and P sits at P_max (lower either)",
+                    self.forgetting_per_cycle, self.kappa_cycles
+                ),
+            );
+        }
         self.estimator_settings().map(|_| ())
     }
 }
@@ -329,6 +342,9 @@ pub struct Controller {
     previous_force: Option<(f64, f64, f64)>,
     /// The reference's phase from sample to sample.
     phasor: Phasor,
+    /// The integral term of the law, V (kept in volts so that a change of K_sp_hat does not
+    /// move the command).
+    integral_v: f64,
     // Outputs at the current communication point.
     u: f64,
     y_ref: f64,
@@ -362,7 +378,7 @@ static VARIABLES: &[V] = &[
         .describe("Tracking error y_ref - y"),
     V::output("K_sp_hat", "N/m", |m| m.stiffness_estimate()).describe("Estimated specimen stiffness used by the law (K_sp_nom when the estimator is off)"),
     V::output("theta", "1", |m| m.estimator.theta()).describe("Estimator parameter: a0 in 1/s2 (actuator-force model) or K_m in N/(s.V) (command model)"),
-    V::output("P", "1", |m| m.estimator.covariance()).describe("Estimator covariance P (for the normalized regressor)"),
+    V::output("P", "1/s", |m| m.estimator.covariance()).describe("Estimator covariance P (for the normalized regressor, so in 1/s: m^2 = 1 + kappa phi^2 P)"),
     V::output("eps", "1", |m| m.estimator.last_regression().1).describe("Last prediction error theta phi - z"),
     V::output("phi", "1", |m| m.estimator.last_regression().0).describe("Last regressor phi, normalized to an amplitude of about 1 at the test frequency"),
     V::integer_output("cycle", |m| m.cycle_index()).describe("Index of the current load cycle, from 0"),
@@ -389,12 +405,16 @@ static VARIABLES: &[V] = &[
     V::parameter("kappa_d", "1", |m| m.params.kappa_d, |m, v| m.params.kappa_d = v)
         .min(0.0)
         .describe("Derivative gain of the error equation"),
+    V::parameter("kappa_i", "1/s2", |m| m.params.kappa_i_per_s2, |m, v| m.params.kappa_i_per_s2 = v)
+        .min(0.0)
+        .describe("Integral gain: u gains kappa_i int e0 / K_m_hat, with anti-windup at u_max (0 = the paper's P + FF law); removes the steady error of leakage and null bias"),
+    V::output("u_i", "V", |m| m.integral_v).describe("Integral term of the command (0 unless kappa_i > 0)"),
     V::parameter("T_f", "s", |m| m.params.derivative_filter_s, |m, v| m.params.derivative_filter_s = v)
         .positive()
         .describe("Time constant of the filtered derivative of y used for e0'"),
     V::parameter("u_max", "V", |m| m.params.u_max_v, |m, v| m.params.u_max_v = v)
         .positive()
-        .describe("Saturation of the control input"),
+        .describe("Saturation of the control input: set it to the drive's input range (a servo-valve's 10 V) so that the integral term knows the limit"),
     V::integer_parameter("actuator", |m| m.params.actuator, |m, v| m.params.actuator = v)
         .range(1.0, 3.0)
         .describe("Machine type, selects v and K_sp_hat of Eq. 15-17 and 26-28: 1 = hydraulic, 2 = DC motor, 3 = linear motor"),
@@ -436,23 +456,23 @@ static VARIABLES: &[V] = &[
     V::parameter("kappa_cycles", "1", |m| m.params.kappa_cycles, |m, v| m.params.kappa_cycles = v)
         .positive()
         .describe("Normalization m^2 = 1 + kappa phi^2 P (Eq. 25) with kappa = kappa_cycles / f in s: with a large P the estimate adapts in about kappa_cycles load cycles"),
-    V::parameter("P0", "1", |m| m.params.p0, |m, v| m.params.p0 = v)
+    V::parameter("P0", "1/s", |m| m.params.p0, |m, v| m.params.p0 = v)
         .positive()
         .describe("Initial and reset covariance, for the regressor normalized to |phi| of about 1 at the test frequency"),
     V::parameter("reset_period_cycles", "1", |m| m.params.reset_period_cycles, |m, v| m.params.reset_period_cycles = v)
         .min(0.0)
         .describe("Covariance reset period in load cycles (0 = never; the default forgets instead)"),
-    V::parameter("P_floor", "1", |m| m.params.p_floor, |m, v| m.params.p_floor = v)
+    V::parameter("P_floor", "1/s", |m| m.params.p_floor, |m, v| m.params.p_floor = v)
         .min(0.0)
         .describe("Reset the covariance when P falls below this (0 = never)"),
     V::parameter("forgetting_per_cycle", "1", |m| m.params.forgetting_per_cycle, |m, v| m.params.forgetting_per_cycle = v)
         .min(0.0)
         .describe("Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 per load cycle: beta = forgetting_per_cycle * f in 1/s; 10 = the estimate weighs about the last tenth of a cycle (0 = none)"),
-    V::parameter("P_max", "1", |m| m.params.p_max, |m, v| m.params.p_max = v)
+    V::parameter("P_max", "1/s", |m| m.params.p_max, |m, v| m.params.p_max = v)
         .positive()
         .describe("Upper bound on P with forgetting"),
     V::output("a_hat", "m", |m| m.crack_length_estimate_m()).describe("Crack length estimated by compliance: K_sp_hat on the C(T) compliance curve (aW_start .. K_sp_end, W_specimen), as ASTM E647 crack-growth tests measure it"),
-    V::output("dK_hat", "1", |m| m.stress_intensity_range_estimate()).describe("Stress-intensity range in MPa sqrt(m) at a_hat for the desired force range 2 A_d (C(T), B_specimen, W_specimen)"),
+    V::output("dK_hat", "MPa.sqrt(m)", |m| m.stress_intensity_range_estimate()).describe("Stress-intensity range in MPa sqrt(m) at a_hat for the desired force range 2 A_d (C(T), B_specimen, W_specimen)"),
     V::parameter("aW_start", "1", |m| m.params.a_over_w_start, |m, v| m.params.a_over_w_start = v)
         .range(0.2, 0.975)
         .describe("C(T) curve for a_hat: crack length over width where the stiffness is K_sp_start (as the plant's)"),
@@ -526,6 +546,28 @@ impl Controller {
         specimen.stress_intensity_range_mpa_sqrt_m(2.0 * p.amplitude_n, w)
     }
 
+    /// The integral term over one step: kappa_i int e0 / K_m_hat in volts, by conditional
+    /// integration: held while the command sits at u_max and the error would drive it further
+    /// (anti-windup), and never beyond +-u_max itself.
+    fn integrate_error(&mut self, step_s: f64) {
+        let p = &self.params;
+        if p.kappa_i_per_s2 <= 0.0 {
+            return;
+        }
+        let k_m = p.velocity_gain_m_per_s_v * self.stiffness_estimate();
+        let delta = step_s * p.kappa_i_per_s2 * self.e0 / k_m;
+        let winding_up =
+            (self.u >= p.u_max_v && delta > 0.0) || (self.u <= -p.u_max_v && delta < 0.0);
+        if !winding_up && delta.is_finite() {
+            self.integral_v = (self.integral_v + delta).clamp(-p.u_max_v, p.u_max_v);
+        }
+    }
+
+    /// The integral term of the law, V.
+    pub fn integral_term_v(&self) -> f64 {
+        self.integral_v
+    }
+
     /// The actuator signal v of Eq. 15-17 from the measured mu.
     fn actuator_signal(&self) -> f64 {
         let p = &self.params;
@@ -571,6 +613,7 @@ impl Model for Controller {
             rate_estimate_n_per_s: 0.0,
             previous_force: None,
             phasor: Phasor::default(),
+            integral_v: 0.0,
             u: 0.0,
             y_ref: 0.0,
             e0: 0.0,
@@ -588,6 +631,7 @@ impl Model for Controller {
         self.start_time_s = start_time_s;
         self.rate_estimate_n_per_s = 0.0;
         self.previous_force = None;
+        self.integral_v = 0.0;
         self.update_outputs(start_time_s);
         Ok(())
     }
@@ -604,7 +648,8 @@ impl Model for Controller {
             + p.kappa_d * e0_rate
             + p.tau_s * r.accel_n_per_s2
             + r.rate_n_per_s)
-            / k_m;
+            / k_m
+            + self.integral_v;
         self.u = u.clamp(-p.u_max_v, p.u_max_v);
         self.y_ref = r.force_n;
         self.e0 = e0;
@@ -631,9 +676,14 @@ impl Model for Controller {
     }
 
     fn do_step(&mut self, _time_s: f64, step_s: f64) -> Result<(), ModelError> {
+        // The command model regresses y on the part of u that moves the specimen: the
+        // integral term settles at minus a constant disturbance (null bias, leakage), which
+        // would otherwise bias the fit by its mean.
+        let moving_command_v = self.u - self.integral_v;
+        self.integrate_error(step_s);
         if self.params.estimator_on {
             let v = self.actuator_signal();
-            self.estimator.update(self.y, v, self.u, step_s);
+            self.estimator.update(self.y, v, moving_command_v, step_s);
         }
         self.rate_estimate_n_per_s = self.force_rate_estimate();
         let factor = match self.previous_force {

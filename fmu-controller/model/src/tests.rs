@@ -240,3 +240,126 @@ fn the_default_model_is_chosen_by_machine() {
     assert_eq!(model(ACTUATOR_LINEAR_MOTOR), EstimatorModel::ActuatorForce);
     assert_eq!(model(ACTUATOR_DC_MOTOR), EstimatorModel::CommandToForce);
 }
+
+/// Run the loop on a plant whose drive adds `offset_v` to every command (a null bias, or a
+/// leakage flow in volts of command) for `seconds`; the last error, the last integral term.
+fn run_with_offset(
+    c: &mut Controller,
+    plant: &mut Eq9Plant,
+    offset_v: f64,
+    seconds: f64,
+) -> (f64, f64) {
+    let h = 1e-3;
+    let n = (seconds / h).round() as u64;
+    for k in 0..n {
+        let t = k as f64 * h;
+        c.y = plant.y;
+        c.update_outputs(t);
+        let u = c.control();
+        c.do_step(t, h).unwrap();
+        plant.step(u + offset_v, h);
+    }
+    (c.e0, c.integral_term_v())
+}
+
+/// A constant force demand (A_d = 0) with the exact stiffness and the estimator off.
+fn holding(kappa_i_per_s2: f64, u_max_v: f64) -> ControllerParams {
+    ControllerParams {
+        amplitude_n: 0.0,
+        estimator_on: false,
+        stiffness_nominal_n_per_m: 3.5e7,
+        kappa_i_per_s2,
+        u_max_v,
+        ..ControllerParams::default()
+    }
+}
+
+#[test]
+fn a_constant_disturbance_leaves_the_proportional_error_and_integral_action_removes_it() {
+    // y' = K_m (u + d) at rest needs u = -d: kappa_p e0 / K_m = -d, so e0 = -d K_m / kappa_p
+    // under P + FF; with kappa_i the integral settles at u_i = -d and e0 at 0.
+    let offset_v = 0.01;
+    let k_m = 2e-4 * 3.5e7;
+    let plant = || Eq9Plant {
+        tau: 0.01,
+        k_m,
+        y: 5000.0,
+        rate: 0.0,
+    };
+    let mut c = controller(holding(0.0, 1000.0));
+    let (e0, integral) = run_with_offset(&mut c, &mut plant(), offset_v, 2.0);
+    let expected = -offset_v * k_m / 50.0;
+    assert!(
+        (e0 / expected - 1.0).abs() < 1e-3,
+        "P + FF: e0 {e0} N, expected {expected} N"
+    );
+    assert_eq!(integral, 0.0);
+
+    let mut c = controller(holding(500.0, 1000.0));
+    let (e0, integral) = run_with_offset(&mut c, &mut plant(), offset_v, 2.0);
+    assert!(e0.abs() < 1e-3 * expected.abs(), "with kappa_i: e0 {e0} N");
+    assert!(
+        (integral / -offset_v - 1.0).abs() < 1e-3,
+        "u_i {integral} V, expected {} V",
+        -offset_v
+    );
+}
+
+#[test]
+fn a_saturated_command_ramps_the_force_and_the_integral_does_not_wind_up() {
+    // From y = 0 to B_d = 5 kN with |u| <= 0.5 V: the command sits at u_max and the force
+    // ramps at K_m u_max (tau y'' + y' = K_m u_max) until the error is small; the integral
+    // is held meanwhile, so the force arrives with the small overshoot of the linear PI loop
+    // from the desaturation error u_max K_m / kappa_p = 70 N (12 N here), well inside 0.5 %
+    // of the step. An integral that kept integrating (clamped at u_max only) would overshoot
+    // by kN.
+    let k_m = 2e-4 * 3.5e7;
+    let u_max = 0.5;
+    let mut c = controller(holding(500.0, u_max));
+    let mut plant = Eq9Plant {
+        tau: 0.01,
+        k_m,
+        y: 0.0,
+        rate: 0.0,
+    };
+    let h = 1e-3;
+    let (mut peak, mut at_half_s) = (f64::MIN, 0.0);
+    for k in 0..4000 {
+        let t = f64::from(k) * h;
+        c.y = plant.y;
+        c.update_outputs(t);
+        let u = c.control();
+        if k == 500 {
+            at_half_s = plant.y;
+            assert_eq!(u, u_max, "saturated at 0.5 s");
+            assert_eq!(
+                c.integral_term_v(),
+                0.0,
+                "the integral is held while saturated"
+            );
+        }
+        c.do_step(t, h).unwrap();
+        plant.step(u, h);
+        peak = peak.max(plant.y);
+    }
+    // The ramp from rest: y(t) = K_m u_max (t - tau (1 - e^(-t/tau))).
+    let ramp = k_m * u_max * (0.5 - 0.01 * (1.0 - (-50.0_f64).exp()));
+    assert!(
+        (at_half_s / ramp - 1.0).abs() < 1e-6,
+        "{at_half_s} N vs the ramp's {ramp} N"
+    );
+    assert!(peak < 5000.0 * 1.005, "overshoot: peak {peak} N");
+    assert!((plant.y - 5000.0).abs() < 0.5, "settled at {} N", plant.y);
+}
+
+#[test]
+fn a_forgetting_faster_than_the_normalization_refills_is_refused() {
+    let mut c = Controller::new(&ModelEnv::default());
+    c.params.forgetting_per_cycle = 100.0;
+    c.params.kappa_cycles = 0.01;
+    let e = c.initialize(0.0).unwrap_err().to_string();
+    assert!(
+        e.contains("forgetting_per_cycle") && e.contains("below 1"),
+        "{e}"
+    );
+}

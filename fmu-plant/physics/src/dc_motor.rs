@@ -39,6 +39,10 @@ pub struct DcMotorParams {
     pub backlash_m: f64,
     pub mesh_stiffness_n_per_m: f64,
     pub mesh_damping_n_s_per_m: f64,
+    /// Largest armature voltage the drive's bridge gives (its bus), V; 0 = unlimited.
+    pub voltage_max_v: f64,
+    /// The drive's current limit, A; 0 = unlimited.
+    pub current_max_a: f64,
     pub max_substep_s: f64,
 }
 
@@ -47,7 +51,40 @@ impl DcMotorParams {
     fn speed_gain(&self) -> f64 {
         self.velocity_gain_m_per_s_v * self.ratio_rad_per_m
     }
+
+    /// Whether the drive limits its armature voltage or current.
+    fn limited(&self) -> bool {
+        self.voltage_max_v > 0.0 || self.current_max_a > 0.0
+    }
+
+    /// The armature voltage the drive applies for the PI's demand `demand_v` at current
+    /// `current_a` and speed `speed_rad_s`: lowered where it would drive the current past
+    /// the limit, to the voltage of a current regulator that holds I_max against R and the
+    /// back-EMF and closes on it with [`CURRENT_LIMIT_RESPONSE_S`] (as a drive's current
+    /// limiter does; continuous, so that RK4 steps through it), then clipped to the bus.
+    pub fn applied_voltage(&self, demand_v: f64, current_a: f64, speed_rad_s: f64) -> f64 {
+        let mut v = demand_v;
+        if self.current_max_a > 0.0 {
+            let emf = self.back_emf_v_s_per_rad * speed_rad_s;
+            let regulate = |target_a: f64| {
+                emf + self.resistance_ohm * target_a
+                    + self.inductance_h / CURRENT_LIMIT_RESPONSE_S * (target_a - current_a)
+            };
+            v = v
+                .min(regulate(self.current_max_a))
+                .max(regulate(-self.current_max_a));
+        }
+        if self.voltage_max_v > 0.0 {
+            v = v.clamp(-self.voltage_max_v, self.voltage_max_v);
+        }
+        v
+    }
 }
+
+/// Time constant with which the drive's current limiter pulls the armature current back to
+/// I_max, s (a current loop of about 1.6 kHz, as servo drives have; it must stay above a few
+/// RK4 substeps).
+pub const CURRENT_LIMIT_RESPONSE_S: f64 = 1e-4;
 
 impl Default for DcMotorParams {
     fn default() -> Self {
@@ -66,6 +103,8 @@ impl Default for DcMotorParams {
             backlash_m: 0.0,
             mesh_stiffness_n_per_m: 1e9,
             mesh_damping_n_s_per_m: 2e4,
+            voltage_max_v: 0.0,
+            current_max_a: 0.0,
             max_substep_s: 2e-5,
         }
     }
@@ -159,9 +198,15 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::parameter("c_mesh", "N.s/m", |m| m.actuator.mesh_damping_n_s_per_m, |m, v| m.actuator.mesh_damping_n_s_per_m = v)
         .min(0.0)
         .describe("With backlash: contact damping of the engaged transmission"),
+    V::parameter("V_max", "V", |m| m.actuator.voltage_max_v, |m, v| m.actuator.voltage_max_v = v)
+        .min(0.0)
+        .describe("Largest armature voltage of the drive's bridge (0 = unlimited, the paper's model); the velocity PI stops integrating while clipped"),
+    V::parameter("I_max", "A", |m| m.actuator.current_max_a, |m, v| m.actuator.current_max_a = v)
+        .min(0.0)
+        .describe("Current limit of the drive (0 = unlimited, the paper's model)"),
     V::parameter("max_substep", "s", |m| m.actuator.max_substep_s, |m, v| m.actuator.max_substep_s = v)
         .range(1e-8, 1.0)
-        .describe("Largest RK4 substep with backlash (the rigid plant is stepped exactly)"),
+        .describe("Largest RK4 substep with backlash, drive limits or friction (the linear plant is stepped exactly)"),
 );
 
 impl DcMotorPlant {
@@ -169,9 +214,11 @@ impl DcMotorPlant {
         self.actuator.torque_constant_n_m_per_a * self.state()[I]
     }
 
+    /// The armature voltage the drive applies (the PI's demand within the limits).
     fn voltage(&self) -> f64 {
-        let x = self.state();
-        self.actuator.kp_v_s_per_rad * (x[WF] - x[W]) + self.actuator.ki_v_per_rad * x[XI]
+        let (m, x) = (&self.actuator, self.state());
+        let demand = m.kp_v_s_per_rad * (x[WF] - x[W]) + m.ki_v_per_rad * x[XI];
+        m.applied_voltage(demand, x[I], x[W])
     }
 }
 
@@ -251,38 +298,62 @@ impl Actuator<7> for DcMotorParams {
         ])
     }
 
-    fn nonlinear_substep(&self) -> Option<f64> {
-        (self.backlash_m > 0.0).then_some(self.max_substep_s)
+    fn nonlinear(&self) -> bool {
+        self.backlash_m > 0.0 || self.limited()
     }
 
-    /// The plant with backlash: two masses coupled through the dead band.
+    fn max_substep_s(&self) -> f64 {
+        self.max_substep_s
+    }
+
+    /// The nonlinear plant: the voltage and current limits with the PI's integration held
+    /// while the limit opposes it (anti-windup), the load side's friction, and with backlash
+    /// two masses coupled through the dead band; without backlash z = theta / N.
     fn derivatives(&self, s: &SpecimenParams, x: &[f64; 7], u: f64, k_sp: f64) -> [f64; 7] {
         let m = self;
         let n = m.ratio_rad_per_m;
-        let relative = x[TH] / n - x[Z];
-        let half = 0.5 * m.backlash_m;
-        let engaged = relative.abs() > half;
-        let contact = m.mesh_stiffness_n_per_m * dead_zone(relative, half)
-            + if engaged {
-                m.mesh_damping_n_s_per_m * (x[W] / n - x[ZD])
-            } else {
-                0.0
-            };
         let e = x[WF] - x[W];
-        let voltage = m.kp_v_s_per_rad * e + m.ki_v_per_rad * x[XI];
-        [
+        let demand = m.kp_v_s_per_rad * e + m.ki_v_per_rad * x[XI];
+        let voltage = m.applied_voltage(demand, x[I], x[W]);
+        let clipped = demand - voltage;
+        let integrate = clipped == 0.0 || clipped.signum() != e.signum();
+        let di =
+            (voltage - m.resistance_ohm * x[I] - m.back_emf_v_s_per_rad * x[W]) / m.inductance_h;
+        let torque = m.torque_constant_n_m_per_a * x[I] - m.rotor_damping_n_m_s_per_rad * x[W];
+        let head = [
             (m.speed_gain() * u - x[WF]) / m.reference_filter_s,
-            e,
-            (voltage - m.resistance_ohm * x[I] - m.back_emf_v_s_per_rad * x[W]) / m.inductance_h,
-            (m.torque_constant_n_m_per_a * x[I]
-                - m.rotor_damping_n_m_s_per_rad * x[W]
-                - contact / n)
-                / m.rotor_inertia_kg_m2,
-            x[W],
-            x[ZD],
-            (contact - s.damping_n_s_per_m * x[ZD] - k_sp * x[Z]) / s.moving_mass_kg
-                - s.gravity_m_per_s2,
-        ]
+            if integrate { e } else { 0.0 },
+            di,
+        ];
+        if m.backlash_m > 0.0 {
+            let relative = x[TH] / n - x[Z];
+            let half = 0.5 * m.backlash_m;
+            let engaged = relative.abs() > half;
+            let contact = m.mesh_stiffness_n_per_m * dead_zone(relative, half)
+                + if engaged {
+                    m.mesh_damping_n_s_per_m * (x[W] / n - x[ZD])
+                } else {
+                    0.0
+                };
+            [
+                head[0],
+                head[1],
+                head[2],
+                (torque - contact / n) / m.rotor_inertia_kg_m2,
+                x[W],
+                x[ZD],
+                (contact - s.damping_n_s_per_m * x[ZD] - s.friction_n(x[ZD]) - k_sp * x[Z])
+                    / s.moving_mass_kg
+                    - s.gravity_m_per_s2,
+            ]
+        } else {
+            let j = m.rotor_inertia_kg_m2 + s.moving_mass_kg / (n * n);
+            let z = x[TH] / n;
+            let v = x[W] / n;
+            let load = s.damping_n_s_per_m * v + s.friction_n(v) + k_sp * z + s.weight_n();
+            let dw = (torque - load / n) / j;
+            [head[0], head[1], head[2], dw, x[W], v, dw / n]
+        }
     }
 
     /// The rigid plant: the exact step of [w_f, xi, i, w, theta]; z and z' follow from theta
@@ -371,5 +442,82 @@ mod tests {
         assert!(rigid > 1000.0, "{rigid}");
         // Only the weight M g = 147 N rests on the specimen while the band is crossed.
         assert!(lash < 200.0, "rigid {rigid}, with backlash {lash}");
+    }
+
+    /// Drive a soft specimen (1e4 N/m, no preload) hard with the command `u` for `seconds`.
+    fn push(limits: (f64, f64), coulomb_n: f64, u: f64, seconds: f64) -> DcMotorPlant {
+        let mut p = DcMotorPlant::new(&ModelEnv::default());
+        p.specimen.profile = PROFILE_CONSTANT;
+        p.specimen.stiffness_constant_n_per_m = 1e4;
+        p.specimen.preload_n = 0.0;
+        p.specimen.coulomb_friction_n = coulomb_n;
+        (p.actuator.voltage_max_v, p.actuator.current_max_a) = limits;
+        p.initialize(0.0).unwrap();
+        p.u = u;
+        let h = 1e-3;
+        for n in 0..(seconds / h).round() as u32 {
+            p.do_step(f64::from(n) * h, h).unwrap();
+        }
+        p
+    }
+
+    #[test]
+    fn the_bus_voltage_caps_the_speed_at_its_back_emf() {
+        // 48 V: at steady speed V_max = R i + k_e w, so w = (V_max - R i) / k_e, far below
+        // the K_w u = 25 133 rad/s the command asks for.
+        let p = push((48.0, 0.0), 0.0, 1000.0, 1.0);
+        let x = p.state();
+        let expected = (48.0 - p.actuator.resistance_ohm * x[I]) / p.actuator.back_emf_v_s_per_rad;
+        assert!(
+            (x[W] / expected - 1.0).abs() < 1e-3,
+            "{} rad/s vs {expected} rad/s",
+            x[W]
+        );
+        assert!((p.voltage() - 48.0).abs() < 1e-9);
+        // Unlimited, the same command runs the motor at the drive's reference.
+        let free = push((0.0, 0.0), 0.0, 1000.0, 1.0);
+        assert!(free.state()[W] > 10.0 * x[W]);
+    }
+
+    #[test]
+    fn the_current_limit_caps_the_torque() {
+        // A stalled push on the stiff specimen: the current never passes I_max = 2 A, and the
+        // force swings (the velocity loop has no authority left to damp the 7.5 Hz mode of
+        // rotor and specimen) about where the limited torque holds it, N k_t I_max minus the
+        // weight: its mean over the last 2 s.
+        let mut p = DcMotorPlant::new(&ModelEnv::default());
+        p.specimen.profile = PROFILE_CONSTANT;
+        p.specimen.preload_n = 0.0;
+        p.actuator.current_max_a = 2.0;
+        p.initialize(0.0).unwrap();
+        p.u = 1000.0;
+        let (mut peak, mut sum): (f64, f64) = (0.0, 0.0);
+        for n in 0..3000 {
+            p.do_step(f64::from(n) * 1e-3, 1e-3).unwrap();
+            peak = peak.max(p.state()[I]);
+            if n >= 1000 {
+                sum += p.force_n();
+            }
+        }
+        let mean = sum / 2000.0;
+        assert!(peak <= 2.0 * 1.01, "peak current {peak} A");
+        let n_gear = p.actuator.ratio_rad_per_m;
+        let held = n_gear * p.actuator.torque_constant_n_m_per_a * 2.0 - p.specimen.weight_n();
+        assert!((mean / held - 1.0).abs() < 0.01, "{mean} N vs {held} N");
+    }
+
+    #[test]
+    fn coulomb_friction_costs_its_torque_at_steady_speed() {
+        // At a steady speed the motor torque carries the friction through the transmission:
+        // tau_m(F_c) - tau_m(0) = F_c tanh(v / v_c) / N.
+        let torque = |f: f64| push((0.0, 0.0), f, 1.0, 0.5).torque_n_m();
+        let p = push((0.0, 0.0), 0.0, 1.0, 0.5);
+        let v = p.state()[ZD];
+        let expected = 100.0 * (v / 1e-4).tanh() / p.actuator.ratio_rad_per_m;
+        let gap = torque(100.0) - torque(0.0);
+        assert!(
+            (gap / expected - 1.0).abs() < 0.01,
+            "{gap} N.m vs {expected} N.m"
+        );
     }
 }

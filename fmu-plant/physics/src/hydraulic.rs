@@ -192,22 +192,31 @@ impl Actuator<4> for HydraulicParams {
         Ok([spool0, force0, specimen.preload_n / k_sp, 0.0])
     }
 
-    fn nonlinear_substep(&self) -> Option<f64> {
-        self.square_root_flow.then_some(self.max_substep_s)
+    fn nonlinear(&self) -> bool {
+        self.square_root_flow
     }
 
-    /// The nonlinear right-hand side (square-root flow law).
+    fn max_substep_s(&self) -> f64 {
+        self.max_substep_s
+    }
+
+    /// The nonlinear right-hand side (square-root or linear flow law, friction).
     fn derivatives(&self, s: &SpecimenParams, x: &[f64; 4], u: f64, k_sp: f64) -> [f64; 4] {
         let h = self;
         let p_l = x[FH] / h.piston_area_m2;
-        let ratio = 1.0 - x[XV].signum() * p_l / h.supply_pressure_pa;
-        let flow = h.flow_gain() * x[XV] * ratio.max(0.0).sqrt();
+        let flow = if h.square_root_flow {
+            let ratio = 1.0 - x[XV].signum() * p_l / h.supply_pressure_pa;
+            h.flow_gain() * x[XV] * ratio.max(0.0).sqrt()
+        } else {
+            h.flow_gain() * x[XV]
+        };
         let net = flow - h.piston_area_m2 * x[ZD] - h.leakage_m3_per_s_pa * p_l;
         [
             (u - x[XV]) / h.valve_time_constant_s,
             h.force_per_volume() * net,
             x[ZD],
-            (x[FH] - s.damping_n_s_per_m * x[ZD] - k_sp * x[Z]) / s.moving_mass_kg
+            (x[FH] - s.damping_n_s_per_m * x[ZD] - s.friction_n(x[ZD]) - k_sp * x[Z])
+                / s.moving_mass_kg
                 - s.gravity_m_per_s2,
         ]
     }
@@ -331,6 +340,98 @@ mod tests {
         }
         assert!((p.stiffness_n_per_m() / 3.5e6 - 1.0).abs() < 1e-9);
         assert!((p.load.specimen().crack_length_m() - 0.87 * 0.05).abs() < 1e-12);
+    }
+
+    /// The force rise over `seconds` from rest at the preload with the command `u` held.
+    fn rise(p: &mut HydraulicPlant, u: f64, seconds: f64) -> f64 {
+        p.u = u;
+        let h = 1e-3;
+        for n in 0..(seconds / h).round() as u32 {
+            p.do_step(f64::from(n) * h, h).unwrap();
+        }
+        p.force_n() - 5000.0
+    }
+
+    #[test]
+    fn a_null_offset_drives_the_force_at_eq_9s_rate_and_the_input_range_clips() {
+        // u = 0 with a null offset of 0.01 V: after the valve's lag the force rises at
+        // K K_sp_eff u_offset (Eq. 9), K_sp_eff the specimen in series with the oil column.
+        let mut p = plant();
+        p.drive.offset_v = 0.01;
+        let k_sp = p.stiffness_n_per_m();
+        let k_oil = p.actuator.oil_stiffness_n_per_m();
+        let k_eff = k_sp * k_oil / (k_sp + k_oil);
+        let before = rise(&mut p, 0.0, 0.5);
+        let after = rise(&mut p, 0.0, 0.5) - before;
+        let expected = 2e-4 * k_eff * 0.01 * 0.5;
+        assert!(
+            (after / expected - 1.0).abs() < 0.01,
+            "{after} N vs {expected} N"
+        );
+        // A 50 V command on a 10 V input stage moves the valve as 10 V does.
+        let (mut clipped, mut ten) = (plant(), plant());
+        clipped.drive.range_v = 10.0;
+        assert_eq!(rise(&mut clipped, 50.0, 0.02), rise(&mut ten, 10.0, 0.02));
+    }
+
+    #[test]
+    fn a_series_compliance_lowers_the_stiffness_the_actuator_sees() {
+        // k_series = K_sp: K_load = K_sp / 2, the preload still held at rest, and the force
+        // of a command rises at K K_load_eff u (Eq. 9 with the oil column in series too).
+        let mut p = plant();
+        p.specimen.series_stiffness_n_per_m = p.stiffness_n_per_m();
+        p.initialize(0.0).unwrap();
+        let k_load = p.load_stiffness_n_per_m();
+        assert!((k_load / (0.5 * p.stiffness_n_per_m()) - 1.0).abs() < 1e-12);
+        assert!(rise(&mut p, 0.0, 0.2).abs() < 1e-6, "at rest");
+        let k_oil = p.actuator.oil_stiffness_n_per_m();
+        let k_eff = k_load * k_oil / (k_load + k_oil);
+        let r1 = rise(&mut p, 0.5, 0.1);
+        let r2 = rise(&mut p, 0.5, 0.1) - r1;
+        let expected = 2e-4 * k_eff * 0.5 * 0.1;
+        assert!((r2 / expected - 1.0).abs() < 0.01, "{r2} N vs {expected} N");
+    }
+
+    #[test]
+    fn coulomb_friction_takes_its_force_from_the_cylinder_at_steady_speed() {
+        // A soft specimen driven at a steady speed K u: the cylinder force exceeds the
+        // specimen's by M g + B_sp v + F_c tanh(v / v_c) (M z'' is negligible).
+        let force_gap = |coulomb: f64| {
+            let mut p = plant();
+            p.specimen.stiffness_constant_n_per_m = 1e4;
+            p.specimen.preload_n = 0.0;
+            p.specimen.coulomb_friction_n = coulomb;
+            p.initialize(0.0).unwrap();
+            p.u = 5.0;
+            let h = 1e-3;
+            for n in 0..300 {
+                p.do_step(f64::from(n) * h, h).unwrap();
+            }
+            let x = *p.state();
+            (x[FH] - p.force_n() - p.specimen.weight_n(), x[ZD])
+        };
+        let (gap0, v) = force_gap(0.0);
+        let (gap, _) = force_gap(80.0);
+        assert!(
+            (gap0 / (2.0e3 * v) - 1.0).abs() < 0.01,
+            "viscous {gap0} N at {v} m/s"
+        );
+        assert!(
+            ((gap - gap0) / 80.0 - 1.0).abs() < 0.01,
+            "Coulomb: {} N",
+            gap - gap0
+        );
+    }
+
+    #[test]
+    fn the_load_cell_offset_is_added_to_y() {
+        let mut p = plant();
+        p.load.sensor_params.force_offset_n = 7.5;
+        let y = VARIABLES.iter().find(|v| v.name == "y").unwrap();
+        let model_api::Access::Real { get, .. } = y.access else {
+            panic!("y is a real")
+        };
+        assert_eq!(get(&p), p.force_n() + 7.5);
     }
 
     #[test]

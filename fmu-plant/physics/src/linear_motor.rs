@@ -32,6 +32,9 @@ pub struct LinearMotorParams {
     pub current_loop_s: f64,
     pub force_constant_n_per_a: f64,
     pub pole_pitch_m: f64,
+    /// The drive's continuous current limit on i_q_ref, A; 0 = unlimited.
+    pub current_max_a: f64,
+    pub max_substep_s: f64,
 }
 
 impl Default for LinearMotorParams {
@@ -44,11 +47,15 @@ impl Default for LinearMotorParams {
             current_loop_s: 5e-5,
             force_constant_n_per_a: 120.0,
             pole_pitch_m: 0.03,
+            current_max_a: 0.0,
+            max_substep_s: 1e-5,
         }
     }
 }
 
 // State order: [v_f (reference filter), xi (PI integral), i_q, z, z'].
+const VF: usize = 0;
+const XI: usize = 1;
 const IQ: usize = 2;
 const Z: usize = 3;
 const ZD: usize = 4;
@@ -98,6 +105,12 @@ static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::parameter("K_f", "N/A", |m| m.actuator.force_constant_n_per_a, |m, v| m.actuator.force_constant_n_per_a = v)
         .positive()
         .describe("Force constant F_L = K_f i_q"),
+    V::parameter("I_max", "A", |m| m.actuator.current_max_a, |m, v| m.actuator.current_max_a = v)
+        .min(0.0)
+        .describe("Current limit on the q-axis reference (0 = unlimited, the paper's model); the velocity PI stops integrating while limited"),
+    V::parameter("max_substep", "s", |m| m.actuator.max_substep_s, |m, v| m.actuator.max_substep_s = v)
+        .range(1e-8, 1.0)
+        .describe("Largest RK4 substep with the current limit or friction (the linear plant is stepped exactly)"),
     V::parameter("tau_p", "m", |m| m.actuator.pole_pitch_m, |m, v| m.actuator.pole_pitch_m = v)
         .positive()
         .describe("Pole pitch: the electrical angle is pi z / tau_p"),
@@ -181,15 +194,40 @@ impl Actuator<5> for LinearMotorParams {
         ])
     }
 
-    /// The plant is linear: x' = A x + B [u, 1] (RK4 is not used by the stepping; this serves
-    /// tools and tests).
+    fn nonlinear(&self) -> bool {
+        self.current_max_a > 0.0
+    }
+
+    fn max_substep_s(&self) -> f64 {
+        self.max_substep_s
+    }
+
+    /// The right-hand side with the current limit (the PI holds its integral while the
+    /// limit opposes it: anti-windup) and the carriage's friction; without either it is the
+    /// linear system's A x + B [u, 1].
     fn derivatives(&self, s: &SpecimenParams, x: &[f64; 5], u: f64, k_sp: f64) -> [f64; 5] {
-        let (a, b) = self.system(s, k_sp);
-        let mut d = crate::linalg::mul_vec(&a, x);
-        for (di, bi) in d.iter_mut().zip(&b) {
-            *di += bi[0] * u + bi[1];
-        }
-        d
+        let m = self;
+        let e = x[VF] - x[ZD];
+        let demand = m.kp_a_s_per_m * e + m.ki_a_per_m * x[XI];
+        let reference = if m.current_max_a > 0.0 {
+            demand.clamp(-m.current_max_a, m.current_max_a)
+        } else {
+            demand
+        };
+        let clipped = demand - reference;
+        let integrate = clipped == 0.0 || clipped.signum() != e.signum();
+        [
+            (m.velocity_gain_m_per_s_v * u - x[VF]) / m.reference_filter_s,
+            if integrate { e } else { 0.0 },
+            (reference - x[IQ]) / m.current_loop_s,
+            x[ZD],
+            (m.force_constant_n_per_a * x[IQ]
+                - s.damping_n_s_per_m * x[ZD]
+                - s.friction_n(x[ZD])
+                - k_sp * x[Z])
+                / s.moving_mass_kg
+                - s.gravity_m_per_s2,
+        ]
     }
 
     fn linear_step(
@@ -225,5 +263,53 @@ mod tests {
         assert!((p.motor_force_n() - 5147.15).abs() < 1e-3);
         let (a, b, c) = p.phase_currents();
         assert!((a + b + c).abs() < 1e-9);
+    }
+
+    #[test]
+    fn without_limits_the_right_hand_side_is_the_linear_system() {
+        let p = LinearMotorParams::default();
+        let s = SpecimenParams::default();
+        let x = [1e-3, 2e-6, 40.0, 1.4e-4, -2e-3];
+        let (a, b) = p.system(&s, 3.5e7);
+        let mut expected = crate::linalg::mul_vec(&a, &x);
+        for (e, bi) in expected.iter_mut().zip(&b) {
+            *e += bi[0] * 0.3 + bi[1];
+        }
+        let d = p.derivatives(&s, &x, 0.3, 3.5e7);
+        for (di, ei) in d.iter().zip(&expected) {
+            assert!(
+                (di - ei).abs() <= 1e-9 * ei.abs().max(1.0),
+                "{d:?} vs {expected:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_current_limit_caps_the_force_and_holds_the_integral() {
+        // Pushing the stiff specimen with a command far beyond the drive: i_q stays at
+        // I_max = 50 A, the force settles at K_f I_max minus the weight, and the PI's
+        // integral stops where the limit took over instead of winding up.
+        let mut p = LinearMotorPlant::new(&ModelEnv::default());
+        p.specimen.profile = PROFILE_CONSTANT;
+        p.actuator.current_max_a = 50.0;
+        p.initialize(0.0).unwrap();
+        p.u = 100.0;
+        let mut peak: f64 = 0.0;
+        let mut integral_at_1s = 0.0;
+        for n in 0..2000 {
+            p.do_step(f64::from(n) * 1e-3, 1e-3).unwrap();
+            peak = peak.max(p.state()[IQ]);
+            if n == 999 {
+                integral_at_1s = p.state()[XI];
+            }
+        }
+        assert!(peak <= 50.0 * (1.0 + 1e-9), "peak i_q {peak} A");
+        let held = 120.0 * 50.0 - p.specimen.weight_n();
+        assert!(
+            (p.force_n() / held - 1.0).abs() < 1e-3,
+            "{} N vs {held} N",
+            p.force_n()
+        );
+        assert_eq!(p.state()[XI], integral_at_1s, "the integral is held");
     }
 }

@@ -43,6 +43,13 @@ pub struct SpecimenParams {
     pub acceleration: f64,
     pub a_over_w_fail: f64,
     pub stiffness_fail_n_per_m: f64,
+    /// Stiffness of frame, load cell, grips and screw in series with the specimen, N/m
+    /// (0 = rigid: the paper's model).
+    pub series_stiffness_n_per_m: f64,
+    /// Coulomb friction of seals and guides on the moving mass, N (0 = none).
+    pub coulomb_friction_n: f64,
+    /// Speed below which the Coulomb force is smoothed (tanh), m/s.
+    pub friction_speed_m_per_s: f64,
 }
 
 impl Default for SpecimenParams {
@@ -70,6 +77,9 @@ impl Default for SpecimenParams {
             acceleration: 1.0,
             a_over_w_fail: 0.95,
             stiffness_fail_n_per_m: 0.0,
+            series_stiffness_n_per_m: 0.0,
+            coulomb_friction_n: 0.0,
+            friction_speed_m_per_s: 1e-4,
         }
     }
 }
@@ -267,6 +277,64 @@ impl SpecimenParams {
     /// The gravity load of the moving parts, M_sp g, in N.
     pub fn weight_n(&self) -> f64 {
         self.moving_mass_kg * self.gravity_m_per_s2
+    }
+
+    /// The stiffness the actuator pushes against: the specimen in series with the load
+    /// train (massless springs carry one force, so compliances add).
+    pub fn load_stiffness(&self, specimen_n_per_m: f64) -> f64 {
+        let k_s = self.series_stiffness_n_per_m;
+        if k_s > 0.0 {
+            specimen_n_per_m * k_s / (specimen_n_per_m + k_s)
+        } else {
+            specimen_n_per_m
+        }
+    }
+
+    /// Whether the Coulomb friction is on (it needs the RK4 substeps).
+    pub fn has_friction(&self) -> bool {
+        self.coulomb_friction_n > 0.0
+    }
+
+    /// The friction force opposing a velocity of the moving mass: Coulomb, smoothed by tanh
+    /// over `friction_speed_m_per_s` so that RK4 can step through a reversal (the viscous
+    /// part is B_sp, in each actuator's equations).
+    pub fn friction_n(&self, velocity_m_per_s: f64) -> f64 {
+        if self.coulomb_friction_n > 0.0 {
+            self.coulomb_friction_n * (velocity_m_per_s / self.friction_speed_m_per_s).tanh()
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The drive's command input as a lab's drive has it: a null offset (a servo-valve's null
+/// bias, a drive's input offset) added to the command, and a range beyond which the input
+/// stage clips (a servo-valve's rated ±10 V, the spool's stroke).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DriveInput {
+    pub offset_v: f64,
+    /// 0 = unlimited (the paper's model).
+    pub range_v: f64,
+}
+
+impl Default for DriveInput {
+    fn default() -> Self {
+        Self {
+            offset_v: 0.0,
+            range_v: 0.0,
+        }
+    }
+}
+
+impl DriveInput {
+    /// The command the drive acts on for a commanded `u_v`.
+    pub fn applied(&self, u_v: f64) -> f64 {
+        let u = u_v + self.offset_v;
+        if self.range_v > 0.0 {
+            u.clamp(-self.range_v, self.range_v)
+        } else {
+            u
+        }
     }
 }
 
@@ -569,7 +637,7 @@ impl LoadTrain {
 
     /// The load cell's reading of a true force.
     pub fn measured_force(&self, force_n: f64) -> f64 {
-        force_n + self.sensors.force_n
+        force_n + self.sensors.force_n + self.sensor_params.force_offset_n
     }
 
     /// The reading of the actuator signal mu.
@@ -641,7 +709,7 @@ macro_rules! plant_variables {
             .describe("C(T) specimen width W"),
         <$V>::string_parameter("K_sp_table", |m| &m.specimen.table_path, |m, v| m.specimen.table_path = v.to_string())
             .describe("CSV table (header, two columns): 'cycles,K_sp' for profile 2, 'crack_length,K_sp' for profile 3 (empty: C(T) compliance); absolute, or relative to the FMU's resources folder"),
-        <$V>::parameter("C_paris", "1", |m| m.specimen.paris_c, |m, v| m.specimen.paris_c = v)
+        <$V>::parameter("C_paris", "(m/cycle)/(MPa.sqrt(m))^m", |m| m.specimen.paris_c, |m, v| m.specimen.paris_c = v)
             .positive()
             .describe("Profile 3: Paris coefficient C in m/cycle for dK in MPa sqrt(m) (ferritic-pearlitic steel in air, Barsom)"),
         <$V>::parameter("m_paris", "1", |m| m.specimen.paris_m, |m, v| m.specimen.paris_m = v)
@@ -656,6 +724,24 @@ macro_rules! plant_variables {
         <$V>::parameter("K_sp_fail", "N/m", |m| m.specimen.stiffness_fail_n_per_m, |m, v| m.specimen.stiffness_fail_n_per_m = v)
             .min(0.0)
             .describe("Failure when K_sp falls to this value (0 = off)"),
+        <$V>::output("K_load", "N/m", |m| m.load_stiffness_n_per_m())
+            .describe("Stiffness the actuator pushes against: K_sp in series with k_series (equals K_sp with a rigid load train)"),
+        <$V>::parameter("k_series", "N/m", |m| m.specimen.series_stiffness_n_per_m, |m, v| m.specimen.series_stiffness_n_per_m = v)
+            .min(0.0)
+            .describe("Stiffness of frame, load cell, grips and screw in series with the specimen (0 = rigid, the paper's model)"),
+        <$V>::parameter("F_coulomb", "N", |m| m.specimen.coulomb_friction_n, |m, v| m.specimen.coulomb_friction_n = v)
+            .min(0.0)
+            .describe("Coulomb friction of seals and guides on the moving mass (0 = none); stepped with RK4 substeps"),
+        <$V>::parameter("v_coulomb", "m/s", |m| m.specimen.friction_speed_m_per_s, |m, v| m.specimen.friction_speed_m_per_s = v)
+            .positive()
+            .describe("Speed over which the Coulomb force is smoothed, F = F_coulomb tanh(v / v_coulomb)"),
+        <$V>::parameter("u_offset", "V", |m| m.drive.offset_v, |m, v| m.drive.offset_v = v)
+            .describe("Null offset added to the command by the drive (servo-valve null bias, drive input offset)"),
+        <$V>::parameter("u_range", "V", |m| m.drive.range_v, |m, v| m.drive.range_v = v)
+            .min(0.0)
+            .describe("Input range of the drive: commands beyond +-u_range are clipped (a servo-valve's rated 10 V; 0 = unlimited)"),
+        <$V>::parameter("offset_y", "N", |m| m.load.sensor_params.force_offset_n, |m, v| m.load.sensor_params.force_offset_n = v)
+            .describe("Load-cell zero offset added to y"),
         <$V>::parameter("noise_y", "N", |m| m.load.sensor_params.force_noise, |m, v| m.load.sensor_params.force_noise = v)
             .min(0.0)
             .describe("Standard deviation of white load-cell noise on y, one sample per communication step"),

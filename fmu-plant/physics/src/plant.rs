@@ -10,7 +10,10 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::linalg::{MAX_SUBSTEPS, StiffnessZoh, rk4, substeps};
-use crate::load_train::{LoadTrain, SpecimenParams};
+use crate::load_train::{DriveInput, LoadTrain, SpecimenParams};
+
+/// The RK4 substep of an actuator without a parameter of its own for it, s.
+pub const DEFAULT_MAX_SUBSTEP_S: f64 = 2e-5;
 
 /// The exact discretization an actuator keeps between steps (a [`StiffnessZoh`] of its linear
 /// state's size).
@@ -52,13 +55,20 @@ pub trait Actuator<const N: usize>:
     /// stiffness `k_sp`; an error names the parameter that makes it impossible.
     fn equilibrium(&self, specimen: &SpecimenParams, k_sp: f64) -> Result<[f64; N], ModelError>;
 
-    /// The largest RK4 substep while a nonlinearity is on (the square-root flow law, the
-    /// backlash); `None` where the exact linear step applies.
-    fn nonlinear_substep(&self) -> Option<f64> {
-        None
+    /// Whether a nonlinearity of the actuator is on (the square-root flow law, backlash, a
+    /// drive's voltage or current limit): then the plant steps with RK4 substeps instead of
+    /// the exact linear step.
+    fn nonlinear(&self) -> bool {
+        false
     }
 
-    /// The right-hand side x' = f(x, u) at stiffness `k_sp`, for the RK4 substeps.
+    /// The largest RK4 substep, s.
+    fn max_substep_s(&self) -> f64 {
+        DEFAULT_MAX_SUBSTEP_S
+    }
+
+    /// The right-hand side x' = f(x, u) at load stiffness `k_sp`, for the RK4 substeps,
+    /// with the specimen's friction on the moving mass ([`SpecimenParams::friction_n`]).
     fn derivatives(&self, specimen: &SpecimenParams, x: &[f64; N], u: f64, k_sp: f64) -> [f64; N];
 
     /// The exact step of the linear dynamics from `x` over `h` with `u` held, at `k_sp`.
@@ -80,6 +90,8 @@ pub trait Actuator<const N: usize>:
 pub struct Plant<A: Actuator<N>, const N: usize> {
     pub actuator: A,
     pub specimen: SpecimenParams,
+    /// The drive's input stage: null offset and range.
+    pub drive: DriveInput,
     /// Input: the actuator drive's command in V.
     pub u: f64,
     #[serde(with = "serde_array")]
@@ -94,13 +106,19 @@ impl<A: Actuator<N>, const N: usize> Plant<A, N> {
         &self.state
     }
 
-    /// The specimen force K_sp z, N.
+    /// The specimen force K_load z, N (K_sp z with a rigid load train).
     pub fn force_n(&self) -> f64 {
-        self.load.specimen().stiffness_n_per_m() * self.state[A::DISPLACEMENT]
+        self.load_stiffness_n_per_m() * self.state[A::DISPLACEMENT]
     }
 
+    /// The specimen's own stiffness K_sp, N/m.
     pub fn stiffness_n_per_m(&self) -> f64 {
         self.load.specimen().stiffness_n_per_m()
+    }
+
+    /// The stiffness the actuator pushes against: K_sp in series with the load train, N/m.
+    pub fn load_stiffness_n_per_m(&self) -> f64 {
+        self.specimen.load_stiffness(self.stiffness_n_per_m())
     }
 
     /// Step with the exact discretization rebuilt whenever K_sp changes (the reference the
@@ -125,6 +143,7 @@ impl<A: Actuator<N>, const N: usize> Model for Plant<A, N> {
         let mut plant = Self {
             actuator: A::default(),
             specimen,
+            drive: DriveInput::default(),
             u: 0.0,
             state: [0.0; N],
             load,
@@ -137,15 +156,21 @@ impl<A: Actuator<N>, const N: usize> Model for Plant<A, N> {
 
     fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
         let k_sp = self.load.initialize(&self.specimen, start_time_s)?;
-        self.state = self.actuator.equilibrium(&self.specimen, k_sp)?;
+        let k_load = self.specimen.load_stiffness(k_sp);
+        self.state = self.actuator.equilibrium(&self.specimen, k_load)?;
         self.zoh.invalidate();
         Ok(())
     }
 
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError> {
-        let k_sp = self.load.stiffness_for_step(time_s, step_s);
-        let (actuator, specimen, u) = (&self.actuator, &self.specimen, self.u);
-        self.state = match actuator.nonlinear_substep() {
+        let k_sp = self
+            .specimen
+            .load_stiffness(self.load.stiffness_for_step(time_s, step_s));
+        let (actuator, specimen) = (&self.actuator, &self.specimen);
+        let u = self.drive.applied(self.u);
+        let substep =
+            (actuator.nonlinear() || specimen.has_friction()).then(|| actuator.max_substep_s());
+        self.state = match substep {
             Some(max_substep_s) => {
                 let n = substeps(step_s, max_substep_s).ok_or_else(|| ModelError::Numerical {
                     time_s,

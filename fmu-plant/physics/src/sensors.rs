@@ -12,6 +12,8 @@ pub struct SensorParams {
     /// Standard deviation of the noise on mu, in mu's unit.
     pub actuator_noise: f64,
     pub seed: i32,
+    /// Zero offset of the load cell, N (added to every reading of y).
+    pub force_offset_n: f64,
 }
 
 impl Default for SensorParams {
@@ -20,6 +22,7 @@ impl Default for SensorParams {
             force_noise: 0.0,
             actuator_noise: 0.0,
             seed: 1,
+            force_offset_n: 0.0,
         }
     }
 }
@@ -81,6 +84,7 @@ mod tests {
             force_noise: 2.0,
             actuator_noise: 0.5,
             seed: 7,
+            force_offset_n: 0.0,
         };
         let mut s = Sensors::new(&p);
         let n = 200_000;
