@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{a101d0f1-fbfd-8a59-0a29-c5584b97e053}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{420718c0-e321-a103-34c5-2530626c2a85}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="fatigue_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -187,31 +187,37 @@
     <ScalarVariable name="forgetting_per_cycle" valueReference="41" description="Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 per load cycle: beta = forgetting_per_cycle * f in 1/s; 10 = the estimate weighs about the last tenth of a cycle (0 = none)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="10"/>
     </ScalarVariable>
-    <ScalarVariable name="P_max" valueReference="42" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="reject_offsets" valueReference="42" description="Estimate from y, v and u minus their values half a load cycle earlier: constant disturbances (null bias, leakage at the mean force, the integral term, a load-cell offset) drop out of the regression; for machines with them (false = the paper's regression)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator_hold_cycles" valueReference="43" description="Load cycles from the start during which the estimate stays at K_sp_nom: on a machine with a null bias the integral term first settles, as it would while a lab's controller holds the preload (0 = the paper: from the first sample)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="P_max" valueReference="44" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" start="1000000"/>
     </ScalarVariable>
-    <ScalarVariable name="a_hat" valueReference="43" description="Crack length estimated by compliance: K_sp_hat on the C(T) compliance curve (aW_start .. K_sp_end, W_specimen), as ASTM E647 crack-growth tests measure it" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="a_hat" valueReference="45" description="Crack length estimated by compliance: K_sp_hat on the C(T) compliance curve (aW_start .. K_sp_end, W_specimen), as ASTM E647 crack-growth tests measure it" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="dK_hat" valueReference="44" description="Stress-intensity range in MPa sqrt(m) at a_hat for the desired force range 2 A_d (C(T), B_specimen, W_specimen)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="dK_hat" valueReference="46" description="Stress-intensity range in MPa sqrt(m) at a_hat for the desired force range 2 A_d (C(T), B_specimen, W_specimen)" causality="output" variability="continuous" initial="calculated">
       <Real unit="MPa.sqrt(m)"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_start" valueReference="45" description="C(T) curve for a_hat: crack length over width where the stiffness is K_sp_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_start" valueReference="47" description="C(T) curve for a_hat: crack length over width where the stiffness is K_sp_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.62"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_end" valueReference="46" description="C(T) curve for a_hat: a/W where the stiffness is K_sp_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_end" valueReference="48" description="C(T) curve for a_hat: a/W where the stiffness is K_sp_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.87"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_start" valueReference="47" description="C(T) curve for a_hat: stiffness at aW_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_start" valueReference="49" description="C(T) curve for a_hat: stiffness at aW_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="35000000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_end" valueReference="48" description="C(T) curve for a_hat: stiffness at aW_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_end" valueReference="50" description="C(T) curve for a_hat: stiffness at aW_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="3500000"/>
     </ScalarVariable>
-    <ScalarVariable name="B_specimen" valueReference="49" description="C(T) specimen thickness B, for dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_specimen" valueReference="51" description="C(T) specimen thickness B, for dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.0125"/>
     </ScalarVariable>
-    <ScalarVariable name="W_specimen" valueReference="50" description="C(T) specimen width W, for a_hat and dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="W_specimen" valueReference="52" description="C(T) specimen width W, for a_hat and dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.05"/>
     </ScalarVariable>
   </ModelVariables>
@@ -228,23 +234,23 @@
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
       <Unknown index="22" dependencies=""/>
-      <Unknown index="44" dependencies=""/>
-      <Unknown index="45" dependencies=""/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="3" dependencies="1 2 13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
-      <Unknown index="4" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
-      <Unknown index="5" dependencies="1 13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
-      <Unknown index="6" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
-      <Unknown index="7" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
-      <Unknown index="8" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
-      <Unknown index="9" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
-      <Unknown index="10" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
-      <Unknown index="11" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
-      <Unknown index="12" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
-      <Unknown index="22" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
-      <Unknown index="44" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
-      <Unknown index="45" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 46 47 48 49 50 51"/>
+      <Unknown index="3" dependencies="1 2 13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 48 49 50 51 52 53"/>
+      <Unknown index="4" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 48 49 50 51 52 53"/>
+      <Unknown index="5" dependencies="1 13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 48 49 50 51 52 53"/>
+      <Unknown index="6" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 48 49 50 51 52 53"/>
+      <Unknown index="7" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 48 49 50 51 52 53"/>
+      <Unknown index="8" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 48 49 50 51 52 53"/>
+      <Unknown index="9" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 48 49 50 51 52 53"/>
+      <Unknown index="10" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 48 49 50 51 52 53"/>
+      <Unknown index="11" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 48 49 50 51 52 53"/>
+      <Unknown index="12" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 48 49 50 51 52 53"/>
+      <Unknown index="22" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 48 49 50 51 52 53"/>
+      <Unknown index="46" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 48 49 50 51 52 53"/>
+      <Unknown index="47" dependencies="13 14 15 16 17 18 19 20 21 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 48 49 50 51 52 53"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -49,6 +49,12 @@ pub struct EstimatorSettings {
     /// that P0 means the same on machines whose regressors differ by orders of magnitude
     /// (1 = no normalization).
     pub regressor_scale: f64,
+    /// Regress on differences over this delay, s (0 = off): y(t) - y(t - T) and likewise
+    /// v and u. The operator 1 - e^(-sT) acts on both sides of the linear model, so the
+    /// parameter is unchanged, while every constant term (a null bias, leakage at the mean
+    /// force, the law's integral term, a load-cell offset) drops out; at T = 1/(2 f) the
+    /// test's fundamental doubles.
+    pub difference_delay_s: f64,
 }
 
 impl Default for EstimatorSettings {
@@ -65,7 +71,33 @@ impl Default for EstimatorSettings {
             forgetting_per_s: 0.0,
             p_max: 1e14,
             regressor_scale: 1.0,
+            difference_delay_s: 0.0,
         }
+    }
+}
+
+/// The samples of the last delay T = `len` steps, to form x(t) - x(t - T) for y, v and u.
+/// Before T has passed, the signals are taken as held at their first samples.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+struct DelayLine {
+    step_s: f64,
+    samples: std::collections::VecDeque<[f64; 3]>,
+    len: usize,
+}
+
+impl DelayLine {
+    /// This sample minus the one `delay_s` ago (rounded to whole steps of `h_s`, at least
+    /// one).
+    fn difference(&mut self, x: [f64; 3], delay_s: f64, h_s: f64) -> [f64; 3] {
+        if self.step_s != h_s || self.samples.is_empty() {
+            // A new step size starts a new line, held at this sample.
+            self.step_s = h_s;
+            self.len = ((delay_s / h_s).round() as usize).max(1);
+            self.samples = std::iter::repeat_n(x, self.len).collect();
+        }
+        let old = self.samples.pop_front().unwrap_or(x);
+        self.samples.push_back(x);
+        [x[0] - old[0], x[1] - old[1], x[2] - old[2]]
     }
 }
 
@@ -233,6 +265,9 @@ pub struct Estimator {
     previous: Option<(f64, f64, f64)>,
     /// How the information decays and grows over the last step size (computed once).
     memory: Option<Memory>,
+    /// With `difference_delay_s`: the samples of the last delay.
+    #[serde(default)]
+    delay: DelayLine,
     since_reset_s: f64,
     resets: u32,
     last_phi: f64,
@@ -274,6 +309,7 @@ impl Estimator {
             step: None,
             previous: None,
             memory: None,
+            delay: DelayLine::default(),
             since_reset_s: 0.0,
             resets: 0,
             events: EstimatorEvents::default(),
@@ -330,6 +366,14 @@ impl Estimator {
     /// linear in between, the command held), then theta and P are updated with the regressors
     /// of this instant, integrated over `h_s`.
     pub fn update(&mut self, y: f64, v: f64, u: f64, h_s: f64) {
+        let (y, v, u) = if self.settings.difference_delay_s > 0.0 {
+            let [y, v, u] = self
+                .delay
+                .difference([y, v, u], self.settings.difference_delay_s, h_s);
+            (y, v, u)
+        } else {
+            (y, v, u)
+        };
         let s = &self.settings;
         let x = self.regression_input(y, v, u);
         match self.previous {

@@ -71,6 +71,10 @@ pub struct ControllerParams {
     /// Exponential forgetting per load cycle: beta = forgetting_per_cycle * f, 1/s.
     pub forgetting_per_cycle: f64,
     pub p_max: f64,
+    /// Regress on differences over half a load cycle (constant disturbances drop out).
+    pub reject_offsets: bool,
+    /// Load cycles from the start before the estimator takes its first sample.
+    pub estimator_hold_cycles: f64,
 }
 
 impl Default for ControllerParams {
@@ -112,6 +116,8 @@ impl Default for ControllerParams {
             p_floor: 0.0,
             forgetting_per_cycle: 10.0,
             p_max: 1e6,
+            reject_offsets: false,
+            estimator_hold_cycles: 0.0,
         }
     }
 }
@@ -227,7 +233,14 @@ impl ControllerParams {
             }
         };
         let lambda_rad_s = self.lambda_per_hz * self.frequency_hz;
-        let phi_amplitude = input_amplitude / (lambda_rad_s * lambda_rad_s + w * w);
+        // The half-cycle difference doubles the fundamental: |1 - e^(-j pi)| = 2.
+        let (difference_delay_s, difference_gain) = if self.reject_offsets {
+            (0.5 / self.frequency_hz, 2.0)
+        } else {
+            (0.0, 1.0)
+        };
+        let phi_amplitude =
+            difference_gain * input_amplitude / (lambda_rad_s * lambda_rad_s + w * w);
         let regressor_scale = if phi_amplitude.is_finite() && phi_amplitude > 0.0 {
             phi_amplitude
         } else {
@@ -246,6 +259,7 @@ impl ControllerParams {
                 p_floor: self.p_floor,
                 forgetting_per_s: self.forgetting_per_cycle * self.frequency_hz,
                 p_max: self.p_max,
+                difference_delay_s,
             },
             scale,
         ))
@@ -468,6 +482,11 @@ static VARIABLES: &[V] = &[
     V::parameter("forgetting_per_cycle", "1", |m| m.params.forgetting_per_cycle, |m, v| m.params.forgetting_per_cycle = v)
         .min(0.0)
         .describe("Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 per load cycle: beta = forgetting_per_cycle * f in 1/s; 10 = the estimate weighs about the last tenth of a cycle (0 = none)"),
+    V::boolean_parameter("reject_offsets", |m| m.params.reject_offsets, |m, v| m.params.reject_offsets = v)
+        .describe("Estimate from y, v and u minus their values half a load cycle earlier: constant disturbances (null bias, leakage at the mean force, the integral term, a load-cell offset) drop out of the regression; for machines with them (false = the paper's regression)"),
+    V::parameter("estimator_hold_cycles", "1", |m| m.params.estimator_hold_cycles, |m, v| m.params.estimator_hold_cycles = v)
+        .min(0.0)
+        .describe("Load cycles from the start during which the estimate stays at K_sp_nom: on a machine with a null bias the integral term first settles, as it would while a lab's controller holds the preload (0 = the paper: from the first sample)"),
     V::parameter("P_max", "1/s", |m| m.params.p_max, |m, v| m.params.p_max = v)
         .positive()
         .describe("Upper bound on P with forgetting"),
@@ -676,15 +695,12 @@ impl Model for Controller {
     }
 
     fn do_step(&mut self, _time_s: f64, step_s: f64) -> Result<(), ModelError> {
-        // The command model regresses y on the part of u that moves the specimen: the
-        // integral term settles at minus a constant disturbance (null bias, leakage), which
-        // would otherwise bias the fit by its mean.
-        let moving_command_v = self.u - self.integral_v;
-        self.integrate_error(step_s);
-        if self.params.estimator_on {
+        let holding = self.elapsed_s * self.params.frequency_hz < self.params.estimator_hold_cycles;
+        if self.params.estimator_on && !holding {
             let v = self.actuator_signal();
-            self.estimator.update(self.y, v, moving_command_v, step_s);
+            self.estimator.update(self.y, v, self.u, step_s);
         }
+        self.integrate_error(step_s);
         self.rate_estimate_n_per_s = self.force_rate_estimate();
         let factor = match self.previous_force {
             Some((_, h, a)) if h == step_s => a,
