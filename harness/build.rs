@@ -10,6 +10,50 @@ use std::path::PathBuf;
 struct Catalogue {
     controller: Controller,
     plant: Vec<Plant>,
+    #[serde(default)]
+    machine: Vec<Machine>,
+}
+
+/// A machine preset: a plant and the parameter values that make it a given frame.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Machine {
+    name: String,
+    plant: String,
+    title: String,
+    /// Where its numbers come from (a docs/ page and section).
+    source: String,
+    #[serde(default)]
+    controller_values: std::collections::BTreeMap<String, toml::Value>,
+    #[serde(default)]
+    plant_values: std::collections::BTreeMap<String, toml::Value>,
+    /// Plant values that are a lab's imperfections (friction, leakage, offsets, noise,
+    /// compliance): a run can leave them out to see the frame alone.
+    #[serde(default)]
+    imperfections: std::collections::BTreeMap<String, toml::Value>,
+}
+
+/// The Rust of a preset's values: `&[("name", PresetValue::Float(1.0)), ...]`.
+fn preset_values(
+    machine: &str,
+    table: &str,
+    values: &std::collections::BTreeMap<String, toml::Value>,
+) -> String {
+    let items: Vec<String> = values
+        .iter()
+        .map(|(name, value)| {
+            let v = match value {
+                toml::Value::Boolean(b) => format!("PresetValue::Bool({b})"),
+                toml::Value::Integer(i) => format!("PresetValue::Integer({i})"),
+                toml::Value::Float(x) if x.is_finite() => format!("PresetValue::Float({x:?})"),
+                other => panic!(
+                    "catalogue.toml: machine {machine:?}, {table}.{name} = {other}: expected a boolean or a number"
+                ),
+            };
+            format!("({name:?}, {v})")
+        })
+        .collect();
+    format!("&[{}]", items.join(", "))
 }
 
 #[derive(serde::Deserialize)]
@@ -80,6 +124,43 @@ fn main() {
             p.cargo_package,
             p.resources,
             p.title
+        );
+    }
+    code.push_str("];\n");
+    let _ = writeln!(
+        code,
+        "/// The machine presets, in catalogue order.\npub static MACHINES: &[MachineEntry] = &["
+    );
+    let mut machine_names = std::collections::BTreeSet::new();
+    for m in &catalogue.machine {
+        assert!(
+            machine_names.insert(&m.name),
+            "catalogue.toml: machine {:?} twice",
+            m.name
+        );
+        assert!(
+            names.contains(&m.plant),
+            "catalogue.toml: machine {:?} on plant {:?}, which is not a [[plant]]",
+            m.name,
+            m.plant
+        );
+        for name in m.imperfections.keys() {
+            assert!(
+                !m.plant_values.contains_key(name),
+                "catalogue.toml: machine {:?} sets {name} in plant_values and imperfections",
+                m.name
+            );
+        }
+        let _ = writeln!(
+            code,
+            "    MachineEntry {{ name: {:?}, plant: {:?}, title: {:?}, source: {:?}, controller: {}, plant_values: {}, imperfections: {} }},",
+            m.name,
+            m.plant,
+            m.title,
+            m.source,
+            preset_values(&m.name, "controller_values", &m.controller_values),
+            preset_values(&m.name, "plant_values", &m.plant_values),
+            preset_values(&m.name, "imperfections", &m.imperfections),
         );
     }
     code.push_str("];\n");

@@ -24,7 +24,43 @@ pub struct PlantEntry {
     pub fmu: FmuEntry,
 }
 
+/// A value of a machine preset.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PresetValue {
+    Bool(bool),
+    Integer(i64),
+    Float(f64),
+}
+
+/// A machine preset (`[[machine]]`): a plant and the values that make it one frame. The
+/// `paper-*` presets set nothing (the FMUs' defaults are the paper's); the others are frames
+/// as a lab has them, with their sources in docs/machines.md.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MachineEntry {
+    pub name: &'static str,
+    /// The plant's name (a [`PlantEntry::name`]).
+    pub plant: &'static str,
+    pub title: &'static str,
+    /// The docs section its numbers come from.
+    pub source: &'static str,
+    pub controller: &'static [(&'static str, PresetValue)],
+    pub plant_values: &'static [(&'static str, PresetValue)],
+    /// Plant values that are a lab's imperfections, applied unless a run leaves them out.
+    pub imperfections: &'static [(&'static str, PresetValue)],
+}
+
 include!(concat!(env!("OUT_DIR"), "/catalogue.rs"));
+
+/// The machine preset called `name`.
+pub fn machine(name: &str) -> Option<&'static MachineEntry> {
+    MACHINES.iter().find(|m| m.name == name)
+}
+
+/// The preset names, for messages.
+pub fn machine_names() -> String {
+    let names: Vec<&str> = MACHINES.iter().map(|m| m.name).collect();
+    names.join(", ")
+}
 
 /// Every FMU: the controller, then the plants.
 pub fn all() -> impl Iterator<Item = &'static FmuEntry> {
@@ -59,5 +95,25 @@ mod tests {
         assert_eq!(unique.len(), ids.len(), "{ids:?}");
         assert!(plant("hydraulic").is_some());
         assert_eq!(plant_names(), "hydraulic, dc-motor or linear-motor");
+    }
+
+    #[test]
+    fn every_plant_has_its_paper_preset_and_a_lab_frame() {
+        for p in PLANTS {
+            let paper = machine(&format!("paper-{}", p.name)).unwrap();
+            assert_eq!(paper.plant, p.name);
+            // The paper's machine is the FMUs' defaults: Fig. 3 stays reproducible.
+            assert!(paper.controller.is_empty() && paper.plant_values.is_empty());
+            assert!(paper.imperfections.is_empty());
+            let lab: Vec<_> = MACHINES
+                .iter()
+                .filter(|m| m.plant == p.name && !m.name.starts_with("paper-"))
+                .collect();
+            assert!(!lab.is_empty(), "no lab frame on {}", p.name);
+            for m in lab {
+                assert!(!m.imperfections.is_empty(), "{}", m.name);
+                assert!(m.source.starts_with("docs/machines.md#"), "{}", m.source);
+            }
+        }
     }
 }

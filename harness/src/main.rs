@@ -7,7 +7,7 @@ use clap::{Parser, Subcommand};
 
 use harness::package;
 use harness::run::{RunOptions, RunReport, run};
-use harness::scenario::{Algorithm, Duration, PlantKind, Scenario, Value, paper};
+use harness::scenario::{Algorithm, Duration, Machine, PlantKind, Scenario, Value, paper};
 
 /// A line on stdout; a closed pipe (`harness sweep ... | head -1`) ends the output quietly
 /// instead of panicking.
@@ -64,6 +64,8 @@ enum Command {
     /// Run a sweep plan's points (every core by default) and write DIR/points.csv, one row per
     /// point, and DIR/map.png for a grid over numeric axes.
     Sweep(SweepArgs),
+    /// List the machine presets of catalogue.toml with the values each sets.
+    Machines,
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -194,8 +196,16 @@ struct RunArgs {
     #[arg(long)]
     scenario: Option<PathBuf>,
     /// Plant: hydraulic, dc-motor or linear-motor (overrides the scenario).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "machine")]
     plant: Option<String>,
+    /// Machine preset of catalogue.toml (sets the plant): paper-hydraulic, hydraulic-25kN,
+    /// ... (`harness machines` lists them); the scenario's own values win over the preset's.
+    #[arg(long)]
+    machine: Option<String>,
+    /// Leave out the machine preset's imperfections (friction, leakage, offsets, noise,
+    /// compliance): the frame alone.
+    #[arg(long)]
+    perfect: bool,
     /// Fixed K_sp_nom instead of the on-line estimate (sets controller.estimator_on = false).
     #[arg(long)]
     no_estimator: bool,
@@ -225,7 +235,7 @@ struct RunArgs {
     checkpoint_every: Option<f64>,
     /// Continue the run in DIR from its last checkpoint, to the same files an uninterrupted run
     /// writes (the scenario and options come from the checkpoint).
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "plant", "no_estimator", "out", "set", "stop_time", "cycles", "step", "jacobi", "checkpoint_every", "output_interval"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "plant", "machine", "perfect", "no_estimator", "out", "set", "stop_time", "cycles", "step", "jacobi", "checkpoint_every", "output_interval"])]
     resume: Option<PathBuf>,
     /// Use the Jacobi algorithm (one step of delay on feedthrough paths) instead of Gauss-Seidel.
     #[arg(long)]
@@ -249,6 +259,18 @@ impl RunArgs {
                 flag: format!("--plant {p:?}"),
                 message: format!("expected {}", harness::catalogue::plant_names()),
             })?;
+            s.machine = None;
+        }
+        if let Some(m) = &self.machine {
+            let machine = Machine::parse(m).ok_or_else(|| harness::HarnessError::Flag {
+                flag: format!("--machine {m:?}"),
+                message: format!("expected {}", harness::catalogue::machine_names()),
+            })?;
+            s.machine = Some(machine);
+            s.plant = machine.plant();
+        }
+        if self.perfect {
+            s.imperfections = false;
         }
         for assignment in &self.set {
             s.apply_override(assignment)?;
@@ -332,7 +354,13 @@ impl RunArgs {
 }
 
 fn default_out(s: &Scenario, suffix: &str) -> PathBuf {
-    PathBuf::from("out").join(format!("{}-{}{suffix}", s.name, s.plant.name()))
+    let machine = s.machine.map_or(s.plant.name(), |m| m.entry().name);
+    let perfect = if s.machine.is_some() && !s.imperfections {
+        "-perfect"
+    } else {
+        ""
+    };
+    PathBuf::from("out").join(format!("{}-{machine}{perfect}{suffix}", s.name))
 }
 
 fn verdict_line(label: &str, r: &RunReport) -> String {
@@ -419,6 +447,33 @@ fn execute(cli: Cli) -> harness::Result<Status> {
             Ok(0)
         }
         Command::Sweep(args) => sweep(args),
+        Command::Machines => {
+            for m in harness::catalogue::MACHINES {
+                out!("{:<20} {}", m.name, m.title);
+                let machine = Machine::parse(m.name);
+                let list = |imperfections: bool| -> String {
+                    machine
+                        .map(|m| m.values(imperfections))
+                        .unwrap_or_default()
+                        .iter()
+                        .filter(|(_, name, _)| {
+                            imperfections == m.imperfections.iter().any(|(n, _)| n == name)
+                        })
+                        .map(|(instance, name, value)| format!("{instance}.{name}={value}"))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                };
+                let (values, imperfect) = (list(false), list(true));
+                if values.is_empty() && imperfect.is_empty() {
+                    out!("{:<20} the FMUs' defaults ({})", "", m.source);
+                } else {
+                    out!("{:<20} {values}", "");
+                    out!("{:<20} imperfections: {imperfect}", "");
+                    out!("{:<20} sources: {}", "", m.source);
+                }
+            }
+            Ok(0)
+        }
         Command::Paper(args) => {
             if args.no_estimator {
                 return Err(harness::HarnessError::Usage {

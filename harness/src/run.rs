@@ -178,7 +178,7 @@ fn fmu_path(explicit: &Option<PathBuf>, dir: &Path, identifier: &str) -> PathBuf
 }
 
 /// A real parameter's start value from the modelDescription (the FMU's default).
-fn start_value(archive: &FmuArchive, name: &str) -> Option<f64> {
+pub(crate) fn start_value(archive: &FmuArchive, name: &str) -> Option<f64> {
     match archive.description.variable(name)?.1.kind {
         model_description::VariableKind::Real(ref r) => r.start,
         _ => None,
@@ -373,8 +373,6 @@ fn execute<'a>(
     instances: &mut Instances<'a>,
 ) -> Result<RunReport> {
     let started = Instant::now();
-    // One test definition: each shared quantity set on both FMUs from its one value.
-    let scenario = &scenario.with_shared_quantities()?;
     let (controller_path, plant_path) = match &resume_from {
         Some(p) => (p.meta.controller_fmu.clone(), p.meta.plant_fmu.clone()),
         None => fmu_paths(scenario, &options.fmu_dir),
@@ -385,6 +383,9 @@ fn execute<'a>(
         .map_or(options.figure, |p| p.meta.figure);
     let controller_fmu = archives.get(&controller_path)?;
     let plant_fmu = archives.get(&plant_path)?;
+    // One test definition: the machine preset under the scenario's values, each shared
+    // quantity set on both FMUs from its one value, a percentage mismatch of the plant's.
+    let scenario = &scenario.with_shared_quantities_from(&|name| start_value(plant_fmu, name))?;
 
     let frequency_hz = test_frequency_hz(scenario, controller_fmu);
     if !(frequency_hz.is_finite() && frequency_hz > 0.0) {

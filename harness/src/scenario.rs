@@ -5,6 +5,8 @@
 //!
 //! [run]
 //! plant = "hydraulic"      # hydraulic | dc-motor | linear-motor
+//! machine = "hydraulic-25kN"  # or a machine preset of catalogue.toml (sets the plant)
+//! imperfections = true     # the preset's friction, leakage, offsets, noise, compliance
 //! cycles = 200             # or stop_time = 200.0 (s)
 //! step = 1e-3              # communication step, s
 //! algorithm = "gauss-seidel"  # or "jacobi"
@@ -15,6 +17,9 @@
 //!
 //! [controller]             # fatigue_controller parameters
 //! estimator_on = true
+//!
+//! [mismatch]               # what the controller assumes, where it differs from the plant
+//! B_sp = "-20%"            # a percentage of the plant's value, or a value: M_sp = 18.0
 //!
 //! [plant]                  # plant parameters
 //! K_sp_profile = 1
@@ -31,7 +36,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::catalogue::{self, PlantEntry};
+use crate::catalogue::{self, MachineEntry, PlantEntry, PresetValue};
 use crate::error::{HarnessError, Result};
 
 /// A machine of the catalogue (`catalogue.toml`): its plant FMU and the controller's
@@ -100,6 +105,87 @@ impl<'de> Deserialize<'de> for PlantKind {
     }
 }
 
+/// A machine preset of the catalogue (`[[machine]]` in catalogue.toml), written by its name.
+#[derive(Clone, Copy, PartialEq)]
+pub struct Machine(&'static MachineEntry);
+
+impl std::fmt::Debug for Machine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Machine({})", self.0.name)
+    }
+}
+
+impl Machine {
+    pub fn parse(text: &str) -> Option<Self> {
+        catalogue::machine(text).map(Self)
+    }
+
+    pub fn entry(self) -> &'static MachineEntry {
+        self.0
+    }
+
+    /// The machine's plant.
+    pub fn plant(self) -> PlantKind {
+        // The build script checks that every preset names a plant of the catalogue.
+        PlantKind::parse(self.0.plant).unwrap_or_default()
+    }
+
+    /// The preset's values as (instance, name, value), imperfections last (left out with
+    /// `imperfections = false`).
+    pub fn values(self, imperfections: bool) -> Vec<(&'static str, &'static str, Value)> {
+        let value = |v: &PresetValue| match *v {
+            PresetValue::Bool(b) => Value::Bool(b),
+            PresetValue::Integer(i) => Value::Integer(i),
+            PresetValue::Float(x) => Value::Float(x),
+        };
+        let e = self.0;
+        let imperfect: &[(&str, PresetValue)] = if imperfections { e.imperfections } else { &[] };
+        e.controller
+            .iter()
+            .map(|(n, v)| ("controller", *n, value(v)))
+            .chain(
+                e.plant_values
+                    .iter()
+                    .chain(imperfect)
+                    .map(|(n, v)| ("plant", *n, value(v))),
+            )
+            .collect()
+    }
+}
+
+impl Serialize for Machine {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(self.0.name)
+    }
+}
+
+impl<'de> Deserialize<'de> for Machine {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        Self::parse(&name).ok_or_else(|| {
+            serde::de::Error::custom(format!(
+                "unknown machine {name:?}: expected {}",
+                catalogue::machine_names()
+            ))
+        })
+    }
+}
+
+/// A `[mismatch]` value written as a percentage of the plant's ("-20%", "+25 %"): the factor
+/// it applies (0.8, 1.25). `None` when the value is not a percentage.
+pub fn mismatch_factor(value: &Value) -> Option<std::result::Result<f64, String>> {
+    let Value::Text(text) = value else {
+        return None;
+    };
+    let number = text.trim().strip_suffix('%')?.trim();
+    Some(match number.parse::<f64>() {
+        Ok(p) if p.is_finite() && p > -100.0 => Ok(1.0 + p / 100.0),
+        _ => Err(format!(
+            "{text:?} is not a percentage above -100 % of the plant's value (write \"-20%\" or \"+25%\")"
+        )),
+    })
+}
+
 /// Master algorithm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -155,6 +241,8 @@ impl std::fmt::Display for Value {
 #[serde(deny_unknown_fields)]
 struct RunSection {
     plant: Option<PlantKind>,
+    machine: Option<Machine>,
+    imperfections: Option<bool>,
     cycles: Option<f64>,
     stop_time: Option<f64>,
     step: Option<f64>,
@@ -226,6 +314,12 @@ pub struct Scenario {
     pub name: String,
     pub description: String,
     pub plant: PlantKind,
+    /// The machine preset whose values apply under the scenario's own (`[run] machine`).
+    #[serde(default)]
+    pub machine: Option<Machine>,
+    /// Whether the preset's imperfections apply (`[run] imperfections`, default true).
+    #[serde(default = "yes")]
+    pub imperfections: bool,
     pub duration: Duration,
     pub step_s: f64,
     pub algorithm: Algorithm,
@@ -248,6 +342,10 @@ pub struct Scenario {
     pub source: PathBuf,
 }
 
+fn yes() -> bool {
+    true
+}
+
 /// Why `interval_s` cannot be the interval between rows of results.csv for steps of `step_s`:
 /// rows are written at communication points only.
 pub fn output_interval_problem(interval_s: f64, step_s: f64) -> Option<String> {
@@ -268,6 +366,8 @@ pub fn paper() -> Scenario {
         name: "paper-fig3".into(),
         description: "Fig. 3 of the paper: f = 1 Hz, A_d = 3 kN, B_d = 5 kN, K_sp 3.5e7 -> 3.5e6 N/m over 200 cycles".into(),
         plant: PlantKind::default(),
+        machine: None,
+        imperfections: true,
         duration: Duration::Cycles(200.0),
         step_s: 1e-3,
         algorithm: Algorithm::GaussSeidel,
@@ -340,6 +440,22 @@ impl Scenario {
             (None, Some(t)) => Duration::Seconds(t),
             (None, None) => Duration::Cycles(200.0),
         };
+        let plant = match (run.plant, run.machine) {
+            (Some(p), Some(m)) if p != m.plant() => {
+                return Err(scenario_error(
+                    path,
+                    format!(
+                        "[run] plant = {:?} but machine {:?} is a {} machine; give one",
+                        p.name(),
+                        m.entry().name,
+                        m.plant().name()
+                    ),
+                ));
+            }
+            (Some(p), _) => p,
+            (None, Some(m)) => m.plant(),
+            (None, None) => PlantKind::default(),
+        };
         let scenario = Scenario {
             name: file.name.unwrap_or_else(|| {
                 path.file_stem()
@@ -347,7 +463,9 @@ impl Scenario {
                     .unwrap_or_else(|| "scenario".into())
             }),
             description: file.description.unwrap_or_default(),
-            plant: run.plant.unwrap_or_default(),
+            plant,
+            machine: run.machine,
+            imperfections: run.imperfections.unwrap_or(true),
             duration,
             step_s: run.step.unwrap_or(1e-3),
             algorithm: run.algorithm.unwrap_or_default(),
@@ -369,8 +487,73 @@ impl Scenario {
     /// frequency, the mean force, the machine constants the estimator models: the plant's
     /// `shared` pairs in the catalogue) set on both sides from the one value given. Two
     /// different values are refused, unless the controller's is listed under `[mismatch]`.
+    ///
+    /// The machine preset's values come first, under the scenario's own. A mismatch given as
+    /// a percentage of the plant's value stays text where the scenario does not give that
+    /// value (see [`Scenario::with_shared_quantities_from`]).
     pub fn with_shared_quantities(&self) -> Result<Scenario> {
+        self.shared_quantities(&|_| None, false)
+    }
+
+    /// [`Scenario::with_shared_quantities`], with `plant_default` giving the plant's value of
+    /// a parameter the scenario does not set (the FMU's start value), so that every
+    /// percentage mismatch becomes a number.
+    pub fn with_shared_quantities_from(
+        &self,
+        plant_default: &dyn Fn(&str) -> Option<f64>,
+    ) -> Result<Scenario> {
+        self.shared_quantities(plant_default, true)
+    }
+
+    /// The machine preset's values under the scenario's own: a value the scenario gives, or
+    /// whose other side it gives (one quantity, set once), or a mismatch it declares, wins.
+    fn with_preset(&self) -> Result<Scenario> {
         let mut s = self.clone();
+        let Some(machine) = self.machine else {
+            return Ok(s);
+        };
+        if machine.plant() != self.plant {
+            return Err(scenario_error(
+                &self.source,
+                format!(
+                    "machine {:?} is a {} machine, but the plant is {}; give one",
+                    machine.entry().name,
+                    machine.plant().name(),
+                    self.plant.name()
+                ),
+            ));
+        }
+        for (instance, name, value) in machine.values(self.imperfections) {
+            let other = counterpart(self.plant, instance, name);
+            let (own, others) = match instance {
+                "controller" => (&self.controller, &self.plant_parameters),
+                _ => (&self.plant_parameters, &self.controller),
+            };
+            let mismatched = match instance {
+                "controller" => self.mismatch.contains_key(name),
+                _ => other.is_some_and(|c| self.mismatch.contains_key(c)),
+            };
+            if own.contains_key(name)
+                || other.is_some_and(|o| others.contains_key(o))
+                || (instance == "controller" && mismatched)
+            {
+                continue;
+            }
+            match instance {
+                "controller" => s.controller.insert(name.to_string(), value),
+                _ => s.plant_parameters.insert(name.to_string(), value),
+            };
+        }
+        Ok(s)
+    }
+
+    fn shared_quantities(
+        &self,
+        plant_default: &dyn Fn(&str) -> Option<f64>,
+        resolve_all: bool,
+    ) -> Result<Scenario> {
+        let mut s = self.with_preset()?;
+        let this = s.clone();
         let bad = |m: String| Err(scenario_error(&self.source, m));
         let shared = self.plant.shared_quantities();
         for name in self.mismatch.keys() {
@@ -384,14 +567,29 @@ impl Scenario {
             }
         }
         for &(c, p) in shared {
-            let (cv, pv) = (self.controller.get(c), self.plant_parameters.get(p));
+            let (cv, pv) = (this.controller.get(c), this.plant_parameters.get(p));
             if let Some(m) = self.mismatch.get(c) {
-                if cv.is_some_and(|v| !v.same_number(m)) {
+                let m = match mismatch_factor(m) {
+                    None => m.clone(),
+                    Some(Err(message)) => return bad(format!("[mismatch] {c} = {message}")),
+                    Some(Ok(factor)) => {
+                        match pv.and_then(Value::as_f64).or_else(|| plant_default(p)) {
+                            Some(plant) => Value::Float(plant * factor),
+                            None if resolve_all => {
+                                return bad(format!(
+                                    "[mismatch] {c} = {m}: the plant has no value of {p} to take it of; give plant.{p}"
+                                ));
+                            }
+                            None => m.clone(),
+                        }
+                    }
+                };
+                if cv.is_some_and(|v| !v.same_number(&m) && mismatch_factor(v).is_none()) {
                     return bad(format!(
                         "controller.{c} is set in [controller] and in [mismatch]; give it once"
                     ));
                 }
-                s.controller.insert(c.to_string(), m.clone());
+                s.controller.insert(c.to_string(), m);
                 continue;
             }
             match (cv, pv) {
@@ -587,6 +785,94 @@ mod tests {
         let unknown = Scenario::parse("[mismatch]\nkappa_p = 3.0\n", Path::new("s.toml")).unwrap();
         let e = unknown.with_shared_quantities().unwrap_err().to_string();
         assert!(e.contains("[mismatch] kappa_p"), "{e}");
+    }
+
+    #[test]
+    fn a_machine_preset_applies_under_the_scenarios_own_values() {
+        let s = parse("[run]\nmachine = \"hydraulic-25kN\"\n[plant]\nF_coulomb = 7.0\n").unwrap();
+        assert_eq!(s.plant.name(), "hydraulic");
+        let r = s.with_shared_quantities().unwrap();
+        // The preset's values, each shared one on both sides (the controller is told K).
+        assert_eq!(r.plant_parameters["V_t"], Value::Float(2e-4));
+        assert_eq!(r.controller["K"], Value::Float(0.0457));
+        assert_eq!(r.controller["u_max"], Value::Float(10.0));
+        // The scenario's value wins over the preset's.
+        assert_eq!(r.plant_parameters["F_coulomb"], Value::Float(7.0));
+        assert_eq!(r.plant_parameters["C_tl"], Value::Float(3e-13));
+        // Without imperfections, the frame alone.
+        let perfect = parse("[run]\nmachine = \"hydraulic-25kN\"\nimperfections = false\n")
+            .unwrap()
+            .with_shared_quantities()
+            .unwrap();
+        assert_eq!(perfect.plant_parameters["V_t"], Value::Float(2e-4));
+        assert!(!perfect.plant_parameters.contains_key("C_tl"));
+        // A shared quantity given on the controller's side replaces the preset's plant value.
+        let mut swept = s.clone();
+        swept.set_quantity("controller", "K", Value::Float(0.03));
+        let r = swept.with_shared_quantities().unwrap();
+        assert_eq!(r.plant_parameters["K"], Value::Float(0.03));
+        // The paper's presets set nothing.
+        let paper = parse("[run]\nmachine = \"paper-dc-motor\"\n").unwrap();
+        let r = paper.with_shared_quantities().unwrap();
+        assert_eq!(paper.plant.name(), "dc-motor");
+        assert!(r.controller.is_empty() && r.plant_parameters.is_empty());
+    }
+
+    #[test]
+    fn a_machine_and_a_plant_that_disagree_are_refused() {
+        let e = parse("[run]\nmachine = \"screw-25kN\"\nplant = \"hydraulic\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("screw-25kN") && e.contains("dc-motor"), "{e}");
+        let e = parse("[run]\nmachine = \"steam-1MN\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("steam-1MN") && e.contains("hydraulic-25kN"),
+            "{e}"
+        );
+        let mut s = parse("[run]\nmachine = \"screw-25kN\"\n").unwrap();
+        s.plant = PlantKind::parse("hydraulic").unwrap();
+        let e = s.with_shared_quantities().unwrap_err().to_string();
+        assert!(e.contains("screw-25kN"), "{e}");
+    }
+
+    #[test]
+    fn a_percentage_mismatch_is_taken_of_the_plants_value() {
+        // Of the preset's value.
+        let s = parse("[run]\nmachine = \"hydraulic-25kN\"\n[mismatch]\nK = \"-20%\"\n").unwrap();
+        let r = s.with_shared_quantities().unwrap();
+        assert_eq!(r.plant_parameters["K"], Value::Float(0.0457));
+        let Value::Float(k) = r.controller["K"] else {
+            panic!("{:?}", r.controller["K"])
+        };
+        assert!((k - 0.8 * 0.0457).abs() < 1e-15, "{k}");
+        // Of the FMU's default when the scenario does not set it; left as text until then.
+        let s = parse("[mismatch]\nB_sp = \"+25 %\"\n").unwrap();
+        let r = s.with_shared_quantities().unwrap();
+        assert_eq!(r.controller["B_sp"], Value::Text("+25 %".into()));
+        let r = s
+            .with_shared_quantities_from(&|name| (name == "B_sp").then_some(2000.0))
+            .unwrap();
+        assert_eq!(r.controller["B_sp"], Value::Float(2500.0));
+        assert!(!r.plant_parameters.contains_key("B_sp"));
+        // Re-applied (a resumed run), the same number.
+        let again = r
+            .with_shared_quantities_from(&|name| (name == "B_sp").then_some(2000.0))
+            .unwrap();
+        assert_eq!(again.controller["B_sp"], Value::Float(2500.0));
+        // No value to take it of, or not a percentage.
+        let e = s
+            .with_shared_quantities_from(&|_| None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("plant.B_sp"), "{e}");
+        let e = parse("[mismatch]\nB_sp = \"-120%\"\n")
+            .unwrap()
+            .with_shared_quantities()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("[mismatch] B_sp") && e.contains("-20%"), "{e}");
     }
 
     #[test]

@@ -159,8 +159,6 @@ generationTool=\"harness export-ssp\">\n  <ssd:System name=\"fatigue_test\" desc
 
 /// Write `out` (.ssp) for the scenario, with the FMUs from `fmu_dir` (or the scenario's paths).
 pub fn export(scenario: &Scenario, fmu_dir: &Path, out: &Path) -> Result<PathBuf> {
-    // The archive carries the values a run sets: each shared quantity on both FMUs.
-    let scenario = &scenario.with_shared_quantities()?;
     let controller_path = scenario
         .controller_fmu
         .clone()
@@ -171,6 +169,10 @@ pub fn export(scenario: &Scenario, fmu_dir: &Path, out: &Path) -> Result<PathBuf
         .unwrap_or_else(|| fmu_dir.join(format!("{}.fmu", scenario.plant.model_identifier())));
     let controller = FmuArchive::open(&controller_path)?;
     let plant = FmuArchive::open(&plant_path)?;
+    // The archive carries the values a run sets: the machine preset, each shared quantity on
+    // both FMUs, a percentage mismatch of the plant's value.
+    let scenario =
+        &scenario.with_shared_quantities_from(&|name| crate::run::start_value(&plant, name))?;
     let stop_s = crate::run::stop_time_s(
         scenario,
         crate::run::test_frequency_hz(scenario, &controller),

@@ -474,6 +474,7 @@ mod tests {
             forgetting_per_s: 0.0,
             p_max: 1e14,
             regressor_scale: 1.0,
+            difference_delay_s: 0.0,
         }
     }
 
@@ -656,6 +657,78 @@ mod tests {
             (est.theta() / km - 1.0).abs() < 1e-3,
             "{}",
             est.theta() / km
+        );
+    }
+
+    #[test]
+    fn the_delay_line_differences_over_whole_steps_and_holds_the_first_sample() {
+        let mut line = DelayLine::default();
+        let x = |n: u32| {
+            let t = f64::from(n) * 1e-3;
+            [5.0 + t, -t, 2.0 * t]
+        };
+        // 2.4 ms at 1 ms steps: a delay of 2 steps; before it has passed, x(0) is the past.
+        for n in 0..10 {
+            let d = line.difference(x(n), 2.4e-3, 1e-3);
+            let past = x(n.saturating_sub(2));
+            for k in 0..3 {
+                assert!((d[k] - (x(n)[k] - past[k])).abs() < 1e-12, "{n} {k} {d:?}");
+            }
+        }
+    }
+
+    /// The command model's plant tau y'' + y' = K_m (u + d) with a constant null bias `d`
+    /// that the loop's integral cancels (the command is u = sin - d, the valve sees sin),
+    /// measured with a load-cell offset: the estimate after 10 s at 1 Hz.
+    fn command_model_estimate_with_offsets(difference_delay_s: f64) -> f64 {
+        let (tau, km, w) = (0.01, 7000.0, 2.0 * std::f64::consts::PI);
+        let (bias_v, cell_offset_n) = (0.2, 40.0);
+        let mut est = Estimator::new(
+            EstimatorSettings {
+                regression: Regression::CommandToForce { tau_s: tau },
+                difference_delay_s,
+                ..settings(0.0)
+            },
+            0.5 * km,
+        );
+        let h = 1e-3;
+        let mut x = [5000.0, 0.0];
+        for n in 0..10_000 {
+            let t = f64::from(n) * h;
+            let u = (w * t).sin() - bias_v;
+            est.update(x[0] + cell_offset_n, 0.0, u, h);
+            for _ in 0..20 {
+                let dt = h / 20.0;
+                let f = |x: [f64; 2]| [x[1], (km * (u + bias_v) - x[1]) / tau];
+                let k1 = f(x);
+                let k2 = f([x[0] + dt / 2.0 * k1[0], x[1] + dt / 2.0 * k1[1]]);
+                let k3 = f([x[0] + dt / 2.0 * k2[0], x[1] + dt / 2.0 * k2[1]]);
+                let k4 = f([x[0] + dt * k3[0], x[1] + dt * k3[1]]);
+                x[0] += dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]);
+                x[1] += dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]);
+            }
+        }
+        est.theta() / km
+    }
+
+    #[test]
+    fn half_cycle_differences_remove_a_null_bias_from_the_command_model() {
+        // The difference operator 1 - e^(-sT) commutes with the plant, so the differenced
+        // signals obey the same model with the bias gone: the estimate is the truth. Without
+        // them the command's constant part (20 % of its amplitude), which moves no force,
+        // enters the regressor: theta* = theta <phi_ac^2> / (<phi_ac^2> + phi_dc^2), 9 % low.
+        let plain = command_model_estimate_with_offsets(0.0);
+        let differenced = command_model_estimate_with_offsets(0.5);
+        assert!(
+            (differenced - 1.0).abs() < 2e-3,
+            "with differences: {differenced}"
+        );
+        let (l2, w2) = (20.0_f64.powi(2), (2.0 * std::f64::consts::PI).powi(2));
+        let (ac, dc) = (0.5 / (l2 + w2).powi(2), (0.2 / l2).powi(2));
+        let expected = ac / (ac + dc);
+        assert!(
+            (plain - expected).abs() < 0.01,
+            "without: {plain}, least squares: {expected}"
         );
     }
 

@@ -363,3 +363,44 @@ fn a_forgetting_faster_than_the_normalization_refills_is_refused() {
         "{e}"
     );
 }
+
+/// The estimate after `seconds` of the Fig. 3 test on an Eq. 9 plant with a null bias of
+/// `offset_v`, integral action on, the command model starting from half the stiffness.
+fn estimate_under_a_null_bias(reject_offsets: bool, hold_cycles: f64, seconds: f64) -> f64 {
+    let p = ControllerParams {
+        estimator_model: MODEL_COMMAND_TO_FORCE,
+        stiffness_nominal_n_per_m: 0.5 * 3.5e7,
+        kappa_i_per_s2: 500.0,
+        reject_offsets,
+        estimator_hold_cycles: hold_cycles,
+        ..ControllerParams::default()
+    };
+    let mut plant = Eq9Plant {
+        tau: p.tau_s,
+        k_m: p.velocity_gain_m_per_s_v * 3.5e7,
+        y: 5000.0,
+        rate: 0.0,
+    };
+    let mut c = controller(p);
+    run_with_offset(&mut c, &mut plant, 0.05, seconds);
+    c.stiffness_estimate() / 3.5e7
+}
+
+#[test]
+fn the_estimator_waits_out_its_hold_and_then_rejects_a_null_bias() {
+    // During the hold the estimate stays at the nominal value exactly.
+    assert_eq!(estimate_under_a_null_bias(true, 2.0, 1.9), 0.5);
+    // With half-cycle differences the bias (and the integral that cancels it) drop out of
+    // the regression: the estimate reaches the truth. Without them the bias is an input the
+    // model does not have, and the estimate settles away from it.
+    let rejected = estimate_under_a_null_bias(true, 2.0, 12.0);
+    let plain = estimate_under_a_null_bias(false, 2.0, 12.0);
+    assert!(
+        (rejected - 1.0).abs() < 0.01,
+        "with reject_offsets: {rejected}"
+    );
+    assert!(
+        (plain - 1.0).abs() > 2.0 * (rejected - 1.0).abs(),
+        "without: {plain}, with: {rejected}"
+    );
+}
