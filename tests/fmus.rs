@@ -512,7 +512,7 @@ fn interlocks_stop_the_test_with_reason_time_and_cycle() {
         .lines()
         .skip(1)
         .map(|l| l.split(',').collect::<Vec<_>>())
-        .find(|c| c[7] == "0" && c[6].parse::<f64>().unwrap() < -10.0)
+        .find(|c| c[9] == "0" && c[6].parse::<f64>().unwrap() < -10.0)
         .map(|c| c[0].parse::<u64>().unwrap());
     assert_eq!(r.stopped_in_cycle, first_drop);
     // The files end where the test stopped.

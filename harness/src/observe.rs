@@ -6,7 +6,8 @@ use serde::{Deserialize, Serialize};
 use crate::csv::{Cell, CsvWriter};
 use crate::error::Result;
 
-/// What ISO 12108 asks of each cycle: peak and range within a tolerance of the desired ones.
+/// What ISO 12108 asks of each cycle: peak and range within a tolerance of the desired ones
+/// (and, where the lab asks for it, the valley too).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CycleSpec {
     pub frequency_hz: f64,
@@ -15,6 +16,26 @@ pub struct CycleSpec {
     /// Cycles with an index below this are the start ramp: reported, not evaluated.
     pub ramp_cycles: u64,
     pub tolerance_pct: f64,
+    /// Whether a cycle's valley error counts in its verdict (it is reported either way).
+    #[serde(default)]
+    pub valley_enforced: bool,
+}
+
+impl CycleSpec {
+    pub fn desired_valley_n(&self) -> f64 {
+        self.desired_peak_n - self.desired_range_n
+    }
+
+    /// What the valley error is a percentage of: the desired valley, or the desired range
+    /// where the desired valley is zero (R = 0).
+    fn valley_reference_n(&self) -> f64 {
+        let valley = self.desired_valley_n().abs();
+        if valley > 1e-9 * self.desired_range_n.abs() {
+            valley
+        } else {
+            self.desired_range_n.abs()
+        }
+    }
 }
 
 /// The measured force over one load cycle.
@@ -27,6 +48,10 @@ pub struct CycleRecord {
     pub mean_n: f64,
     pub peak_error_pct: f64,
     pub range_error_pct: f64,
+    /// (valley - desired valley) / |desired valley| (of the range where that is 0), %.
+    pub valley_error_pct: f64,
+    /// The load ratio R = valley / peak.
+    pub load_ratio: f64,
     pub ramp: bool,
     pub pass: bool,
 }
@@ -38,6 +63,8 @@ pub struct CycleStats {
     pub cycles_failed: u64,
     pub max_peak_error_pct: f64,
     pub max_range_error_pct: f64,
+    #[serde(default)]
+    pub max_valley_error_pct: f64,
     pub first_failed_cycle: Option<u64>,
 }
 
@@ -57,7 +84,7 @@ pub struct CycleMonitor {
     writer: Option<CsvWriter>,
 }
 
-pub const CYCLES_HEADER: [&str; 11] = [
+pub const CYCLES_HEADER: [&str; 13] = [
     "cycle",
     "peak_N",
     "valley_N",
@@ -65,6 +92,8 @@ pub const CYCLES_HEADER: [&str; 11] = [
     "mean_N",
     "peak_error_pct",
     "range_error_pct",
+    "valley_error_pct",
+    "R",
     "ramp",
     "pass",
     "a_hat_m",
@@ -217,9 +246,12 @@ impl CycleMonitor {
         let range = self.peak - self.valley;
         let peak_error_pct = (self.peak - s.desired_peak_n) / s.desired_peak_n.abs() * 100.0;
         let range_error_pct = (range - s.desired_range_n) / s.desired_range_n.abs() * 100.0;
+        let valley_error_pct =
+            (self.valley - s.desired_valley_n()) / s.valley_reference_n() * 100.0;
         let ramp = index < s.ramp_cycles;
-        let pass =
-            peak_error_pct.abs() <= s.tolerance_pct && range_error_pct.abs() <= s.tolerance_pct;
+        let pass = peak_error_pct.abs() <= s.tolerance_pct
+            && range_error_pct.abs() <= s.tolerance_pct
+            && (!s.valley_enforced || valley_error_pct.abs() <= s.tolerance_pct);
         let record = CycleRecord {
             index,
             peak_n: self.peak,
@@ -228,6 +260,8 @@ impl CycleMonitor {
             mean_n: self.sum / self.samples as f64,
             peak_error_pct,
             range_error_pct,
+            valley_error_pct,
+            load_ratio: self.valley / self.peak,
             ramp,
             pass,
         };
@@ -236,6 +270,7 @@ impl CycleMonitor {
             st.cycles_evaluated += 1;
             st.max_peak_error_pct = st.max_peak_error_pct.max(peak_error_pct.abs());
             st.max_range_error_pct = st.max_range_error_pct.max(range_error_pct.abs());
+            st.max_valley_error_pct = st.max_valley_error_pct.max(valley_error_pct.abs());
             if !pass {
                 st.cycles_failed += 1;
                 st.first_failed_cycle.get_or_insert(index);
@@ -250,6 +285,8 @@ impl CycleMonitor {
                 Cell::Fixed(record.mean_n, 4),
                 Cell::Fixed(peak_error_pct, 6),
                 Cell::Fixed(range_error_pct, 6),
+                Cell::Fixed(valley_error_pct, 6),
+                Cell::Fixed(record.load_ratio, 6),
                 Cell::Bool(ramp),
                 Cell::Bool(pass),
                 Cell::Fixed(crack[0], 9),
@@ -371,6 +408,7 @@ mod tests {
             desired_range_n: 6000.0,
             ramp_cycles: 1,
             tolerance_pct: 2.0,
+            valley_enforced: false,
         }
     }
 
@@ -402,6 +440,64 @@ mod tests {
         assert_eq!(m.stats.cycles_failed, 1);
         assert_eq!(m.stats.first_failed_cycle, Some(2));
         assert!((m.stats.max_range_error_pct - 3.0).abs() < 0.01);
+    }
+
+    #[test]
+    fn the_valley_and_r_are_reported_and_the_valley_enforced_on_request() {
+        // Peak exact, valley 60 N high (3 % of the desired 2 kN valley, 1 % of the range):
+        // the range is 1 % short and passes; the valley fails only where it is enforced.
+        let run = |valley_enforced: bool| {
+            let mut m = CycleMonitor::new(
+                CycleSpec {
+                    valley_enforced,
+                    ..spec()
+                },
+                0.0,
+                None,
+            );
+            let w = 2.0 * std::f64::consts::PI;
+            let mut last = None;
+            for n in 0..=3000 {
+                let t = f64::from(n) * 1e-3;
+                let x = (w * t).sin();
+                let y = if x >= 0.0 {
+                    5000.0 + 3000.0 * x
+                } else {
+                    5000.0 + 2940.0 * x
+                };
+                if let Some(r) = m.sample(t, y).unwrap() {
+                    last = Some(r);
+                }
+            }
+            (last.unwrap(), m.stats)
+        };
+        let (r, stats) = run(false);
+        assert!(
+            (r.valley_error_pct - 3.0).abs() < 1e-3,
+            "{}",
+            r.valley_error_pct
+        );
+        assert!(
+            (r.range_error_pct + 1.0).abs() < 1e-3,
+            "{}",
+            r.range_error_pct
+        );
+        assert!(
+            (r.load_ratio - 2060.0 / 8000.0).abs() < 1e-6,
+            "{}",
+            r.load_ratio
+        );
+        assert!(r.pass);
+        assert!((stats.max_valley_error_pct - 3.0).abs() < 1e-3);
+        let (r, stats) = run(true);
+        assert!(!r.pass);
+        assert_eq!(stats.cycles_failed, 2);
+        // R = 0: the valley error is a percentage of the range.
+        let zero = CycleSpec {
+            desired_peak_n: 6000.0,
+            ..spec()
+        };
+        assert_eq!(zero.valley_reference_n(), 6000.0);
     }
 
     #[test]

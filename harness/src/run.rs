@@ -56,6 +56,9 @@ pub struct Summary {
     pub first_failed_cycle: Option<u64>,
     pub max_peak_error_pct: f64,
     pub max_range_error_pct: f64,
+    /// The largest valley error, %, enforced or not (`valley_enforced`).
+    pub max_valley_error_pct: f64,
+    pub valley_enforced: bool,
     pub iso12108_pass: bool,
     /// The run's verdict: "pass", "fail" (a cycle outside the tolerance), "not evaluated" (no
     /// cycle after the start ramp), "stopped" (an interlock ended the test) or "error".
@@ -447,7 +450,8 @@ fn execute<'a>(
         desired_peak_n: mean + amplitude,
         desired_range_n: 2.0 * amplitude,
         ramp_cycles: ramp.ceil().max(0.0) as u64,
-        tolerance_pct: 2.0,
+        tolerance_pct: scenario.iso.tolerance_pct.unwrap_or(2.0),
+        valley_enforced: scenario.iso.enforce_valley.unwrap_or(false),
     };
     if spec.desired_range_n <= 0.0 {
         return Err(HarnessError::InvalidValue {
@@ -641,6 +645,8 @@ fn execute<'a>(
         first_failed_cycle: stats.first_failed_cycle,
         max_peak_error_pct: stats.max_peak_error_pct,
         max_range_error_pct: stats.max_range_error_pct,
+        max_valley_error_pct: stats.max_valley_error_pct,
+        valley_enforced: spec.valley_enforced,
         iso12108_pass: stats.cycles_evaluated > 0 && stats.cycles_failed == 0 && outcome.is_ok(),
         verdict,
         verdict_reason,

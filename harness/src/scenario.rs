@@ -24,6 +24,10 @@
 //! [plant]                  # plant parameters
 //! K_sp_profile = 1
 //!
+//! [iso]                    # the ISO 12108 evaluation of each cycle
+//! tolerance_pct = 2.0      # peak and range within this of the desired values
+//! enforce_valley = false   # the valley too (reported either way, with R)
+//!
 //! [limits]                 # interlocks: crossing one stops the test
 //! force_max = 9000.0       # N
 //! displacement_max = 0.01  # m
@@ -275,6 +279,20 @@ struct ScenarioFile {
     mismatch: BTreeMap<String, Value>,
     #[serde(default)]
     limits: Limits,
+    #[serde(default)]
+    iso: Iso,
+}
+
+/// How each cycle is judged (`[iso]`): ISO 12108 asks for the peak and the range within
+/// 2 % of the desired ones; a lab that also holds the valley (ASTM E647's "peak and valley")
+/// enforces it.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Iso {
+    /// The tolerance, % (default 2).
+    pub tolerance_pct: Option<f64>,
+    /// Whether the valley error counts in a cycle's verdict (default false).
+    pub enforce_valley: Option<bool>,
 }
 
 /// The interlocks of a test controller: any limit crossed stops the test in a controlled way,
@@ -338,6 +356,8 @@ pub struct Scenario {
     pub mismatch: BTreeMap<String, Value>,
     #[serde(default)]
     pub limits: Limits,
+    #[serde(default)]
+    pub iso: Iso,
     /// Where the scenario came from (for error messages).
     pub source: PathBuf,
 }
@@ -379,6 +399,7 @@ pub fn paper() -> Scenario {
         plant_parameters: BTreeMap::new(),
         mismatch: BTreeMap::new(),
         limits: Limits::default(),
+        iso: Iso::default(),
         source: PathBuf::from("<built-in paper scenario>"),
     }
 }
@@ -477,6 +498,7 @@ impl Scenario {
             plant_parameters: file.plant,
             mismatch: file.mismatch,
             limits: file.limits,
+            iso: file.iso,
             source: path.to_path_buf(),
         };
         scenario.check()?;
@@ -636,6 +658,13 @@ impl Scenario {
             if let Some(message) = output_interval_problem(i, self.step_s) {
                 return bad(format!("output_interval = {i} s {message}"));
             }
+        }
+        if let Some(t) = self.iso.tolerance_pct
+            && !(t.is_finite() && t > 0.0 && t < 100.0)
+        {
+            return bad(format!(
+                "[iso] tolerance_pct = {t} must be a percentage between 0 and 100 (ISO 12108: 2.0)"
+            ));
         }
         let l = &self.limits;
         for (name, value) in [

@@ -170,6 +170,7 @@ fn spec() -> CycleSpec {
         desired_range_n: 6000.0,
         ramp_cycles: 3,
         tolerance_pct: 2.0,
+        valley_enforced: false,
     }
 }
 
