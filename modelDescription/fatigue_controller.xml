@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{420718c0-e321-a103-34c5-2530626c2a85}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{6d447bc7-1a33-1e16-b331-859a7e6c09f9}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="fatigue_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -190,7 +190,7 @@
     <ScalarVariable name="reject_offsets" valueReference="42" description="Estimate from y, v and u minus their values half a load cycle earlier: constant disturbances (null bias, leakage at the mean force, the integral term, a load-cell offset) drop out of the regression; for machines with them (false = the paper's regression)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator_hold_cycles" valueReference="43" description="Load cycles from the start during which the estimate stays at K_sp_nom: on a machine with a null bias the integral term first settles, as it would while a lab's controller holds the preload (0 = the paper: from the first sample)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="estimator_hold_cycles" valueReference="43" description="Load cycles from the start during which the estimate stays at K_sp_nom while its filters run: on a machine with a null bias the integral term first settles, as it would while a lab's controller holds the preload, and adaptation starts on filtered signals past their start transients (0 = the paper: from the first sample)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="P_max" valueReference="44" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">

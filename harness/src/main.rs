@@ -500,9 +500,18 @@ fn execute(cli: Cli) -> harness::Result<Status> {
                 && args.stop_time.is_none()
                 && args.cycles.is_none()
                 && args.step.is_none();
+            // A lab frame (a preset other than the paper's) runs the paper's test as well.
+            let lab_frame = with
+                .machine
+                .map(|m| m.entry().name)
+                .filter(|name| !name.starts_with("paper-"));
             let base = args.out.clone().unwrap_or_else(|| {
                 PathBuf::from("out").join(if is_papers {
-                    format!("paper-{}", with.plant.name())
+                    let perfect = if with.imperfections { "" } else { "-perfect" };
+                    match lab_frame {
+                        Some(name) => format!("paper-{name}{perfect}"),
+                        None => format!("paper-{}", with.plant.name()),
+                    }
                 } else {
                     format!("{}-{}-estimator-on-off", with.name, with.plant.name())
                 })
@@ -516,14 +525,24 @@ fn execute(cli: Cli) -> harness::Result<Status> {
                 return Ok(a.summary.verdict.exit_status());
             }
             let claim = a.summary.iso12108_pass && !b.summary.iso12108_pass;
-            out!(
-                "paper's claim (estimator keeps every cycle within +-2 %, fixed K_sp_nom does not): {}",
-                if claim {
-                    "reproduced"
-                } else {
-                    "NOT reproduced"
-                }
-            );
+            let verdict = if claim {
+                "reproduced"
+            } else {
+                "NOT reproduced"
+            };
+            match lab_frame {
+                None => out!(
+                    "paper's claim (estimator keeps every cycle within +-2 %, fixed K_sp_nom does not): {verdict}"
+                ),
+                Some(name) => out!(
+                    "paper's claim on the lab frame {name}{} (docs/machines.md): {verdict}",
+                    if with.imperfections {
+                        ", with its imperfections"
+                    } else {
+                        ", without imperfections"
+                    }
+                ),
+            }
             Ok(if claim { 0 } else { 1 })
         }
     }

@@ -47,6 +47,10 @@ pub struct RunOptions {
 pub struct Summary {
     pub scenario: String,
     pub plant: String,
+    /// The machine preset (`None`: the plant's FMU defaults and the scenario's values).
+    pub machine: Option<String>,
+    /// Whether the preset's imperfections applied.
+    pub imperfections: bool,
     pub estimator: bool,
     pub algorithm: String,
     pub status: String,
@@ -627,6 +631,8 @@ fn execute<'a>(
     let summary = Summary {
         scenario: scenario.name.clone(),
         plant: scenario.plant.name().to_string(),
+        machine: scenario.machine.map(|m| m.entry().name.to_string()),
+        imperfections: scenario.imperfections,
         estimator: estimator_on,
         algorithm: match system.algorithm() {
             Algorithm::GaussSeidel => "gauss-seidel".into(),
@@ -673,10 +679,14 @@ fn execute<'a>(
     };
     write_json(&options.out_dir.join("summary.json"), &summary)?;
     if let Some(figure) = recording.figure.as_ref().filter(|_| options.figure) {
+        let machine = match scenario.machine {
+            Some(m) if !scenario.imperfections => format!("{} (no imperfections)", m.entry().name),
+            Some(m) => m.entry().name.to_string(),
+            None => format!("{} machine", scenario.plant.name()),
+        };
         let title = format!(
-            "{} on {} machine, estimator {} - max range error {:.3} %, ISO 12108 {}",
+            "{} on {machine}, estimator {} - max range error {:.3} %, ISO 12108 {}",
             scenario.name,
-            scenario.plant.name(),
             if estimator_on { "on" } else { "off" },
             summary.max_range_error_pct,
             summary.verdict.label().to_lowercase()

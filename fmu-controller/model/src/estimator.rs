@@ -366,6 +366,17 @@ impl Estimator {
     /// linear in between, the command held), then theta and P are updated with the regressors
     /// of this instant, integrated over `h_s`.
     pub fn update(&mut self, y: f64, v: f64, u: f64, h_s: f64) {
+        self.take(y, v, u, h_s, true);
+    }
+
+    /// Take the samples into the filters (and the delay line) and leave theta and P as they
+    /// are: a start-up hold, so that adaptation begins on regressors already in their
+    /// steady state rather than on the filters' and the differences' start transients.
+    pub fn observe_only(&mut self, y: f64, v: f64, u: f64, h_s: f64) {
+        self.take(y, v, u, h_s, false);
+    }
+
+    fn take(&mut self, y: f64, v: f64, u: f64, h_s: f64, adapt: bool) {
         let (y, v, u) = if self.settings.difference_delay_s > 0.0 {
             let [y, v, u] = self
                 .delay
@@ -404,6 +415,11 @@ impl Estimator {
 
         let (z, phi) = self.regressors(y);
         let eps = self.theta * phi - z;
+        if !adapt {
+            self.last_phi = phi;
+            self.last_eps = eps;
+            return;
+        }
         let memory = match self.memory {
             Some(m) if m.step_s == h_s => m,
             _ => {

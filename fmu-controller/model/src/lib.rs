@@ -486,7 +486,7 @@ static VARIABLES: &[V] = &[
         .describe("Estimate from y, v and u minus their values half a load cycle earlier: constant disturbances (null bias, leakage at the mean force, the integral term, a load-cell offset) drop out of the regression; for machines with them (false = the paper's regression)"),
     V::parameter("estimator_hold_cycles", "1", |m| m.params.estimator_hold_cycles, |m, v| m.params.estimator_hold_cycles = v)
         .min(0.0)
-        .describe("Load cycles from the start during which the estimate stays at K_sp_nom: on a machine with a null bias the integral term first settles, as it would while a lab's controller holds the preload (0 = the paper: from the first sample)"),
+        .describe("Load cycles from the start during which the estimate stays at K_sp_nom while its filters run: on a machine with a null bias the integral term first settles, as it would while a lab's controller holds the preload, and adaptation starts on filtered signals past their start transients (0 = the paper: from the first sample)"),
     V::parameter("P_max", "1/s", |m| m.params.p_max, |m, v| m.params.p_max = v)
         .positive()
         .describe("Upper bound on P with forgetting"),
@@ -696,9 +696,13 @@ impl Model for Controller {
 
     fn do_step(&mut self, _time_s: f64, step_s: f64) -> Result<(), ModelError> {
         let holding = self.elapsed_s * self.params.frequency_hz < self.params.estimator_hold_cycles;
-        if self.params.estimator_on && !holding {
+        if self.params.estimator_on {
             let v = self.actuator_signal();
-            self.estimator.update(self.y, v, self.u, step_s);
+            if holding {
+                self.estimator.observe_only(self.y, v, self.u, step_s);
+            } else {
+                self.estimator.update(self.y, v, self.u, step_s);
+            }
         }
         self.integrate_error(step_s);
         self.rate_estimate_n_per_s = self.force_rate_estimate();

@@ -30,8 +30,10 @@ use crate::error::{HarnessError, Result};
 use crate::scenario::{Algorithm, Duration, PlantKind, Scenario, Value};
 
 /// The `run.` fields a plan can set.
-pub const RUN_FIELDS: [&str; 7] = [
+pub const RUN_FIELDS: [&str; 9] = [
     "plant",
+    "machine",
+    "imperfections",
     "estimator",
     "cycles",
     "stop_time",
@@ -168,17 +170,17 @@ fn literal(v: &toml::Value) -> Option<Value> {
     }
 }
 
-/// Check a setting's name: `controller.X`, `plant.X` or a known `run.X`.
+/// Check a setting's name: `controller.X`, `plant.X`, `mismatch.X` or a known `run.X`.
 fn check_setting_name(name: &str) -> std::result::Result<(), String> {
     match name.split_once('.') {
-        Some(("controller" | "plant", rest)) if !rest.is_empty() => Ok(()),
+        Some(("controller" | "plant" | "mismatch", rest)) if !rest.is_empty() => Ok(()),
         Some(("run", field)) if RUN_FIELDS.contains(&field) => Ok(()),
         Some(("run", field)) => Err(format!(
             "unknown field run.{field} (expected one of run.{})",
             RUN_FIELDS.join(", run.")
         )),
         _ => Err(format!(
-            "unknown field {name:?}: expected controller.NAME, plant.NAME or run.FIELD"
+            "unknown field {name:?}: expected controller.NAME, plant.NAME, mismatch.NAME or run.FIELD"
         )),
     }
 }
@@ -557,7 +559,7 @@ impl Plan {
             }
         }
         // The machine first: which quantities are shared depends on it.
-        literal.sort_by_key(|(name, _)| *name != "run.plant");
+        literal.sort_by_key(|(name, _)| !matches!(*name, "run.plant" | "run.machine"));
         for (name, v) in literal {
             set(&mut s, name, v).map_err(&bad)?;
         }
@@ -690,6 +692,11 @@ fn set(s: &mut Scenario, name: &str, value: &Value) -> std::result::Result<(), S
         .ok_or_else(|| format!("unknown field {name:?}"))?;
     match (instance, field) {
         ("controller" | "plant", _) => s.set_quantity(instance, field, value.clone()),
+        // What the controller assumes of a shared quantity: a value, or "-20%" of the plant's.
+        ("mismatch", _) => {
+            s.controller.remove(field);
+            s.mismatch.insert(field.to_string(), value.clone());
+        }
         ("run", "plant") => {
             let Value::Text(t) = value else {
                 return Err(format!("run.plant = {value} must be a machine's name"));
@@ -700,6 +707,27 @@ fn set(s: &mut Scenario, name: &str, value: &Value) -> std::result::Result<(), S
                     crate::catalogue::plant_names()
                 )
             })?;
+        }
+        ("run", "machine") => {
+            let Value::Text(t) = value else {
+                return Err(format!(
+                    "run.machine = {value} must be a machine preset's name"
+                ));
+            };
+            let machine = crate::scenario::Machine::parse(t).ok_or_else(|| {
+                format!(
+                    "run.machine = {t:?}: expected {}",
+                    crate::catalogue::machine_names()
+                )
+            })?;
+            s.machine = Some(machine);
+            s.plant = machine.plant();
+        }
+        ("run", "imperfections") => {
+            let Value::Bool(b) = value else {
+                return Err(format!("run.imperfections = {value} must be true or false"));
+            };
+            s.imperfections = *b;
         }
         ("run", "estimator") => {
             let Value::Bool(b) = value else {

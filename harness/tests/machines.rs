@@ -1,0 +1,116 @@
+//! The machine presets of catalogue.toml through the packaged FMUs (docs/machines.md): the
+//! paper's presets are the FMUs' defaults, the lab frames keep the paper's test within ISO
+//! 12108 at 1 Hz with their imperfections, and the command model's estimate is the stiffness
+//! of the springs in series between the command and the force, as the series law says.
+
+// Test code: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::process::Command;
+
+/// `harness run` with `args`; its summary.json.
+fn run(args: &[&str]) -> serde_json::Value {
+    let fmus = harness::package::packaged_fmus().expect("packaging the FMUs");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["run", "--quiet", "--no-figure", "--fmu-dir"])
+        .arg(&fmus)
+        .arg("--out")
+        .arg(&out)
+        .args(args)
+        .output()
+        .unwrap();
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap_or_else(|e| {
+        panic!(
+            "{args:?}: no summary ({e}): {}",
+            String::from_utf8_lossy(&output.stderr)
+        )
+    });
+    serde_json::from_str(&summary).unwrap()
+}
+
+fn number(summary: &serde_json::Value, key: &str) -> f64 {
+    summary[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key}: {summary}"))
+}
+
+#[test]
+fn the_papers_presets_are_the_fmus_defaults() {
+    for plant in ["hydraulic", "dc-motor", "linear-motor"] {
+        let by_plant = run(&["--plant", plant, "--cycles", "20"]);
+        let by_preset = run(&["--machine", &format!("paper-{plant}"), "--cycles", "20"]);
+        for key in [
+            "max_peak_error_pct",
+            "max_range_error_pct",
+            "final_K_sp_hat",
+        ] {
+            assert_eq!(
+                number(&by_plant, key),
+                number(&by_preset, key),
+                "{plant} {key}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_lab_frames_keep_the_papers_test_within_iso_12108_at_1_hz() {
+    for (machine, without_limit) in [
+        ("hydraulic-25kN", 1.5),
+        ("screw-25kN", 0.5),
+        ("linear-10kN", 0.5),
+    ] {
+        let s = run(&["--machine", machine]);
+        assert_eq!(s["verdict"], "pass", "{machine}: {s}");
+        assert!(
+            number(&s, "max_range_error_pct") < without_limit,
+            "{machine}: {s}"
+        );
+        let without = run(&["--machine", machine, "--no-estimator"]);
+        assert_eq!(without["verdict"], "fail", "{machine}: {without}");
+    }
+}
+
+/// 1 / sum(1 / k): springs in series.
+fn series(springs: &[f64]) -> f64 {
+    1.0 / springs.iter().map(|k| 1.0 / k).sum::<f64>()
+}
+
+#[test]
+fn the_command_models_estimate_is_the_series_stiffness_of_the_load_path() {
+    let constant = |k: &str| {
+        [
+            "--set".to_string(),
+            "plant.K_sp_profile=0".to_string(),
+            "--set".to_string(),
+            format!("plant.K_sp_const={k}"),
+            "--cycles".to_string(),
+            "20".to_string(),
+        ]
+    };
+    for (machine, extra, k_sp, in_series) in [
+        // The screw frame with its load train (k_series = 1e8 N/m) in series.
+        ("screw-25kN", vec![], 3.5e7, vec![1e8]),
+        // The linear motor without imperfections: its velocity PI is a position servo of
+        // stiffness K_f ki_speed = 120 N/A x 7.7e4 A/m in series.
+        ("linear-10kN", vec!["--perfect"], 3.5e6, vec![120.0 * 7.7e4]),
+    ] {
+        let mut args = vec!["--machine", machine];
+        args.extend(extra);
+        let owned = constant(&k_sp.to_string());
+        args.extend(owned.iter().map(String::as_str));
+        let s = run(&args);
+        let mut springs = vec![k_sp];
+        springs.extend(in_series);
+        let expected = series(&springs);
+        let estimate = number(&s, "final_K_sp_hat");
+        assert!(
+            (estimate / expected - 1.0).abs() < 0.01,
+            "{machine}: K_sp_hat {estimate:.4e} N/m, springs in series {expected:.4e} N/m (K_sp {k_sp:.1e})"
+        );
+        // And not the specimen's alone.
+        assert!(estimate < 0.95 * k_sp, "{machine}: {estimate:.4e}");
+    }
+}
