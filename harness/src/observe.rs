@@ -25,17 +25,6 @@ impl CycleSpec {
     pub fn desired_valley_n(&self) -> f64 {
         self.desired_peak_n - self.desired_range_n
     }
-
-    /// What the valley error is a percentage of: the desired valley, or the desired range
-    /// where the desired valley is zero (R = 0).
-    fn valley_reference_n(&self) -> f64 {
-        let valley = self.desired_valley_n().abs();
-        if valley > 1e-9 * self.desired_range_n.abs() {
-            valley
-        } else {
-            self.desired_range_n.abs()
-        }
-    }
 }
 
 /// The measured force over one load cycle.
@@ -48,7 +37,8 @@ pub struct CycleRecord {
     pub mean_n: f64,
     pub peak_error_pct: f64,
     pub range_error_pct: f64,
-    /// (valley - desired valley) / |desired valley| (of the range where that is 0), %.
+    /// (valley - desired valley) / desired range, %: the band the figure draws about the
+    /// desired valley (a percentage of the valley itself would be undefined at R = 0).
     pub valley_error_pct: f64,
     /// The load ratio R = valley / peak.
     pub load_ratio: f64,
@@ -247,7 +237,7 @@ impl CycleMonitor {
         let peak_error_pct = (self.peak - s.desired_peak_n) / s.desired_peak_n.abs() * 100.0;
         let range_error_pct = (range - s.desired_range_n) / s.desired_range_n.abs() * 100.0;
         let valley_error_pct =
-            (self.valley - s.desired_valley_n()) / s.valley_reference_n() * 100.0;
+            (self.valley - s.desired_valley_n()) / s.desired_range_n.abs() * 100.0;
         let ramp = index < s.ramp_cycles;
         let pass = peak_error_pct.abs() <= s.tolerance_pct
             && range_error_pct.abs() <= s.tolerance_pct
@@ -444,8 +434,8 @@ mod tests {
 
     #[test]
     fn the_valley_and_r_are_reported_and_the_valley_enforced_on_request() {
-        // Peak exact, valley 60 N high (3 % of the desired 2 kN valley, 1 % of the range):
-        // the range is 1 % short and passes; the valley fails only where it is enforced.
+        // Peak 60 N high (0.75 % of 8 kN), valley 150 N high (2.5 % of the 6 kN range): the
+        // range is 1.5 % short and passes, so the cycle fails only where the valley counts.
         let run = |valley_enforced: bool| {
             let mut m = CycleMonitor::new(
                 CycleSpec {
@@ -460,44 +450,24 @@ mod tests {
             for n in 0..=3000 {
                 let t = f64::from(n) * 1e-3;
                 let x = (w * t).sin();
-                let y = if x >= 0.0 {
-                    5000.0 + 3000.0 * x
-                } else {
-                    5000.0 + 2940.0 * x
-                };
+                let y = 5000.0 + if x >= 0.0 { 3060.0 * x } else { 2850.0 * x };
                 if let Some(r) = m.sample(t, y).unwrap() {
                     last = Some(r);
                 }
             }
             (last.unwrap(), m.stats)
         };
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-3;
         let (r, stats) = run(false);
-        assert!(
-            (r.valley_error_pct - 3.0).abs() < 1e-3,
-            "{}",
-            r.valley_error_pct
-        );
-        assert!(
-            (r.range_error_pct + 1.0).abs() < 1e-3,
-            "{}",
-            r.range_error_pct
-        );
-        assert!(
-            (r.load_ratio - 2060.0 / 8000.0).abs() < 1e-6,
-            "{}",
-            r.load_ratio
-        );
+        assert!(close(r.valley_error_pct, 2.5), "{}", r.valley_error_pct);
+        assert!(close(r.range_error_pct, -1.5), "{}", r.range_error_pct);
+        assert!(close(r.peak_error_pct, 0.75), "{}", r.peak_error_pct);
+        assert!(close(r.load_ratio, 2150.0 / 8060.0), "{}", r.load_ratio);
         assert!(r.pass);
-        assert!((stats.max_valley_error_pct - 3.0).abs() < 1e-3);
+        assert!(close(stats.max_valley_error_pct, 2.5));
         let (r, stats) = run(true);
         assert!(!r.pass);
         assert_eq!(stats.cycles_failed, 2);
-        // R = 0: the valley error is a percentage of the range.
-        let zero = CycleSpec {
-            desired_peak_n: 6000.0,
-            ..spec()
-        };
-        assert_eq!(zero.valley_reference_n(), 6000.0);
     }
 
     #[test]

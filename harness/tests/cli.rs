@@ -259,7 +259,10 @@ fn a_killed_run_resumes_to_the_same_files() {
     // torn all the same, where the kill lands inside a write (Linux ends a write to a file
     // early, at a page, when a fatal signal is pending); the resume cuts the files back to
     // the checkpoint, which the comparison below checks.
-    for (file, columns) in [("results.csv", 8), ("cycles.csv", 11)] {
+    for (file, columns) in [
+        ("results.csv", 8),
+        ("cycles.csv", harness::observe::CYCLES_HEADER.len()),
+    ] {
         let text = std::fs::read_to_string(killed.join(file)).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         let whole = if text.ends_with('\n') {
