@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every benchmark, in one run on this machine (figures in README's Benchmarks section):
+# Every benchmark, in one run on this machine (figures in docs/benchmarks.md):
 # the harness against the thinnest master and the controller-period latency, the same in
 # instructions per step (valgrind), one model step in-process, the masters a user would
 # otherwise pick (fmpy, libcosim), and the full 130 000-cycle test end to end with its peak

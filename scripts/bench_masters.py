@@ -1,6 +1,6 @@
 """The same FMUs and the same scenario (the paper's Fig. 3 on the servo-hydraulic machine,
 200 s at 1 ms) in the masters a user would otherwise pick, in one run: the harness, a hand
-loop over fmpy's FMU2Slave (the README's example), fmpy's simulate_ssp and libcosim
+loop over fmpy's FMU2Slave (the example of docs/interop.md), fmpy's simulate_ssp and libcosim
 (libcosimpy) on the SSP archive `harness export-ssp` writes. Prints the wall time, µs per
 coupled step and each master's time over the harness's.
 
@@ -41,7 +41,7 @@ def harness_run(out: pathlib.Path, seconds: float, *extra: str) -> tuple[float, 
 
 
 def fmpy_loop(seconds: float, rows_to: pathlib.Path | None = None, every: int = 2) -> float:
-    """The README's hand loop; with `rows_to`, also the rows the harness writes to
+    """The hand loop of docs/interop.md; with `rows_to`, also the rows the harness writes to
     results.csv by default (every `every` steps: time, y_ref, y, u, e0, K_sp, K_sp_hat, mu),
     written as CSV at the end."""
     from fmpy import extract, read_model_description

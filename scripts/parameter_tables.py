@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Rewrite the parameter tables of README.md (between the params markers) from the committed
+"""Rewrite the parameter tables of docs/parameters.md (between the params markers) from the committed
 modelDescription files, so the documentation follows the code's variable tables."""
 
 import pathlib
@@ -28,7 +28,7 @@ def table(identifier: str, title: str) -> str:
 
 
 def main() -> None:
-    readme = ROOT / "README.md"
+    readme = ROOT / "docs" / "parameters.md"
     text = readme.read_text()
     body = "\n".join(table(i, t) for i, t in FMUS)
     new = re.sub(r"(<!-- params:begin -->\n).*?(<!-- params:end -->)", lambda m: m.group(1) + body + m.group(2), text, flags=re.S)

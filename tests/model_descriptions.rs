@@ -56,10 +56,11 @@ fn linear_motor_description_is_current() {
 }
 
 #[test]
-fn the_readme_lists_every_variable() {
-    let readme =
-        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md"))
-            .unwrap();
+fn the_parameter_tables_list_every_variable() {
+    let tables = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/parameters.md"),
+    )
+    .unwrap();
     let names = Controller::variables()
         .iter()
         .map(|v| v.name)
@@ -68,8 +69,8 @@ fn the_readme_lists_every_variable() {
         .chain(LinearMotorPlant::variables().iter().map(|v| v.name));
     for name in names {
         assert!(
-            readme.contains(&format!("| `{name}` |")),
-            "README.md has no row for {name}"
+            tables.contains(&format!("| `{name}` |")),
+            "docs/parameters.md has no row for {name} (scripts/parameter_tables.py writes them)"
         );
     }
 }
