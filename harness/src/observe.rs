@@ -19,6 +19,10 @@ pub struct CycleSpec {
     /// Whether a cycle's valley error counts in its verdict (it is reported either way).
     #[serde(default)]
     pub valley_enforced: bool,
+    /// Peaks and valleys from the force low-passed at this corner, Hz, and corrected by the
+    /// filter's gain at the test frequency (`None`: from the raw samples).
+    #[serde(default)]
+    pub peak_filter_hz: Option<f64>,
 }
 
 impl CycleSpec {
@@ -70,8 +74,45 @@ pub struct CycleMonitor {
     samples: u64,
     pub stats: CycleStats,
     pub last: Option<CycleRecord>,
+    /// The low-pass the peaks are taken from, with `peak_filter_hz`.
+    #[serde(default)]
+    filter: Option<PeakFilter>,
     #[serde(skip)]
     writer: Option<CsvWriter>,
+}
+
+/// y_f[n] = y_f[n-1] + alpha (y[n] - y_f[n-1]): the first-order low-pass, exact for a corner
+/// at f_c with steps of h (alpha = 1 - e^(-2 pi f_c h)), started at its first sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct PeakFilter {
+    alpha: f64,
+    /// 1 / |H| at the test frequency: what a cycle's swing about its mean is scaled by.
+    inverse_gain: f64,
+    state: Option<f64>,
+}
+
+impl PeakFilter {
+    fn new(corner_hz: f64, frequency_hz: f64, step_s: f64) -> Self {
+        let alpha = 1.0 - (-2.0 * std::f64::consts::PI * corner_hz * step_s).exp();
+        // |H(e^(j w h))| = alpha / |1 - (1 - alpha) e^(-j w h)|.
+        let wh = 2.0 * std::f64::consts::PI * frequency_hz * step_s;
+        let (re, im) = (1.0 - (1.0 - alpha) * wh.cos(), (1.0 - alpha) * wh.sin());
+        Self {
+            alpha,
+            inverse_gain: (re * re + im * im).sqrt() / alpha,
+            state: None,
+        }
+    }
+
+    #[inline]
+    fn next(&mut self, x: f64) -> f64 {
+        let y = match self.state {
+            Some(y) => y + self.alpha * (x - y),
+            None => x,
+        };
+        self.state = Some(y);
+        y
+    }
 }
 
 pub const CYCLES_HEADER: [&str; 13] = [
@@ -102,8 +143,19 @@ impl CycleMonitor {
             samples: 0,
             stats: CycleStats::default(),
             last: None,
+            filter: None,
             writer,
         }
+    }
+
+    /// The monitor taking its peaks from the low-passed force, where the spec says so, for
+    /// samples `step_s` apart.
+    pub fn filtered(mut self, step_s: f64) -> Self {
+        self.filter = self
+            .spec
+            .peak_filter_hz
+            .map(|corner| PeakFilter::new(corner, self.spec.frequency_hz, step_s));
+        self
     }
 
     pub fn spec(&self) -> &CycleSpec {
@@ -130,6 +182,10 @@ impl CycleMonitor {
             None
         } else {
             self.start_cycle(index, crack)?
+        };
+        let force_n = match &mut self.filter {
+            Some(f) => f.next(force_n),
+            None => force_n,
         };
         // Comparisons rather than f64::max/min: the same for every number and for NaN (left
         // out either way), without the NaN handling at every step.
@@ -169,6 +225,21 @@ impl CycleMonitor {
     pub fn extend_current(&mut self, forces: impl Iterator<Item = f64>) {
         let (mut peak, mut valley, mut sum, mut samples) =
             (self.peak, self.valley, self.sum, self.samples);
+        if let Some(filter) = &mut self.filter {
+            for force_n in forces {
+                let force_n = filter.next(force_n);
+                if force_n > peak {
+                    peak = force_n;
+                }
+                if force_n < valley {
+                    valley = force_n;
+                }
+                sum += force_n;
+                samples += 1;
+            }
+            (self.peak, self.valley, self.sum, self.samples) = (peak, valley, sum, samples);
+            return;
+        }
         for force_n in forces {
             // As in `sample_with`: comparisons, NaN left out.
             if force_n > peak {
@@ -233,6 +304,12 @@ impl CycleMonitor {
 
     fn finish_cycle(&mut self, index: u64, crack: [f64; 2]) -> Result<CycleRecord> {
         let s = &self.spec;
+        let mean = self.sum / self.samples as f64;
+        if let Some(f) = &self.filter {
+            // The filter scales the swing about the mean by |H| at the test frequency.
+            self.peak = mean + (self.peak - mean) * f.inverse_gain;
+            self.valley = mean - (mean - self.valley) * f.inverse_gain;
+        }
         let range = self.peak - self.valley;
         let peak_error_pct = (self.peak - s.desired_peak_n) / s.desired_peak_n.abs() * 100.0;
         let range_error_pct = (range - s.desired_range_n) / s.desired_range_n.abs() * 100.0;
@@ -247,7 +324,7 @@ impl CycleMonitor {
             peak_n: self.peak,
             valley_n: self.valley,
             range_n: range,
-            mean_n: self.sum / self.samples as f64,
+            mean_n: mean,
             peak_error_pct,
             range_error_pct,
             valley_error_pct,
@@ -399,6 +476,7 @@ mod tests {
             ramp_cycles: 1,
             tolerance_pct: 2.0,
             valley_enforced: false,
+            peak_filter_hz: None,
         }
     }
 
@@ -468,6 +546,76 @@ mod tests {
         let (r, stats) = run(true);
         assert!(!r.pass);
         assert_eq!(stats.cycles_failed, 2);
+    }
+
+    /// The mean range over cycles 1..50 of a 3 kN sine about 5 kN sampled at 1 kHz, with
+    /// white noise of `sigma` N, raw or through the peak filter at `corner_hz`; `batched`
+    /// feeds all but each cycle's first sample through `extend_current`.
+    fn mean_range(sigma: f64, corner_hz: Option<f64>, batched: bool) -> f64 {
+        let mut m = CycleMonitor::new(
+            CycleSpec {
+                peak_filter_hz: corner_hz,
+                ..spec()
+            },
+            0.0,
+            None,
+        )
+        .filtered(1e-3);
+        // A small deterministic generator: the sum of 12 uniforms less 6 is close to normal.
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut normal = || {
+            let mut sum = 0.0;
+            for _ in 0..12 {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                sum += (seed >> 11) as f64 / (1u64 << 53) as f64;
+            }
+            sum - 6.0
+        };
+        let w = 2.0 * std::f64::consts::PI;
+        let (mut total, mut count) = (0.0, 0);
+        for cycle in 0..51u32 {
+            let samples: Vec<f64> = (0..1000)
+                .map(|k| {
+                    let t = f64::from(cycle) + f64::from(k) * 1e-3;
+                    5000.0 + 3000.0 * (w * t).sin() + sigma * normal()
+                })
+                .collect();
+            let first = f64::from(cycle);
+            if let Some(r) = m.sample(first, samples[0]).unwrap()
+                && r.index >= 1
+            {
+                total += r.range_n;
+                count += 1;
+            }
+            if batched {
+                m.extend_current(samples[1..].iter().copied());
+            } else {
+                for (k, &y) in samples.iter().enumerate().skip(1) {
+                    m.sample(first + k as f64 * 1e-3, y).unwrap();
+                }
+            }
+        }
+        total / f64::from(count)
+    }
+
+    #[test]
+    fn filtered_peaks_lose_the_noise_bias_of_raw_ones_and_keep_the_range() {
+        // Without noise the filter's gain is corrected exactly: the range stays 6 kN.
+        let clean = mean_range(0.0, Some(20.0), true);
+        assert!((clean - 6000.0).abs() < 0.5, "{clean}");
+        // Raw peaks of a noisy force: the extremes of the noise add to the range, about
+        // 2 sigma sqrt(2 ln n) for the n samples near each peak (+35 N in a Monte-Carlo).
+        let raw = mean_range(10.0, None, true);
+        assert!(raw - 6000.0 > 25.0, "raw: {raw}");
+        let filtered = mean_range(10.0, Some(20.0), true);
+        assert!(
+            (filtered - 6000.0).abs() < 0.3 * (raw - 6000.0),
+            "filtered: {filtered}"
+        );
+        // Sample by sample or in batches, the same.
+        assert_eq!(mean_range(10.0, Some(20.0), false), filtered);
     }
 
     #[test]

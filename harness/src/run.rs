@@ -456,7 +456,18 @@ fn execute<'a>(
         ramp_cycles: ramp.ceil().max(0.0) as u64,
         tolerance_pct: scenario.iso.tolerance_pct.unwrap_or(2.0),
         valley_enforced: scenario.iso.enforce_valley.unwrap_or(false),
+        peak_filter_hz: scenario.iso.peak_filter_hz,
     };
+    if let Some(corner) = spec.peak_filter_hz
+        && corner < 2.0 * frequency_hz
+    {
+        return Err(HarnessError::Scenario {
+            path: scenario.source.clone(),
+            message: format!(
+                "[iso] peak_filter_hz = {corner} Hz must be at least twice the test frequency ({frequency_hz} Hz): a filter that slow moves the peaks out of their cycles"
+            ),
+        });
+    }
     if spec.desired_range_n <= 0.0 {
         return Err(HarnessError::InvalidValue {
             instance: "controller".into(),

@@ -27,6 +27,7 @@
 //! [iso]                    # the ISO 12108 evaluation of each cycle
 //! tolerance_pct = 2.0      # peak and range within this of the desired values
 //! enforce_valley = false   # the valley too (reported either way, with R)
+//! peak_filter_hz = 50.0    # peaks from the force low-passed here (default: raw samples)
 //!
 //! [limits]                 # interlocks: crossing one stops the test
 //! force_max = 9000.0       # N
@@ -293,6 +294,9 @@ pub struct Iso {
     pub tolerance_pct: Option<f64>,
     /// Whether the valley error counts in a cycle's verdict (default false).
     pub enforce_valley: Option<bool>,
+    /// Peaks and valleys from the force low-passed at this corner, Hz (first order, its gain
+    /// at the test frequency corrected); default: from the raw samples.
+    pub peak_filter_hz: Option<f64>,
 }
 
 /// The interlocks of a test controller: any limit crossed stops the test in a controlled way,
@@ -664,6 +668,13 @@ impl Scenario {
         {
             return bad(format!(
                 "[iso] tolerance_pct = {t} must be a percentage between 0 and 100 (ISO 12108: 2.0)"
+            ));
+        }
+        if let Some(c) = self.iso.peak_filter_hz
+            && !(c.is_finite() && c > 0.0)
+        {
+            return bad(format!(
+                "[iso] peak_filter_hz = {c} must be a positive corner frequency in Hz (say 50.0)"
             ));
         }
         let l = &self.limits;

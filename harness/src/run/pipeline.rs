@@ -871,7 +871,7 @@ impl Recording {
         let (stop_s, frequency_hz, step_s) = spec.planned;
         Ok(Self {
             cycles: CycleObserver::new(
-                CycleMonitor::new(spec.cycles, 0.0, cycles),
+                CycleMonitor::new(spec.cycles, 0.0, cycles).filtered(step_s),
                 &spec.out_dir.join("cycles.csv"),
                 system,
                 step_s,

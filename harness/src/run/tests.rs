@@ -35,6 +35,7 @@ fn spec() -> CycleSpec {
         ramp_cycles: 3,
         tolerance_pct: 2.0,
         valley_enforced: false,
+        peak_filter_hz: None,
     }
 }
 
