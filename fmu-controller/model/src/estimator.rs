@@ -532,6 +532,38 @@ mod tests {
     }
 
     #[test]
+    fn an_assumed_damping_biases_the_actuator_force_model_as_least_squares_says() {
+        // The plant y'' + a1 y' + a0 y = a0 v, the model told a1_hat: z = (s^2 + a1_hat s)/L [y]
+        // against phi = 1/L [v - y] = (s^2 + a1 s)/(a0 L) [y]. For a sine the least-squares
+        // theta is a0 Re[(-w^2 + j a1_hat w) / (-w^2 + j a1 w)]
+        //   = a0 (w^4 + a1_hat a1 w^2) / (w^4 + a1^2 w^2):
+        // at 1 Hz with the paper's damping, almost a1_hat / a1 itself.
+        let (a0, a1, w) = (3.5e7 / 15.0, 2000.0 / 15.0, 2.0 * std::f64::consts::PI);
+        let plant = Synthetic {
+            a0,
+            a1,
+            offset: 5000.0,
+            amp: 3000.0,
+            w,
+        };
+        for told in [0.8, 1.25] {
+            let a1_hat = told * a1;
+            let mut est = Estimator::new(settings(a1_hat), a0);
+            for n in 0..10_000 {
+                let (y, v) = plant.at(f64::from(n) * 1e-3);
+                est.update(y, v, 0.0, 1e-3);
+            }
+            let (w2, w4) = (w * w, w.powi(4));
+            let expected = (w4 + a1_hat * a1 * w2) / (w4 + a1 * a1 * w2);
+            let got = est.theta() / a0;
+            assert!(
+                (got / expected - 1.0).abs() < 2e-3,
+                "told {told} x B_sp: theta / a0 = {got}, least squares {expected}"
+            );
+        }
+    }
+
+    #[test]
     fn an_estimate_below_the_truth_moves_up() {
         // The sign check of erratum 1: with eps = theta phi - z and theta' = -P phi eps / m^2,
         // theta' = -P phi^2 (theta - theta*) / m^2 always points at the truth.
