@@ -79,6 +79,27 @@ struct Plant {
     shared: std::collections::BTreeMap<String, String>,
 }
 
+/// The GUID of the committed modelDescription of `model_identifier` (what `harness package`
+/// puts in the FMU), so that the harness can tell an FMU of other sources.
+fn committed_guid(model_identifier: &str) -> String {
+    let path = PathBuf::from(format!("../modelDescription/{model_identifier}.xml"));
+    println!("cargo:rerun-if-changed={}", path.display());
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e}: write it with `cargo run --release --bin write-model-descriptions`",
+            path.display()
+        )
+    });
+    let start = text
+        .find("guid=\"")
+        .unwrap_or_else(|| panic!("{}: no guid attribute", path.display()))
+        + 6;
+    let end = text[start..]
+        .find('"')
+        .unwrap_or_else(|| panic!("{}: unterminated guid", path.display()));
+    text[start..start + end].to_string()
+}
+
 fn main() {
     println!("cargo:rerun-if-changed=csrc/logger.c");
     cc::Build::new()
@@ -103,8 +124,11 @@ fn main() {
     let c = &catalogue.controller;
     let _ = writeln!(
         code,
-        "/// The controller FMU.\npub static CONTROLLER: FmuEntry = FmuEntry {{ model_identifier: {:?}, cargo_package: {:?}, resources: None, title: {:?} }};",
-        c.model_identifier, c.cargo_package, c.title
+        "/// The controller FMU.\npub static CONTROLLER: FmuEntry = FmuEntry {{ model_identifier: {:?}, guid: {:?}, cargo_package: {:?}, resources: None, title: {:?} }};",
+        c.model_identifier,
+        committed_guid(&c.model_identifier),
+        c.cargo_package,
+        c.title
     );
     let _ = writeln!(
         code,
@@ -113,7 +137,7 @@ fn main() {
     for p in &catalogue.plant {
         let _ = writeln!(
             code,
-            "    PlantEntry {{ name: {:?}, actuator: {}, shared: &{:?}, fmu: FmuEntry {{ model_identifier: {:?}, cargo_package: {:?}, resources: {:?}, title: {:?} }} }},",
+            "    PlantEntry {{ name: {:?}, actuator: {}, shared: &{:?}, fmu: FmuEntry {{ model_identifier: {:?}, guid: {:?}, cargo_package: {:?}, resources: {:?}, title: {:?} }} }},",
             p.name,
             p.actuator,
             p.shared
@@ -121,6 +145,7 @@ fn main() {
                 .map(|(c, q)| (c.as_str(), q.as_str()))
                 .collect::<Vec<_>>(),
             p.model_identifier,
+            committed_guid(&p.model_identifier),
             p.cargo_package,
             p.resources,
             p.title

@@ -5,6 +5,9 @@
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FmuEntry {
     pub model_identifier: &'static str,
+    /// The GUID of the committed modelDescription (modelDescription/<id>.xml), which
+    /// `harness package` puts in the FMU.
+    pub guid: &'static str,
     /// The cargo package of its cdylib crate.
     pub cargo_package: &'static str,
     /// A folder (relative to the workspace) packed into the FMU's resources/.

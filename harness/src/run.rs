@@ -184,6 +184,35 @@ fn fmu_path(explicit: &Option<PathBuf>, dir: &Path, identifier: &str) -> PathBuf
         .unwrap_or_else(|| dir.join(format!("{identifier}.fmu")))
 }
 
+/// Refuse an FMU that is not the catalogue's `expected` (another machine's, copied over it),
+/// or that was built from other sources (its GUID is not the committed modelDescription's).
+pub(crate) fn check_identity(
+    archive: &FmuArchive,
+    expected: &crate::catalogue::FmuEntry,
+    role: &str,
+) -> Result<()> {
+    let refuse = |message: String| {
+        Err(HarnessError::Fmu {
+            path: archive.path.clone(),
+            message,
+        })
+    };
+    let found = archive.description.model_identifier().unwrap_or("");
+    if found != expected.model_identifier {
+        return refuse(format!(
+            "holds modelIdentifier {found:?}, but {role} is {:?}: put {}.fmu there, or name the right file under [fmus]",
+            expected.model_identifier, expected.model_identifier
+        ));
+    }
+    if archive.description.guid != expected.guid {
+        return refuse(format!(
+            "holds GUID {} where this harness's sources have {}: the FMU was built from other sources; `harness package` rebuilds it from these",
+            archive.description.guid, expected.guid
+        ));
+    }
+    Ok(())
+}
+
 /// A real parameter's start value from the modelDescription (the FMU's default).
 pub(crate) fn start_value(archive: &FmuArchive, name: &str) -> Option<f64> {
     match archive.description.variable(name)?.1.kind {
@@ -390,6 +419,16 @@ fn execute<'a>(
         .map_or(options.figure, |p| p.meta.figure);
     let controller_fmu = archives.get(&controller_path)?;
     let plant_fmu = archives.get(&plant_path)?;
+    check_identity(
+        controller_fmu,
+        &crate::catalogue::CONTROLLER,
+        "the controller",
+    )?;
+    check_identity(
+        plant_fmu,
+        scenario.plant.fmu_entry(),
+        &format!("the {} plant", scenario.plant.name()),
+    )?;
     // One test definition: the machine preset under the scenario's values, each shared
     // quantity set on both FMUs from its one value, a percentage mismatch of the plant's.
     let scenario = &scenario.with_shared_quantities_from(&|name| start_value(plant_fmu, name))?;

@@ -81,6 +81,11 @@ impl PlantKind {
         self.0.fmu.model_identifier
     }
 
+    /// The plant FMU's catalogue entry.
+    pub fn fmu_entry(self) -> &'static crate::catalogue::FmuEntry {
+        &self.0.fmu
+    }
+
     /// (controller parameter, plant parameter) pairs that describe one physical quantity.
     pub fn shared_quantities(self) -> &'static [(&'static str, &'static str)] {
         self.0.shared

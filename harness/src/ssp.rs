@@ -169,6 +169,12 @@ pub fn export(scenario: &Scenario, fmu_dir: &Path, out: &Path) -> Result<PathBuf
         .unwrap_or_else(|| fmu_dir.join(format!("{}.fmu", scenario.plant.model_identifier())));
     let controller = FmuArchive::open(&controller_path)?;
     let plant = FmuArchive::open(&plant_path)?;
+    crate::run::check_identity(&controller, &crate::catalogue::CONTROLLER, "the controller")?;
+    crate::run::check_identity(
+        &plant,
+        scenario.plant.fmu_entry(),
+        &format!("the {} plant", scenario.plant.name()),
+    )?;
     // The archive carries the values a run sets: the machine preset, each shared quantity on
     // both FMUs, a percentage mismatch of the plant's value.
     let scenario =

@@ -277,6 +277,18 @@ pub fn open_fmus(plan: &Plan, fmu_dir: &Path) -> Result<Archives> {
         let (controller, plant) = fmu_paths(&scenario, fmu_dir);
         for (side, path) in [(None, controller), (Some(scenario.plant), plant)] {
             let archive = archives.open(&path)?;
+            match side {
+                None => crate::run::check_identity(
+                    archive,
+                    &crate::catalogue::CONTROLLER,
+                    "the controller",
+                )?,
+                Some(p) => crate::run::check_identity(
+                    archive,
+                    p.fmu_entry(),
+                    &format!("the {} plant", p.name()),
+                )?,
+            }
             if !described.iter().any(|(s, _)| *s == side) {
                 let names = archive
                     .description

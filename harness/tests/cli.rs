@@ -359,7 +359,7 @@ fn corrupt_fmus_are_refused_naming_the_file_and_the_problem() {
             Box::new(|n, d| (!n.starts_with("binaries/")).then_some(d)),
         ),
         (
-            "does not match this binary's GUID",
+            "the FMU was built from other sources",
             Box::new(|n, d| {
                 if n != "modelDescription.xml" {
                     return Some(d);
@@ -386,6 +386,32 @@ fn corrupt_fmus_are_refused_naming_the_file_and_the_problem() {
         let d = dir.path().display().to_string();
         assert_refused(&["--fmu-dir", &d], &["fatigue_controller.fmu", expected]);
     }
+}
+
+#[test]
+fn another_machines_fmu_under_this_machines_name_is_refused() {
+    // plant_dc_motor.fmu copied over plant_hydraulic.fmu: the run would read a torque as a
+    // force and report a test result; the harness refuses it instead.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        fmus().join("fatigue_controller.fmu"),
+        dir.path().join("fatigue_controller.fmu"),
+    )
+    .unwrap();
+    std::fs::copy(
+        fmus().join("plant_dc_motor.fmu"),
+        dir.path().join("plant_hydraulic.fmu"),
+    )
+    .unwrap();
+    let d = dir.path().display().to_string();
+    assert_refused(
+        &["--fmu-dir", &d, "--plant", "hydraulic"],
+        &[
+            "plant_hydraulic.fmu",
+            "\"plant_dc_motor\"",
+            "the hydraulic plant",
+        ],
+    );
 }
 
 #[test]
