@@ -195,12 +195,10 @@ fn vr(md: &model_description::ModelDescription, name: &str) -> String {
     md.variable(name).unwrap().1.value_reference.to_string()
 }
 
-#[test]
-fn the_paper_scenario_on_the_win64_dlls_under_wine_reproduces_the_linux_run() {
-    let dir = tempfile::tempdir().unwrap();
+/// The C master built with mingw-w64 in `dir`.
+fn windows_master(dir: &Path) -> PathBuf {
     let gcc = tool("x86_64-w64-mingw32-gcc", "run scripts/setup.sh --wine");
-    let wine = tool("wine64", "run scripts/setup.sh --wine (Debian's wine64)");
-    let master = dir.path().join("master.exe");
+    let master = dir.join("master.exe");
     let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/wine/master.c");
     let built = Command::new(&gcc)
         .args(["-O2", "-Wall", "-o"])
@@ -213,24 +211,52 @@ fn the_paper_scenario_on_the_win64_dlls_under_wine_reproduces_the_linux_run() {
         "{}",
         String::from_utf8_lossy(&built.stderr)
     );
+    master
+}
 
-    let unpack = |id: &str| {
-        let folder = dir.path().join(id);
-        zip::ZipArchive::new(std::fs::File::open(common::fmu_path(id)).unwrap())
-            .unwrap()
-            .extract(&folder)
-            .unwrap();
-        folder
-    };
+/// The packaged FMU `id` unpacked into `folder`.
+fn unpack(id: &str, folder: &Path) -> PathBuf {
+    zip::ZipArchive::new(std::fs::File::open(common::fmu_path(id)).unwrap())
+        .unwrap()
+        .extract(folder)
+        .unwrap();
+    folder.to_path_buf()
+}
+
+/// The resources URI of an unpacked FMU as a Windows importer writes it under Wine
+/// (`file:///Z:/...`, Z: the Linux root), each byte outside [A-Za-z0-9/._-] percent-encoded.
+fn resources_uri(folder: &Path) -> String {
+    let path = format!("{}/resources", folder.display());
+    let mut uri = String::from("file:///Z:");
+    for b in path.bytes() {
+        if b.is_ascii_alphanumeric() || b"/._-".contains(&b) {
+            uri.push(char::from(b));
+        } else {
+            uri.push_str(&format!("%{b:02X}"));
+        }
+    }
+    uri
+}
+
+/// Run the Windows master under Wine on the unpacked controller and plant (the plant's
+/// resources URI `plant_uri`, "-" for none), with plant parameters `extra` (`i:VR=N`,
+/// `s:VR=TEXT`); y at every point.
+fn run_under_wine(
+    dir: &Path,
+    c_dir: &Path,
+    p_dir: &Path,
+    plant_uri: &str,
+    extra: &[String],
+    steps: u64,
+) -> Vec<f64> {
+    let master = windows_master(dir);
+    let wine = tool("wine64", "run scripts/setup.sh --wine (Debian's wine64)");
     let controller_id = harness::catalogue::CONTROLLER.model_identifier;
     let plant_entry = &harness::catalogue::PLANTS[0];
     let plant_id = plant_entry.fmu.model_identifier;
-    let (c_dir, p_dir) = (unpack(controller_id), unpack(plant_id));
     let (c_md, _) = win64_binary(controller_id);
     let (p_md, _) = win64_binary(plant_id);
-    let steps: u64 = 200_000;
-    let out = dir.path().join("wine.csv");
-    let uri = |folder: &Path| format!("file:///Z:{}/resources", folder.display());
+    let out = dir.join("wine.csv");
     let run = Command::new(&wine)
         .env(
             "WINEPREFIX",
@@ -247,8 +273,8 @@ fn the_paper_scenario_on_the_win64_dlls_under_wine_reproduces_the_linux_run() {
         ))
         .arg(&c_md.guid)
         .arg(&p_md.guid)
-        .arg(uri(&c_dir))
-        .arg(uri(&p_dir))
+        .arg(resources_uri(c_dir))
+        .arg(plant_uri)
         .args([
             vr(&p_md, "y"),
             vr(&p_md, "mu"),
@@ -260,18 +286,34 @@ fn the_paper_scenario_on_the_win64_dlls_under_wine_reproduces_the_linux_run() {
         .arg(steps.to_string())
         .arg("0.001")
         .arg(windows_path(&out))
+        .args(extra)
         .output()
         .unwrap();
     assert!(
         run.status.success(),
-        "the Windows master failed under Wine: {}",
+        "the Windows master failed under Wine: {}{}",
+        String::from_utf8_lossy(&run.stdout),
         String::from_utf8_lossy(&run.stderr)
     );
+    let y: Vec<f64> = std::fs::read_to_string(&out)
+        .unwrap()
+        .lines()
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(y.len() as u64, steps + 1);
+    y
+}
 
-    // The same scenario on Linux through the harness, y at every point.
-    let linux = dir.path().join("linux");
+/// `scenario` on Linux through the harness; the largest |y_linux - y_windows| over the rows
+/// of results.csv, and how many rows.
+fn against_linux(
+    scenario: &harness::scenario::Scenario,
+    dir: &Path,
+    windows: &[f64],
+) -> (f64, usize) {
+    let linux = dir.join("linux");
     let report = harness::run::run(
-        &harness::scenario::paper(),
+        scenario,
         &harness::run::RunOptions {
             out_dir: linux.clone(),
             fmu_dir: harness::package::packaged_fmus().unwrap(),
@@ -282,13 +324,7 @@ fn the_paper_scenario_on_the_win64_dlls_under_wine_reproduces_the_linux_run() {
         },
     )
     .unwrap();
-    assert_eq!(report.summary.steps, steps);
-    let windows: Vec<f64> = std::fs::read_to_string(&out)
-        .unwrap()
-        .lines()
-        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
-        .collect();
-    assert_eq!(windows.len() as u64, steps + 1);
+    assert_eq!(report.summary.steps + 1, windows.len() as u64);
     let results = std::fs::read_to_string(linux.join("results.csv")).unwrap();
     let mut compared = 0;
     let mut worst: f64 = 0.0;
@@ -306,6 +342,71 @@ fn the_paper_scenario_on_the_win64_dlls_under_wine_reproduces_the_linux_run() {
         );
         compared += 1;
     }
+    (worst, compared)
+}
+
+#[test]
+fn the_paper_scenario_on_the_win64_dlls_under_wine_reproduces_the_linux_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let c_dir = unpack(
+        harness::catalogue::CONTROLLER.model_identifier,
+        &dir.path().join("controller"),
+    );
+    let p_dir = unpack(
+        harness::catalogue::PLANTS[0].fmu.model_identifier,
+        &dir.path().join("plant"),
+    );
+    let windows = run_under_wine(
+        dir.path(),
+        &c_dir,
+        &p_dir,
+        &resources_uri(&p_dir),
+        &[],
+        200_000,
+    );
+    let (worst, compared) = against_linux(&harness::scenario::paper(), dir.path(), &windows);
     assert!(compared > 50_000, "{compared} points compared");
     eprintln!("win64 under Wine against Linux: {compared} points, largest |dy| {worst:e} N");
+}
+
+#[test]
+fn a_table_profile_finds_its_resources_on_win64_by_uri_and_without_one() {
+    // The shipped table paper_fig2.csv (K_sp_profile = 2), 20 cycles: once with a
+    // percent-encoded URI to a folder with a space and a non-ASCII letter, once with an empty
+    // fmuResourceLocation, where the DLL finds resources/ from its own path.
+    let plant_id = harness::catalogue::PLANTS[0].fmu.model_identifier;
+    let (p_md, _) = win64_binary(plant_id);
+    let extra = [
+        format!("i:{}=2", vr(&p_md, "K_sp_profile")),
+        format!("s:{}=paper_fig2.csv", vr(&p_md, "K_sp_table")),
+    ];
+    let mut scenario = harness::scenario::paper();
+    scenario.duration = harness::scenario::Duration::Cycles(20.0);
+    scenario
+        .plant_parameters
+        .insert("K_sp_profile".into(), harness::scenario::Value::Integer(2));
+    scenario.plant_parameters.insert(
+        "K_sp_table".into(),
+        harness::scenario::Value::Text("paper_fig2.csv".into()),
+    );
+    for by_uri in [true, false] {
+        let dir = tempfile::tempdir().unwrap();
+        let c_dir = unpack(
+            harness::catalogue::CONTROLLER.model_identifier,
+            &dir.path().join("controller"),
+        );
+        let p_dir = unpack(plant_id, &dir.path().join("Prüf stand"));
+        let uri = if by_uri {
+            resources_uri(&p_dir)
+        } else {
+            "-".to_string()
+        };
+        assert!(!by_uri || uri.contains("Pr%C3%BCf%20stand"), "{uri}");
+        let windows = run_under_wine(dir.path(), &c_dir, &p_dir, &uri, &extra, 20_000);
+        let (worst, compared) = against_linux(&scenario, dir.path(), &windows);
+        assert!(compared > 5_000, "{compared} points compared");
+        eprintln!(
+            "table profile on win64 (by URI: {by_uri}): {compared} points, largest |dy| {worst:e} N"
+        );
+    }
 }

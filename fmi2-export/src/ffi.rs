@@ -11,7 +11,6 @@
 
 use std::ffi::{CStr, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::PathBuf;
 
 use model_api::{Model, ModelEnv};
 
@@ -148,35 +147,7 @@ unsafe fn text<'a>(s: *const c_char, what: &str) -> CallResult<&'a str> {
         .map_err(|_| Refusal::error(format!("{what} is not valid UTF-8")))
 }
 
-/// The folder a `file:` URI names, with percent-escapes decoded.
-pub fn path_from_file_uri(uri: &str) -> Option<PathBuf> {
-    let rest = uri.strip_prefix("file:")?;
-    let path = if let Some(after) = rest.strip_prefix("//") {
-        // file://host/path: only an empty host or localhost is local.
-        let slash = after.find('/')?;
-        let host = &after[..slash];
-        if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
-            return None;
-        }
-        &after[slash..]
-    } else {
-        rest
-    };
-    let bytes = path.as_bytes();
-    let mut decoded = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
-            decoded.push(u8::from_str_radix(hex, 16).ok()?);
-            i += 3;
-        } else {
-            decoded.push(bytes[i]);
-            i += 1;
-        }
-    }
-    Some(PathBuf::from(String::from_utf8(decoded).ok()?))
-}
+pub use crate::location::path_from_file_uri;
 
 pub fn get_types_platform() -> *const c_char {
     c"default".as_ptr()
@@ -260,9 +231,27 @@ pub unsafe fn instantiate<M: Model>(
             Err(e) => return refuse(e.message),
         }
         // SAFETY: as above.
-        let resource_dir = match unsafe { text(resource_location, "fmuResourceLocation") } {
-            Ok(uri) => path_from_file_uri(uri),
-            Err(_) => None,
+        let given = match unsafe { text(resource_location, "fmuResourceLocation") } {
+            Ok(uri) if !uri.trim().is_empty() => Some(uri.to_string()),
+            _ => None,
+        };
+        let resource_dir = match &given {
+            Some(uri) => path_from_file_uri(uri),
+            None => {
+                // Some importers pass no location: the unpacked FMU's own resources/.
+                let found = crate::location::resources_beside_library();
+                if let Some(dir) = &found {
+                    logger.log(
+                        OK,
+                        Category::Events,
+                        &format!(
+                            "fmi2Instantiate: no fmuResourceLocation given; using {}, beside the loaded library",
+                            dir.display()
+                        ),
+                    );
+                }
+                found
+            }
         };
         let instance = Instance::<M>::new(logger, ModelEnv { resource_dir }, expected);
         Box::into_raw(Box::new(instance)).cast()
@@ -760,30 +749,5 @@ pub unsafe fn get_string_status<M: Model>(
                 "status kind {kind} is not available: this FMU never returns fmi2Pending"
             )))
         })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::path_from_file_uri;
-    use std::path::PathBuf;
-
-    #[test]
-    fn file_uris() {
-        assert_eq!(
-            path_from_file_uri("file:///tmp/a%20b/resources"),
-            Some(PathBuf::from("/tmp/a b/resources"))
-        );
-        assert_eq!(
-            path_from_file_uri("file:/tmp/x"),
-            Some(PathBuf::from("/tmp/x"))
-        );
-        assert_eq!(
-            path_from_file_uri("file://localhost/tmp/x"),
-            Some(PathBuf::from("/tmp/x"))
-        );
-        assert_eq!(path_from_file_uri("file://server/share"), None);
-        assert_eq!(path_from_file_uri("http://x/y"), None);
-        assert_eq!(path_from_file_uri("file:///bad%zz"), None);
     }
 }

@@ -11,6 +11,7 @@
 
 pub mod ffi;
 pub mod instance;
+pub mod location;
 pub mod logger;
 pub mod state;
 pub mod types;

@@ -6,11 +6,14 @@
  * Usage: master CONTROLLER.dll PLANT.dll CONTROLLER_GUID PLANT_GUID CONTROLLER_RESOURCES_URI
  *        PLANT_RESOURCES_URI VR_PLANT_Y VR_PLANT_MU VR_CONTROLLER_Y VR_CONTROLLER_MU
  *        VR_CONTROLLER_U VR_PLANT_U VR_ACTUATOR ACTUATOR STEPS STEP_S OUT.csv
+ *        [i:VR=INTEGER | s:VR=TEXT]...   plant parameters set before initialization
  *
+ * A resources URI of "-" passes an empty fmuResourceLocation.
  * The FMI 2.0 types are declared here from the standard's signatures (no headers needed). */
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <windows.h>
 
 typedef void *fmi2Component;
@@ -39,6 +42,8 @@ typedef fmi2Status (*SetReal)(fmi2Component, const fmi2ValueReference *, size_t,
                               const fmi2Real *);
 typedef fmi2Status (*SetInteger)(fmi2Component, const fmi2ValueReference *, size_t,
                                  const fmi2Integer *);
+typedef fmi2Status (*SetString)(fmi2Component, const fmi2ValueReference *, size_t,
+                                const fmi2String *);
 typedef fmi2Status (*DoStep)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
 typedef void (*FreeInstance)(fmi2Component);
 
@@ -49,6 +54,7 @@ typedef struct {
     GetReal get_real;
     SetReal set_real;
     SetInteger set_integer;
+    SetString set_string;
     DoStep do_step;
     FreeInstance free_instance;
 } Api;
@@ -93,6 +99,7 @@ static Api load(const char *path) {
     a.get_real = (GetReal)symbol(lib, "fmi2GetReal");
     a.set_real = (SetReal)symbol(lib, "fmi2SetReal");
     a.set_integer = (SetInteger)symbol(lib, "fmi2SetInteger");
+    a.set_string = (SetString)symbol(lib, "fmi2SetString");
     a.do_step = (DoStep)symbol(lib, "fmi2DoStep");
     a.free_instance = (FreeInstance)symbol(lib, "fmi2FreeInstance");
     return a;
@@ -106,7 +113,7 @@ static void check(fmi2Status s, const char *what) {
 }
 
 int main(int argc, char **argv) {
-    if (argc != 18) fail("expected 17 arguments (see master.c)");
+    if (argc < 18) fail("expected at least 17 arguments (see master.c)");
     Api c = load(argv[1]), p = load(argv[2]);
     fmi2ValueReference plant_out[2] = {atoi(argv[7]), atoi(argv[8])};
     fmi2ValueReference controller_in[2] = {atoi(argv[9]), atoi(argv[10])};
@@ -119,13 +126,27 @@ int main(int argc, char **argv) {
     if (!out) fail("cannot write the output file");
 
     fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
-    fmi2Component ci = c.instantiate("controller", 1, argv[3], argv[5], &callbacks, 0, 0);
-    fmi2Component pi = p.instantiate("plant", 1, argv[4], argv[6], &callbacks, 0, 0);
+    const char *c_uri = strcmp(argv[5], "-") ? argv[5] : "";
+    const char *p_uri = strcmp(argv[6], "-") ? argv[6] : "";
+    fmi2Component ci = c.instantiate("controller", 1, argv[3], c_uri, &callbacks, 0, 0);
+    fmi2Component pi = p.instantiate("plant", 1, argv[4], p_uri, &callbacks, 0, 0);
     if (!ci || !pi) fail("fmi2Instantiate failed");
     double stop = steps * h;
     check(c.setup_experiment(ci, 0, 0.0, 0.0, 1, stop), "controller fmi2SetupExperiment");
     check(p.setup_experiment(pi, 0, 0.0, 0.0, 1, stop), "plant fmi2SetupExperiment");
     check(c.set_integer(ci, &actuator_vr, 1, &actuator), "fmi2SetInteger actuator");
+    for (int k = 18; k < argc; k++) {
+        const char *eq = strchr(argv[k], '=');
+        if (!eq || strlen(argv[k]) < 3 || argv[k][1] != ':') fail("a plant parameter is i:VR=INTEGER or s:VR=TEXT");
+        fmi2ValueReference vr = (fmi2ValueReference)atoi(argv[k] + 2);
+        if (argv[k][0] == 'i') {
+            fmi2Integer value = atoi(eq + 1);
+            check(p.set_integer(pi, &vr, 1, &value), "plant fmi2SetInteger");
+        } else {
+            fmi2String value = eq + 1;
+            check(p.set_string(pi, &vr, 1, &value), "plant fmi2SetString");
+        }
+    }
     check(c.enter_initialization(ci), "controller fmi2EnterInitializationMode");
     check(p.enter_initialization(pi), "plant fmi2EnterInitializationMode");
 
