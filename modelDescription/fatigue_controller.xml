@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{6d447bc7-1a33-1e16-b331-859a7e6c09f9}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{cb8f45a2-d785-30e5-1d55-a58a7d09f97c}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="fatigue_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -64,7 +64,7 @@
     <ScalarVariable name="y" valueReference="0" description="Measured specimen force (load cell)" causality="input" variability="continuous">
       <Real unit="N" start="5000"/>
     </ScalarVariable>
-    <ScalarVariable name="mu" valueReference="1" description="Measured actuator force F_H or F_L in N, or motor torque tau_m in N.m for the DC motor" causality="input" variability="continuous">
+    <ScalarVariable name="mu" valueReference="1" description="Measured actuator force on the load train: F_H, F_L, or N tau_m for the DC motor" causality="input" variability="continuous">
       <Real unit="N" start="5147.15"/>
     </ScalarVariable>
     <ScalarVariable name="u" valueReference="2" description="Control input of the actuator's drive (Eq. 13)" causality="output" variability="continuous" initial="calculated">

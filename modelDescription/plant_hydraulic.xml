@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{094255a5-db57-4d46-2b0a-7256a4a00ba6}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{bf5f406c-53e6-7588-ae30-203d3ebc0dfc}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_hydraulic" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -208,7 +208,7 @@
     <ScalarVariable name="noise_y" valueReference="48" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_mu" valueReference="49" description="Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_mu" valueReference="49" description="Standard deviation of white noise on the measured actuator signal: on mu in N, on the DC motor's torque in N.m (its mu then carries N times it)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="noise_seed" valueReference="50" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, linear motor" guid="{07211623-051a-72e4-9e56-f2ef40d3080d}" description="Linear motor with velocity PI and dq current loop, phase currents by inverse Park/Clarke, specimen (Eq. 7); y = K_sp z, mu = F_L from the phase currents" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, linear motor" guid="{e619e25b-2c68-6018-859e-118a7c82f895}" description="Linear motor with velocity PI and dq current loop, phase currents by inverse Park/Clarke, specimen (Eq. 7); y = K_sp z, mu = F_L from the phase currents" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_linear_motor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -217,7 +217,7 @@
     <ScalarVariable name="noise_y" valueReference="50" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_mu" valueReference="51" description="Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_mu" valueReference="51" description="Standard deviation of white noise on the measured actuator signal: on mu in N, on the DC motor's torque in N.m (its mu then carries N times it)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="noise_seed" valueReference="52" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">

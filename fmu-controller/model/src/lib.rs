@@ -382,7 +382,7 @@ type V = Variable<Controller>;
 static VARIABLES: &[V] = &[
     V::input("y", "N", |m| m.y, |m, v| m.y = v).describe("Measured specimen force (load cell)"),
     V::input("mu", "N", |m| m.mu, |m, v| m.mu = v)
-        .describe("Measured actuator force F_H or F_L in N, or motor torque tau_m in N.m for the DC motor"),
+        .describe("Measured actuator force on the load train: F_H, F_L, or N tau_m for the DC motor"),
     V::output("u", "V", |m| m.u)
         .depends_on(&["y", "mu"])
         .describe("Control input of the actuator's drive (Eq. 13)"),
@@ -591,10 +591,8 @@ impl Controller {
     fn actuator_signal(&self) -> f64 {
         let p = &self.params;
         let weight = p.moving_mass_kg * p.gravity_m_per_s2;
-        match self.machine {
-            Machine::DcMotor => p.gear_ratio_rad_per_m * self.mu - weight,
-            Machine::Hydraulic | Machine::LinearMotor => self.mu - weight,
-        }
+        // Every plant's mu is a force on the load train in N (the DC motor's N tau_m).
+        self.mu - weight
     }
 
     /// y' from the backward difference since the last sample, low-passed with T_f (exact in

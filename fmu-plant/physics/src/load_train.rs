@@ -747,7 +747,7 @@ macro_rules! plant_variables {
             .describe("Standard deviation of white load-cell noise on y, one sample per communication step"),
         <$V>::parameter("noise_mu", "", |m| m.load.sensor_params.actuator_noise, |m, v| m.load.sensor_params.actuator_noise = v)
             .min(0.0)
-            .describe("Standard deviation of white noise on mu, in mu's unit (N, or N.m for the DC motor)"),
+            .describe("Standard deviation of white noise on the measured actuator signal: on mu in N, on the DC motor's torque in N.m (its mu then carries N times it)"),
         <$V>::integer_parameter("noise_seed", |m| m.load.sensor_params.seed, |m, v| m.load.sensor_params.seed = v)
             .describe("Seed of the noise generator (runs repeat exactly)"),
         ]
