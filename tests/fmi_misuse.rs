@@ -529,6 +529,34 @@ fn bad_steps_are_refused_and_the_run_goes_on() {
 }
 
 #[test]
+fn the_controller_refuses_a_step_longer_than_its_law_controls_and_says_so() {
+    // A master's default step (fmpy's simulate_ssp without step_size takes 0.2 s): the
+    // controller states h_max and refuses a longer step with the reason, then steps on.
+    let id = harness::catalogue::CONTROLLER.model_identifier;
+    let f = RawFmu::open(id);
+    let name = format!("{id}-long-step");
+    let c = f.instantiate(&name);
+    f.initialize(c);
+    let h_max = f.get_real(c, "h_max");
+    // The paper's kappa_p = 50 /s at f = 1 Hz: kappa_p h <= 1 gives 0.02 s, as does 50
+    // samples a cycle.
+    assert!((h_max - 0.02).abs() < 1e-15, "{h_max}");
+    unsafe {
+        assert_eq!(f.lib.fmi2DoStep(c, 0.0, 0.2, 1), ERROR);
+        let messages = f.messages(&name);
+        assert!(
+            messages
+                .iter()
+                .any(|m| m.contains("kappa_p h = 10.000") && m.contains("not taken")),
+            "{messages:?}"
+        );
+        assert_eq!(f.lib.fmi2DoStep(c, 0.0, h_max, 1), OK);
+        assert_eq!(f.lib.fmi2DoStep(c, h_max, 1e-3, 1), OK);
+    }
+    f.free(c);
+}
+
+#[test]
 fn instantiate_refuses_a_wrong_guid_or_type_or_missing_logger() {
     for id in common::ids() {
         let f = RawFmu::open(id);

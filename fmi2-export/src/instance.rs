@@ -601,6 +601,11 @@ impl<M: Model> Instance<M> {
                 "a step of {step_s} s from {current_s} s would pass the stop time {stop} s"
             )));
         }
+        if let Some(problem) = self.model.step_problem(step_s) {
+            return Err(Refusal::error(format!(
+                "communicationStepSize {step_s} s: {problem}; the step was not taken"
+            )));
+        }
         if self.inputs_unchecked {
             let variables = M::variables();
             for v in self.real_inputs.iter().filter_map(|&i| variables.get(i)) {

@@ -488,6 +488,19 @@ fn execute<'a>(
         system.slave_mut(ci).get_boolean(&[vr], &mut b)?;
         b[0]
     };
+    // The controller states the longest step its law controls (h_max); a longer one would
+    // be refused at the first fmi2DoStep, so it is refused here, before anything is written.
+    if let Ok(port) = system.real_port("controller", "h_max") {
+        let h_max = system.get(port)?;
+        if h > h_max * (1.0 + 1e-9) {
+            return Err(HarnessError::Scenario {
+                path: scenario.source.clone(),
+                message: format!(
+                    "step = {h} s is longer than the controller's h_max = {h_max} s (kappa_p h <= 1 and 50 samples a load cycle at f = {frequency_hz} Hz): write step = {h_max} or less"
+                ),
+            });
+        }
+    }
     let spec = CycleSpec {
         frequency_hz,
         desired_peak_n: mean + amplitude,

@@ -3,6 +3,7 @@
 //! as inline parameter sets, the default experiment, and the two FMUs under `resources/`.
 //! Other masters (fmpy's SSP simulation, libcosim) run the same system from it.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -63,6 +64,48 @@ fn parameter(md: &ModelDescription, instance: &str, name: &str, value: &Value) -
     ))
 }
 
+/// Where the archive keeps every bound value once more, named `component.variable`: for
+/// masters that apply no SSD parameter bindings but take a parameter set (fmpy's
+/// `simulate_ssp(..., parameter_set=read_ssv(ssp, resource=PARAMETER_SET))`).
+pub const PARAMETER_SET: &str = "resources/parameters.ssv";
+
+/// Each component's bound values: the scenario's, and the controller's `actuator` for the
+/// scenario's machine unless the scenario sets it.
+fn bound_values(scenario: &Scenario) -> [(&'static str, BTreeMap<String, Value>); 2] {
+    let mut controller_values = scenario.controller.clone();
+    controller_values
+        .entry("actuator".into())
+        .or_insert(Value::Integer(i64::from(scenario.plant.actuator_code())));
+    [
+        ("controller", controller_values),
+        ("plant", scenario.plant_parameters.clone()),
+    ]
+}
+
+/// The text of [`PARAMETER_SET`].
+pub fn parameter_set(
+    scenario: &Scenario,
+    controller: &ModelDescription,
+    plant: &ModelDescription,
+) -> Result<String> {
+    let mut xml = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"fatigue_test\">\n  <ssv:Parameters>\n",
+    );
+    for ((component, values), md) in bound_values(scenario).iter().zip([controller, plant]) {
+        for (name, value) in values {
+            let element = parameter(md, component, name, value)?;
+            // The component's name in front: the set covers the whole system.
+            xml.push_str(&element.replacen(
+                &format!("name=\"{}\"", escape(name)),
+                &format!("name=\"{component}.{}\"", escape(name)),
+                1,
+            ));
+        }
+    }
+    xml.push_str("  </ssv:Parameters>\n</ssv:ParameterSet>\n");
+    Ok(xml)
+}
+
 /// The SystemStructure.ssd text.
 pub fn system_structure(
     scenario: &Scenario,
@@ -71,11 +114,8 @@ pub fn system_structure(
     stop_s: f64,
 ) -> Result<String> {
     let components = [("controller", controller), ("plant", plant)];
-    let mut controller_values = scenario.controller.clone();
-    controller_values
-        .entry("actuator".into())
-        .or_insert(Value::Integer(i64::from(scenario.plant.actuator_code())));
-    let values = [&controller_values, &scenario.plant_parameters];
+    let bound = bound_values(scenario);
+    let values = [&bound[0].1, &bound[1].1];
     let mut xml = String::new();
     let _ = write!(
         xml,
@@ -189,7 +229,11 @@ pub fn export(scenario: &Scenario, fmu_dir: &Path, out: &Path) -> Result<PathBuf
         &plant.description,
         stop_s,
     )?;
-    let mut entries = vec![("SystemStructure.ssd".to_string(), ssd.into_bytes())];
+    let set = parameter_set(scenario, &controller.description, &plant.description)?;
+    let mut entries = vec![
+        ("SystemStructure.ssd".to_string(), ssd.into_bytes()),
+        (PARAMETER_SET.to_string(), set.into_bytes()),
+    ];
     for (path, name) in [
         (&controller_path, format!("{CONTROLLER_ID}.fmu")),
         (

@@ -415,6 +415,14 @@ fn another_machines_fmu_under_this_machines_name_is_refused() {
 }
 
 #[test]
+fn a_step_longer_than_the_controller_controls_is_refused_before_the_run() {
+    assert_refused(
+        &["--fmu-dir", &fmu_dir(), "--step", "0.05"],
+        &["--step 0.05", "h_max = 0.02 s", "write step = 0.02 or less"],
+    );
+}
+
+#[test]
 fn a_malformed_scenario_file() {
     let (_d, path) = scenario("[run\nplant = \"hydraulic\"\n");
     let p = path.display().to_string();

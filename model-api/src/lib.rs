@@ -258,6 +258,21 @@ impl<M> Variable<M> {
         .unit(unit)
     }
 
+    /// A calculated parameter: fixed after initialization, computed from the parameters.
+    pub const fn calculated_parameter(
+        name: &'static str,
+        unit: &'static str,
+        get: fn(&M) -> f64,
+    ) -> Self {
+        Self::base(
+            name,
+            Causality::CalculatedParameter,
+            Variability::Fixed,
+            Access::Real { get, set: None },
+        )
+        .unit(unit)
+    }
+
     /// A discrete integer output (counters).
     pub const fn integer_output(name: &'static str, get: fn(&M) -> i32) -> Self {
         Self::base(
@@ -466,6 +481,12 @@ pub trait Model: Clone + Serialize + DeserializeOwned + 'static {
     /// sets, and after initialization). The environment keeps the time: a model needs no
     /// clock of its own.
     fn update_outputs(&mut self, _time_s: f64) {}
+    /// Why a communication step of `step_s` is more than this model can take (a sampled
+    /// controller's loop goes unstable beyond some step), or `None`. The FMI layer refuses
+    /// such a step before taking it, with the reason logged.
+    fn step_problem(&self, _step_s: f64) -> Option<String> {
+        None
+    }
     /// Advance from `time_s` to `time_s + step_s` with the inputs held.
     fn do_step(&mut self, time_s: f64, step_s: f64) -> Result<(), ModelError>;
     /// Hand what happened in the model since the last call (the `logEvents` category: an

@@ -105,3 +105,34 @@ def test_the_one_step_delay_of_jacobi(tmp_path, harness_binary, jacobi):
     # The extra 1 ms of delay in the loop changes the force slightly; it is not zero and far
     # inside the ISO 12108 band.
     assert 1e-3 < dy.max() < 0.01 * 6000
+
+
+def worst_cycle_error_pct(result, first_cycle, last_cycle):
+    """The largest peak or range error, in % of the paper's desired 8 kN peak and 6 kN range,
+    of the 1 Hz cycles [first_cycle, last_cycle) of an fmpy result."""
+    t, y = result["time"], result["plant.y"]
+    worst = 0.0
+    for k in range(first_cycle, last_cycle):
+        cycle = y[(t >= k) & (t < k + 1)]
+        peak, valley = cycle.max(), cycle.min()
+        worst = max(worst, abs(peak - 8000.0) / 80.0, abs(peak - valley - 6000.0) / 60.0)
+    return worst
+
+
+@pytest.mark.parametrize("plant", ["hydraulic", "dc-motor", "linear-motor"])
+def test_fmpy_simulate_ssp_with_the_archives_parameter_set_runs_every_machine(tmp_path, harness_binary, plant):
+    """fmpy's simulate_ssp applies no SSD parameter bindings, only a parameter set its caller
+    passes: the archive carries one (resources/parameters.ssv), and with it every machine,
+    the DC motor included (whose controller must be told actuator = 2), keeps every cycle
+    after the first 5 s within ISO 12108's 2 %."""
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import read_ssv
+
+    ssp = tmp_path / f"{plant}.ssp"
+    subprocess.run([str(harness_binary), "export-ssp", "--plant", plant, "--stop-time", "20", "--out", str(ssp)],
+                   check=True, stdout=subprocess.DEVNULL)
+    parameters = read_ssv(str(ssp), resource="resources/parameters.ssv")
+    result = simulate_ssp(str(ssp), stop_time=20.0, step_size=STEP, parameter_set=parameters)
+    worst = worst_cycle_error_pct(result, 5, 19)
+    print(f"{plant}: fmpy simulate_ssp with the parameter set, worst cycle 5-19: {worst:.3f} %")
+    assert worst < 2.0

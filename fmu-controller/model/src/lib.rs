@@ -387,6 +387,8 @@ static VARIABLES: &[V] = &[
         .depends_on(&["y", "mu"])
         .describe("Control input of the actuator's drive (Eq. 13)"),
     V::output("y_ref", "N", |m| m.y_ref).describe("Desired force (Eq. 8 with the start ramp)"),
+    V::calculated_parameter("h_max", "s", |m| max_step_s(m.params.kappa_p_per_s, m.params.frequency_hz))
+        .describe("The longest communication step the law controls: kappa_p h <= 1 and at least 50 samples a load cycle; a longer step is refused at fmi2DoStep"),
     V::output("e0", "N", |m| m.e0)
         .depends_on(&["y"])
         .describe("Tracking error y_ref - y"),
@@ -605,6 +607,39 @@ impl Controller {
     }
 }
 
+/// The longest communication step the law controls, as a ratio: the proportional loop on
+/// Eq. 9's integrator has the discrete pole 1 - kappa_p h, real and positive up to
+/// kappa_p h = 1 and oscillating beyond (unstable past 2); the cycle needs
+/// `MIN_SAMPLES_PER_CYCLE` samples for the law to follow y_ref and for a sampled peak to lie
+/// within 1 - cos(pi / 50) = 0.2 % of the amplitude of the true one.
+pub const MAX_KAPPA_P_STEP: f64 = 1.0;
+pub const MIN_SAMPLES_PER_CYCLE: f64 = 50.0;
+
+/// The longest step the law controls at `kappa_p` and `frequency_hz`, s.
+pub fn max_step_s(kappa_p_per_s: f64, frequency_hz: f64) -> f64 {
+    (MAX_KAPPA_P_STEP / kappa_p_per_s).min(1.0 / (MIN_SAMPLES_PER_CYCLE * frequency_hz))
+}
+
+/// Why a step of `step_s` is beyond what the law controls at `kappa_p` and `frequency_hz`.
+pub fn step_problem(kappa_p_per_s: f64, frequency_hz: f64, step_s: f64) -> Option<String> {
+    // A relative 1e-9 for the rounding of a step that is the bound itself.
+    if kappa_p_per_s * step_s > MAX_KAPPA_P_STEP * (1.0 + 1e-9) {
+        Some(format!(
+            "kappa_p h = {:.3} exceeds {MAX_KAPPA_P_STEP}: the sampled loop would oscillate (kappa_p = {kappa_p_per_s} /s allows h <= {} s)",
+            kappa_p_per_s * step_s,
+            MAX_KAPPA_P_STEP / kappa_p_per_s
+        ))
+    } else if frequency_hz * step_s * MIN_SAMPLES_PER_CYCLE > 1.0 + 1e-9 {
+        Some(format!(
+            "{:.1} samples per load cycle at f = {frequency_hz} Hz, fewer than {MIN_SAMPLES_PER_CYCLE} (h <= {} s)",
+            1.0 / (frequency_hz * step_s),
+            1.0 / (MIN_SAMPLES_PER_CYCLE * frequency_hz)
+        ))
+    } else {
+        None
+    }
+}
+
 impl Model for Controller {
     fn info() -> &'static ModelInfo {
         &INFO
@@ -690,6 +725,10 @@ impl Model for Controller {
                 self.stiffness_estimate()
             ));
         }
+    }
+
+    fn step_problem(&self, step_s: f64) -> Option<String> {
+        step_problem(self.params.kappa_p_per_s, self.params.frequency_hz, step_s)
     }
 
     fn do_step(&mut self, _time_s: f64, step_s: f64) -> Result<(), ModelError> {
