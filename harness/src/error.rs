@@ -57,6 +57,16 @@ pub enum HarnessError {
         source: std::io::Error,
     },
 
+    /// A run that started and then failed (an FMU's error mid-run, a write that failed): its
+    /// summary.json is written with verdict "error" (exit status 4, not 2: the input was
+    /// fine, the run was not).
+    #[error("{source} (the run stopped; {} has verdict \"error\")", .summary.display())]
+    RunFailed {
+        summary: PathBuf,
+        #[source]
+        source: Box<HarnessError>,
+    },
+
     /// A command-line flag's value (or the scenario it changes) cannot be used.
     #[error("{flag}: {message}")]
     Flag { flag: String, message: String },

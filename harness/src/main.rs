@@ -563,7 +563,11 @@ fn main() -> ExitCode {
                     .collect::<Vec<_>>()
                     .join("; ")
             );
-            ExitCode::from(2)
+            // A run that started and failed mid-way has its summary written: exit 4.
+            ExitCode::from(match e {
+                harness::HarnessError::RunFailed { .. } => 4,
+                _ => 2,
+            })
         }
     }
 }

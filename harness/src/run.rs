@@ -762,7 +762,10 @@ fn execute<'a>(
             &spec,
         )?;
     }
-    outcome?;
+    outcome.map_err(|e| HarnessError::RunFailed {
+        summary: options.out_dir.join("summary.json"),
+        source: Box::new(e),
+    })?;
     Ok(RunReport {
         summary,
         out_dir: options.out_dir.clone(),

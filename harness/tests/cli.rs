@@ -423,6 +423,46 @@ fn a_step_longer_than_the_controller_controls_is_refused_before_the_run() {
 }
 
 #[test]
+fn a_run_that_fails_mid_way_writes_its_summary_and_exits_4() {
+    // An oil column of 8e10 N/m stepped by RK4 at 1 ms (max_substep): the substeps go
+    // unstable and the plant's force runs off to infinity within a few steps, so an FMU
+    // refuses a step mid-run. The input was valid: exit 4, not 2, and summary.json says why.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let output = harness_cmd()
+        .args([
+            "run",
+            "--quiet",
+            "--no-figure",
+            "--cycles",
+            "5",
+            "--fmu-dir",
+            &fmu_dir(),
+        ])
+        .args([
+            "--set",
+            "plant.sqrt_flow=true",
+            "--set",
+            "plant.max_substep=1e-3",
+        ])
+        .args(["--set", "plant.V_t=1e-7", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(4), "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("fmi2DoStep") && stderr.contains("verdict \"error\""),
+        "{stderr}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["verdict"], "error");
+    assert_eq!(summary["status"], "failed");
+}
+
+#[test]
 fn a_malformed_scenario_file() {
     let (_d, path) = scenario("[run\nplant = \"hydraulic\"\n");
     let p = path.display().to_string();
