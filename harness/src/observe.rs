@@ -81,6 +81,31 @@ pub struct CycleMonitor {
     writer: Option<CsvWriter>,
 }
 
+/// A cycle's running peak, valley, sum and sample count, kept in registers over a batch.
+struct Totals {
+    peak: f64,
+    valley: f64,
+    sum: f64,
+    samples: u64,
+}
+
+impl Totals {
+    #[inline]
+    fn take(&mut self, forces: impl Iterator<Item = f64>) {
+        for force_n in forces {
+            // As in `sample_with`: comparisons, NaN left out.
+            if force_n > self.peak {
+                self.peak = force_n;
+            }
+            if force_n < self.valley {
+                self.valley = force_n;
+            }
+            self.sum += force_n;
+            self.samples += 1;
+        }
+    }
+}
+
 /// y_f[n] = y_f[n-1] + alpha (y[n] - y_f[n-1]): the first-order low-pass, exact for a corner
 /// at f_c with steps of h (alpha = 1 - e^(-2 pi f_c h)), started at its first sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -223,35 +248,19 @@ impl CycleMonitor {
     /// [`CycleMonitor::in_current_cycle`]): what [`CycleMonitor::sample`] does with each,
     /// without looking for the cycle's end.
     pub fn extend_current(&mut self, forces: impl Iterator<Item = f64>) {
-        let (mut peak, mut valley, mut sum, mut samples) =
-            (self.peak, self.valley, self.sum, self.samples);
-        if let Some(filter) = &mut self.filter {
-            for force_n in forces {
-                let force_n = filter.next(force_n);
-                if force_n > peak {
-                    peak = force_n;
-                }
-                if force_n < valley {
-                    valley = force_n;
-                }
-                sum += force_n;
-                samples += 1;
-            }
-            (self.peak, self.valley, self.sum, self.samples) = (peak, valley, sum, samples);
-            return;
+        let mut totals = Totals {
+            peak: self.peak,
+            valley: self.valley,
+            sum: self.sum,
+            samples: self.samples,
+        };
+        // One loop each, so that the unfiltered one has no branch a sample.
+        match &mut self.filter {
+            Some(filter) => totals.take(forces.map(|x| filter.next(x))),
+            None => totals.take(forces),
         }
-        for force_n in forces {
-            // As in `sample_with`: comparisons, NaN left out.
-            if force_n > peak {
-                peak = force_n;
-            }
-            if force_n < valley {
-                valley = force_n;
-            }
-            sum += force_n;
-            samples += 1;
-        }
-        (self.peak, self.valley, self.sum, self.samples) = (peak, valley, sum, samples);
+        (self.peak, self.valley, self.sum, self.samples) =
+            (totals.peak, totals.valley, totals.sum, totals.samples);
     }
 
     /// After the sample of step `step` (steps of `step_s`, sample times `n * step_s`): the

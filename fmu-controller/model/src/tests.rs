@@ -11,6 +11,16 @@ struct Eq9Plant {
 }
 
 impl Eq9Plant {
+    /// The plant of the law's own tau and K at `k_sp`, at rest at the paper's 5 kN preload.
+    fn at_preload(p: &ControllerParams, k_sp: f64) -> Self {
+        Self {
+            tau: p.tau_s,
+            k_m: p.velocity_gain_m_per_s_v * k_sp,
+            y: 5000.0,
+            rate: 0.0,
+        }
+    }
+
     fn step(&mut self, u: f64, h: f64) {
         let e = (-h / self.tau).exp();
         let steady_rate = self.k_m * u;
@@ -77,12 +87,7 @@ fn exact_stiffness_gives_a_vanishing_error() {
         stiffness_nominal_n_per_m: 3.5e7,
         ..ControllerParams::default()
     };
-    let mut plant = Eq9Plant {
-        tau: p.tau_s,
-        k_m: p.velocity_gain_m_per_s_v * 3.5e7,
-        y: 5000.0,
-        rate: 0.0,
-    };
+    let mut plant = Eq9Plant::at_preload(&p, 3.5e7);
     let mut c = controller(p);
     let samples = last_cycle_error(&mut c, &mut plant, 6.0);
     let worst = samples.iter().map(|s| s.1.abs()).fold(0.0, f64::max);
@@ -124,12 +129,7 @@ fn the_estimator_removes_the_error_of_a_wrong_nominal_stiffness() {
         stiffness_nominal_n_per_m: 0.5 * 3.5e7,
         ..ControllerParams::default()
     };
-    let mut plant = Eq9Plant {
-        tau: p.tau_s,
-        k_m: p.velocity_gain_m_per_s_v * 3.5e7,
-        y: 5000.0,
-        rate: 0.0,
-    };
+    let mut plant = Eq9Plant::at_preload(&p, 3.5e7);
     let mut c = controller(p);
     let samples = last_cycle_error(&mut c, &mut plant, 10.0);
     let worst = samples.iter().map(|s| s.1.abs()).fold(0.0, f64::max);
@@ -375,12 +375,7 @@ fn estimate_under_a_null_bias(reject_offsets: bool, hold_cycles: f64, seconds: f
         estimator_hold_cycles: hold_cycles,
         ..ControllerParams::default()
     };
-    let mut plant = Eq9Plant {
-        tau: p.tau_s,
-        k_m: p.velocity_gain_m_per_s_v * 3.5e7,
-        y: 5000.0,
-        rate: 0.0,
-    };
+    let mut plant = Eq9Plant::at_preload(&p, 3.5e7);
     let mut c = controller(p);
     run_with_offset(&mut c, &mut plant, 0.05, seconds);
     c.stiffness_estimate() / 3.5e7
