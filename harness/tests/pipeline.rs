@@ -130,7 +130,12 @@ impl<S: Slave> Slave for Counting<S> {
     }
     fn step_calls(&self) -> Option<StepCalls> {
         let inner = self.inner.step_calls().filter(|_| self.direct)?;
-        FORWARD_TO.with_borrow_mut(|calls| calls.push(inner));
+        // A freed instance's address can come back as a new instance of the other FMU:
+        // the newest registration of a component is the one that stands.
+        FORWARD_TO.with_borrow_mut(|calls| {
+            calls.retain(|c| c.component() != inner.component());
+            calls.push(inner);
+        });
         // SAFETY: the counting functions forward to the inner slave's own, for its component.
         Some(unsafe {
             StepCalls::new(
