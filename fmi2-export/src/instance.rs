@@ -6,7 +6,7 @@
 
 use std::ffi::CString;
 
-use model_api::{Access, BaseType, Causality, Model, ModelEnv, ModelError, Variability, Variable};
+use model_api::{Access, BaseType, Causality, Model, ModelEnv, Variability, Variable};
 use serde::{Deserialize, Serialize};
 
 use crate::logger::{Category, Logger};
@@ -88,29 +88,7 @@ pub const DERIVATIVES_IN: Allowed = set(&[Instantiated, InitializationMode, Step
 pub const DERIVATIVES_OUT: Allowed =
     set(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
 
-/// Why a call was refused: the status to return and the reason to log.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Refusal {
-    pub status: Status,
-    pub message: String,
-}
-
-impl Refusal {
-    pub fn error(message: impl Into<String>) -> Self {
-        Self {
-            status: types::ERROR,
-            message: message.into(),
-        }
-    }
-}
-
-impl From<ModelError> for Refusal {
-    fn from(e: ModelError) -> Self {
-        Refusal::error(e.to_string())
-    }
-}
-
-pub type CallResult<T = ()> = Result<T, Refusal>;
+pub use crate::refusal::{CallResult, Refusal};
 
 /// Simulation time kept as anchor + n * h, so that it does not drift over 10^8 steps for a
 /// master that sends n * h; it follows a master whose times differ from that (one that

@@ -13,6 +13,7 @@ pub mod ffi;
 pub mod instance;
 pub mod location;
 pub mod logger;
+pub mod refusal;
 pub mod state;
 pub mod types;
 

@@ -5,7 +5,7 @@
 
 use std::ffi::CString;
 
-use crate::instance::{CallResult, Refusal};
+use crate::refusal::{CallResult, Refusal};
 use crate::types::{self, CallbackLogger, ComponentEnvironment, Status};
 
 /// The log categories declared in every modelDescription (see `model_api::LOG_CATEGORIES`).

@@ -1,7 +1,8 @@
 //! The co-simulation master of the fatigue-testing FMUs.
 //!
 //! Data flows one way: scenario file -> [`system::System`] of [`slave::Slave`]s (FMUs connected
-//! by variable name) -> the fixed-step algorithm -> observers ([`observe`]) -> files. The
+//! by variable name) -> the fixed-step algorithm -> observers ([`run::observer`], the run's own in
+//! [`run::pipeline`]; the per-cycle ISO 12108 monitor in [`observe`]) -> files. The
 //! harness knows the FMUs only through their modelDescription and the FMI API.
 
 pub mod catalogue;

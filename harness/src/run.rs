@@ -16,6 +16,7 @@ use crate::plot::write_figures;
 
 pub mod checkpoint;
 pub mod figure;
+pub mod observer;
 pub mod pipeline;
 #[cfg(all(test, feature = "in-process"))]
 mod tests;

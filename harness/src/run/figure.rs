@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::pipeline::{Events, Flow, Observer, Point, RESULT_COLUMNS, state_error};
+use super::observer::{Events, Flow, Observer, Point, RESULT_COLUMNS, state_error};
 use crate::error::Result;
 use crate::observe::Envelope;
 use crate::system::{Reading, System};
