@@ -251,6 +251,12 @@ fn run_under_wine(
 ) -> Vec<f64> {
     let master = windows_master(dir);
     let wine = tool("wine64", "run scripts/setup.sh --wine (Debian's wine64)");
+    // One Wine at a time: two that start on a new prefix at once race to create it and its
+    // wineserver (one fails with "chdir to /tmp/wine-...: No such file or directory").
+    static WINE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _one_at_a_time = WINE
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     let controller_id = harness::catalogue::CONTROLLER.model_identifier;
     let plant_entry = &harness::catalogue::PLANTS[0];
     let plant_id = plant_entry.fmu.model_identifier;
