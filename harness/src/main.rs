@@ -270,6 +270,12 @@ impl RunArgs {
             s.plant = machine.plant();
         }
         if self.perfect {
+            if s.machine.is_none() {
+                return Err(harness::HarnessError::Flag {
+                    flag: "--perfect".into(),
+                    message: "leaves out a machine preset's imperfections, and this run has no preset: give --machine NAME (`harness machines` lists them)".into(),
+                });
+            }
             s.imperfections = false;
         }
         for assignment in &self.set {

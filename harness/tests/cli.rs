@@ -463,6 +463,18 @@ fn a_run_that_fails_mid_way_writes_its_summary_and_exits_4() {
 }
 
 #[test]
+fn machine_flags_that_cannot_be_meant_are_refused() {
+    assert_refused(
+        &["--fmu-dir", &fmu_dir(), "--perfect"],
+        &["--perfect", "no preset", "--machine NAME"],
+    );
+    assert_refused(
+        &["--fmu-dir", &fmu_dir(), "--machine", "steam-1MN"],
+        &["--machine \"steam-1MN\"", "hydraulic-25kN"],
+    );
+}
+
+#[test]
 fn a_malformed_scenario_file() {
     let (_d, path) = scenario("[run\nplant = \"hydraulic\"\n");
     let p = path.display().to_string();
