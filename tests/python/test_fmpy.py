@@ -22,10 +22,26 @@ def test_fmpy_validate_finds_no_problems(identifier):
 @pytest.mark.parametrize("identifier", FMUS)
 def test_each_fmu_simulates_alone_with_its_default_experiment(identifier):
     md = read_model_description(str(fmu_path(identifier)))
-    result = simulate_fmu(str(fmu_path(identifier)))
+    # The DefaultExperiment's step (fmpy takes it as the output interval, and steps at the
+    # output interval), over the whole default stop time.
+    step = float(md.defaultExperiment.stepSize)
+    result = simulate_fmu(str(fmu_path(identifier)), output_interval=step)
     assert result["time"][-1] == pytest.approx(float(md.defaultExperiment.stopTime))
     for name in result.dtype.names:
         assert np.all(np.isfinite(result[name].astype(float))), name
+
+
+def test_the_controller_refuses_the_step_fmpy_picks_by_itself_and_says_why():
+    """Without an output interval fmpy doubles the DefaultExperiment's 1 ms until the 200 s
+    run has at most 1000 points: 0.256 s, beyond the law's h_max of 0.02 s. The controller
+    refuses the first such fmi2DoStep with the reason, rather than printing numbers."""
+    from fmpy.fmi1 import FMICallException
+
+    messages = []
+    with pytest.raises(FMICallException):
+        simulate_fmu(str(fmu_path("fatigue_controller")),
+                     logger=lambda *args: messages.append(args[-1].decode() if isinstance(args[-1], bytes) else str(args[-1])))
+    assert any("h <= 0.02 s" in m and "not taken" in m for m in messages), messages
 
 
 def test_the_hydraulic_plant_alone_holds_its_force_through_the_oil_column():
