@@ -48,6 +48,10 @@ fn parameter(md: &ModelDescription, instance: &str, name: &str, value: &Value) -
         (VariableKind::Real(_), Value::Float(x)) => format!("<ssv:Real value=\"{x:e}\"/>"),
         (VariableKind::Real(_), Value::Integer(i)) => format!("<ssv:Real value=\"{i}\"/>"),
         (VariableKind::Integer(_), Value::Integer(i)) => format!("<ssv:Integer value=\"{i}\"/>"),
+        // An integral number is the integer it names, as a run takes it.
+        (VariableKind::Integer(_), Value::Float(x)) if x.fract() == 0.0 && x.abs() < 2e9 => {
+            format!("<ssv:Integer value=\"{}\"/>", *x as i64)
+        }
         (VariableKind::Boolean(_), Value::Bool(b)) => format!("<ssv:Boolean value=\"{b}\"/>"),
         (VariableKind::String(_), Value::Text(s)) => {
             format!("<ssv:String value=\"{}\"/>", escape(s))

@@ -965,10 +965,19 @@ pub fn set_parameter(slave: &mut dyn Slave, name: &str, value: &Value) -> Result
             slave.set_real(&vr, &[x])
         }
         K::Integer(r) => {
-            let Value::Integer(i) = value else {
-                return Err(wrong_type("Integer"));
+            // An integral number is the integer it names (`K_sp_profile = 1.0` is 1).
+            let i = match value {
+                Value::Integer(i) => *i,
+                Value::Float(x) if x.fract() == 0.0 && x.abs() < 2f64.powi(53) => *x as i64,
+                Value::Float(x) => {
+                    return Err(invalid(format!(
+                        "{x} is not a whole number; this Integer parameter takes one, such as {}",
+                        x.round()
+                    )));
+                }
+                _ => return Err(wrong_type("Integer")),
             };
-            let i = i32::try_from(*i)
+            let i = i32::try_from(i)
                 .map_err(|_| invalid(format!("{i} does not fit an FMI Integer")))?;
             if r.min.is_some_and(|m| i < m) || r.max.is_some_and(|m| i > m) {
                 return Err(invalid(format!(
@@ -981,7 +990,9 @@ pub fn set_parameter(slave: &mut dyn Slave, name: &str, value: &Value) -> Result
         }
         K::Boolean(_) => match value {
             Value::Bool(b) => slave.set_boolean(&vr, &[*b]),
-            _ => Err(wrong_type("Boolean")),
+            _ => Err(invalid(format!(
+                "{value} is not a Boolean value: write true or false"
+            ))),
         },
         K::String(_) => match value {
             Value::Text(s) => slave.set_string(&vr, &[s.as_str()]),

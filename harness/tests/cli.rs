@@ -475,6 +475,38 @@ fn machine_flags_that_cannot_be_meant_are_refused() {
 }
 
 #[test]
+fn numbers_are_taken_as_the_type_they_name_and_a_wrong_one_says_what_to_write() {
+    // K_sp_profile = 1.0 is the Integer 1: the run goes.
+    let d = fmu_dir();
+    let (code, stderr, _) = run(&[
+        "--fmu-dir",
+        &d,
+        "--set",
+        "plant.K_sp_profile=1.0",
+        "--cycles",
+        "4",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert_refused(
+        &["--fmu-dir", &fmu_dir(), "--set", "plant.K_sp_profile=1.5"],
+        &[
+            "plant.K_sp_profile",
+            "1.5 is not a whole number",
+            "such as 2",
+        ],
+    );
+    assert_refused(
+        &[
+            "--fmu-dir",
+            &fmu_dir(),
+            "--set",
+            "controller.estimator_on=0",
+        ],
+        &["controller.estimator_on", "write true or false"],
+    );
+}
+
+#[test]
 fn a_malformed_scenario_file() {
     let (_d, path) = scenario("[run\nplant = \"hydraulic\"\n");
     let p = path.display().to_string();
