@@ -106,7 +106,10 @@ fn an_invalid_value() {
     );
     assert_refused(
         &["--fmu-dir", &fmu_dir(), "--set", "plant.sqrt_flow=3"],
-        &["plant.sqrt_flow", "not a valid Boolean"],
+        &[
+            "plant.sqrt_flow",
+            "not a Boolean value: write true or false",
+        ],
     );
     // Flag values are blamed on the flag, not on the scenario they change.
     assert_refused(&["--fmu-dir", &fmu_dir(), "--step", "0"], &["--step 0"]);
