@@ -93,7 +93,8 @@ impl Totals {
     #[inline]
     fn take(&mut self, forces: impl Iterator<Item = f64>) {
         for force_n in forces {
-            // As in `sample_with`: comparisons, NaN left out.
+            // Comparisons rather than f64::max/min: the same for every number and for NaN
+            // (left out either way), without the NaN handling at every sample.
             if force_n > self.peak {
                 self.peak = force_n;
             }
@@ -208,20 +209,8 @@ impl CycleMonitor {
         } else {
             self.start_cycle(index, crack)?
         };
-        let force_n = match &mut self.filter {
-            Some(f) => f.next(force_n),
-            None => force_n,
-        };
-        // Comparisons rather than f64::max/min: the same for every number and for NaN (left
-        // out either way), without the NaN handling at every step.
-        if force_n > self.peak {
-            self.peak = force_n;
-        }
-        if force_n < self.valley {
-            self.valley = force_n;
-        }
-        self.sum += force_n;
-        self.samples += 1;
+        // The sample joins the cycle it is in, through the filter where there is one.
+        self.extend_current(std::iter::once(force_n));
         Ok(finished)
     }
 
