@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{2457b9c4-4445-bbc1-eb6f-67aa0af79624}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{96d19670-a59a-b011-46bd-b2820b25cac2}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="fatigue_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -79,148 +79,166 @@
     <ScalarVariable name="e0" valueReference="5" description="Tracking error y_ref - y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_hat" valueReference="6" description="Estimated specimen stiffness used by the law (K_sp_nom when the estimator is off)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="y_cmd" valueReference="6" description="Force the law commands: y_ref with the compensator's per-cycle corrections of mean, amplitude and phase (y_ref itself with compensator = 0)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="A_cmd" valueReference="7" description="Amplitude of the commanded force wave (A_d unless a compensator corrects it)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="B_cmd" valueReference="8" description="Mean of the commanded force wave (B_d unless a compensator corrects it)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_sp_hat" valueReference="9" description="Estimated specimen stiffness used by the law (K_sp_nom when the estimator is off)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N/m"/>
     </ScalarVariable>
-    <ScalarVariable name="theta" valueReference="7" description="Estimator parameter: a0 in 1/s2 (actuator-force model) or K_m in N/(s.V) (command model)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="theta" valueReference="10" description="Estimator parameter: a0 in 1/s2 (actuator-force model) or K_m in N/(s.V) (command model)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="P" valueReference="8" description="Estimator covariance P (for the normalized regressor, so in 1/s: m^2 = 1 + kappa phi^2 P)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="P" valueReference="11" description="Estimator covariance P (for the normalized regressor, so in 1/s: m^2 = 1 + kappa phi^2 P)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1/s"/>
     </ScalarVariable>
-    <ScalarVariable name="eps" valueReference="9" description="Last prediction error theta phi - z" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="eps" valueReference="12" description="Last prediction error theta phi - z" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="phi" valueReference="10" description="Last regressor phi, normalized to an amplitude of about 1 at the test frequency" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="phi" valueReference="13" description="Last regressor phi, normalized to an amplitude of about 1 at the test frequency" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="cycle" valueReference="11" description="Index of the current load cycle, from 0" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="cycle" valueReference="14" description="Index of the current load cycle, from 0" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="covariance_resets" valueReference="12" description="Number of covariance resets so far" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="covariance_resets" valueReference="15" description="Number of covariance resets so far" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="f" valueReference="13" description="Test frequency" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="f" valueReference="16" description="Test frequency" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Hz" min="0" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="A_d" valueReference="14" description="Desired force amplitude" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A_d" valueReference="17" description="Desired force amplitude" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0" start="3000"/>
     </ScalarVariable>
-    <ScalarVariable name="B_d" valueReference="15" description="Desired mean force (the preload)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_d" valueReference="18" description="Desired mean force (the preload)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="5000"/>
     </ScalarVariable>
-    <ScalarVariable name="ramp_cycles" valueReference="16" description="Cycles over which the amplitude rises smoothly from 0 (ISO 12108 smooth start)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="ramp_cycles" valueReference="19" description="Cycles over which the amplitude rises smoothly from 0 (ISO 12108 smooth start)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="3"/>
     </ScalarVariable>
-    <ScalarVariable name="K" valueReference="17" description="Gain of the actuator's inner loop, Eq. 9: K_m = K K_sp" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K" valueReference="20" description="Gain of the actuator's inner loop, Eq. 9: K_m = K K_sp" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/(s.V)" min="0" start="0.0002"/>
     </ScalarVariable>
-    <ScalarVariable name="tau" valueReference="18" description="Time constant of the actuator's inner loop, Eq. 9" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tau" valueReference="21" description="Time constant of the actuator's inner loop, Eq. 9" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="kappa_p" valueReference="19" description="Proportional gain of the error equation tau e'' + (1 + kappa_d) e' + kappa_p e = 0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="kappa_p" valueReference="22" description="Proportional gain of the error equation tau e'' + (1 + kappa_d) e' + kappa_p e = 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" start="50"/>
     </ScalarVariable>
-    <ScalarVariable name="kappa_d" valueReference="20" description="Derivative gain of the error equation" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="kappa_d" valueReference="23" description="Derivative gain of the error equation" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="kappa_i" valueReference="21" description="Integral gain: u gains kappa_i int e0 / K_m_hat, with anti-windup at u_max (0 = the paper's P + FF law); removes the steady error of leakage and null bias" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="kappa_i" valueReference="24" description="Integral gain: u gains kappa_i int e0 / K_m_hat, with anti-windup at u_max (0 = the paper's P + FF law); removes the steady error of leakage and null bias" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s2" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="u_i" valueReference="22" description="Integral term of the command (0 unless kappa_i &gt; 0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="u_i" valueReference="25" description="Integral term of the command (0 unless kappa_i &gt; 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="V"/>
     </ScalarVariable>
-    <ScalarVariable name="T_f" valueReference="23" description="Time constant of the filtered derivative of y used for e0'" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="T_f" valueReference="26" description="Time constant of the filtered derivative of y used for e0'" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="0.002"/>
     </ScalarVariable>
-    <ScalarVariable name="u_max" valueReference="24" description="Saturation of the control input: set it to the drive's input range (a servo-valve's 10 V) so that the integral term knows the limit" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="u_max" valueReference="27" description="Saturation of the control input: set it to the drive's input range (a servo-valve's 10 V) so that the integral term knows the limit" causality="parameter" variability="fixed" initial="exact">
       <Real unit="V" min="0" start="1000"/>
     </ScalarVariable>
-    <ScalarVariable name="actuator" valueReference="25" description="Machine type, selects v and K_sp_hat of Eq. 15-17 and 26-28: 1 = hydraulic, 2 = DC motor, 3 = linear motor" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="actuator" valueReference="28" description="Machine type, selects v and K_sp_hat of Eq. 15-17 and 26-28: 1 = hydraulic, 2 = DC motor, 3 = linear motor" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="3" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="M_sp" valueReference="26" description="Moving mass (as in the plant)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="M_sp" valueReference="29" description="Moving mass (as in the plant)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" start="15"/>
     </ScalarVariable>
-    <ScalarVariable name="B_sp" valueReference="27" description="Viscous damping of the moving parts (as in the plant)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_sp" valueReference="30" description="Viscous damping of the moving parts (as in the plant)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" min="0" start="2000"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="28" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="g" valueReference="31" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0" start="9.81"/>
     </ScalarVariable>
-    <ScalarVariable name="N_gear" valueReference="29" description="DC motor: transmission ratio N = theta_motor / z in rad/m (gearbox times screw)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="N_gear" valueReference="32" description="DC motor: transmission ratio N = theta_motor / z in rad/m (gearbox times screw)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/m" min="0" start="12566.370614359173"/>
     </ScalarVariable>
-    <ScalarVariable name="J_m" valueReference="30" description="DC motor: rotor inertia" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="J_m" valueReference="33" description="DC motor: rotor inertia" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="0" start="0.0001"/>
     </ScalarVariable>
-    <ScalarVariable name="B_m" valueReference="31" description="DC motor: viscous friction" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_m" valueReference="34" description="DC motor: viscous friction" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" min="0" start="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator_on" valueReference="32" description="Use the on-line stiffness estimate; false = fixed K_sp_nom" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="estimator_on" valueReference="35" description="Use the on-line stiffness estimate; false = fixed K_sp_nom" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator_model" valueReference="33" description="0 = by machine (1 on the hydraulic and linear-motor machines, 2 on the DC motor); 1 = the paper's actuator-force model (Eq. 14-21, needs mu); 2 = command-to-force model (Eq. 9)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="estimator_model" valueReference="36" description="0 = by machine (1 on the hydraulic and linear-motor machines, 2 on the DC motor); 1 = the paper's actuator-force model (Eq. 14-21, needs mu); 2 = command-to-force model (Eq. 9)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="2" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_nom" valueReference="34" description="Nominal specimen stiffness: the estimator's start value, the fixed value when it is off" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_nom" valueReference="37" description="Nominal specimen stiffness: the estimator's start value, the fixed value when it is off" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="31500000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_min" valueReference="35" description="Lower projection bound of K_sp_hat (keeps the law's division safe, assumption A0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_min" valueReference="38" description="Lower projection bound of K_sp_hat (keeps the law's division safe, assumption A0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="100000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_max" valueReference="36" description="Upper projection bound of K_sp_hat" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_max" valueReference="39" description="Upper projection bound of K_sp_hat" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="1000000000"/>
     </ScalarVariable>
-    <ScalarVariable name="lambda_per_hz" valueReference="37" description="Pole of the estimator filter Lambda(s) = (s + lambda)^2 per hertz of the test frequency: lambda = lambda_per_hz * f in rad/s (20 rad/s at 1 Hz)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="lambda_per_hz" valueReference="40" description="Pole of the estimator filter Lambda(s) = (s + lambda)^2 per hertz of the test frequency: lambda = lambda_per_hz * f in rad/s (20 rad/s at 1 Hz)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="20"/>
     </ScalarVariable>
-    <ScalarVariable name="kappa_cycles" valueReference="38" description="Normalization m^2 = 1 + kappa phi^2 P (Eq. 25) with kappa = kappa_cycles / f in s: with a large P the estimate adapts in about kappa_cycles load cycles" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="kappa_cycles" valueReference="41" description="Normalization m^2 = 1 + kappa phi^2 P (Eq. 25) with kappa = kappa_cycles / f in s: with a large P the estimate adapts in about kappa_cycles load cycles" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="P0" valueReference="39" description="Initial and reset covariance, for the regressor normalized to |phi| of about 1 at the test frequency" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="P0" valueReference="42" description="Initial and reset covariance, for the regressor normalized to |phi| of about 1 at the test frequency" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" start="1000000"/>
     </ScalarVariable>
-    <ScalarVariable name="reset_period_cycles" valueReference="40" description="Covariance reset period in load cycles (0 = never; the default forgets instead)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="reset_period_cycles" valueReference="43" description="Covariance reset period in load cycles (0 = never; the default forgets instead)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="P_floor" valueReference="41" description="Reset the covariance when P falls below this (0 = never)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="P_floor" valueReference="44" description="Reset the covariance when P falls below this (0 = never)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="forgetting_per_cycle" valueReference="42" description="Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 per load cycle: beta = forgetting_per_cycle * f in 1/s; 10 = the estimate weighs about the last tenth of a cycle (0 = none)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="forgetting_per_cycle" valueReference="45" description="Forgetting rate beta in P' = beta P - P^2 phi^2 / m^2 per load cycle: beta = forgetting_per_cycle * f in 1/s; 10 = the estimate weighs about the last tenth of a cycle (0 = none)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="10"/>
     </ScalarVariable>
-    <ScalarVariable name="reject_offsets" valueReference="43" description="Estimate from y, v and u minus their values half a load cycle earlier: constant disturbances (null bias, leakage at the mean force, the integral term, a load-cell offset) drop out of the regression; for machines with them (false = the paper's regression)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="reject_offsets" valueReference="46" description="Estimate from y, v and u minus their values half a load cycle earlier: constant disturbances (null bias, leakage at the mean force, the integral term, a load-cell offset) drop out of the regression; for machines with them (false = the paper's regression)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator_hold_cycles" valueReference="44" description="Load cycles from the start during which the estimate stays at K_sp_nom while its filters run: on a machine with a null bias the integral term first settles, as it would while a lab's controller holds the preload, and adaptation starts on filtered signals past their start transients (0 = the paper: from the first sample)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="estimator_hold_cycles" valueReference="47" description="Load cycles from the start during which the estimate stays at K_sp_nom while its filters run: on a machine with a null bias the integral term first settles, as it would while a lab's controller holds the preload, and adaptation starts on filtered signals past their start transients (0 = the paper: from the first sample)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="P_max" valueReference="45" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="compensator" valueReference="48" description="Cycle-by-cycle compensator on top of the law: 0 = none (the paper); 1 = peak-valley compensation (the command's peak and valley move by compensator_gain times the measured peak and valley errors of the last cycle); 2 = amplitude-phase control (the measured first harmonic and mean correct the command's amplitude, phase and mean). Works with the estimator on or off" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="2" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="compensator_gain" valueReference="49" description="Fraction of a cycle's peak-valley or first-harmonic error the compensator corrects in the next cycle" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.001" max="1" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="compensator_limit" valueReference="50" description="Largest correction of the commanded peak, valley, mean or complex amplitude, as a fraction of A_d: bounds the command should the specimen break or the load cell fail" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="P_max" valueReference="51" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" start="1000000"/>
     </ScalarVariable>
-    <ScalarVariable name="a_hat" valueReference="46" description="Crack length estimated by compliance: K_sp_hat on the C(T) compliance curve (aW_start .. K_sp_end, W_specimen), as ASTM E647 crack-growth tests measure it" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="a_hat" valueReference="52" description="Crack length estimated by compliance: K_sp_hat on the C(T) compliance curve (aW_start .. K_sp_end, W_specimen), as ASTM E647 crack-growth tests measure it" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="dK_hat" valueReference="47" description="Stress-intensity range in MPa sqrt(m) at a_hat for the desired force range 2 A_d (C(T), B_specimen, W_specimen)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="dK_hat" valueReference="53" description="Stress-intensity range in MPa sqrt(m) at a_hat for the desired force range 2 A_d (C(T), B_specimen, W_specimen)" causality="output" variability="continuous" initial="calculated">
       <Real unit="MPa.sqrt(m)"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_start" valueReference="48" description="C(T) curve for a_hat: crack length over width where the stiffness is K_sp_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_start" valueReference="54" description="C(T) curve for a_hat: crack length over width where the stiffness is K_sp_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.62"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_end" valueReference="49" description="C(T) curve for a_hat: a/W where the stiffness is K_sp_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_end" valueReference="55" description="C(T) curve for a_hat: a/W where the stiffness is K_sp_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.87"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_start" valueReference="50" description="C(T) curve for a_hat: stiffness at aW_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_start" valueReference="56" description="C(T) curve for a_hat: stiffness at aW_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="35000000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_end" valueReference="51" description="C(T) curve for a_hat: stiffness at aW_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_end" valueReference="57" description="C(T) curve for a_hat: stiffness at aW_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="3500000"/>
     </ScalarVariable>
-    <ScalarVariable name="B_specimen" valueReference="52" description="C(T) specimen thickness B, for dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_specimen" valueReference="58" description="C(T) specimen thickness B, for dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.0125"/>
     </ScalarVariable>
-    <ScalarVariable name="W_specimen" valueReference="53" description="C(T) specimen width W, for a_hat and dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="W_specimen" valueReference="59" description="C(T) specimen width W, for a_hat and dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.05"/>
     </ScalarVariable>
   </ModelVariables>
@@ -236,25 +254,31 @@
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
       <Unknown index="13" dependencies=""/>
-      <Unknown index="23" dependencies=""/>
-      <Unknown index="47" dependencies=""/>
-      <Unknown index="48" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies=""/>
+      <Unknown index="16" dependencies=""/>
+      <Unknown index="26" dependencies=""/>
+      <Unknown index="53" dependencies=""/>
+      <Unknown index="54" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="3" dependencies="1 2 14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
-      <Unknown index="4" dependencies="14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
-      <Unknown index="5" dependencies="14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
-      <Unknown index="6" dependencies="1 14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
-      <Unknown index="7" dependencies="14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
-      <Unknown index="8" dependencies="14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
-      <Unknown index="9" dependencies="14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
-      <Unknown index="10" dependencies="14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
-      <Unknown index="11" dependencies="14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
-      <Unknown index="12" dependencies="14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
-      <Unknown index="13" dependencies="14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
-      <Unknown index="23" dependencies="14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
-      <Unknown index="47" dependencies="14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
-      <Unknown index="48" dependencies="14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 49 50 51 52 53 54"/>
+      <Unknown index="3" dependencies="1 2 17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="4" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="5" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="6" dependencies="1 17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="7" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="8" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="9" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="10" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="11" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="12" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="13" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="14" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="15" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="16" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="26" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="53" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="54" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

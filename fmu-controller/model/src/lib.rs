@@ -7,12 +7,14 @@
 //! inputs y_n, mu_n (direct feedthrough) and is held over the step; `do_step` then updates the
 //! estimator and filters with the inputs of t_n.
 
+pub mod compensator;
 pub mod estimator;
 pub mod reference;
 
 use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Variable};
 use serde::{Deserialize, Serialize};
 
+use compensator::Compensator;
 use estimator::{Estimator, EstimatorSettings, Regression};
 use reference::{Phasor, Reference};
 
@@ -75,6 +77,12 @@ pub struct ControllerParams {
     pub reject_offsets: bool,
     /// Load cycles from the start before the estimator takes its first sample.
     pub estimator_hold_cycles: f64,
+    /// The cycle-by-cycle compensator on top of the law (`compensator::COMPENSATOR_*`).
+    pub compensator: i32,
+    /// Fraction of a cycle's error the compensator corrects in the next cycle.
+    pub compensator_gain: f64,
+    /// The compensator's largest correction, as a fraction of A_d.
+    pub compensator_limit: f64,
 }
 
 impl Default for ControllerParams {
@@ -118,6 +126,9 @@ impl Default for ControllerParams {
             p_max: 1e6,
             reject_offsets: false,
             estimator_hold_cycles: 0.0,
+            compensator: compensator::COMPENSATOR_NONE,
+            compensator_gain: 0.5,
+            compensator_limit: 1.0,
         }
     }
 }
@@ -265,6 +276,14 @@ impl ControllerParams {
         ))
     }
 
+    fn compensator_settings(&self) -> Result<compensator::Settings, ModelError> {
+        Ok(compensator::Settings {
+            kind: compensator::Kind::from_code(self.compensator)?,
+            gain: self.compensator_gain,
+            limit: self.compensator_limit,
+        })
+    }
+
     fn reference(&self) -> Reference {
         Reference {
             frequency_hz: self.frequency_hz,
@@ -331,6 +350,7 @@ impl ControllerParams {
                 ),
             );
         }
+        self.compensator_settings()?;
         self.estimator_settings().map(|_| ())
     }
 }
@@ -359,10 +379,18 @@ pub struct Controller {
     /// The integral term of the law, V (kept in volts so that a change of K_sp_hat does not
     /// move the command).
     integral_v: f64,
+    /// Corrects the level of the command the law follows, cycle by cycle.
+    compensator: Compensator,
+    /// sin and cos of w t at the last output update (the compensator's first harmonic).
+    phase: (f64, f64),
     // Outputs at the current communication point.
     u: f64,
     y_ref: f64,
     e0: f64,
+    /// The command the law follows (y_ref unless a compensator corrects it), N.
+    y_cmd: f64,
+    /// The law's error y_cmd - y, N.
+    law_error_n: f64,
 }
 
 static INFO: ModelInfo = ModelInfo {
@@ -392,6 +420,9 @@ static VARIABLES: &[V] = &[
     V::output("e0", "N", |m| m.e0)
         .depends_on(&["y"])
         .describe("Tracking error y_ref - y"),
+    V::output("y_cmd", "N", |m| m.y_cmd).describe("Force the law commands: y_ref with the compensator's per-cycle corrections of mean, amplitude and phase (y_ref itself with compensator = 0)"),
+    V::output("A_cmd", "N", |m| m.compensator.command().amplitude_n()).describe("Amplitude of the commanded force wave (A_d unless a compensator corrects it)"),
+    V::output("B_cmd", "N", |m| m.compensator.command().mean_n).describe("Mean of the commanded force wave (B_d unless a compensator corrects it)"),
     V::output("K_sp_hat", "N/m", |m| m.stiffness_estimate()).describe("Estimated specimen stiffness used by the law (K_sp_nom when the estimator is off)"),
     V::output("theta", "1", |m| m.estimator.theta()).describe("Estimator parameter: a0 in 1/s2 (actuator-force model) or K_m in N/(s.V) (command model)"),
     V::output("P", "1/s", |m| m.estimator.covariance()).describe("Estimator covariance P (for the normalized regressor, so in 1/s: m^2 = 1 + kappa phi^2 P)"),
@@ -489,6 +520,15 @@ static VARIABLES: &[V] = &[
     V::parameter("estimator_hold_cycles", "1", |m| m.params.estimator_hold_cycles, |m, v| m.params.estimator_hold_cycles = v)
         .min(0.0)
         .describe("Load cycles from the start during which the estimate stays at K_sp_nom while its filters run: on a machine with a null bias the integral term first settles, as it would while a lab's controller holds the preload, and adaptation starts on filtered signals past their start transients (0 = the paper: from the first sample)"),
+    V::integer_parameter("compensator", |m| m.params.compensator, |m, v| m.params.compensator = v)
+        .range(0.0, 2.0)
+        .describe("Cycle-by-cycle compensator on top of the law: 0 = none (the paper); 1 = peak-valley compensation (the command's peak and valley move by compensator_gain times the measured peak and valley errors of the last cycle); 2 = amplitude-phase control (the measured first harmonic and mean correct the command's amplitude, phase and mean). Works with the estimator on or off"),
+    V::parameter("compensator_gain", "1", |m| m.params.compensator_gain, |m, v| m.params.compensator_gain = v)
+        .range(1e-3, 1.0)
+        .describe("Fraction of a cycle's peak-valley or first-harmonic error the compensator corrects in the next cycle"),
+    V::parameter("compensator_limit", "1", |m| m.params.compensator_limit, |m, v| m.params.compensator_limit = v)
+        .range(0.0, 10.0)
+        .describe("Largest correction of the commanded peak, valley, mean or complex amplitude, as a fraction of A_d: bounds the command should the specimen break or the load cell fail"),
     V::parameter("P_max", "1/s", |m| m.params.p_max, |m, v| m.params.p_max = v)
         .positive()
         .describe("Upper bound on P with forgetting"),
@@ -567,7 +607,7 @@ impl Controller {
         specimen.stress_intensity_range_mpa_sqrt_m(2.0 * p.amplitude_n, w)
     }
 
-    /// The integral term over one step: kappa_i int e0 / K_m_hat in volts, by conditional
+    /// The integral term over one step: kappa_i int e / K_m_hat in volts (e = y_cmd - y), by conditional
     /// integration: held while the command sits at u_max and the error would drive it further
     /// (anti-windup), and never beyond +-u_max itself.
     fn integrate_error(&mut self, step_s: f64) {
@@ -576,7 +616,7 @@ impl Controller {
             return;
         }
         let k_m = p.velocity_gain_m_per_s_v * self.stiffness_estimate();
-        let delta = step_s * p.kappa_i_per_s2 * self.e0 / k_m;
+        let delta = step_s * p.kappa_i_per_s2 * self.law_error_n / k_m;
         let winding_up =
             (self.u >= p.u_max_v && delta > 0.0) || (self.u <= -p.u_max_v && delta < 0.0);
         if !winding_up && delta.is_finite() {
@@ -653,6 +693,16 @@ impl Model for Controller {
         let params = ControllerParams::default();
         // The defaults are valid; initialize() re-derives everything from the parameters.
         let (settings, scale) = params.estimator_settings().unwrap_or_default();
+        let compensator = Compensator::new(
+            params
+                .compensator_settings()
+                .unwrap_or(compensator::Settings {
+                    kind: compensator::Kind::None,
+                    gain: params.compensator_gain,
+                    limit: params.compensator_limit,
+                }),
+            params.reference().level(),
+        );
         let mut c = Self {
             estimator: Estimator::new(settings, params.stiffness_nominal_n_per_m / scale),
             machine: Machine::from_code(params.actuator).unwrap_or(Machine::Hydraulic),
@@ -666,9 +716,13 @@ impl Model for Controller {
             previous_force: None,
             phasor: Phasor::default(),
             integral_v: 0.0,
+            compensator,
+            phase: (0.0, 1.0),
             u: 0.0,
             y_ref: 0.0,
             e0: 0.0,
+            y_cmd: 0.0,
+            law_error_n: 0.0,
         };
         c.update_outputs(0.0);
         c
@@ -684,6 +738,10 @@ impl Model for Controller {
         self.rate_estimate_n_per_s = 0.0;
         self.previous_force = None;
         self.integral_v = 0.0;
+        self.compensator = Compensator::new(
+            self.params.compensator_settings()?,
+            self.params.reference().level(),
+        );
         self.update_outputs(start_time_s);
         Ok(())
     }
@@ -692,19 +750,29 @@ impl Model for Controller {
         let p = &self.params;
         let elapsed_s = time_s - self.start_time_s;
         self.elapsed_s = elapsed_s;
-        let r = p.reference().at_with(elapsed_s, &mut self.phasor);
-        let e0 = r.force_n - self.y;
-        let e0_rate = r.rate_n_per_s - self.force_rate_estimate();
+        let reference = p.reference();
+        let phase = self.phasor.at(reference.angular_frequency(), elapsed_s);
+        let desired = reference.with_phase(elapsed_s, phase);
+        let r = if self.compensator.kind() == compensator::Kind::None {
+            desired
+        } else {
+            reference.at_level(elapsed_s, phase, &self.compensator.command())
+        };
+        let e = r.force_n - self.y;
+        let e_rate = r.rate_n_per_s - self.force_rate_estimate();
         let k_m = p.velocity_gain_m_per_s_v * self.stiffness_estimate();
-        let u = (p.kappa_p_per_s * e0
-            + p.kappa_d * e0_rate
+        let u = (p.kappa_p_per_s * e
+            + p.kappa_d * e_rate
             + p.tau_s * r.accel_n_per_s2
             + r.rate_n_per_s)
             / k_m
             + self.integral_v;
         self.u = u.clamp(-p.u_max_v, p.u_max_v);
-        self.y_ref = r.force_n;
-        self.e0 = e0;
+        self.phase = phase;
+        self.y_ref = desired.force_n;
+        self.e0 = desired.force_n - self.y;
+        self.y_cmd = r.force_n;
+        self.law_error_n = e;
     }
 
     fn drain_events(&mut self, log: &mut dyn FnMut(&str)) {
@@ -740,6 +808,19 @@ impl Model for Controller {
             } else {
                 self.estimator.update(self.y, v, self.u, step_s);
             }
+        }
+        if self.compensator.kind() != compensator::Kind::None {
+            let reference = self.params.reference();
+            let index = model_api::floor_i64(self.elapsed_s * self.params.frequency_hz);
+            let full_level = index >= 0 && !reference.is_ramp_cycle(index as u64);
+            self.compensator.observe(
+                index,
+                self.y,
+                self.phase,
+                step_s,
+                reference.level(),
+                full_level,
+            );
         }
         self.integrate_error(step_s);
         self.rate_estimate_n_per_s = self.force_rate_estimate();

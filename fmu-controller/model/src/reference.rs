@@ -20,6 +20,24 @@ pub struct ReferenceValue {
     pub accel_n_per_s2: f64,
 }
 
+/// A force wave B + a sin(w t) + b cos(w t): the level of y_ref, or of the command a
+/// compensator puts in its place, N.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Level {
+    pub mean_n: f64,
+    /// a: the amplitude in phase with sin(w t).
+    pub in_phase_n: f64,
+    /// b: the amplitude in phase with cos(w t) (a phase lead of atan2(b, a)).
+    pub quadrature_n: f64,
+}
+
+impl Level {
+    /// The amplitude sqrt(a^2 + b^2), N.
+    pub fn amplitude_n(&self) -> f64 {
+        self.in_phase_n.hypot(self.quadrature_n)
+    }
+}
+
 /// sin and cos of w t, advanced from the previous sample by the rotation through the step's
 /// small angle instead of a libm call with full range reduction at every step.
 ///
@@ -86,19 +104,39 @@ impl Phasor {
 impl Reference {
     /// y_ref, y_ref', y_ref'' at `t_s` seconds after the start.
     pub fn at(&self, t_s: f64) -> ReferenceValue {
-        let w = 2.0 * std::f64::consts::PI * self.frequency_hz;
+        let w = self.angular_frequency();
         self.with_phase(t_s, (w * t_s).sin_cos())
     }
 
     /// [`Reference::at`] with sin and cos of the phase from `phasor`, for a sequence of
     /// samples.
     pub fn at_with(&self, t_s: f64, phasor: &mut Phasor) -> ReferenceValue {
-        let w = 2.0 * std::f64::consts::PI * self.frequency_hz;
-        self.with_phase(t_s, phasor.at(w, t_s))
+        self.with_phase(t_s, phasor.at(self.angular_frequency(), t_s))
     }
 
-    fn with_phase(&self, t_s: f64, (sin, cos): (f64, f64)) -> ReferenceValue {
-        let w = 2.0 * std::f64::consts::PI * self.frequency_hz;
+    /// w = 2 pi f, rad/s.
+    pub fn angular_frequency(&self) -> f64 {
+        2.0 * std::f64::consts::PI * self.frequency_hz
+    }
+
+    /// The desired level: B_d and A_d in phase with sin(w t).
+    pub fn level(&self) -> Level {
+        Level {
+            mean_n: self.mean_n,
+            in_phase_n: self.amplitude_n,
+            quadrature_n: 0.0,
+        }
+    }
+
+    /// y_ref at `t_s` for sin and cos of w t.
+    pub fn with_phase(&self, t_s: f64, phase: (f64, f64)) -> ReferenceValue {
+        self.at_level(t_s, phase, &self.level())
+    }
+
+    /// The force `level` under the start ramp at `t_s` for sin and cos of w t: what a
+    /// compensator commands in place of y_ref.
+    pub fn at_level(&self, t_s: f64, (sin, cos): (f64, f64), level: &Level) -> ReferenceValue {
+        let w = self.angular_frequency();
         let ramp_s = self.ramp_cycles / self.frequency_hz;
         let (r, r1, r2) = if t_s <= 0.0 {
             (if ramp_s > 0.0 { 0.0 } else { 1.0 }, 0.0, 0.0)
@@ -109,11 +147,15 @@ impl Reference {
         } else {
             (1.0, 0.0, 0.0)
         };
-        let a = self.amplitude_n;
+        // r (a sin + b cos) and its derivatives by the product rule: the cos wave is the sin
+        // wave a quarter cycle on (sin -> cos, cos -> -sin). Written as a * (...) + b * (...)
+        // so that the desired level (b = 0) rounds exactly as y_ref always has.
+        let (a, b) = (level.in_phase_n, level.quadrature_n);
         ReferenceValue {
-            force_n: self.mean_n + a * r * sin,
-            rate_n_per_s: a * (r1 * sin + r * w * cos),
-            accel_n_per_s2: a * (r2 * sin + 2.0 * r1 * w * cos - r * w * w * sin),
+            force_n: level.mean_n + a * r * sin + b * r * cos,
+            rate_n_per_s: a * (r1 * sin + r * w * cos) + b * (r1 * cos - r * w * sin),
+            accel_n_per_s2: a * (r2 * sin + 2.0 * r1 * w * cos - r * w * w * sin)
+                + b * (r2 * cos - 2.0 * r1 * w * sin - r * w * w * cos),
         }
     }
 
@@ -205,6 +247,37 @@ mod tests {
             (w * 0.25).sin_cos(),
             "a backward step is exact"
         );
+    }
+
+    #[test]
+    fn a_level_with_a_phase_lead_is_the_shifted_sine_and_its_derivatives() {
+        // B + A sin(w t + phi) = B + A cos(phi) sin(w t) + A sin(phi) cos(w t).
+        let r = paper();
+        let (amplitude, phi) = (3600.0_f64, 0.3_f64);
+        let level = Level {
+            mean_n: 5100.0,
+            in_phase_n: amplitude * phi.cos(),
+            quadrature_n: amplitude * phi.sin(),
+        };
+        assert!((level.amplitude_n() - amplitude).abs() < 1e-9);
+        let w = 2.0 * std::f64::consts::PI;
+        for &t in &[3.1, 4.37, 7.9] {
+            let v = r.at_level(t, (w * t).sin_cos(), &level);
+            let x = w * t + phi;
+            assert!((v.force_n - (5100.0 + amplitude * x.sin())).abs() < 1e-9);
+            assert!((v.rate_n_per_s - amplitude * w * x.cos()).abs() < 1e-8);
+            assert!((v.accel_n_per_s2 + amplitude * w * w * x.sin()).abs() < 1e-6);
+        }
+        // Inside the ramp the envelope multiplies the wave: compare with finite differences.
+        let d = 1e-5;
+        let at = |t: f64| r.at_level(t, (w * t).sin_cos(), &level);
+        for &t in &[0.4, 1.7, 2.95] {
+            let rate = (at(t + d).force_n - at(t - d).force_n) / (2.0 * d);
+            let accel = (at(t + d).force_n - 2.0 * at(t).force_n + at(t - d).force_n) / (d * d);
+            assert!((rate - at(t).rate_n_per_s).abs() < 1e-3, "t = {t}");
+            assert!((accel - at(t).accel_n_per_s2).abs() < 5.0, "t = {t}");
+        }
+        assert_eq!(r.at_level(3.3, (w * 3.3).sin_cos(), &r.level()), r.at(3.3));
     }
 
     #[test]

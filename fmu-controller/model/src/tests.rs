@@ -399,3 +399,140 @@ fn the_estimator_waits_out_its_hold_and_then_rejects_a_null_bias() {
         "without: {plain}, with: {rejected}"
     );
 }
+
+/// Peak and valley errors of y per load cycle, % of A_d, over `cycles` cycles at f.
+fn cycle_errors(params: ControllerParams, k_sp: f64, cycles: u64) -> Vec<(f64, f64)> {
+    run_cycles(params, k_sp, cycles).0
+}
+
+/// [`cycle_errors`] and the controller at the end, with 1 ms steps at 1 Hz and below and
+/// 1000 samples a cycle above.
+fn run_cycles(params: ControllerParams, k_sp: f64, cycles: u64) -> (Vec<(f64, f64)>, Controller) {
+    let f = params.frequency_hz;
+    let h = 1e-3 / f.max(1.0);
+    let per_cycle = (1.0 / (f * h)).round() as u64;
+    let (peak_d, valley_d, a_d) = (
+        params.mean_n + params.amplitude_n,
+        params.mean_n - params.amplitude_n,
+        params.amplitude_n,
+    );
+    let mut plant = Eq9Plant::at_preload(&params, k_sp);
+    let mut c = controller(params);
+    let mut out = Vec::new();
+    let (mut peak, mut valley) = (f64::NEG_INFINITY, f64::INFINITY);
+    for k in 0..cycles * per_cycle {
+        let t = k as f64 * h;
+        c.y = plant.y;
+        c.mu = plant.y + c.params.moving_mass_kg * c.params.gravity_m_per_s2;
+        c.update_outputs(t);
+        peak = peak.max(plant.y);
+        valley = valley.min(plant.y);
+        if (k + 1) % per_cycle == 0 {
+            out.push((
+                100.0 * (peak - peak_d) / a_d,
+                100.0 * (valley - valley_d) / a_d,
+            ));
+            (peak, valley) = (f64::NEG_INFINITY, f64::INFINITY);
+        }
+        let u = c.control();
+        c.do_step(t, h).unwrap();
+        plant.step(u, h);
+    }
+    (out, c)
+}
+
+/// The worst |peak error| and |valley error| of y over cycles `from..`, % of A_d.
+fn worst_from(errors: &[(f64, f64)], from: usize) -> f64 {
+    errors[from..]
+        .iter()
+        .map(|&(peak, valley)| peak.abs().max(valley.abs()))
+        .fold(0.0, f64::max)
+}
+
+fn fixed_gain(frequency_hz: f64, nominal_of_true: f64, compensator: i32) -> ControllerParams {
+    ControllerParams {
+        frequency_hz,
+        estimator_on: false,
+        stiffness_nominal_n_per_m: nominal_of_true * 3.5e7,
+        compensator,
+        ..ControllerParams::default()
+    }
+}
+
+#[test]
+fn compensators_remove_the_error_of_a_30_percent_wrong_stiffness_within_ten_cycles() {
+    // The fixed-gain loop's own error (0.2 % at 1 Hz, 5.5 % at 5 Hz for a stiffness 30 %
+    // below the true one) stays; PVC and APC bring peak and valley below 0.1 % of A_d from
+    // the tenth full cycle after the 3-cycle ramp on (cycle index 13), each at gain 0.5.
+    for f in [1.0, 5.0] {
+        for nominal in [0.7, 1.3] {
+            let plain = worst_from(&cycle_errors(fixed_gain(f, nominal, 0), 3.5e7, 25), 13);
+            assert!(plain > 0.15, "f = {f}, nominal {nominal}: {plain} %");
+            for comp in [
+                compensator::COMPENSATOR_PEAK_VALLEY,
+                compensator::COMPENSATOR_AMPLITUDE_PHASE,
+            ] {
+                let errors = cycle_errors(fixed_gain(f, nominal, comp), 3.5e7, 25);
+                let worst = worst_from(&errors, 13);
+                assert!(
+                    worst < 0.1,
+                    "f = {f}, nominal {nominal}, compensator {comp}: {worst} % from cycle 13 ({errors:?})"
+                );
+                // Where the loop is converged, nothing is left beyond the sampling's rounding.
+                assert!(worst_from(&errors, 22) < 0.002, "{errors:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn on_the_exact_stiffness_a_compensator_only_trims_the_sampling_residual() {
+    // With K_sp_nom = K_sp the law tracks y_ref up to its zero-order hold (0.04 % at 1 Hz,
+    // 0.19 % at 5 Hz): a compensator moves the command by no more than that residual and
+    // makes no cycle worse.
+    for f in [1.0, 5.0] {
+        let plain = cycle_errors(fixed_gain(f, 1.0, 0), 3.5e7, 15);
+        let residual = worst_from(&plain, 3);
+        assert!(residual < 0.2, "f = {f}: {residual} %");
+        for comp in [
+            compensator::COMPENSATOR_PEAK_VALLEY,
+            compensator::COMPENSATOR_AMPLITUDE_PHASE,
+        ] {
+            let (errors, c) = run_cycles(fixed_gain(f, 1.0, comp), 3.5e7, 15);
+            for (k, (a, b)) in plain.iter().zip(&errors).enumerate().skip(3) {
+                let (was, is) = (a.0.abs().max(a.1.abs()), b.0.abs().max(b.1.abs()));
+                assert!(
+                    is <= was + 1e-6,
+                    "f = {f}, compensator {comp}, cycle {k}: {is} % > {was} %"
+                );
+            }
+            let command = c.compensator.command();
+            let moved = 100.0
+                * ((command.amplitude_n() - 3000.0).abs()).max((command.mean_n - 5000.0).abs())
+                / 3000.0;
+            assert!(
+                moved <= residual * 1.05,
+                "f = {f}, compensator {comp}: moved {moved} %, residual {residual} %"
+            );
+        }
+    }
+}
+
+#[test]
+fn peak_valley_compensation_on_top_of_the_estimator_keeps_the_estimate() {
+    // The estimator alone already removes a 50 % wrong nominal (see above); PVC on top
+    // corrects what the estimate leaves and does not disturb it.
+    let p = ControllerParams {
+        estimator_model: MODEL_COMMAND_TO_FORCE,
+        stiffness_nominal_n_per_m: 0.5 * 3.5e7,
+        compensator: compensator::COMPENSATOR_PEAK_VALLEY,
+        ..ControllerParams::default()
+    };
+    let (errors, c) = run_cycles(p, 3.5e7, 15);
+    assert!(worst_from(&errors, 8) < 0.05, "{errors:?}");
+    assert!(
+        (c.stiffness_estimate() / 3.5e7 - 1.0).abs() < 0.01,
+        "{}",
+        c.stiffness_estimate()
+    );
+}
