@@ -60,6 +60,47 @@ pub struct CycleStats {
     #[serde(default)]
     pub max_valley_error_pct: f64,
     pub first_failed_cycle: Option<u64>,
+    /// The last evaluated cycle outside the tolerance: every later one passed.
+    #[serde(default)]
+    pub last_failed_cycle: Option<u64>,
+    /// The first evaluated cycle inside the tolerance.
+    #[serde(default)]
+    pub first_passed_cycle: Option<u64>,
+}
+
+/// The command u over the run: its RMS and its largest magnitude (effort and saturation).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Effort {
+    sum_of_squares_v2: f64,
+    peak_v: f64,
+    samples: u64,
+}
+
+impl Effort {
+    #[inline]
+    pub fn take(&mut self, commands_v: impl Iterator<Item = f64>) {
+        for u in commands_v {
+            self.sum_of_squares_v2 += u * u;
+            if u.abs() > self.peak_v {
+                self.peak_v = u.abs();
+            }
+            self.samples += 1;
+        }
+    }
+
+    /// sqrt(mean(u^2)), V (0 before any sample).
+    pub fn rms_v(&self) -> f64 {
+        if self.samples == 0 {
+            0.0
+        } else {
+            (self.sum_of_squares_v2 / self.samples as f64).sqrt()
+        }
+    }
+
+    /// max |u|, V.
+    pub fn peak_v(&self) -> f64 {
+        self.peak_v
+    }
 }
 
 /// Splits the force signal into load cycles of 1/f and checks each.
@@ -73,6 +114,9 @@ pub struct CycleMonitor {
     sum: f64,
     samples: u64,
     pub stats: CycleStats,
+    /// The command u over the run, taken beside the force.
+    #[serde(default)]
+    pub effort: Effort,
     pub last: Option<CycleRecord>,
     /// The low-pass the peaks are taken from, with `peak_filter_hz`.
     #[serde(default)]
@@ -168,6 +212,7 @@ impl CycleMonitor {
             sum: 0.0,
             samples: 0,
             stats: CycleStats::default(),
+            effort: Effort::default(),
             last: None,
             filter: None,
             writer,
@@ -336,9 +381,12 @@ impl CycleMonitor {
             st.max_peak_error_pct = st.max_peak_error_pct.max(peak_error_pct.abs());
             st.max_range_error_pct = st.max_range_error_pct.max(range_error_pct.abs());
             st.max_valley_error_pct = st.max_valley_error_pct.max(valley_error_pct.abs());
-            if !pass {
+            if pass {
+                st.first_passed_cycle.get_or_insert(index);
+            } else {
                 st.cycles_failed += 1;
                 st.first_failed_cycle.get_or_insert(index);
+                st.last_failed_cycle = Some(index);
             }
         }
         if let Some(w) = &mut self.writer {

@@ -59,6 +59,15 @@ pub struct Summary {
     pub cycles_evaluated: u64,
     pub cycles_failed: u64,
     pub first_failed_cycle: Option<u64>,
+    /// The last cycle outside the tolerance (every later one passed).
+    pub last_failed_cycle: Option<u64>,
+    /// The first evaluated cycle inside the tolerance.
+    pub first_passed_cycle: Option<u64>,
+    /// RMS and largest magnitude of the command u over the run, V.
+    #[serde(rename = "u_rms_V")]
+    pub u_rms_v: f64,
+    #[serde(rename = "u_peak_V")]
+    pub u_peak_v: f64,
     pub max_peak_error_pct: f64,
     pub max_range_error_pct: f64,
     /// The largest valley error, %, enforced or not (`valley_enforced`).
@@ -713,6 +722,10 @@ fn execute<'a>(
         cycles_evaluated: stats.cycles_evaluated,
         cycles_failed: stats.cycles_failed,
         first_failed_cycle: stats.first_failed_cycle,
+        last_failed_cycle: stats.last_failed_cycle,
+        first_passed_cycle: stats.first_passed_cycle,
+        u_rms_v: monitor.effort.rms_v(),
+        u_peak_v: monitor.effort.peak_v(),
         max_peak_error_pct: stats.max_peak_error_pct,
         max_range_error_pct: stats.max_range_error_pct,
         max_valley_error_pct: stats.max_valley_error_pct,

@@ -247,6 +247,33 @@ impl std::fmt::Display for Value {
     }
 }
 
+impl Value {
+    /// A relative file name resolved against `folder` where it names a file there (the
+    /// scenario's or plan's folder, the working directory for `--set`); any other value as
+    /// it is. A name found nowhere beside stays relative: the FMU then looks in its
+    /// `resources/` (the tables it ships).
+    pub fn with_files_beside(self, folder: &Path) -> Value {
+        match self {
+            Value::Text(name) if !name.trim().is_empty() && Path::new(&name).is_relative() => {
+                let beside = folder.join(&name);
+                match beside.is_file().then(|| std::path::absolute(&beside)) {
+                    Some(Ok(path)) => Value::Text(path.to_string_lossy().into_owned()),
+                    _ => Value::Text(name),
+                }
+            }
+            other => other,
+        }
+    }
+}
+
+/// Every value of a parameter table with its files resolved against `folder`.
+pub fn files_beside(table: BTreeMap<String, Value>, folder: &Path) -> BTreeMap<String, Value> {
+    table
+        .into_iter()
+        .map(|(name, value)| (name, value.with_files_beside(folder)))
+        .collect()
+}
+
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RunSection {
@@ -503,8 +530,8 @@ impl Scenario {
             waveform_cycles: run.waveform_cycles,
             controller_fmu: resolve(file.fmus.controller),
             plant_fmu: resolve(file.fmus.plant),
-            controller: file.controller,
-            plant_parameters: file.plant,
+            controller: files_beside(file.controller, base),
+            plant_parameters: files_beside(file.plant, base),
             mismatch: file.mismatch,
             limits: file.limits,
             iso: file.iso,
@@ -758,7 +785,7 @@ impl Scenario {
         } else if let Ok(x) = value.parse::<f64>() {
             Value::Float(x)
         } else {
-            Value::Text(value.trim_matches('"').to_string())
+            Value::Text(value.trim_matches('"').to_string()).with_files_beside(Path::new("."))
         };
         let table = match instance {
             "controller" => &mut self.controller,

@@ -32,14 +32,18 @@ pub fn format_number(x: f64) -> String {
 }
 
 /// The columns of `points.csv` after `point` and the axes.
-pub const RESULT_COLUMNS: [&str; 13] = [
+pub const RESULT_COLUMNS: [&str; 17] = [
     "status",
     "verdict",
     "iso12108_pass",
     "cycles_evaluated",
     "cycles_failed",
+    "first_passed_cycle",
+    "last_failed_cycle",
     "max_peak_error_pct",
     "max_range_error_pct",
+    "u_rms_V",
+    "u_peak_V",
     "final_K_sp",
     "final_K_sp_hat",
     "stop_reason",
@@ -61,8 +65,17 @@ pub struct PointRow {
     pub iso12108_pass: bool,
     pub cycles_evaluated: u64,
     pub cycles_failed: u64,
+    /// The first evaluated cycle inside the tolerance.
+    pub first_passed_cycle: Option<u64>,
+    /// The last cycle outside it (every later one passed).
+    pub last_failed_cycle: Option<u64>,
     pub max_peak_error_pct: Option<f64>,
     pub max_range_error_pct: Option<f64>,
+    /// RMS and largest magnitude of the command u, V.
+    #[serde(rename = "u_rms_V")]
+    pub u_rms_v: Option<f64>,
+    #[serde(rename = "u_peak_V")]
+    pub u_peak_v: Option<f64>,
     #[serde(rename = "final_K_sp")]
     pub final_k_sp: Option<f64>,
     #[serde(rename = "final_K_sp_hat")]
@@ -90,8 +103,12 @@ impl PointRow {
                 .unwrap_or(false),
             cycles_evaluated: count("cycles_evaluated"),
             cycles_failed: count("cycles_failed"),
+            first_passed_cycle: summary.get("first_passed_cycle").and_then(|v| v.as_u64()),
+            last_failed_cycle: summary.get("last_failed_cycle").and_then(|v| v.as_u64()),
             max_peak_error_pct: number("max_peak_error_pct"),
             max_range_error_pct: number("max_range_error_pct"),
+            u_rms_v: number("u_rms_V"),
+            u_peak_v: number("u_peak_V"),
             final_k_sp: number("final_K_sp"),
             final_k_sp_hat: number("final_K_sp_hat"),
             stop_reason: text("stop_reason"),
@@ -111,8 +128,12 @@ impl PointRow {
             iso12108_pass: false,
             cycles_evaluated: 0,
             cycles_failed: 0,
+            first_passed_cycle: None,
+            last_failed_cycle: None,
             max_peak_error_pct: None,
             max_range_error_pct: None,
+            u_rms_v: None,
+            u_peak_v: None,
             final_k_sp: None,
             final_k_sp_hat: None,
             stop_reason: None,
@@ -125,6 +146,7 @@ impl PointRow {
     fn cells(&self) -> Vec<String> {
         let number = |x: Option<f64>| x.map(format_number).unwrap_or_default();
         let text = |t: &Option<String>| t.as_deref().map(quote).unwrap_or_default();
+        let cycle = |c: Option<u64>| c.map(|c| c.to_string()).unwrap_or_default();
         let mut cells = vec![self.point.to_string()];
         cells.extend(self.axes.iter().map(|(_, v)| quote(v)));
         cells.extend([
@@ -133,8 +155,12 @@ impl PointRow {
             self.iso12108_pass.to_string(),
             self.cycles_evaluated.to_string(),
             self.cycles_failed.to_string(),
+            cycle(self.first_passed_cycle),
+            cycle(self.last_failed_cycle),
             number(self.max_peak_error_pct),
             number(self.max_range_error_pct),
+            number(self.u_rms_v),
+            number(self.u_peak_v),
             number(self.final_k_sp),
             number(self.final_k_sp_hat),
             text(&self.stop_reason),

@@ -86,8 +86,12 @@ fn a_points_row_is_what_harness_run_writes_to_its_summary() {
             "iso12108_pass",
             "cycles_evaluated",
             "cycles_failed",
+            "first_passed_cycle",
+            "last_failed_cycle",
             "max_peak_error_pct",
             "max_range_error_pct",
+            "u_rms_V",
+            "u_peak_V",
             "final_K_sp",
             "final_K_sp_hat",
             "stop_reason",
@@ -139,6 +143,8 @@ fn a_points_row_is_what_harness_run_writes_to_its_summary() {
     for key in [
         "max_peak_error_pct",
         "max_range_error_pct",
+        "u_rms_V",
+        "u_peak_V",
         "final_K_sp",
         "final_K_sp_hat",
     ] {

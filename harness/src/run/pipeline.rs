@@ -66,6 +66,9 @@ impl Observer for CycleObserver {
         let (ports, system) = (self.crack_ports, &mut *point.system);
         let history = point.history;
         let (from, through) = (history.first_after(self.seen_through), point.step);
+        for run in history.between(from, through + 1) {
+            self.monitor.effort.take(run.iter().map(|s| s.u));
+        }
         let mut finished = None;
         let mut from_each = from;
         if through > from && self.monitor.in_current_cycle(history.time_s(through - 1)) {

@@ -102,6 +102,30 @@ pub struct Axis {
 }
 
 impl Axis {
+    /// The axis with each file its values name resolved against the plan's `folder` (see
+    /// [`Value::with_files_beside`]); points.csv shows the resolved path.
+    fn with_files_beside(mut self, folder: &Path) -> Self {
+        // Only an FMU parameter's value names a file (not a machine or an algorithm).
+        let resolve = |setting: &str, v: &mut Value| {
+            if setting.starts_with("controller.") || setting.starts_with("plant.") {
+                *v = v.clone().with_files_beside(folder);
+            }
+        };
+        for value in &mut self.values {
+            match value {
+                AxisValue::Literal(v) => resolve(&self.name, v),
+                AxisValue::Case { settings, .. } => {
+                    for (name, setting) in settings.iter_mut() {
+                        if let Setting::Literal(v) = setting {
+                            resolve(name, v);
+                        }
+                    }
+                }
+            }
+        }
+        self
+    }
+
     /// Whether the axis's values are a setting's (not cases).
     pub fn is_setting(&self) -> bool {
         self.name.contains('.')
@@ -416,7 +440,11 @@ impl Plan {
         }
         let axes = table
             .iter()
-            .map(|(name, value)| axis(name, value).map_err(|m| bad(format!("axis {name:?}: {m}"))))
+            .map(|(name, value)| {
+                axis(name, value)
+                    .map(|a| a.with_files_beside(folder))
+                    .map_err(|m| bad(format!("axis {name:?}: {m}")))
+            })
             .collect::<Result<Vec<_>>>()?;
         let sampling = match file.sample {
             None => Sampling::Grid,
