@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{96d19670-a59a-b011-46bd-b2820b25cac2}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{64ace581-20fe-7fe5-dac6-89eb6d4b926e}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="fatigue_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -82,7 +82,7 @@
     <ScalarVariable name="y_cmd" valueReference="6" description="Force the law commands: y_ref with the compensator's per-cycle corrections of mean, amplitude and phase (y_ref itself with compensator = 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="A_cmd" valueReference="7" description="Amplitude of the commanded force wave (A_d unless a compensator corrects it)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="A_cmd" valueReference="7" description="Amplitude of the commanded force wave at the full test level (A_d unless a compensator corrects it)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
     <ScalarVariable name="B_cmd" valueReference="8" description="Mean of the commanded force wave (B_d unless a compensator corrects it)" causality="output" variability="continuous" initial="calculated">
@@ -211,7 +211,7 @@
     <ScalarVariable name="compensator_gain" valueReference="49" description="Fraction of a cycle's peak-valley or first-harmonic error the compensator corrects in the next cycle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.001" max="1" start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="compensator_limit" valueReference="50" description="Largest correction of the commanded peak, valley, mean or complex amplitude, as a fraction of A_d: bounds the command should the specimen break or the load cell fail" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="compensator_limit" valueReference="50" description="Largest correction as a fraction: the commanded mean stays within B_d +- compensator_limit A_d and the commanded amplitude within (1 +- compensator_limit) A_d (APC's phase lead is free); bounds the command should the specimen break or the load cell fail" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="10" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="P_max" valueReference="51" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">

@@ -183,8 +183,8 @@ fn sweep(args: SweepArgs) -> harness::Result<Status> {
         Some(p) => out!("points: {}", p.display()),
         None => out!("points: {} (not every point has a row yet)", out.display()),
     }
-    if let Some(m) = &report.map {
-        out!("map: {}", m.display());
+    if let Some(m) = &report.figure {
+        out!("figure: {}", m.display());
     }
     Ok(0)
 }

@@ -514,6 +514,19 @@ impl Envelope {
 mod tests {
     use super::*;
 
+    #[test]
+    fn effort_is_the_rms_and_the_largest_magnitude_of_u() {
+        let mut effort = Effort::default();
+        assert_eq!(effort.rms_v(), 0.0);
+        // A sine of amplitude 2 V over whole periods: RMS 2 / sqrt(2).
+        let n = 1000;
+        effort.take((0..n).map(|k| 2.0 * (std::f64::consts::TAU * k as f64 / n as f64).sin()));
+        effort.take([-2.5].into_iter());
+        let rms = ((2.0f64 * 2.0 / 2.0 * n as f64 + 6.25) / (n + 1) as f64).sqrt();
+        assert!((effort.rms_v() - rms).abs() < 1e-12, "{}", effort.rms_v());
+        assert_eq!(effort.peak_v(), 2.5);
+    }
+
     fn spec() -> CycleSpec {
         CycleSpec {
             frequency_hz: 1.0,
@@ -553,6 +566,8 @@ mod tests {
         assert_eq!(m.stats.cycles_evaluated, 3);
         assert_eq!(m.stats.cycles_failed, 1);
         assert_eq!(m.stats.first_failed_cycle, Some(2));
+        assert_eq!(m.stats.last_failed_cycle, Some(2));
+        assert_eq!(m.stats.first_passed_cycle, Some(1));
         assert!((m.stats.max_range_error_pct - 3.0).abs() < 0.01);
     }
 

@@ -806,6 +806,37 @@ mod tests {
     }
 
     #[test]
+    fn a_file_named_relative_to_the_scenario_is_found_beside_it() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::create_dir(dir.path().join("tables")).unwrap();
+        std::fs::write(dir.path().join("tables/k.csv"), "cycles,K_sp\n0,3.5e7\n").unwrap();
+        let path = dir.path().join("s.toml");
+        let text =
+            "[plant]\nK_sp_table = \"tables/k.csv\"\n[controller]\nnote = \"paper_fig2.csv\"\n";
+        std::fs::write(&path, text).unwrap();
+        let s = Scenario::load(&path).unwrap();
+        let Value::Text(table) = &s.plant_parameters["K_sp_table"] else {
+            panic!("{:?}", s.plant_parameters)
+        };
+        assert!(Path::new(table).is_absolute(), "{table}");
+        assert_eq!(
+            std::fs::read_to_string(table).unwrap(),
+            "cycles,K_sp\n0,3.5e7\n"
+        );
+        // Not beside the scenario: left for the FMU's resources/.
+        assert_eq!(s.controller["note"], Value::Text("paper_fig2.csv".into()));
+        // Numbers and percentages are no files.
+        assert_eq!(
+            Value::Text("-20%".into()).with_files_beside(dir.path()),
+            Value::Text("-20%".into())
+        );
+        assert_eq!(
+            Value::Float(1.0).with_files_beside(dir.path()),
+            Value::Float(1.0)
+        );
+    }
+
+    #[test]
     fn a_shared_quantity_given_once_is_set_on_both_sides() {
         let s = Scenario::parse(
             "[controller]\nf = 2.0\n[plant]\nM_sp = 20.0\n",

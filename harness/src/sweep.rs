@@ -22,6 +22,7 @@ use crate::run::{Archives, Instances, RunOptions, fmu_paths, run_with, write_who
 use crate::scenario::PlantKind;
 
 pub mod map;
+pub mod panels;
 pub mod plan;
 
 pub use plan::{Plan, PlanPoint};
@@ -220,7 +221,8 @@ pub struct SweepReport {
     pub mean_start_up_s: f64,
     /// `points.csv`, once every point has a row.
     pub points_csv: Option<PathBuf>,
-    pub map: Option<PathBuf>,
+    /// The figure: map.png, or the plan's `[figure]`.
+    pub figure: Option<PathBuf>,
 }
 
 /// `sweep.json`: which plan a sweep folder holds.
@@ -556,7 +558,10 @@ fn collect_into_report(plan: &Plan, dir: &Path, ran: usize) -> Result<SweepRepor
         let path = dir.join("points.csv");
         write_whole(&path, points_csv(plan, &rows).as_bytes())?;
         report.points_csv = Some(path);
-        report.map = map::draw(plan, &rows, dir)?;
+        report.figure = match &plan.figure {
+            Some(panels) => Some(panels::draw(plan, panels, &rows, dir)?),
+            None => map::draw(plan, &rows, dir)?,
+        };
     }
     Ok(report)
 }

@@ -319,3 +319,96 @@ fn a_sampled_plan_draws_its_points_as_a_scatter() {
     let svg = std::fs::read_to_string(out.join("map.svg")).unwrap();
     assert!(svg.contains("6 sampled points"));
 }
+
+#[test]
+fn a_plans_figure_draws_its_panels_and_its_tables_resolve_beside_it() {
+    // A stiffness table named relative to the plan: found beside it, not in the FMU.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("tables")).unwrap();
+    write(
+        &dir.path().join("tables"),
+        "step.csv",
+        "cycles,K_sp\n0,3.5e7\n4.2,3.5e7\n4.25,2.45e7\n",
+    );
+    let plan = write(
+        dir.path(),
+        "plan.toml",
+        r#"
+[axes]
+"run.plant" = ["hydraulic", "dc-motor"]
+specimen = [
+  { label = "constant", "plant.K_sp_profile" = 0 },
+  { label = "step", "plant.K_sp_profile" = 2, "plant.K_sp_table" = "tables/step.csv" },
+]
+controller = [
+  { label = "fixed gain", "controller.estimator_on" = false },
+  { label = "PVC", "controller.estimator_on" = false, "controller.compensator" = 1 },
+]
+"controller.f" = [1.0, 2.0]
+"run.cycles" = [8]
+
+[figure]
+name = "panels"
+x = "controller.f"
+lines = "controller"
+rows = "run.plant"
+columns = "specimen"
+"#,
+    );
+    let out = dir.path().join("sweep");
+    let o = sweep(&plan, &out, &["--jobs", "2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("panels.png"));
+    assert!(std::fs::metadata(out.join("panels.png")).unwrap().len() > 10_000);
+    assert!(!out.join("map.png").exists());
+    let svg = std::fs::read_to_string(out.join("panels.svg")).unwrap();
+    for words in [
+        "fixed gain",
+        "PVC",
+        "run.plant: dc-motor",
+        "step",
+        "2 % limit",
+    ] {
+        assert!(svg.contains(words), "{words:?} not in the figure");
+    }
+    let text = std::fs::read_to_string(out.join("points.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 16);
+    for row in &rows {
+        assert_eq!(row[column("status")], "completed", "{row:?}");
+        assert!(
+            row[column("u_rms_V")].parse::<f64>().unwrap() > 0.0,
+            "{row:?}"
+        );
+        assert!(
+            row[column("u_peak_V")].parse::<f64>().unwrap()
+                >= row[column("u_rms_V")].parse::<f64>().unwrap()
+        );
+    }
+    // The step reached the plant: on the hydraulic machine at 1 Hz the fixed-gain law's
+    // largest error is larger with it than without.
+    let error = |specimen: &str, controller: &str| -> f64 {
+        rows.iter()
+            .find(|r| {
+                r[column("run.plant")] == "hydraulic"
+                    && r[column("specimen")] == specimen
+                    && r[column("controller")] == controller
+                    && r[column("controller.f")] == "1.0"
+            })
+            .unwrap()[column("max_range_error_pct")]
+        .parse()
+        .unwrap()
+    };
+    assert!(
+        error("step", "fixed gain") > 2.0 * error("constant", "fixed gain"),
+        "{} vs {}",
+        error("step", "fixed gain"),
+        error("constant", "fixed gain")
+    );
+}

@@ -1,15 +1,18 @@
 //! Cycle-by-cycle compensators of the kind commercial fatigue controllers run on top of their
-//! loop: they measure each completed load cycle of the force and correct the level of the
-//! command the law follows in the next one (docs/equations.md, compensators).
+//! loop: they compare each completed load cycle of the measured force with the desired one
+//! and correct the command the law follows in the next (docs/equations.md, compensators).
 //!
-//! - Peak-valley compensation (PVC): the command's peak and valley move by a gain times the
-//!   feedback's peak and valley errors; it needs no model and works on any waveform shape.
-//! - Amplitude-phase control (APC): the first harmonic and the mean of the feedback, against
-//!   the desired ones, correct the command's complex amplitude (amplitude and phase) and mean.
+//! - Peak-valley compensation (PVC): the command's amplitude is scaled by the ratio of the
+//!   desired to the measured range and its mean moved by the mean's error; it needs no model
+//!   and works on any waveform shape.
+//! - Amplitude-phase control (APC): the first harmonics of the measured and the desired force
+//!   correct a complex gain on the command (amplitude and phase), their means its mean.
 //!
-//! Both learn only on cycles at the full test level, keep every correction within a bound
-//! (a fraction of the desired amplitude, so that a broken specimen or a lost feedback cannot
-//! drive the command without limit), and start again from the desired level when it changes.
+//! Each learns a gain and an offset relative to the desired wave, so what it learned during
+//! the start ramp holds at the full level: the compensation converges while the amplitude
+//! rises, as a lab's ramp-up does. Every correction stays within a bound (a fraction of the
+//! desired amplitude, so that a broken specimen or a lost feedback cannot drive the command
+//! without limit), and a new test level starts from the desired wave again.
 
 use model_api::ModelError;
 use serde::{Deserialize, Serialize};
@@ -20,6 +23,10 @@ use crate::reference::Level;
 pub const COMPENSATOR_NONE: i32 = 0;
 pub const COMPENSATOR_PEAK_VALLEY: i32 = 1;
 pub const COMPENSATOR_AMPLITUDE_PHASE: i32 = 2;
+
+/// A cycle whose desired range is below this fraction of the full one (the first cycle of
+/// the start ramp) teaches nothing: its ratio would be a ratio of small numbers.
+const SMALLEST_TEACHING_RANGE: f64 = 0.25;
 
 /// Which compensator corrects the command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -55,31 +62,25 @@ pub struct Settings {
     pub limit: f64,
 }
 
-/// What one load cycle of the feedback showed.
+/// Peak, valley, mean and first harmonic of one signal over one load cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-struct CycleSums {
-    index: i64,
+struct Wave {
     peak_n: f64,
     valley_n: f64,
-    /// Integrals over the cycle of y, y sin(w t), y cos(w t) and of dt.
+    /// Integrals over the cycle of the force, force sin(w t) and force cos(w t).
     force_n_s: f64,
     sin_n_s: f64,
     cos_n_s: f64,
-    duration_s: f64,
 }
 
-impl CycleSums {
-    fn new(index: i64) -> Self {
-        Self {
-            index,
-            peak_n: f64::NEG_INFINITY,
-            valley_n: f64::INFINITY,
-            force_n_s: 0.0,
-            sin_n_s: 0.0,
-            cos_n_s: 0.0,
-            duration_s: 0.0,
-        }
-    }
+impl Wave {
+    const EMPTY: Wave = Wave {
+        peak_n: f64::NEG_INFINITY,
+        valley_n: f64::INFINITY,
+        force_n_s: 0.0,
+        sin_n_s: 0.0,
+        cos_n_s: 0.0,
+    };
 
     fn take(&mut self, force_n: f64, (sin, cos): (f64, f64), step_s: f64) {
         if force_n > self.peak_n {
@@ -91,38 +92,69 @@ impl CycleSums {
         self.force_n_s += force_n * step_s;
         self.sin_n_s += force_n * sin * step_s;
         self.cos_n_s += force_n * cos * step_s;
-        self.duration_s += step_s;
     }
 
-    /// The cycle's mean and first harmonic (y = Y0 + a sin + b cos + higher harmonics).
-    fn fundamental(&self) -> Level {
-        let t = self.duration_s;
+    fn range_n(&self) -> f64 {
+        self.peak_n - self.valley_n
+    }
+
+    /// Mean and first harmonic over `duration_s` (force = mean + a sin + b cos + ...).
+    fn fundamental(&self, duration_s: f64) -> Level {
         Level {
-            mean_n: self.force_n_s / t,
-            in_phase_n: 2.0 * self.sin_n_s / t,
-            quadrature_n: 2.0 * self.cos_n_s / t,
+            mean_n: self.force_n_s / duration_s,
+            in_phase_n: 2.0 * self.sin_n_s / duration_s,
+            quadrature_n: 2.0 * self.cos_n_s / duration_s,
         }
     }
 }
 
-/// The per-cycle state of a compensator: the command level it learned, the desired level it
-/// learned it for, and the sums of the cycle under way.
+/// One load cycle of the measured and the desired force.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Cycle {
+    index: i64,
+    /// Whether the cycle was seen from its start (only a whole cycle teaches).
+    whole: bool,
+    measured: Wave,
+    desired: Wave,
+    duration_s: f64,
+}
+
+/// The correction: the command is `offset_n` + (`gain_in_phase` + j `gain_quadrature`) times
+/// the desired wave about its mean (j: a quarter cycle ahead).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Correction {
+    offset_n: f64,
+    gain_in_phase: f64,
+    gain_quadrature: f64,
+}
+
+impl Correction {
+    const NONE: Correction = Correction {
+        offset_n: 0.0,
+        gain_in_phase: 1.0,
+        gain_quadrature: 0.0,
+    };
+}
+
+/// The per-cycle state of a compensator: the correction it learned, the full test level it
+/// learned it at, and the cycle under way.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Compensator {
     settings: Settings,
-    desired: Level,
-    command: Level,
-    cycle: Option<CycleSums>,
+    /// The full level (B_d, A_d) the correction belongs to.
+    level: Level,
+    correction: Correction,
+    cycle: Option<Cycle>,
     /// Cycles whose measurement corrected the command.
     corrections: u64,
 }
 
 impl Compensator {
-    pub fn new(settings: Settings, desired: Level) -> Self {
+    pub fn new(settings: Settings, level: Level) -> Self {
         Self {
             settings,
-            desired,
-            command: desired,
+            level,
+            correction: Correction::NONE,
             cycle: None,
             corrections: 0,
         }
@@ -132,115 +164,156 @@ impl Compensator {
         self.settings.kind
     }
 
-    /// The level the law commands in the cycle under way.
-    pub fn command(&self) -> Level {
-        self.command
+    /// The command in place of the desired wave `desired` (its level under the ramp's
+    /// envelope: the correction's gain scales the wave, the offset moves the mean).
+    pub fn command(&self, desired: &Level) -> Level {
+        let c = self.correction;
+        Level {
+            mean_n: desired.mean_n + c.offset_n,
+            in_phase_n: c.gain_in_phase * desired.in_phase_n
+                - c.gain_quadrature * desired.quadrature_n,
+            quadrature_n: c.gain_in_phase * desired.quadrature_n
+                + c.gain_quadrature * desired.in_phase_n,
+        }
+    }
+
+    /// The command at the full test level.
+    pub fn full_command(&self) -> Level {
+        self.command(&self.level)
     }
 
     pub fn corrections(&self) -> u64 {
         self.corrections
     }
 
-    /// Take the sample `force_n` of cycle `index` at the phase (sin, cos) of w t, held for
-    /// `step_s`. `desired` is that cycle's desired level, `full_level` whether the cycle
-    /// runs at it (not the start ramp). The first sample of a new cycle closes the last one.
+    /// Take the measured force `force_n` and the desired `desired_n` of cycle `index` at the
+    /// phase (sin, cos) of w t, held for `step_s`, with the test's full level `level`. The
+    /// first sample of a new cycle closes the last one.
     pub fn observe(
         &mut self,
         index: i64,
         force_n: f64,
+        desired_n: f64,
         phase: (f64, f64),
         step_s: f64,
-        desired: Level,
-        full_level: bool,
+        level: Level,
     ) {
         if self.settings.kind == Kind::None {
             return;
         }
-        if desired != self.desired || !full_level {
-            // A new test level (or the ramp to it): what was learned belongs to another.
-            self.desired = desired;
-            self.command = desired;
-            self.cycle = None;
-        }
-        if !full_level {
-            return;
+        if level != self.level {
+            // A new test level: what was learned belongs to another.
+            *self = Self::new(self.settings, level);
         }
         match self.cycle {
             Some(c) if c.index == index => {}
             Some(c) if c.index + 1 == index => {
                 self.correct(&c);
-                self.cycle = Some(CycleSums::new(index));
+                self.cycle = Some(Cycle::starting(index, true));
             }
-            // The first cycle seen at this level, or one after a gap (a restored state from
-            // elsewhere, a skipped cycle): measured from its next start only if incomplete.
-            _ => self.cycle = Some(CycleSums::new(index)),
+            // The first sample, or one after a gap: whole only from a cycle's first instant.
+            Some(_) | None => self.cycle = Some(Cycle::starting(index, self.cycle.is_none())),
         }
         if let Some(c) = self.cycle.as_mut() {
-            c.take(force_n, phase, step_s);
+            c.measured.take(force_n, phase, step_s);
+            c.desired.take(desired_n, phase, step_s);
+            c.duration_s += step_s;
         }
     }
 
     /// Correct the command by the completed cycle `c`, within the bounds.
-    fn correct(&mut self, c: &CycleSums) {
+    fn correct(&mut self, c: &Cycle) {
         let Settings { kind, gain, limit } = self.settings;
-        let d = self.desired;
-        let bound_n = limit * d.amplitude_n();
-        let c_level = self.command;
+        let full_range_n = 2.0 * self.level.amplitude_n();
+        // (A NaN range teaches nothing either.)
+        let teaches = c.desired.range_n() >= SMALLEST_TEACHING_RANGE * full_range_n;
+        if !c.whole || c.index < 0 || !teaches {
+            return;
+        }
+        let old = self.correction;
         let next = match kind {
             Kind::None => return,
             Kind::PeakValley => {
-                // Peak and valley corrections from the command's own: P_c = B_c + A_c.
-                let (peak_d, valley_d) = (d.mean_n + d.in_phase_n, d.mean_n - d.in_phase_n);
-                let peak_c = c_level.mean_n + c_level.in_phase_n + gain * (peak_d - c.peak_n);
-                let valley_c = c_level.mean_n - c_level.in_phase_n + gain * (valley_d - c.valley_n);
-                let peak_c = peak_d + (peak_c - peak_d).clamp(-bound_n, bound_n);
-                let valley_c = valley_d + (valley_c - valley_d).clamp(-bound_n, bound_n);
-                Level {
-                    mean_n: 0.5 * (peak_c + valley_c),
-                    in_phase_n: 0.5 * (peak_c - valley_c),
-                    quadrature_n: 0.0,
+                // The range ratio scales the gain, the mean error moves the offset.
+                let ratio = c.desired.range_n() / c.measured.range_n();
+                let mean_error_n = 0.5 * (c.desired.peak_n + c.desired.valley_n)
+                    - 0.5 * (c.measured.peak_n + c.measured.valley_n);
+                Correction {
+                    offset_n: old.offset_n + gain * mean_error_n,
+                    gain_in_phase: old.gain_in_phase * (1.0 + gain * (ratio - 1.0)),
+                    gain_quadrature: 0.0,
                 }
             }
             Kind::AmplitudePhase => {
-                let y = c.fundamental();
-                // The loop's gain at w is G = Y / C (complex, sin as the real axis); the
-                // command that gives D is C D / Y, and the step goes a fraction g of the way.
+                // The loop's gain at w is Y / D (complex, sin as the real axis): the gain
+                // that gives D is the old one times D / Y, reached a fraction g per cycle.
+                let y = c.measured.fundamental(c.duration_s);
+                let d = c.desired.fundamental(c.duration_s);
                 let (yr, yi) = (y.in_phase_n, y.quadrature_n);
                 let magnitude2 = yr * yr + yi * yi;
-                if !(magnitude2 > 0.0 && magnitude2.is_finite()) {
-                    return;
-                }
-                let (cr, ci) = (c_level.in_phase_n, c_level.quadrature_n);
                 let (dr, di) = (d.in_phase_n, d.quadrature_n);
-                // C D / Y = C D conj(Y) / |Y|^2
-                let (pr, pi) = (cr * dr - ci * di, cr * di + ci * dr);
-                let target = (
-                    (pr * yr + pi * yi) / magnitude2,
-                    (pi * yr - pr * yi) / magnitude2,
+                // D / Y = D conj(Y) / |Y|^2
+                let (qr, qi) = (
+                    (dr * yr + di * yi) / magnitude2,
+                    (di * yr - dr * yi) / magnitude2,
                 );
-                let mut dev = (
-                    cr + gain * (target.0 - cr) - dr,
-                    ci + gain * (target.1 - ci) - di,
-                );
-                let size = dev.0.hypot(dev.1);
-                if size > bound_n {
-                    dev = (dev.0 * bound_n / size, dev.1 * bound_n / size);
-                }
-                let mean = c_level.mean_n + gain * (d.mean_n - y.mean_n);
-                Level {
-                    mean_n: d.mean_n + (mean - d.mean_n).clamp(-bound_n, bound_n),
-                    in_phase_n: dr + dev.0,
-                    quadrature_n: di + dev.1,
+                let (gr, gi) = (old.gain_in_phase, old.gain_quadrature);
+                // old * (1 + g (q - 1))
+                let (fr, fi) = (1.0 + gain * (qr - 1.0), gain * qi);
+                Correction {
+                    offset_n: old.offset_n + gain * (d.mean_n - y.mean_n),
+                    gain_in_phase: gr * fr - gi * fi,
+                    gain_quadrature: gr * fi + gi * fr,
                 }
             }
         };
-        if [next.mean_n, next.in_phase_n, next.quadrature_n]
-            .iter()
-            .all(|x| x.is_finite())
+        let bounded = bound(next, limit, self.level.amplitude_n());
+        if [
+            bounded.offset_n,
+            bounded.gain_in_phase,
+            bounded.gain_quadrature,
+        ]
+        .iter()
+        .all(|x| x.is_finite())
         {
-            self.command = next;
+            self.correction = bounded;
             self.corrections += 1;
         }
+    }
+}
+
+impl Cycle {
+    fn starting(index: i64, whole: bool) -> Self {
+        Self {
+            index,
+            whole,
+            measured: Wave::EMPTY,
+            desired: Wave::EMPTY,
+            duration_s: 0.0,
+        }
+    }
+}
+
+/// `c` with its offset within `limit` times `amplitude_n` and the magnitude of its gain
+/// within 1 +- `limit`: the command's mean and amplitude then move by at most `limit` A_d.
+/// The phase is left free, as it moves no peak (APC's lead makes up the loop's lag).
+fn bound(c: Correction, limit: f64, amplitude_n: f64) -> Correction {
+    let bound_n = limit * amplitude_n;
+    let magnitude = c.gain_in_phase.hypot(c.gain_quadrature);
+    let bounded = magnitude.clamp((1.0 - limit).max(0.0), 1.0 + limit);
+    let scale = if magnitude > 0.0 {
+        bounded / magnitude
+    } else {
+        1.0
+    };
+    Correction {
+        offset_n: c.offset_n.clamp(-bound_n, bound_n),
+        gain_in_phase: if magnitude > 0.0 {
+            c.gain_in_phase * scale
+        } else {
+            bounded
+        },
+        gain_quadrature: c.gain_quadrature * scale,
     }
 }
 
@@ -250,7 +323,7 @@ mod tests {
 
     const W: f64 = std::f64::consts::TAU;
 
-    fn desired() -> Level {
+    fn level() -> Level {
         Level {
             mean_n: 5000.0,
             in_phase_n: 3000.0,
@@ -266,40 +339,41 @@ mod tests {
         }
     }
 
-    /// A loop whose force is `gain` times the command's wave about an offset, lagging by
-    /// `lag_rad`: y = B_c + offset + gain (a sin(w t - lag) + b cos(w t - lag)). Runs
-    /// `cycles` 1 Hz cycles of 1 ms samples through `comp` and returns the last command.
+    /// A loop whose force is the command's mean plus `offset_n` and `gain` times its wave,
+    /// lagging by `lag_rad`. Runs `cycles` 1 Hz cycles of 1 ms samples at the full level,
+    /// from cycle `first` on, through `comp`; returns the command at the full level.
     fn run(comp: &mut Compensator, gain: f64, lag_rad: f64, offset_n: f64, cycles: i64) -> Level {
         let h = 1e-3;
         for n in 0..cycles * 1000 {
             let t = n as f64 * h;
-            let c = comp.command();
+            let c = comp.full_command();
             let y = c.mean_n
                 + offset_n
                 + gain
                     * (c.in_phase_n * (W * t - lag_rad).sin()
                         + c.quadrature_n * (W * t - lag_rad).cos());
-            comp.observe(n / 1000, y, (W * t).sin_cos(), h, desired(), true);
+            let desired = 5000.0 + 3000.0 * (W * t).sin();
+            comp.observe(n / 1000, y, desired, (W * t).sin_cos(), h, level());
         }
-        comp.command()
+        comp.full_command()
     }
 
     #[test]
     fn peak_valley_compensation_converges_on_a_loop_that_loses_amplitude() {
         // 30 % of the amplitude lost and a 50 N offset: the command's amplitude tends to
-        // A_d / 0.7 and its mean to B_d - 50 N, each error halving per cycle (gain 0.5).
-        let mut comp = Compensator::new(settings(Kind::PeakValley), desired());
-        let c = run(&mut comp, 0.7, 0.4, 50.0, 30);
+        // A_d / 0.7 and its mean to B_d - 50 N (the range error falls by 1 - g per cycle).
+        let mut comp = Compensator::new(settings(Kind::PeakValley), level());
+        let c = run(&mut comp, 0.7, 0.4, 50.0, 40);
         // (Sampled peaks of the lagging wave lie within 1 - cos(pi / 1000) of the true ones.)
         assert!((c.in_phase_n - 3000.0 / 0.7).abs() < 0.05, "{c:?}");
         assert!((c.mean_n - 4950.0).abs() < 0.05, "{c:?}");
         assert_eq!(c.quadrature_n, 0.0);
-        assert_eq!(comp.corrections(), 29);
+        assert_eq!(comp.corrections(), 39);
     }
 
     #[test]
     fn amplitude_phase_control_undoes_the_loops_gain_and_lag() {
-        let mut comp = Compensator::new(settings(Kind::AmplitudePhase), desired());
+        let mut comp = Compensator::new(settings(Kind::AmplitudePhase), level());
         let c = run(&mut comp, 0.7, 0.4, 50.0, 40);
         // The command leads by the lag with the amplitude A_d / 0.7.
         let lead = c.quadrature_n.atan2(c.in_phase_n);
@@ -311,9 +385,8 @@ mod tests {
     #[test]
     fn an_exact_loop_is_left_alone() {
         for kind in [Kind::PeakValley, Kind::AmplitudePhase] {
-            let mut comp = Compensator::new(settings(kind), desired());
+            let mut comp = Compensator::new(settings(kind), level());
             let c = run(&mut comp, 1.0, 0.0, 0.0, 10);
-            // Sampled peaks at 1 ms lie on the true ones at 1 Hz (a sample at t = 0.25 s).
             assert!((c.in_phase_n - 3000.0).abs() < 1e-6, "{kind:?}: {c:?}");
             assert!((c.mean_n - 5000.0).abs() < 1e-6, "{kind:?}: {c:?}");
             assert!(c.quadrature_n.abs() < 1e-6, "{kind:?}: {c:?}");
@@ -321,58 +394,84 @@ mod tests {
     }
 
     #[test]
-    fn corrections_stay_within_the_limit() {
-        // Feedback lost (a broken specimen): the force stays at zero, the command may move
-        // only limit * A_d from the desired peak and valley.
-        let mut comp = Compensator::new(
-            Settings {
-                limit: 0.25,
-                ..settings(Kind::PeakValley)
-            },
-            desired(),
-        );
+    fn what_the_ramp_teaches_holds_at_the_full_level() {
+        // The desired amplitude rises over 4 cycles; a loop that keeps 80 % of any command
+        // leaves the compensator with the gain 1 / 0.8 by the time the ramp ends.
+        let mut comp = Compensator::new(settings(Kind::PeakValley), level());
         let h = 1e-3;
-        for n in 0..20_000 {
+        for n in 0..8000 {
             let t = n as f64 * h;
-            comp.observe(n / 1000, 0.0, (W * t).sin_cos(), h, desired(), true);
+            let envelope = (t / 4.0).min(1.0);
+            let desired = Level {
+                in_phase_n: 3000.0 * envelope,
+                ..level()
+            };
+            let c = comp.command(&desired);
+            let y = c.mean_n + 0.8 * c.in_phase_n * (W * t).sin();
+            let d = 5000.0 + desired.in_phase_n * (W * t).sin();
+            comp.observe(n / 1000, y, d, (W * t).sin_cos(), h, level());
         }
-        let c = comp.command();
-        // Peak 8000 -> 8750 at most, valley 2000 -> 2750: mean 5750, amplitude 3000.
-        assert!((c.mean_n - 5750.0).abs() < 1e-9, "{c:?}");
-        assert!((c.in_phase_n - 3000.0).abs() < 1e-9, "{c:?}");
+        let c = comp.full_command();
+        assert!((c.in_phase_n / 3000.0 - 1.25).abs() < 0.01, "{c:?}");
+    }
+
+    #[test]
+    fn corrections_stay_within_the_limit() {
+        // Feedback lost (a broken specimen): the force stays at zero, the command moves only
+        // limit * A_d from the desired mean and only by limit in relative amplitude.
+        for kind in [Kind::PeakValley, Kind::AmplitudePhase] {
+            let mut comp = Compensator::new(
+                Settings {
+                    limit: 0.25,
+                    ..settings(kind)
+                },
+                level(),
+            );
+            let h = 1e-3;
+            for n in 0..20_000 {
+                let t = n as f64 * h;
+                let d = 5000.0 + 3000.0 * (W * t).sin();
+                comp.observe(n / 1000, 1.0, d, (W * t).sin_cos(), h, level());
+            }
+            let c = comp.full_command();
+            assert!(c.mean_n <= 5750.0 + 1e-9, "{kind:?}: {c:?}");
+            assert!(c.amplitude_n() <= 3750.0 + 1e-6, "{kind:?}: {c:?}");
+        }
         let mut comp = Compensator::new(
             Settings {
                 limit: 0.25,
                 ..settings(Kind::AmplitudePhase)
             },
-            desired(),
+            level(),
         );
         let c = run(&mut comp, 0.1, 1.0, 0.0, 20);
-        let deviation = (c.in_phase_n - 3000.0).hypot(c.quadrature_n);
-        assert!(deviation <= 750.0 + 1e-9, "{c:?}");
+        assert!((c.amplitude_n() - 3750.0).abs() < 1e-6, "{c:?}");
+        // The phase is free: the lead has made up the 1 rad lag.
+        assert!(
+            (c.quadrature_n.atan2(c.in_phase_n) - 1.0).abs() < 1e-3,
+            "{c:?}"
+        );
     }
 
     #[test]
-    fn a_new_test_level_or_the_ramp_resets_the_corrections() {
-        let mut comp = Compensator::new(settings(Kind::PeakValley), desired());
+    fn a_new_test_level_resets_the_corrections() {
+        let mut comp = Compensator::new(settings(Kind::PeakValley), level());
         run(&mut comp, 0.7, 0.0, 0.0, 10);
-        assert!(comp.command().in_phase_n > 4000.0);
+        assert!(comp.full_command().in_phase_n > 4000.0);
         let block = Level {
             mean_n: 6000.0,
             in_phase_n: 2000.0,
             quadrature_n: 0.0,
         };
-        comp.observe(10, 6000.0, (0.0, 1.0), 1e-3, block, true);
-        assert_eq!(comp.command(), block);
-        run(&mut comp, 0.7, 0.0, 0.0, 12);
-        comp.observe(12, 5000.0, (0.0, 1.0), 1e-3, desired(), false);
-        assert_eq!(comp.command(), desired(), "a ramp cycle");
+        comp.observe(10, 6000.0, 6000.0, (0.0, 1.0), 1e-3, block);
+        assert_eq!(comp.full_command(), block);
+        assert_eq!(comp.corrections(), 0);
     }
 
     #[test]
     fn no_compensator_never_moves_the_command() {
-        let mut comp = Compensator::new(settings(Kind::None), desired());
-        assert_eq!(run(&mut comp, 0.5, 0.5, 100.0, 5), desired());
+        let mut comp = Compensator::new(settings(Kind::None), level());
+        assert_eq!(run(&mut comp, 0.5, 0.5, 100.0, 5), level());
         assert_eq!(comp.corrections(), 0);
     }
 

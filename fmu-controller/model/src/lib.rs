@@ -421,8 +421,8 @@ static VARIABLES: &[V] = &[
         .depends_on(&["y"])
         .describe("Tracking error y_ref - y"),
     V::output("y_cmd", "N", |m| m.y_cmd).describe("Force the law commands: y_ref with the compensator's per-cycle corrections of mean, amplitude and phase (y_ref itself with compensator = 0)"),
-    V::output("A_cmd", "N", |m| m.compensator.command().amplitude_n()).describe("Amplitude of the commanded force wave (A_d unless a compensator corrects it)"),
-    V::output("B_cmd", "N", |m| m.compensator.command().mean_n).describe("Mean of the commanded force wave (B_d unless a compensator corrects it)"),
+    V::output("A_cmd", "N", |m| m.compensator.full_command().amplitude_n()).describe("Amplitude of the commanded force wave at the full test level (A_d unless a compensator corrects it)"),
+    V::output("B_cmd", "N", |m| m.compensator.full_command().mean_n).describe("Mean of the commanded force wave (B_d unless a compensator corrects it)"),
     V::output("K_sp_hat", "N/m", |m| m.stiffness_estimate()).describe("Estimated specimen stiffness used by the law (K_sp_nom when the estimator is off)"),
     V::output("theta", "1", |m| m.estimator.theta()).describe("Estimator parameter: a0 in 1/s2 (actuator-force model) or K_m in N/(s.V) (command model)"),
     V::output("P", "1/s", |m| m.estimator.covariance()).describe("Estimator covariance P (for the normalized regressor, so in 1/s: m^2 = 1 + kappa phi^2 P)"),
@@ -528,7 +528,7 @@ static VARIABLES: &[V] = &[
         .describe("Fraction of a cycle's peak-valley or first-harmonic error the compensator corrects in the next cycle"),
     V::parameter("compensator_limit", "1", |m| m.params.compensator_limit, |m, v| m.params.compensator_limit = v)
         .range(0.0, 10.0)
-        .describe("Largest correction of the commanded peak, valley, mean or complex amplitude, as a fraction of A_d: bounds the command should the specimen break or the load cell fail"),
+        .describe("Largest correction as a fraction: the commanded mean stays within B_d +- compensator_limit A_d and the commanded amplitude within (1 +- compensator_limit) A_d (APC's phase lead is free); bounds the command should the specimen break or the load cell fail"),
     V::parameter("P_max", "1/s", |m| m.params.p_max, |m, v| m.params.p_max = v)
         .positive()
         .describe("Upper bound on P with forgetting"),
@@ -756,7 +756,11 @@ impl Model for Controller {
         let r = if self.compensator.kind() == compensator::Kind::None {
             desired
         } else {
-            reference.at_level(elapsed_s, phase, &self.compensator.command())
+            reference.at_level(
+                elapsed_s,
+                phase,
+                &self.compensator.command(&reference.level()),
+            )
         };
         let e = r.force_n - self.y;
         let e_rate = r.rate_n_per_s - self.force_rate_estimate();
@@ -810,16 +814,14 @@ impl Model for Controller {
             }
         }
         if self.compensator.kind() != compensator::Kind::None {
-            let reference = self.params.reference();
             let index = model_api::floor_i64(self.elapsed_s * self.params.frequency_hz);
-            let full_level = index >= 0 && !reference.is_ramp_cycle(index as u64);
             self.compensator.observe(
                 index,
                 self.y,
+                self.y_ref,
                 self.phase,
                 step_s,
-                reference.level(),
-                full_level,
+                self.params.reference().level(),
             );
         }
         self.integrate_error(step_s);

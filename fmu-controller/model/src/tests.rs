@@ -460,23 +460,24 @@ fn fixed_gain(frequency_hz: f64, nominal_of_true: f64, compensator: i32) -> Cont
 }
 
 #[test]
-fn compensators_remove_the_error_of_a_30_percent_wrong_stiffness_within_ten_cycles() {
-    // The fixed-gain loop's own error (0.2 % at 1 Hz, 5.5 % at 5 Hz for a stiffness 30 %
-    // below the true one) stays; PVC and APC bring peak and valley below 0.1 % of A_d from
-    // the tenth full cycle after the 3-cycle ramp on (cycle index 13), each at gain 0.5.
-    for f in [1.0, 5.0] {
+fn compensators_remove_the_error_of_a_30_percent_wrong_stiffness_within_seven_cycles() {
+    // The fixed-gain loop's own error (0.2 % of A_d at 1 Hz, 5.5 % at 5 Hz for a stiffness
+    // 30 % below the true one) stays; PVC and APC, learning through the 3-cycle start ramp,
+    // bring peak and valley within 0.1 % of A_d from the first full cycle at 1 Hz and from
+    // the seventh (cycle index 10) at 5 Hz, each at gain 0.5.
+    for (f, from) in [(1.0, 3), (5.0, 10)] {
         for nominal in [0.7, 1.3] {
-            let plain = worst_from(&cycle_errors(fixed_gain(f, nominal, 0), 3.5e7, 25), 13);
+            let plain = worst_from(&cycle_errors(fixed_gain(f, nominal, 0), 3.5e7, 25), from);
             assert!(plain > 0.15, "f = {f}, nominal {nominal}: {plain} %");
             for comp in [
                 compensator::COMPENSATOR_PEAK_VALLEY,
                 compensator::COMPENSATOR_AMPLITUDE_PHASE,
             ] {
                 let errors = cycle_errors(fixed_gain(f, nominal, comp), 3.5e7, 25);
-                let worst = worst_from(&errors, 13);
+                let worst = worst_from(&errors, from);
                 assert!(
                     worst < 0.1,
-                    "f = {f}, nominal {nominal}, compensator {comp}: {worst} % from cycle 13 ({errors:?})"
+                    "f = {f}, nominal {nominal}, compensator {comp}: {worst} % from cycle {from} ({errors:?})"
                 );
                 // Where the loop is converged, nothing is left beyond the sampling's rounding.
                 assert!(worst_from(&errors, 22) < 0.002, "{errors:?}");
@@ -506,7 +507,7 @@ fn on_the_exact_stiffness_a_compensator_only_trims_the_sampling_residual() {
                     "f = {f}, compensator {comp}, cycle {k}: {is} % > {was} %"
                 );
             }
-            let command = c.compensator.command();
+            let command = c.compensator.full_command();
             let moved = 100.0
                 * ((command.amplitude_n() - 3000.0).abs()).max((command.mean_n - 5000.0).abs())
                 / 3000.0;

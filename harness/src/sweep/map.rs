@@ -205,20 +205,20 @@ enum Layout {
 }
 
 /// The rows by their index on every axis (the grid's mixed radix, the last axis fastest).
-struct Grid<'r> {
+pub(super) struct Grid<'r> {
     sizes: Vec<usize>,
     rows: &'r [PointRow],
 }
 
 impl<'r> Grid<'r> {
-    fn new(plan: &Plan, rows: &'r [PointRow]) -> Self {
+    pub(super) fn new(plan: &Plan, rows: &'r [PointRow]) -> Self {
         Self {
             sizes: plan.axes.iter().map(|a| a.values.len()).collect(),
             rows,
         }
     }
 
-    fn row(&self, index: &[usize]) -> Option<&'r PointRow> {
+    pub(super) fn row(&self, index: &[usize]) -> Option<&'r PointRow> {
         let id = index
             .iter()
             .zip(&self.sizes)
@@ -257,7 +257,7 @@ fn colour(error_pct: f64) -> RGBColor {
 }
 
 /// A compact label for an axis value: three significant digits.
-fn short(x: f64) -> String {
+pub(super) fn short(x: f64) -> String {
     if x == 0.0 {
         return "0".into();
     }
@@ -273,7 +273,7 @@ fn short(x: f64) -> String {
     }
 }
 
-fn value_labels(axis: &Axis) -> Vec<String> {
+pub(super) fn value_labels(axis: &Axis) -> Vec<String> {
     axis.values
         .iter()
         .map(|v| v.number().map(short).unwrap_or_else(|| v.cell()))

@@ -158,6 +158,8 @@ pub struct Plan {
     pub base: Scenario,
     pub axes: Vec<Axis>,
     pub sampling: Sampling,
+    /// `[figure]`'s panels, drawn in place of the map (`None`: the map).
+    pub figure: Option<Panels>,
 }
 
 /// One point of a plan: a value per axis.
@@ -173,6 +175,85 @@ struct PlanFile {
     base: Option<PathBuf>,
     axes: Option<toml::Table>,
     sample: Option<SampleFile>,
+    figure: Option<PanelsFile>,
+}
+
+/// `[figure]`: panels of lines in place of the map.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PanelsFile {
+    name: String,
+    x: String,
+    lines: String,
+    style: Option<String>,
+    rows: Option<String>,
+    columns: Option<String>,
+}
+
+/// A plan's own figure: a panel per value of `rows` and `columns`, in each the largest range
+/// error against the numeric axis `x`, a line per value of `lines`, a dash pattern per value
+/// of `style`. Axis positions in [`Plan::axes`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panels {
+    /// The figure's file name without extension (`name.png`, `name.svg`).
+    pub name: String,
+    pub x: usize,
+    pub lines: usize,
+    pub style: Option<usize>,
+    pub rows: Option<usize>,
+    pub columns: Option<usize>,
+}
+
+impl PanelsFile {
+    /// The figure on `axes`: every named axis must exist, x must be numeric, and every axis
+    /// with more than one value must be named (a panel holds one point per x and line).
+    fn resolve(&self, axes: &[Axis]) -> std::result::Result<Panels, String> {
+        let find = |role: &str, name: &str| {
+            axes.iter()
+                .position(|a| a.name == name)
+                .ok_or_else(|| format!("[figure] {role} = {name:?} is not an axis of the plan"))
+        };
+        let optional =
+            |role: &str, name: &Option<String>| name.as_deref().map(|n| find(role, n)).transpose();
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err(format!(
+                "[figure] name = {:?}: write a file name of letters, digits, - and _ (such as \"shootout\")",
+                self.name
+            ));
+        }
+        let panels = Panels {
+            name: self.name.clone(),
+            x: find("x", &self.x)?,
+            lines: find("lines", &self.lines)?,
+            style: optional("style", &self.style)?,
+            rows: optional("rows", &self.rows)?,
+            columns: optional("columns", &self.columns)?,
+        };
+        if !axes[panels.x].values.iter().all(|v| v.number().is_some()) {
+            return Err(format!("[figure] x = {:?} must be a numeric axis", self.x));
+        }
+        let named = [
+            Some(panels.x),
+            Some(panels.lines),
+            panels.style,
+            panels.rows,
+            panels.columns,
+        ];
+        for (k, a) in axes.iter().enumerate() {
+            if a.values.len() > 1 && !named.contains(&Some(k)) {
+                return Err(format!(
+                    "[figure] does not place axis {:?}: name it as x, lines, style, rows or columns",
+                    a.name
+                ));
+            }
+        }
+        Ok(panels)
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -464,12 +545,23 @@ impl Plan {
                 }
             }
         };
+        let figure = match &file.figure {
+            Some(f) if sampling != Sampling::Grid => {
+                return Err(bad(format!(
+                    "[figure] {:?} needs the full grid: remove [sample] or [figure]",
+                    f.name
+                )));
+            }
+            Some(f) => Some(f.resolve(&axes).map_err(bad)?),
+            None => None,
+        };
         let plan = Plan {
             source: path.to_path_buf(),
             text: text.to_string(),
             base,
             axes,
             sampling,
+            figure,
         };
         // Every point must make a scenario (bad numbers for run fields, two sides of a
         // shared quantity, a case's unknown reference), before anything runs.
@@ -811,6 +903,87 @@ mod tests {
 
     fn parse(text: &str) -> Result<Plan> {
         Plan::parse(text, Path::new("/tmp/plan.toml"))
+    }
+
+    #[test]
+    fn every_committed_plan_loads_with_its_figure() {
+        let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+        let mut plans = 0;
+        for entry in std::fs::read_dir(&folder).unwrap() {
+            let path = entry.unwrap().path();
+            let text = std::fs::read_to_string(&path).unwrap_or_default();
+            if path.extension().is_some_and(|e| e == "toml") && text.contains("[axes]") {
+                let plan = Plan::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                assert!(!plan.is_empty());
+                plans += 1;
+            }
+        }
+        assert!(plans >= 10, "{plans} plans");
+        let shootout = Plan::load(&folder.join("shootout.toml")).unwrap();
+        assert_eq!(shootout.len(), 360);
+        let figure = shootout.figure.clone().unwrap();
+        let name = |k: Option<usize>| k.map(|k| shootout.axes[k].name.as_str());
+        assert_eq!(figure.name, "shootout");
+        assert_eq!(name(Some(figure.x)), Some("controller.f"));
+        assert_eq!(name(Some(figure.lines)), Some("controller"));
+        assert_eq!(name(figure.rows), Some("run.machine"));
+        assert_eq!(name(figure.columns), Some("specimen"));
+        assert_eq!(name(figure.style), Some("plant.noise_y"));
+        // The step table resolved beside the plan, to a file that exists.
+        let table = shootout
+            .points()
+            .iter()
+            .find_map(|p| {
+                let s = shootout.scenario(p).ok()?;
+                match s.plant_parameters.get("K_sp_table") {
+                    Some(Value::Text(t)) => Some(PathBuf::from(t)),
+                    _ => None,
+                }
+            })
+            .unwrap();
+        assert!(
+            table.is_absolute() && table.is_file(),
+            "{}",
+            table.display()
+        );
+    }
+
+    #[test]
+    fn a_figure_that_misplaces_an_axis_is_refused_naming_it() {
+        let axes = r#"
+[axes]
+"controller.f" = [1.0, 2.0]
+"controller.kappa_p" = [20.0, 60.0]
+"run.plant" = ["hydraulic", "dc-motor"]
+"#;
+        for (figure, expected) in [
+            (
+                "name = \"p\"\nx = \"controller.f\"\nlines = \"run.plant\"",
+                "does not place axis \"controller.kappa_p\": name it as x, lines, style, rows or columns",
+            ),
+            (
+                "name = \"p\"\nx = \"run.plant\"\nlines = \"controller.f\"\nrows = \"controller.kappa_p\"",
+                "x = \"run.plant\" must be a numeric axis",
+            ),
+            (
+                "name = \"p\"\nx = \"controller.f\"\nlines = \"plant\"",
+                "lines = \"plant\" is not an axis of the plan",
+            ),
+            (
+                "name = \"../p\"\nx = \"controller.f\"\nlines = \"run.plant\"\nrows = \"controller.kappa_p\"",
+                "write a file name of letters, digits, - and _",
+            ),
+        ] {
+            let err = parse(&format!("{axes}\n[figure]\n{figure}\n"))
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains(expected), "{expected:?} not in {err:?}");
+        }
+        let ok = parse(&format!(
+            "{axes}\n[figure]\nname = \"p\"\nx = \"controller.f\"\nlines = \"run.plant\"\ncolumns = \"controller.kappa_p\"\n"
+        ))
+        .unwrap();
+        assert_eq!(ok.figure.unwrap().columns, Some(1));
     }
 
     #[test]
