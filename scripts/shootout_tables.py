@@ -37,90 +37,51 @@ def error_cell(r: dict) -> str:
     return text if r["iso12108_pass"] == "true" else f"**{text}** ✗"
 
 
-def values(rows: dict, field: str) -> list:
-    return sorted({k[field] for k in rows}, key=lambda v: (isinstance(v, str), v))
-
-
-def errors_table(rows: dict, noise: float) -> str:
+def table(rows: dict, specimens: list, noise: float, cell) -> str:
+    """A row per machine (specimen where several) and frequency, a column per controller,
+    `cell(row)` in each."""
     machines = list(dict.fromkeys(k[0] for k in rows))
-    specimens = list(dict.fromkeys(k[1] for k in rows))
     freqs = sorted({k[4] for k in rows})
+    keys = ["machine"] + (["specimen"] if len(specimens) > 1 else []) + ["f [Hz]"]
     lines = [
-        "| machine | specimen | f [Hz] | " + " | ".join(CONTROLLERS) + " |",
-        "|---|---|---|" + "---|" * len(CONTROLLERS),
+        "| " + " | ".join(keys + CONTROLLERS) + " |",
+        "|" + "---|" * (len(keys) + len(CONTROLLERS)),
     ]
     for m in machines:
         for s in specimens:
             for f in freqs:
-                cells = [error_cell(rows[(m, s, noise, c, f)]) for c in CONTROLLERS]
-                lines.append(f"| {m} | {s} | {f:g} | " + " | ".join(cells) + " |")
+                cells = [cell(rows[(m, s, noise, c, f)]) for c in CONTROLLERS]
+                where = [m] + ([s] if len(specimens) > 1 else []) + [f"{f:g}"]
+                lines.append("| " + " | ".join(where + cells) + " |")
     return "\n".join(lines)
 
 
-def step_table(rows: dict) -> str:
-    """Cycles outside the band, and the cycles after the step until every later one passes."""
-    machines = list(dict.fromkeys(k[0] for k in rows))
-    step = next(s for s in dict.fromkeys(k[1] for k in rows) if "step" in s)
-    freqs = sorted({k[4] for k in rows})
-    lines = [
-        "| machine | f [Hz] | " + " | ".join(CONTROLLERS) + " |",
-        "|---|---|" + "---|" * len(CONTROLLERS),
-    ]
-    for m in machines:
-        for f in freqs:
-            cells = []
-            for c in CONTROLLERS:
-                r = rows[(m, step, 0.0, c, f)]
-                failed = int(r["cycles_failed"])
-                last = r["last_failed_cycle"]
-                if failed == 0:
-                    cells.append("0")
-                    continue
-                recovered = int(last) - STEP_CYCLE + 1 if last and int(last) >= STEP_CYCLE else 0
-                cells.append(f"{failed} ({recovered})")
-            lines.append(f"| {m} | {f:g} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+def every_specimen(rows: dict) -> list:
+    return list(dict.fromkeys(k[1] for k in rows))
 
 
-def effort_table(rows: dict) -> str:
-    """RMS and peak u on the paper's fall, with noise."""
-    machines = list(dict.fromkeys(k[0] for k in rows))
-    fall = next(s for s in dict.fromkeys(k[1] for k in rows) if "200" in s)
-    freqs = sorted({k[4] for k in rows})
-    lines = [
-        "| machine | f [Hz] | " + " | ".join(CONTROLLERS) + " |",
-        "|---|---|" + "---|" * len(CONTROLLERS),
-    ]
-    for m in machines:
-        for f in freqs:
-            cells = []
-            for c in CONTROLLERS:
-                r = rows[(m, fall, 5.0, c, f)]
-                cells.append(f"{float(r['u_rms_V']):.3f} / {float(r['u_peak_V']):.2f}")
-            lines.append(f"| {m} | {f:g} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+def specimen_named(rows: dict, test) -> list:
+    return [next(s for s in every_specimen(rows) if test(s))]
 
 
-def first_passing_table(rows: dict) -> str:
-    """The first cycle inside the band on the constant specimen (the first evaluated is 3)."""
-    machines = list(dict.fromkeys(k[0] for k in rows))
-    constant = next(s for s in dict.fromkeys(k[1] for k in rows) if s == "constant")
-    freqs = sorted({k[4] for k in rows})
-    lines = [
-        "| machine | f [Hz] | " + " | ".join(CONTROLLERS) + " |",
-        "|---|---|" + "---|" * len(CONTROLLERS),
-    ]
-    for m in machines:
-        for f in freqs:
-            cells = []
-            for c in CONTROLLERS:
-                r = rows[(m, constant, 0.0, c, f)]
-                first = r["first_passed_cycle"] or "none"
-                last = r["last_failed_cycle"]
-                stays = "" if not last or (first != "none" and int(last) < int(first)) else f", last out {last}"
-                cells.append(f"{first}{stays}")
-            lines.append(f"| {m} | {f:g} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+def after_the_step(r: dict) -> str:
+    """Cycles outside the band, and (in brackets) from the step's cycle to the last one out."""
+    failed, last = int(r["cycles_failed"]), r["last_failed_cycle"]
+    if failed == 0:
+        return "0"
+    recovered = int(last) - STEP_CYCLE + 1 if last and int(last) >= STEP_CYCLE else 0
+    return f"{failed} ({recovered})"
+
+
+def first_passing(r: dict) -> str:
+    """The first cycle inside the band, and the last outside it where that is later."""
+    first, last = r["first_passed_cycle"] or "none", r["last_failed_cycle"]
+    later = last and (first == "none" or int(last) > int(first))
+    return f"{first}, last out {last}" if later else first
+
+
+def effort(r: dict) -> str:
+    return f"{float(r['u_rms_V']):.3f} / {float(r['u_peak_V']):.2f}"
 
 
 def main() -> None:
@@ -129,19 +90,19 @@ def main() -> None:
     rows = load(pathlib.Path(sys.argv[1]))
     frames = load(pathlib.Path(sys.argv[2]))
     tables = {
-        "errors-noise-0": errors_table(rows, 0.0),
-        "errors-noise-5": errors_table(rows, 5.0),
-        "step": step_table(rows),
-        "first-passing": first_passing_table(rows),
-        "effort": effort_table(rows),
-        "frames": errors_table(frames, 0.0).replace("| machine |", "| frame |", 1),
+        "errors-noise-0": table(rows, every_specimen(rows), 0.0, error_cell),
+        "errors-noise-5": table(rows, every_specimen(rows), 5.0, error_cell),
+        "step": table(rows, specimen_named(rows, lambda s: "step" in s), 0.0, after_the_step),
+        "first-passing": table(rows, ["constant"], 0.0, first_passing),
+        "effort": table(rows, specimen_named(rows, lambda s: "200" in s), 5.0, effort),
+        "frames": table(frames, every_specimen(frames), 0.0, error_cell).replace("| machine |", "| frame |", 1),
     }
     text = DOC.read_text()
-    for name, table in tables.items():
+    for name, markdown in tables.items():
         pattern = re.compile(rf"(<!-- shootout:{name} -->\n)(?:.*?\n)?(<!-- /shootout:{name} -->)", re.S)
         if not pattern.search(text):
             sys.exit(f"{DOC}: no <!-- shootout:{name} --> ... <!-- /shootout:{name} --> markers")
-        text = pattern.sub(lambda m: m.group(1) + table + "\n" + m.group(2), text)
+        text = pattern.sub(lambda m: m.group(1) + markdown + "\n" + m.group(2), text)
     DOC.write_text(text)
     print(f"{DOC}: {len(tables)} tables from {len(rows)} + {len(frames)} points")
 

@@ -13,7 +13,7 @@ use super::{PointRow, passed};
 use crate::error::{HarnessError, Result};
 
 /// The tolerance the colours and the boundary are drawn at, % (ISO 12108).
-const TOLERANCE_PCT: f64 = 2.0;
+pub(super) const TOLERANCE_PCT: f64 = 2.0;
 
 /// Draw the map of a plan's rows into `dir`: for a grid, the heat map or the lines; for a
 /// sample, a scatter over its first two numeric axes. `None` where the plan has no numeric
@@ -41,33 +41,57 @@ pub fn draw(plan: &Plan, rows: &[PointRow], dir: &Path) -> Result<Option<PathBuf
     };
     let panel_axes: Vec<usize> = varying.into_iter().filter(|k| !used.contains(k)).collect();
     let grid = Grid::new(plan, rows);
-    crate::plot::register_font();
-    let png = dir.join("map.png");
-    let svg = dir.join("map.svg");
     let figure = Figure {
         plan,
         grid: &grid,
         layout,
         panel_axes: &panel_axes,
     };
-    let size = figure.size();
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        figure.draw(&root).map_err(|e| map_error(&png, e))?;
-        root.present().map_err(|e| map_error(&png, e))?;
-    }
-    let root = SVGBackend::new(&svg, size).into_drawing_area();
-    figure.draw(&root).map_err(|e| map_error(&svg, e))?;
-    root.present().map_err(|e| map_error(&svg, e))?;
-    Ok(Some(png))
+    write_png_and_svg(&figure, figure.size(), dir, "map").map(Some)
 }
 
-fn map_error(path: &Path, e: impl std::fmt::Debug) -> HarnessError {
-    HarnessError::Figure {
+/// A sweep's figure, drawn once for each backend.
+pub(super) trait Drawing {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB>;
+}
+
+/// Write `figure` at `size` pixels as `<stem>.png` and `<stem>.svg` in `dir` (the same
+/// drawing); the PNG's path.
+pub(super) fn write_png_and_svg(
+    figure: &impl Drawing,
+    size: (u32, u32),
+    dir: &Path,
+    stem: &str,
+) -> Result<PathBuf> {
+    crate::plot::register_font();
+    let png = dir.join(format!("{stem}.png"));
+    let svg = dir.join(format!("{stem}.svg"));
+    let failed = |path: &Path, e: &dyn std::fmt::Debug| HarnessError::Figure {
         path: path.to_path_buf(),
         message: format!("{e:?}"),
+    };
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        figure.draw(&root).map_err(|e| failed(&png, &e))?;
+        root.present().map_err(|e| failed(&png, &e))?;
     }
+    let root = SVGBackend::new(&svg, size).into_drawing_area();
+    figure.draw(&root).map_err(|e| failed(&svg, &e))?;
+    root.present().map_err(|e| failed(&svg, &e))?;
+    Ok(png)
 }
+
+/// The lines' colours, in order.
+pub(super) const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(230, 120, 20),
+    RGBColor(44, 160, 44),
+    RGBColor(200, 30, 30),
+    RGBColor(118, 70, 170),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(90, 90, 90),
+];
 
 /// A sampled plan's points over its first two numeric axes (the first one and the largest
 /// range error if it has one), coloured by that error; the other axes are mixed in.
@@ -119,18 +143,7 @@ fn scatter(plan: &Plan, rows: &[PointRow], dir: &Path) -> Result<Option<PathBuf>
         ),
         points,
     };
-    crate::plot::register_font();
-    let png = dir.join("map.png");
-    let svg = dir.join("map.svg");
-    {
-        let root = BitMapBackend::new(&png, (1400, 1000)).into_drawing_area();
-        view.draw(&root).map_err(|e| map_error(&png, e))?;
-        root.present().map_err(|e| map_error(&png, e))?;
-    }
-    let root = SVGBackend::new(&svg, (1400, 1000)).into_drawing_area();
-    view.draw(&root).map_err(|e| map_error(&svg, e))?;
-    root.present().map_err(|e| map_error(&svg, e))?;
-    Ok(Some(png))
+    write_png_and_svg(&view, (1400, 1000), dir, "map").map(Some)
 }
 
 /// What a scatter map shows: per axis (name, log scale, coordinate range), the points in
@@ -142,7 +155,7 @@ struct Scatter<'r> {
     points: Vec<(f64, f64, &'r PointRow)>,
 }
 
-impl Scatter<'_> {
+impl Drawing for Scatter<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
         let label = |is_log: bool, v: f64| {
             if is_log {
@@ -290,7 +303,8 @@ struct Figure<'f> {
     panel_axes: &'f [usize],
 }
 
-type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+pub(super) type Drawn<DB> =
+    std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 impl Figure<'_> {
     /// Panels: rows over the first panel axis, columns over the others (or one panel).
@@ -352,45 +366,6 @@ impl Figure<'_> {
             })
             .collect::<Vec<_>>()
             .join(", ")
-    }
-
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
-        root.fill(&WHITE)?;
-        let (title, body) = root.split_vertically(70);
-        let what = match self.layout {
-            Layout::Heat { x, y } => format!(
-                "largest range error per point [%] over {} and {}; black line: the {TOLERANCE_PCT} % ISO 12108 boundary",
-                self.plan.axes[x].name, self.plan.axes[y].name
-            ),
-            Layout::Lines { x } => format!(
-                "largest range error per point [%] against {}",
-                self.plan.axes[x].name
-            ),
-        };
-        title.draw_text(
-            &format!("sweep {}", self.plan.source.display()),
-            &("sans-serif", 24).into_font().color(&BLACK),
-            (20, 8),
-        )?;
-        title.draw_text(
-            &what,
-            &("sans-serif", 17).into_font().color(&BLACK),
-            (20, 42),
-        )?;
-        match self.layout {
-            Layout::Heat { x, y } => {
-                let (panels, key) = body.split_vertically(body.dim_in_pixel().1 as i32 - 90);
-                let (rows, cols) = self.panel_grid();
-                let areas = panels.split_evenly((rows, cols));
-                for (p, area) in areas.iter().enumerate() {
-                    let fixed = self.panel_index(p);
-                    self.heat_panel(area, x, y, &fixed)?;
-                }
-                colour_key(&key)?;
-            }
-            Layout::Lines { x } => self.lines(&body, x)?,
-        }
-        Ok(())
     }
 
     fn heat_panel<DB: DrawingBackend>(
@@ -519,16 +494,7 @@ impl Figure<'_> {
             let pad = ((hi_x - lo) * 0.03).max(1e-9);
             (lo - pad, hi_x + pad)
         };
-        let palette = [
-            RGBColor(31, 119, 180),
-            RGBColor(230, 120, 20),
-            RGBColor(44, 160, 44),
-            RGBColor(200, 30, 30),
-            RGBColor(118, 70, 170),
-            RGBColor(140, 86, 75),
-            RGBColor(227, 119, 194),
-            RGBColor(90, 90, 90),
-        ];
+        let palette = PALETTE;
         let font = ("sans-serif", 15).into_font().color(&BLACK);
         let series: Vec<Line> = (0..series_count)
             .map(|p| {
@@ -610,6 +576,47 @@ impl Figure<'_> {
             &font,
             (100, chart_area.dim_in_pixel().1 as i32 - 22),
         )?;
+        Ok(())
+    }
+}
+
+impl Drawing for Figure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
+        root.fill(&WHITE)?;
+        let (title, body) = root.split_vertically(70);
+        let what = match self.layout {
+            Layout::Heat { x, y } => format!(
+                "largest range error per point [%] over {} and {}; black line: the {TOLERANCE_PCT} % ISO 12108 boundary",
+                self.plan.axes[x].name, self.plan.axes[y].name
+            ),
+            Layout::Lines { x } => format!(
+                "largest range error per point [%] against {}",
+                self.plan.axes[x].name
+            ),
+        };
+        title.draw_text(
+            &format!("sweep {}", self.plan.source.display()),
+            &("sans-serif", 24).into_font().color(&BLACK),
+            (20, 8),
+        )?;
+        title.draw_text(
+            &what,
+            &("sans-serif", 17).into_font().color(&BLACK),
+            (20, 42),
+        )?;
+        match self.layout {
+            Layout::Heat { x, y } => {
+                let (panels, key) = body.split_vertically(body.dim_in_pixel().1 as i32 - 90);
+                let (rows, cols) = self.panel_grid();
+                let areas = panels.split_evenly((rows, cols));
+                for (p, area) in areas.iter().enumerate() {
+                    let fixed = self.panel_index(p);
+                    self.heat_panel(area, x, y, &fixed)?;
+                }
+                colour_key(&key)?;
+            }
+            Layout::Lines { x } => self.lines(&body, x)?,
+        }
         Ok(())
     }
 }

@@ -8,57 +8,25 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::map::{Grid, short, value_labels};
+use super::map::{
+    Drawing, Drawn, Grid, PALETTE, TOLERANCE_PCT, short, value_labels, write_png_and_svg,
+};
 use super::plan::{Panels, Plan};
 use super::{PointRow, passed};
-use crate::error::{HarnessError, Result};
+use crate::error::Result;
 
-/// The tolerance the limit line is drawn at, % (ISO 12108).
-const TOLERANCE_PCT: f64 = 2.0;
 /// Errors below this are drawn at it (a log axis has no zero).
 const FLOOR_PCT: f64 = 1e-3;
 
-const PALETTE: [RGBColor; 8] = [
-    RGBColor(31, 119, 180),
-    RGBColor(230, 120, 20),
-    RGBColor(44, 160, 44),
-    RGBColor(200, 30, 30),
-    RGBColor(118, 70, 170),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(90, 90, 90),
-];
-
 /// Draw `panels` of the plan's rows into `dir` as `<name>.png` and `<name>.svg`.
 pub fn draw(plan: &Plan, panels: &Panels, rows: &[PointRow], dir: &Path) -> Result<PathBuf> {
-    crate::plot::register_font();
-    let png = dir.join(format!("{}.png", panels.name));
-    let svg = dir.join(format!("{}.svg", panels.name));
     let figure = Figure {
         plan,
         panels,
         grid: Grid::new(plan, rows),
     };
-    let size = figure.size();
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        figure.draw(&root).map_err(|e| figure_error(&png, e))?;
-        root.present().map_err(|e| figure_error(&png, e))?;
-    }
-    let root = SVGBackend::new(&svg, size).into_drawing_area();
-    figure.draw(&root).map_err(|e| figure_error(&svg, e))?;
-    root.present().map_err(|e| figure_error(&svg, e))?;
-    Ok(png)
+    write_png_and_svg(&figure, figure.size(), dir, &panels.name)
 }
-
-fn figure_error(path: &Path, e: impl std::fmt::Debug) -> HarnessError {
-    HarnessError::Figure {
-        path: path.to_path_buf(),
-        message: format!("{e:?}"),
-    }
-}
-
-type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 struct Figure<'f> {
     plan: &'f Plan,
@@ -115,97 +83,6 @@ impl Figure<'_> {
                 Some((x_axis.values[i].number()?, e.max(FLOOR_PCT), passed(row)))
             })
             .collect()
-    }
-
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
-        root.fill(&WHITE)?;
-        let p = self.panels;
-        let (title, rest) = root.split_vertically(90);
-        let (legend, rest) = rest.split_vertically(self.legend_height());
-        let (body, foot) = rest.split_vertically(rest.dim_in_pixel().1 as i32 - 40);
-        let black = |size: u32| ("sans-serif", size).into_font().color(&BLACK);
-        title.draw_text(
-            &format!("sweep {}", self.plan.source.display()),
-            &black(24),
-            (20, 10),
-        )?;
-        let mut what = format!(
-            "largest range error per point [%] against {}; a colour per {}",
-            self.plan.axes[p.x].name, self.plan.axes[p.lines].name
-        );
-        if let Some(s) = p.style {
-            what.push_str(&format!(", a dash pattern per {}", self.plan.axes[s].name));
-        }
-        title.draw_text(&what, &black(17), (20, 46))?;
-        let mut placement = Vec::new();
-        if let Some(r) = p.rows {
-            placement.push(format!("rows: {}", self.plan.axes[r].name));
-        }
-        if let Some(c) = p.columns {
-            placement.push(format!("columns: {}", self.plan.axes[c].name));
-        }
-        if !placement.is_empty() {
-            title.draw_text(&placement.join("; "), &black(15), (20, 70))?;
-        }
-        // Legend: the lines' colours, then the styles' patterns.
-        let mut entries: Vec<(String, RGBColor, usize)> = (0..self.count(Some(p.lines)))
-            .map(|l| (self.label(p.lines, l), PALETTE[l % PALETTE.len()], 0))
-            .collect();
-        if let Some(s) = p.style {
-            let name = &self.plan.axes[s].name;
-            for v in 0..self.count(Some(s)) {
-                entries.push((
-                    format!("{name} = {}", self.label(s, v)),
-                    RGBColor(60, 60, 60),
-                    v,
-                ));
-            }
-        }
-        for (k, (name, colour, pattern)) in entries.iter().enumerate() {
-            let (col, row) = ((k % 4) as i32, (k / 4) as i32);
-            let (px, py) = (30 + col * 300, 12 + row * 26);
-            let points = vec![(px, py + 8), (px + 40, py + 8)];
-            match pattern {
-                0 => legend.draw(&PathElement::new(points, colour.stroke_width(3)))?,
-                n => {
-                    let dash = 4 + 6 * *n as u32;
-                    for element in DashedLineSeries::new(points, dash, 5, colour.stroke_width(3)) {
-                        legend.draw(&element)?;
-                    }
-                }
-            }
-            legend.draw_text(name, &black(15), (px + 48, py))?;
-        }
-        // A row's label over its panels, a column's in each panel's caption.
-        for (r, row_area) in body
-            .split_evenly((self.count(p.rows), 1))
-            .iter()
-            .enumerate()
-        {
-            let (header, panels) = row_area.split_vertically(26);
-            if let Some(k) = p.rows {
-                header.draw_text(
-                    &format!("{}: {}", self.plan.axes[k].name, self.label(k, r)),
-                    &black(17),
-                    (20, 6),
-                )?;
-            }
-            for (c, area) in panels
-                .split_evenly((1, self.count(p.columns)))
-                .iter()
-                .enumerate()
-            {
-                self.panel(area, r, c)?;
-            }
-        }
-        foot.draw_text(
-            &format!(
-                "red dashed: the {TOLERANCE_PCT} % limit; filled markers pass ISO 12108, open ones do not; errors below {FLOOR_PCT} % drawn at it"
-            ),
-            &black(15),
-            (30, 10),
-        )?;
-        Ok(())
     }
 
     fn panel<DB: DrawingBackend>(
@@ -311,6 +188,99 @@ impl Figure<'_> {
                 x_hi
             );
         }
+        Ok(())
+    }
+}
+
+impl Drawing for Figure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
+        root.fill(&WHITE)?;
+        let p = self.panels;
+        let (title, rest) = root.split_vertically(90);
+        let (legend, rest) = rest.split_vertically(self.legend_height());
+        let (body, foot) = rest.split_vertically(rest.dim_in_pixel().1 as i32 - 40);
+        let black = |size: u32| ("sans-serif", size).into_font().color(&BLACK);
+        title.draw_text(
+            &format!("sweep {}", self.plan.source.display()),
+            &black(24),
+            (20, 10),
+        )?;
+        let mut what = format!(
+            "largest range error per point [%] against {}; a colour per {}",
+            self.plan.axes[p.x].name, self.plan.axes[p.lines].name
+        );
+        if let Some(s) = p.style {
+            what.push_str(&format!(", a dash pattern per {}", self.plan.axes[s].name));
+        }
+        title.draw_text(&what, &black(17), (20, 46))?;
+        let mut placement = Vec::new();
+        if let Some(r) = p.rows {
+            placement.push(format!("rows: {}", self.plan.axes[r].name));
+        }
+        if let Some(c) = p.columns {
+            placement.push(format!("columns: {}", self.plan.axes[c].name));
+        }
+        if !placement.is_empty() {
+            title.draw_text(&placement.join("; "), &black(15), (20, 70))?;
+        }
+        // Legend: the lines' colours, then the styles' patterns.
+        let mut entries: Vec<(String, RGBColor, usize)> = (0..self.count(Some(p.lines)))
+            .map(|l| (self.label(p.lines, l), PALETTE[l % PALETTE.len()], 0))
+            .collect();
+        if let Some(s) = p.style {
+            let name = &self.plan.axes[s].name;
+            for v in 0..self.count(Some(s)) {
+                entries.push((
+                    format!("{name} = {}", self.label(s, v)),
+                    RGBColor(60, 60, 60),
+                    v,
+                ));
+            }
+        }
+        for (k, (name, colour, pattern)) in entries.iter().enumerate() {
+            let (col, row) = ((k % 4) as i32, (k / 4) as i32);
+            let (px, py) = (30 + col * 300, 12 + row * 26);
+            let points = vec![(px, py + 8), (px + 40, py + 8)];
+            match pattern {
+                0 => legend.draw(&PathElement::new(points, colour.stroke_width(3)))?,
+                n => {
+                    let dash = 4 + 6 * *n as u32;
+                    for element in DashedLineSeries::new(points, dash, 5, colour.stroke_width(3)) {
+                        legend.draw(&element)?;
+                    }
+                }
+            }
+            legend.draw_text(name, &black(15), (px + 48, py))?;
+        }
+        // A row's label over its panels, a column's in each panel's caption.
+        for (r, row_area) in body
+            .split_evenly((self.count(p.rows), 1))
+            .iter()
+            .enumerate()
+        {
+            let (header, panels) = row_area.split_vertically(26);
+            if let Some(k) = p.rows {
+                header.draw_text(
+                    &format!("{}: {}", self.plan.axes[k].name, self.label(k, r)),
+                    &black(17),
+                    (20, 6),
+                )?;
+            }
+            for (c, area) in panels
+                .split_evenly((1, self.count(p.columns)))
+                .iter()
+                .enumerate()
+            {
+                self.panel(area, r, c)?;
+            }
+        }
+        foot.draw_text(
+            &format!(
+                "red dashed: the {TOLERANCE_PCT} % limit; filled markers pass ISO 12108, open ones do not; errors below {FLOOR_PCT} % drawn at it"
+            ),
+            &black(15),
+            (30, 10),
+        )?;
         Ok(())
     }
 }
