@@ -11,6 +11,7 @@ pub mod error;
 pub mod fmi2;
 #[cfg(feature = "in-process")]
 pub mod in_process;
+pub mod interrupt;
 pub mod observe;
 pub mod package;
 pub mod plot;

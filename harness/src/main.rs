@@ -186,6 +186,17 @@ fn sweep(args: SweepArgs) -> harness::Result<Status> {
     if let Some(m) = &report.figure {
         out!("figure: {}", m.display());
     }
+    if let Some(i) = report.interruption {
+        eprintln!(
+            "{} stopped the sweep: the points under way were abandoned and {} of {} have their row; continue with `harness sweep --plan {} --out {} --resume`",
+            i.name(),
+            report.finished,
+            report.points,
+            args.plan.display(),
+            out.display()
+        );
+        return Ok(i.exit_status());
+    }
     Ok(0)
 }
 
@@ -414,7 +425,7 @@ fn execute(cli: Cli) -> harness::Result<Status> {
             if let Some(dir) = &args.resume {
                 let report = harness::run::resume(dir, &args.options(dir.clone()))?;
                 out!("{}", verdict_line(&report.summary.scenario, &report));
-                return Ok(report.summary.verdict.exit_status());
+                return Ok(report.exit_status());
             }
             let s = args.scenario()?;
             let out = args.out.clone().unwrap_or_else(|| {
@@ -429,7 +440,7 @@ fn execute(cli: Cli) -> harness::Result<Status> {
             });
             let report = run(&s, &args.options(out))?;
             out!("{}", verdict_line(&s.name, &report));
-            Ok(report.summary.verdict.exit_status())
+            Ok(report.exit_status())
         }
         Command::ExportSsp(args) => {
             if args.resume.is_some() {
@@ -523,7 +534,15 @@ fn execute(cli: Cli) -> harness::Result<Status> {
                 })
             });
             let a = run(&with, &args.options(base.join("with-estimator")))?;
+            if a.interruption.is_some() {
+                out!("{}", verdict_line("with estimator", &a));
+                return Ok(a.exit_status());
+            }
             let b = run(&without, &args.options(base.join("without-estimator")))?;
+            if b.interruption.is_some() {
+                out!("{}", verdict_line("without estimator", &b));
+                return Ok(b.exit_status());
+            }
             out!("{}: {}", with.name, with.description);
             out!("{}", verdict_line("with estimator", &a));
             out!("{}", verdict_line("without estimator", &b));
@@ -556,6 +575,13 @@ fn execute(cli: Cli) -> harness::Result<Status> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if matches!(
+        cli.command,
+        Command::Run(_) | Command::Paper(_) | Command::Sweep(_)
+    ) {
+        // Ctrl-C and SIGTERM stop a run or sweep at a checkpoint instead of killing it.
+        harness::interrupt::install();
+    }
     match execute(cli) {
         Ok(status) => ExitCode::from(status),
         Err(e) => {

@@ -121,6 +121,9 @@ pub enum Verdict {
     Stopped,
     /// An FMU failed during the run (exit 4).
     Error,
+    /// SIGINT or SIGTERM stopped the run at a checkpoint (exit 130 or 143): `--resume`
+    /// continues it.
+    Interrupted,
 }
 
 impl Verdict {
@@ -131,6 +134,8 @@ impl Verdict {
             Verdict::Fail | Verdict::NotEvaluated => 1,
             Verdict::Stopped => 3,
             Verdict::Error => 4,
+            // The usual status; a run reports its signal's own (`RunReport::exit_status`).
+            Verdict::Interrupted => 130,
         }
     }
 
@@ -142,6 +147,7 @@ impl Verdict {
             Verdict::NotEvaluated => "NOT EVALUATED",
             Verdict::Stopped => "STOPPED",
             Verdict::Error => "ERROR",
+            Verdict::Interrupted => "INTERRUPTED",
         }
     }
 
@@ -280,6 +286,18 @@ fn step_count(scenario: &Scenario, frequency_hz: f64) -> Result<(u64, f64)> {
 pub struct RunReport {
     pub summary: Summary,
     pub out_dir: PathBuf,
+    /// The signal that stopped the run, where one did.
+    pub interruption: Option<crate::interrupt::Interruption>,
+}
+
+impl RunReport {
+    /// The exit status of `harness run`: the verdict's, or 128 + the signal's number.
+    pub fn exit_status(&self) -> u8 {
+        match self.interruption {
+            Some(i) => i.exit_status(),
+            None => self.summary.verdict.exit_status(),
+        }
+    }
 }
 
 /// FMU archives opened once, by path: what runs instantiate from (a sweep opens each FMU
@@ -693,6 +711,7 @@ fn execute<'a>(
     }
     let completed_steps = outcome.completed_steps;
     let stop = outcome.stop;
+    let interruption = outcome.interruption;
     let outcome: Result<()> = match outcome.error {
         Some(e) => Err(e),
         None => Ok(()),
@@ -700,7 +719,19 @@ fn execute<'a>(
     let monitor = &recording.cycles.monitor;
     let stats: CycleStats = monitor.stats.clone();
     let error = outcome.as_ref().err().map(|e| e.to_string());
-    let (verdict, verdict_reason) = Verdict::of(&stats, &spec, stop.as_ref(), error.as_deref());
+    let (verdict, verdict_reason) = match interruption.filter(|_| error.is_none()) {
+        Some(i) => (
+            Verdict::Interrupted,
+            Some(format!(
+                "{} stopped the run at t = {} s (cycle {}) with a checkpoint; continue it with `harness run --resume {}`",
+                i.name(),
+                completed_steps as f64 * h,
+                (completed_steps as f64 * h * frequency_hz + 1e-9).floor(),
+                options.out_dir.display()
+            )),
+        ),
+        None => Verdict::of(&stats, &spec, stop.as_ref(), error.as_deref()),
+    };
     let summary = Summary {
         scenario: scenario.name.clone(),
         plant: scenario.plant.name().to_string(),
@@ -715,6 +746,8 @@ fn execute<'a>(
             "failed".into()
         } else if stop.is_some() {
             "stopped".into()
+        } else if interruption.is_some() {
+            "interrupted".into()
         } else {
             "completed".into()
         },
@@ -730,7 +763,10 @@ fn execute<'a>(
         max_range_error_pct: stats.max_range_error_pct,
         max_valley_error_pct: stats.max_valley_error_pct,
         valley_enforced: spec.valley_enforced,
-        iso12108_pass: stats.cycles_evaluated > 0 && stats.cycles_failed == 0 && outcome.is_ok(),
+        iso12108_pass: stats.cycles_evaluated > 0
+            && stats.cycles_failed == 0
+            && outcome.is_ok()
+            && interruption.is_none(),
         verdict,
         verdict_reason,
         stop_reason: stop.as_ref().map(|s| s.0.clone()),
@@ -783,6 +819,7 @@ fn execute<'a>(
     Ok(RunReport {
         summary,
         out_dir: options.out_dir.clone(),
+        interruption,
     })
 }
 
@@ -809,6 +846,8 @@ pub struct Outcome {
     pub stop: Option<(String, f64, u64)>,
     /// The error that ended the run early.
     pub error: Option<HarnessError>,
+    /// The signal that stopped the run at a checkpoint.
+    pub interruption: Option<crate::interrupt::Interruption>,
 }
 
 /// The run loop: at each point propagate the outputs (with the riders where observers are
@@ -829,6 +868,7 @@ pub fn simulate(
         completed_steps: plan.first_step,
         stop: None,
         error: None,
+        interruption: None,
     };
     let mut round = Round::new(observers, plan.first_step);
     let mut history = History::new(plan.first_step, h);
@@ -837,7 +877,10 @@ pub fn simulate(
     for n in plan.first_step..=plan.steps {
         let t = n as f64 * h;
         let last = n == plan.steps;
-        let observed = n >= round.next || last;
+        // A signal's stop: this point, seen by every observer, then a checkpoint after its
+        // step (at the last point the run just ends).
+        let interruption = crate::interrupt::requested().filter(|_| !last);
+        let observed = n >= round.next || last || interruption.is_some();
         let propagated = if observed {
             system.propagate_with_riders()
         } else {
@@ -850,7 +893,15 @@ pub fn simulate(
         history.push(n, slots.read(system));
         let mut checkpoint_after_step = false;
         if observed {
-            match round.run(observers, system, &history, n, t, last) {
+            match round.run(
+                observers,
+                system,
+                &history,
+                n,
+                t,
+                last,
+                interruption.is_some(),
+            ) {
                 Ok(RoundEnd::Continue) => {}
                 Ok(RoundEnd::Checkpoint) => checkpoint_after_step = true,
                 Ok(RoundEnd::Stop(reason, cycle)) => {
@@ -880,6 +931,10 @@ pub fn simulate(
             }
         }
         outcome.completed_steps = n;
+        if interruption.is_some() {
+            outcome.interruption = interruption;
+            break;
+        }
     }
     for observer in observers.iter_mut() {
         if let Err(e) = observer.finish() {
@@ -939,7 +994,9 @@ impl Round {
         }
     }
 
-    /// Let the observers due at step `n` (time `t`) see it, in pipeline order.
+    /// Let the observers due at step `n` (time `t`) see it, in pipeline order; with
+    /// `checkpoint`, end in a checkpoint as if one of them had asked for it.
+    #[allow(clippy::too_many_arguments)]
     fn run(
         &mut self,
         observers: &mut [&mut dyn Observer],
@@ -948,6 +1005,7 @@ impl Round {
         n: u64,
         t: f64,
         last: bool,
+        checkpoint: bool,
     ) -> Result<RoundEnd> {
         let mut point = Point {
             step: n,
@@ -959,7 +1017,11 @@ impl Round {
             output_row: None,
             system,
         };
-        let mut end = RoundEnd::Continue;
+        let mut end = if checkpoint {
+            RoundEnd::Checkpoint
+        } else {
+            RoundEnd::Continue
+        };
         let mut next = u64::MAX;
         for (k, (observer, due)) in observers.iter_mut().zip(&mut self.schedule).enumerate() {
             if due.step <= n || point.last || due.sees_events.at(&point) {

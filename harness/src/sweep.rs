@@ -223,6 +223,10 @@ pub struct SweepReport {
     pub points_csv: Option<PathBuf>,
     /// The figure: map.png, or the plan's `[figure]`.
     pub figure: Option<PathBuf>,
+    /// The signal that stopped the sweep: the points under way left no row.
+    pub interruption: Option<crate::interrupt::Interruption>,
+    /// Points with a row in the folder (this call's and earlier ones').
+    pub finished: usize,
 }
 
 /// `sweep.json`: which plan a sweep folder holds.
@@ -342,14 +346,15 @@ pub fn open_fmus(plan: &Plan, fmu_dir: &Path) -> Result<Archives> {
 
 /// Run one point into `dir` (the sweep folder) and write its row; also the point's start-up
 /// time (everything but stepping: scenario, instances reset, parameters, initialization,
-/// files).
+/// files). `None`: a signal interrupted the run, which leaves no row (a `--resume` runs the
+/// point again).
 fn run_point<'a>(
     plan: &Plan,
     point: &PlanPoint,
     options: &SweepOptions,
     archives: &'a Archives,
     instances: &mut Instances<'a>,
-) -> Result<(PointRow, f64)> {
+) -> Result<Option<(PointRow, f64)>> {
     let started = Instant::now();
     let dir = &options.out_dir;
     let run_dir = dir.join("runs").join(point.id.to_string());
@@ -370,6 +375,10 @@ fn run_point<'a>(
                 lean: !options.keep_runs,
             };
             let outcome = run_with(&scenario, &run_options, archives, instances);
+            if matches!(&outcome, Ok(report) if report.interruption.is_some()) {
+                std::fs::remove_dir_all(&run_dir).map_err(|e| HarnessError::io(&run_dir, e))?;
+                return Ok(None);
+            }
             let summary_path = run_dir.join("summary.json");
             // A run that started wrote summary.json (also when an FMU failed mid-run): the
             // row is what it says.
@@ -414,7 +423,7 @@ fn run_point<'a>(
         Some((run_wall, run_start_up)) => (total - run_wall + run_start_up).max(0.0),
         None => total,
     };
-    Ok((row, start_up))
+    Ok(Some((row, start_up)))
 }
 
 /// Run the plan's points that have no row yet in `options.out_dir` (all of them, or
@@ -447,12 +456,15 @@ pub fn run_points(plan: &Plan, archives: &Archives, options: &SweepOptions) -> R
                 loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(point) = wanted.get(k) else { break };
-                    if first_error.lock().map_or(true, |e| e.is_some()) {
+                    if first_error.lock().map_or(true, |e| e.is_some())
+                        || crate::interrupt::requested().is_some()
+                    {
                         break;
                     }
                     let t0 = Instant::now();
                     match run_point(plan, point, options, archives, &mut instances) {
-                        Ok((row, start_up)) => {
+                        Ok(None) => break,
+                        Ok(Some((row, start_up))) => {
                             let wall = t0.elapsed().as_secs_f64();
                             if let Ok(mut d) = done.lock() {
                                 d.ran += 1;
@@ -485,8 +497,10 @@ pub fn run_points(plan: &Plan, archives: &Archives, options: &SweepOptions) -> R
         start_up_s: start_up,
         ..
     } = done.into_inner().unwrap_or_default();
-    let mut report = if options.only.is_some() {
-        // A worker of a distributed sweep: the sweep's driver collects once all are done.
+    let interruption = crate::interrupt::requested();
+    let mut report = if options.only.is_some() || interruption.is_some() {
+        // A worker of a distributed sweep (the sweep's driver collects once all are done),
+        // or a sweep a signal stopped (its finished points keep their rows).
         SweepReport {
             points: plan.len(),
             ran,
@@ -495,6 +509,8 @@ pub fn run_points(plan: &Plan, archives: &Archives, options: &SweepOptions) -> R
     } else {
         collect_into_report(plan, dir, ran)?
     };
+    report.interruption = interruption;
+    report.finished = finished_rows(plan, dir)?.iter().flatten().count();
     report.wall_s = started.elapsed().as_secs_f64();
     if ran > 0 {
         report.mean_point_s = point_s / ran as f64;
