@@ -723,3 +723,154 @@ fn a_test_defined_once_sets_both_fmus_and_refuses_two_values() {
     assert_eq!(summary["stop_time_s"], 100.0);
     assert!((summary["final_K_sp"].as_f64().unwrap() / 3.5e6 - 1.0).abs() < 1e-9);
 }
+
+/// Send `signal` (a `kill` name: INT, TERM) to a child once `ready` holds.
+fn signal_when(child: &std::process::Child, signal: &str, ready: impl Fn() -> bool) {
+    let started = std::time::Instant::now();
+    while !ready() && started.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let sent = Command::new("kill")
+        .arg(format!("-{signal}"))
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(sent.success());
+}
+
+/// SIGINT and SIGTERM end a run at a checkpoint with the verdict `interrupted`, the resume
+/// command in one line and exit 130 / 143; the resumed run ends with the files of an
+/// uninterrupted one.
+#[test]
+fn an_interrupted_run_says_how_to_resume_and_resumes_to_the_same_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = |out: &Path| {
+        let mut c = harness_cmd();
+        c.args(["run", "--no-figure", "--fmu-dir", &fmu_dir(), "--cycles", "20000"])
+            .arg("--out")
+            .arg(out)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped());
+        c
+    };
+    let reference = dir.path().join("reference");
+    assert_eq!(base(&reference).status().unwrap().code(), Some(0));
+    for (signal, status) in [("INT", 130), ("TERM", 143)] {
+        let out = dir.path().join(signal);
+        let child = base(&out).spawn().unwrap();
+        // Once the run has written rows of results.csv it is stepping.
+        let results = out.join("results.csv");
+        signal_when(&child, signal, || {
+            std::fs::metadata(&results).is_ok_and(|m| m.len() > 200_000)
+        });
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(status),
+            "SIG{signal}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(stdout.contains("ISO 12108 INTERRUPTED"), "{stdout}");
+        let resume = format!("harness run --resume {}", out.display());
+        assert!(stdout.contains(&resume), "{stdout}");
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["verdict"], "interrupted");
+        assert_eq!(summary["status"], "interrupted");
+        assert_eq!(summary["iso12108_pass"], false);
+        assert!(
+            summary["verdict_reason"]
+                .as_str()
+                .unwrap()
+                .starts_with(&format!("SIG{signal} stopped the run at t = ")),
+            "{summary}"
+        );
+        assert!(summary["steps"].as_u64().unwrap() < 20_000_000);
+        let resumed = harness_cmd()
+            .args(["run", "--quiet", "--no-figure", "--resume"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(
+            resumed.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&resumed.stderr)
+        );
+        for file in ["results.csv", "cycles.csv", "waveforms.csv"] {
+            let a = std::fs::read(reference.join(file)).unwrap();
+            let b = std::fs::read(out.join(file)).unwrap();
+            assert!(a == b, "SIG{signal}: {file} differs after the resume");
+        }
+        let summary = |d: &Path| {
+            let mut v: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
+                    .unwrap();
+            let times = v.as_object_mut().unwrap();
+            times.remove("wall_s");
+            times.remove("start_up_s");
+            v
+        };
+        assert_eq!(summary(&reference), summary(&out), "SIG{signal}");
+    }
+}
+
+/// SIGINT ends a sweep after its finished points: the ones under way leave no row, the line
+/// names the resume command, and the resumed sweep ends with the uninterrupted points.csv.
+#[test]
+fn an_interrupted_sweep_keeps_its_finished_points_and_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(
+        &plan,
+        "[axes]\n\"controller.kappa_p\" = [30.0, 40.0, 50.0, 60.0]\n\"run.plant\" = [\"hydraulic\", \"dc-motor\"]\n\"run.cycles\" = [400]\n",
+    )
+    .unwrap();
+    let sweep = |out: &Path, extra: &[&str]| {
+        let mut c = harness_cmd();
+        c.args(["sweep", "--quiet", "--jobs", "1", "--fmu-dir", &fmu_dir(), "--plan"])
+            .arg(&plan)
+            .arg("--out")
+            .arg(out)
+            .args(extra)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped());
+        c
+    };
+    let reference = dir.path().join("reference");
+    assert!(sweep(&reference, &[]).status().unwrap().success());
+    let out = dir.path().join("interrupted");
+    let child = sweep(&out, &[]).spawn().unwrap();
+    let rows = out.join("points");
+    signal_when(&child, "INT", || {
+        std::fs::read_dir(&rows).is_ok_and(|d| d.count() >= 2)
+    });
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", String::from_utf8_lossy(&o.stderr));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("SIGINT stopped the sweep"), "{stderr}");
+    assert!(stderr.contains("--resume"), "{stderr}");
+    assert!(!out.join("points.csv").exists(), "an interrupted sweep has no points.csv");
+    let kept = std::fs::read_dir(&rows).unwrap().count();
+    assert!((2..8).contains(&kept), "{kept} rows");
+    let resumed = sweep(&out, &["--resume"]).output().unwrap();
+    assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
+    let without_wall = |d: &Path| -> Vec<String> {
+        let text = std::fs::read_to_string(d.join("points.csv")).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let wall = header.iter().position(|h| *h == "wall_s").unwrap();
+        text.lines()
+            .map(|l| {
+                l.split(',')
+                    .enumerate()
+                    .filter(|(k, _)| *k != wall)
+                    .map(|(_, c)| c)
+                    .collect::<Vec<_>>()
+                    .join(",")
+            })
+            .collect()
+    };
+    assert_eq!(without_wall(&reference), without_wall(&out));
+}
