@@ -746,11 +746,18 @@ fn an_interrupted_run_says_how_to_resume_and_resumes_to_the_same_files() {
     let dir = tempfile::tempdir().unwrap();
     let base = |out: &Path| {
         let mut c = harness_cmd();
-        c.args(["run", "--no-figure", "--fmu-dir", &fmu_dir(), "--cycles", "20000"])
-            .arg("--out")
-            .arg(out)
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped());
+        c.args([
+            "run",
+            "--no-figure",
+            "--fmu-dir",
+            &fmu_dir(),
+            "--cycles",
+            "20000",
+        ])
+        .arg("--out")
+        .arg(out)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped());
         c
     };
     let reference = dir.path().join("reference");
@@ -830,13 +837,21 @@ fn an_interrupted_sweep_keeps_its_finished_points_and_resumes() {
     .unwrap();
     let sweep = |out: &Path, extra: &[&str]| {
         let mut c = harness_cmd();
-        c.args(["sweep", "--quiet", "--jobs", "1", "--fmu-dir", &fmu_dir(), "--plan"])
-            .arg(&plan)
-            .arg("--out")
-            .arg(out)
-            .args(extra)
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped());
+        c.args([
+            "sweep",
+            "--quiet",
+            "--jobs",
+            "1",
+            "--fmu-dir",
+            &fmu_dir(),
+            "--plan",
+        ])
+        .arg(&plan)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped());
         c
     };
     let reference = dir.path().join("reference");
@@ -848,15 +863,27 @@ fn an_interrupted_sweep_keeps_its_finished_points_and_resumes() {
         std::fs::read_dir(&rows).is_ok_and(|d| d.count() >= 2)
     });
     let o = child.wait_with_output().unwrap();
-    assert_eq!(o.status.code(), Some(130), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(stderr.contains("SIGINT stopped the sweep"), "{stderr}");
     assert!(stderr.contains("--resume"), "{stderr}");
-    assert!(!out.join("points.csv").exists(), "an interrupted sweep has no points.csv");
+    assert!(
+        !out.join("points.csv").exists(),
+        "an interrupted sweep has no points.csv"
+    );
     let kept = std::fs::read_dir(&rows).unwrap().count();
     assert!((2..8).contains(&kept), "{kept} rows");
     let resumed = sweep(&out, &["--resume"]).output().unwrap();
-    assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
     let without_wall = |d: &Path| -> Vec<String> {
         let text = std::fs::read_to_string(d.join("points.csv")).unwrap();
         let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
