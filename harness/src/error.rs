@@ -58,11 +58,29 @@ pub enum HarnessError {
     },
 
     /// A run that started and then failed (an FMU's error mid-run, a write that failed): its
-    /// summary.json is written with verdict "error" (exit status 4, not 2: the input was
-    /// fine, the run was not).
-    #[error("{source} (the run stopped; {} has verdict \"error\")", .summary.display())]
+    /// summary.json says so with verdict "error" where it could be written, and `saved` what
+    /// is safe on disk (exit status 4, not 2: the input was fine, the run was not).
+    #[error("{source}; the run stopped: {saved}")]
     RunFailed {
-        summary: PathBuf,
+        /// What of the run is on disk, in words: the summary, the cycles, the checkpoint.
+        saved: String,
+        #[source]
+        source: Box<HarnessError>,
+    },
+
+    /// A sweep's point could not write its files (a full disk): the sweep stops, its
+    /// finished points keep their rows, and this point runs again on `--resume` (exit 4).
+    #[error(
+        "point {point}: {source}; the sweep stopped with {finished} of {points} points done: make room and continue with `harness sweep --plan {} --out {} --resume`",
+        plan.display(),
+        out.display()
+    )]
+    SweepStopped {
+        point: usize,
+        finished: usize,
+        points: usize,
+        plan: PathBuf,
+        out: PathBuf,
         #[source]
         source: Box<HarnessError>,
     },
@@ -145,6 +163,15 @@ impl HarnessError {
             *time_s = t_s;
         }
         self
+    }
+
+    /// Whether this is a run's failure to write one of its files (not an FMU's error).
+    pub fn is_write_failure(&self) -> bool {
+        match self {
+            HarnessError::Io { .. } => true,
+            HarnessError::RunFailed { source, .. } => source.is_write_failure(),
+            _ => false,
+        }
     }
 
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {

@@ -597,7 +597,8 @@ fn main() -> ExitCode {
             );
             // A run that started and failed mid-way has its summary written: exit 4.
             ExitCode::from(match e {
-                harness::HarnessError::RunFailed { .. } => 4,
+                harness::HarnessError::RunFailed { .. }
+                | harness::HarnessError::SweepStopped { .. } => 4,
                 _ => 2,
             })
         }

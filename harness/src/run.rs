@@ -43,6 +43,10 @@ pub struct RunOptions {
     pub lean: bool,
 }
 
+/// A run of more cycles than this keeps a checkpoint every this many cycles where
+/// `--checkpoint-every` does not say otherwise.
+pub const DEFAULT_CHECKPOINT_CYCLES: f64 = 1000.0;
+
 /// `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -568,6 +572,12 @@ fn execute<'a>(
             }
             Some(n as u64)
         }
+        // A long run keeps a checkpoint every DEFAULT_CHECKPOINT_CYCLES cycles all the same,
+        // so that a full disk or a crash costs at most that many (not a sweep's points,
+        // which start over).
+        None if !options.lean && stop_s * frequency_hz > DEFAULT_CHECKPOINT_CYCLES => {
+            Some(((DEFAULT_CHECKPOINT_CYCLES / frequency_hz / h).round() as u64).max(1))
+        }
         None => None,
     };
     let interval = scenario
@@ -790,7 +800,15 @@ fn execute<'a>(
             })
             .collect(),
     };
-    write_json(&options.out_dir.join("summary.json"), &summary)?;
+    let summary_path = options.out_dir.join("summary.json");
+    let summary_written = write_json(&summary_path, &summary);
+    if let Err(e) = outcome {
+        return Err(HarnessError::RunFailed {
+            saved: saved_after_failure(&options.out_dir, &summary_written, frequency_hz),
+            source: Box::new(e),
+        });
+    }
+    summary_written?;
     if let Some(figure) = recording.figure.as_ref().filter(|_| options.figure) {
         let machine = match scenario.machine {
             Some(m) if !scenario.imperfections => format!("{} (no imperfections)", m.entry().name),
@@ -812,10 +830,6 @@ fn execute<'a>(
             &spec,
         )?;
     }
-    outcome.map_err(|e| HarnessError::RunFailed {
-        summary: options.out_dir.join("summary.json"),
-        source: Box::new(e),
-    })?;
     Ok(RunReport {
         summary,
         out_dir: options.out_dir.clone(),
@@ -1174,6 +1188,41 @@ pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
     write_whole(path, (text + "\n").as_bytes())
 }
 
+/// What of a failed run is safe in `dir`, in words: whether its summary was written, the
+/// last whole row of cycles.csv, and the checkpoint to resume from.
+fn saved_after_failure(dir: &Path, summary: &Result<()>, frequency_hz: f64) -> String {
+    let mut parts = vec![match summary {
+        Ok(()) => format!(
+            "{} has verdict \"error\"",
+            dir.join("summary.json").display()
+        ),
+        Err(e) => format!("no summary.json ({e})"),
+    }];
+    let cycles = dir.join("cycles.csv");
+    if let Ok(text) = std::fs::read_to_string(&cycles) {
+        // Whole rows only: a write cut short may have left part of one.
+        let last = text
+            .lines()
+            .skip(1)
+            .filter(|l| l.split(',').count() == crate::observe::CYCLES_HEADER.len())
+            .filter_map(|l| l.split(',').next()?.parse::<u64>().ok())
+            .last();
+        parts.push(match last {
+            Some(cycle) => format!("{} holds cycles up to {cycle}", cycles.display()),
+            None => format!("{} holds no whole cycle", cycles.display()),
+        });
+    }
+    parts.push(match checkpoint::read_meta(dir) {
+        Some(meta) => format!(
+            "the checkpoint at cycle {} continues it with `harness run --resume {}` once the cause is gone (room on the disk, say)",
+            (meta.time_s * frequency_hz + 1e-9).floor(),
+            dir.display()
+        ),
+        None => "no checkpoint to resume from".into(),
+    });
+    parts.join("; ")
+}
+
 /// Write `bytes` to `path` whole: into a temporary sibling of its own (several processes of
 /// a distributed sweep write into one folder), then renamed.
 pub(crate) fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
@@ -1183,6 +1232,10 @@ pub(crate) fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
         std::process::id(),
         COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
     ));
-    std::fs::write(&tmp, bytes).map_err(|e| HarnessError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| HarnessError::io(path, e))
+    // A failure names the file asked for and leaves no temporary one behind.
+    let written = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
+    written.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        HarnessError::io(path, e)
+    })
 }

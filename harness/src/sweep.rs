@@ -374,7 +374,14 @@ fn run_point<'a>(
                 checkpoint_every_cycles: None,
                 lean: !options.keep_runs,
             };
-            let outcome = run_with(&scenario, &run_options, archives, instances);
+            let outcome = match run_with(&scenario, &run_options, archives, instances) {
+                Err(e) if e.is_write_failure() => {
+                    // A full disk: no row, so that a resume runs the point again.
+                    let _ = std::fs::remove_dir_all(&run_dir);
+                    return Err(e);
+                }
+                outcome => outcome,
+            };
             if matches!(&outcome, Ok(report) if report.interruption.is_some()) {
                 std::fs::remove_dir_all(&run_dir).map_err(|e| HarnessError::io(&run_dir, e))?;
                 return Ok(None);
@@ -478,6 +485,19 @@ pub fn run_points(plan: &Plan, archives: &Archives, options: &SweepOptions) -> R
                             bar.inc(1);
                         }
                         Err(e) => {
+                            let e = if e.is_write_failure() {
+                                HarnessError::SweepStopped {
+                                    point: point.id,
+                                    finished: finished_rows(plan, dir)
+                                        .map_or(0, |r| r.iter().flatten().count()),
+                                    points: plan.len(),
+                                    plan: plan.source.clone(),
+                                    out: dir.clone(),
+                                    source: Box::new(e),
+                                }
+                            } else {
+                                e
+                            };
                             if let Ok(mut slot) = first_error.lock() {
                                 slot.get_or_insert(e);
                             }

@@ -295,16 +295,10 @@ fn a_killed_run_resumes_to_the_same_files() {
         let b = std::fs::read(killed.join(file)).unwrap();
         assert!(a == b, "{file} differs after the resume");
     }
-    let summary = |d: &Path| {
-        let mut v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
-                .unwrap();
-        let times = v.as_object_mut().unwrap();
-        times.remove("wall_s");
-        times.remove("start_up_s");
-        v
-    };
-    assert_eq!(summary(&reference), summary(&killed));
+    assert_eq!(
+        summary_without_times(&reference),
+        summary_without_times(&killed)
+    );
 }
 
 #[test]
@@ -724,6 +718,33 @@ fn a_test_defined_once_sets_both_fmus_and_refuses_two_values() {
     assert!((summary["final_K_sp"].as_f64().unwrap() / 3.5e6 - 1.0).abs() < 1e-9);
 }
 
+/// A run folder's summary.json without its wall times (no two runs share them).
+fn summary_without_times(dir: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let times = v.as_object_mut().unwrap();
+    times.remove("wall_s");
+    times.remove("start_up_s");
+    v
+}
+
+/// A sweep folder's points.csv, line by line, without `wall_s` (no two runs share it).
+fn points_without_wall_time(dir: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(dir.join("points.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let wall = header.iter().position(|h| *h == "wall_s").unwrap();
+    text.lines()
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(k, _)| *k != wall)
+                .map(|(_, c)| c)
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect()
+}
+
 /// Send `signal` (a `kill` name: INT, TERM) to a child once `ready` holds.
 fn signal_when(child: &std::process::Child, signal: &str, ready: impl Fn() -> bool) {
     let started = std::time::Instant::now();
@@ -811,16 +832,11 @@ fn an_interrupted_run_says_how_to_resume_and_resumes_to_the_same_files() {
             let b = std::fs::read(out.join(file)).unwrap();
             assert!(a == b, "SIG{signal}: {file} differs after the resume");
         }
-        let summary = |d: &Path| {
-            let mut v: serde_json::Value =
-                serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
-                    .unwrap();
-            let times = v.as_object_mut().unwrap();
-            times.remove("wall_s");
-            times.remove("start_up_s");
-            v
-        };
-        assert_eq!(summary(&reference), summary(&out), "SIG{signal}");
+        assert_eq!(
+            summary_without_times(&reference),
+            summary_without_times(&out),
+            "SIG{signal}"
+        );
     }
 }
 
@@ -884,20 +900,172 @@ fn an_interrupted_sweep_keeps_its_finished_points_and_resumes() {
         "{}",
         String::from_utf8_lossy(&resumed.stderr)
     );
-    let without_wall = |d: &Path| -> Vec<String> {
-        let text = std::fs::read_to_string(d.join("points.csv")).unwrap();
-        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-        let wall = header.iter().position(|h| *h == "wall_s").unwrap();
-        text.lines()
-            .map(|l| {
-                l.split(',')
-                    .enumerate()
-                    .filter(|(k, _)| *k != wall)
-                    .map(|(_, c)| c)
-                    .collect::<Vec<_>>()
-                    .join(",")
-            })
-            .collect()
+    assert_eq!(
+        points_without_wall_time(&reference),
+        points_without_wall_time(&out)
+    );
+}
+
+/// `command` run with files limited to `bytes` (RLIMIT_FSIZE) and SIGXFSZ ignored, so that a
+/// write past the limit fails with EFBIG as a write to a full disk fails with ENOSPC.
+fn with_file_size_limit(command: &mut Command, bytes: u64) -> &mut Command {
+    use std::os::unix::process::CommandExt;
+    // SAFETY: between fork and exec the closure calls only signal and setrlimit, both
+    // async-signal-safe, on its own process.
+    unsafe {
+        command.pre_exec(move || {
+            libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+            let limit = libc::rlimit {
+                rlim_cur: bytes as libc::rlim_t,
+                rlim_max: bytes as libc::rlim_t,
+            };
+            if libc::setrlimit(libc::RLIMIT_FSIZE, &limit) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        })
+    }
+}
+
+/// A write that fails (here: past a file-size limit) stops the run with exit 4, one line
+/// naming the file, the last cycle on disk and the checkpoint; no temporary file stays, and
+/// the resumed run ends with the files of an uninterrupted one.
+#[test]
+fn a_full_disk_stops_the_run_at_once_and_the_resume_ends_it_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = |out: &Path| {
+        let mut c = harness_cmd();
+        c.args([
+            "run",
+            "--quiet",
+            "--no-figure",
+            "--fmu-dir",
+            &fmu_dir(),
+            "--cycles",
+            "3000",
+        ])
+        .arg("--out")
+        .arg(out);
+        c
     };
-    assert_eq!(without_wall(&reference), without_wall(&out));
+    let reference = dir.path().join("reference");
+    assert_eq!(base(&reference).status().unwrap().code(), Some(0));
+    let results_bytes = std::fs::metadata(reference.join("results.csv"))
+        .unwrap()
+        .len();
+    let out = dir.path().join("full");
+    // results.csv reaches the limit past the first default checkpoint (cycle 1000).
+    let limit = results_bytes / 2;
+    let o = with_file_size_limit(&mut base(&out), limit)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    for words in [
+        "results.csv: File too large",
+        "the run stopped",
+        "cycles.csv holds cycles up to ",
+        "the checkpoint at cycle 1000 continues it with `harness run --resume",
+    ] {
+        assert!(stderr.contains(words), "{words:?} not in {stderr}");
+    }
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names.iter().all(|n| !n.contains(".tmp")),
+        "temporary files left: {names:?}"
+    );
+    // cycles.csv was written out as the run went: it reaches past the checkpoint.
+    let held: u64 = stderr
+        .split("cycles up to ")
+        .nth(1)
+        .and_then(|rest| rest.split(';').next())
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap();
+    assert!((1000..3000).contains(&held), "{held}");
+    let resumed = harness_cmd()
+        .args(["run", "--quiet", "--no-figure", "--resume"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        resumed.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    for file in ["results.csv", "cycles.csv", "waveforms.csv"] {
+        let a = std::fs::read(reference.join(file)).unwrap();
+        let b = std::fs::read(out.join(file)).unwrap();
+        assert!(a == b, "{file} differs after the resume");
+    }
+}
+
+/// A sweep whose point cannot write its files stops there with exit 4 and the resume
+/// command; the point has no row, and the resumed sweep ends with the full points.csv.
+#[test]
+fn a_full_disk_stops_a_sweep_and_the_resume_finishes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(
+        &plan,
+        "[axes]\n\"controller.kappa_p\" = [30.0, 60.0]\n\"run.cycles\" = [12, 400]\n",
+    )
+    .unwrap();
+    let sweep = |out: &Path, extra: &[&str]| {
+        let mut c = harness_cmd();
+        c.args([
+            "sweep",
+            "--quiet",
+            "--jobs",
+            "1",
+            "--fmu-dir",
+            &fmu_dir(),
+            "--plan",
+        ])
+        .arg(&plan)
+        .arg("--out")
+        .arg(out)
+        .args(extra);
+        c
+    };
+    let reference = dir.path().join("reference");
+    assert!(sweep(&reference, &[]).status().unwrap().success());
+    let out = dir.path().join("full");
+    // The 12-cycle points' files fit, a 400-cycle point's cycles.csv (about 44 kB) does not.
+    let o = with_file_size_limit(&mut sweep(&out, &[]), 20_000)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(4), "{stderr}");
+    for words in [
+        "point 1: ",
+        "File too large",
+        "the sweep stopped with 1 of 4 points done",
+        "--resume",
+    ] {
+        assert!(stderr.contains(words), "{words:?} not in {stderr}");
+    }
+    assert!(
+        !out.join("points/1.json").exists(),
+        "the failed point has a row"
+    );
+    let resumed = sweep(&out, &["--resume"]).output().unwrap();
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    assert_eq!(
+        points_without_wall_time(&reference),
+        points_without_wall_time(&out)
+    );
 }

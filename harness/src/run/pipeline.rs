@@ -37,7 +37,14 @@ pub struct CycleObserver {
     seen_through: Option<u64>,
     /// The first step of the next cycle, and the cycle it was found for (found once a cycle).
     next_cycle: Option<(Option<u64>, u64)>,
+    /// When cycles.csv was last written out: it is, at the end of a cycle, once a second,
+    /// so that the file lags the run by about a second at most (a full disk is found then,
+    /// and what is on it is current).
+    flushed_at: Instant,
 }
+
+/// How often cycles.csv is written out.
+const CYCLES_FLUSH_S: f64 = 1.0;
 
 impl CycleObserver {
     pub fn new(monitor: CycleMonitor, path: &Path, system: &System, step_s: f64) -> Self {
@@ -51,6 +58,7 @@ impl CycleObserver {
             step_s,
             seen_through: None,
             next_cycle: None,
+            flushed_at: Instant::now(),
         }
     }
 }
@@ -104,6 +112,10 @@ impl Observer for CycleObserver {
         // Written only where a cycle ended: the point starts with none.
         if finished.is_some() {
             point.finished_cycle = finished;
+            if self.flushed_at.elapsed().as_secs_f64() >= CYCLES_FLUSH_S {
+                self.monitor.flush()?;
+                self.flushed_at = Instant::now();
+            }
         }
         Ok(Flow::Continue)
     }
