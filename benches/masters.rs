@@ -202,6 +202,7 @@ fn configure<'a>(c: &mut FmiSlave<'a>, p: &mut FmiSlave<'a>, scenario: &Scenario
 fn harness_run(scenario: &Scenario, steps: u64, out: &Path) -> f64 {
     let options = RunOptions {
         lean: false,
+        max_cycles: None,
         out_dir: out.to_path_buf(),
         fmu_dir: fmu_dir(),
         progress: false,

@@ -143,6 +143,7 @@ fn options(dir: &Path, sub: &str) -> RunOptions {
         figure: false,
         checkpoint_every_cycles: None,
         lean: false,
+        max_cycles: None,
     }
 }
 

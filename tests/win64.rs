@@ -327,6 +327,7 @@ fn against_linux(
             figure: false,
             checkpoint_every_cycles: None,
             lean: false,
+            max_cycles: None,
         },
     )
     .unwrap();

@@ -241,9 +241,13 @@ struct RunArgs {
     /// Seconds between rows of results.csv [default: the step, or stop_time / 100000 if larger].
     #[arg(long)]
     output_interval: Option<f64>,
-    /// Write a checkpoint to <out>/checkpoint/ every N load cycles (for --resume).
+    /// Write a checkpoint to <out>/checkpoint/ every N load cycles (for --resume; a run of
+    /// more than 1000 cycles keeps one every 1000 without it).
     #[arg(long, value_name = "N")]
     checkpoint_every: Option<f64>,
+    /// Allow a run of more than 10 million load cycles (a fatigue test's usual runout).
+    #[arg(long)]
+    no_cycle_limit: bool,
     /// Continue the run in DIR from its last checkpoint, to the same files an uninterrupted run
     /// writes (the scenario and options come from the checkpoint).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "plant", "machine", "perfect", "no_estimator", "out", "set", "stop_time", "cycles", "step", "jacobi", "checkpoint_every", "output_interval"])]
@@ -366,6 +370,7 @@ impl RunArgs {
             figure: !self.no_figure,
             checkpoint_every_cycles: self.checkpoint_every,
             lean: false,
+            max_cycles: (!self.no_cycle_limit).then_some(harness::run::RUNOUT_CYCLES),
         }
     }
 }

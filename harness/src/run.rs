@@ -41,7 +41,13 @@ pub struct RunOptions {
     /// results.csv with its first and last rows, no waveforms.csv (the figure follows
     /// `figure`).
     pub lean: bool,
+    /// Refuse a run of more load cycles than this (`None`: any number).
+    pub max_cycles: Option<f64>,
 }
+
+/// The cycles `harness run` refuses to go beyond unless told to: 10^7, the usual runout of a
+/// fatigue test (a specimen that survives it is taken not to fail).
+pub const RUNOUT_CYCLES: f64 = 1e7;
 
 /// A run of more cycles than this keeps a checkpoint every this many cycles where
 /// `--checkpoint-every` does not say otherwise.
@@ -470,11 +476,35 @@ fn execute<'a>(
         return Err(HarnessError::InvalidValue {
             instance: "controller".into(),
             name: "f".into(),
-            message: format!("{frequency_hz} Hz must be positive"),
+            message: if frequency_hz.is_finite() {
+                format!("{frequency_hz} Hz must be positive: write the test frequency, such as 1.0")
+            } else {
+                format!(
+                    "{frequency_hz} is not a number of Hz: write the test frequency, such as 1.0"
+                )
+            },
         });
     }
     let (steps, stop_s) = step_count(scenario, frequency_hz)?;
     let h = scenario.step_s;
+    if let Some(limit) = options.max_cycles
+        && stop_s * frequency_hz > limit
+    {
+        return Err(HarnessError::Scenario {
+            path: scenario.source.clone(),
+            message: format!(
+                "{:.4e} load cycles are more than the {limit:.0e} of a fatigue test's runout (at about 5e6 steps a second that is {}); give fewer cycles, or --no-cycle-limit if you mean it",
+                stop_s * frequency_hz,
+                human_duration(steps as f64 / 5e6)
+            ),
+        });
+    }
+    if !options.lean {
+        check_room(
+            &options.out_dir,
+            &planned_output(scenario, steps, stop_s, frequency_hz),
+        )?;
+    }
 
     let controller = instances.take(controller_fmu, "controller")?;
     let plant = match instances.take(plant_fmu, "plant") {
@@ -580,9 +610,7 @@ fn execute<'a>(
         }
         None => None,
     };
-    let interval = scenario
-        .output_interval_s
-        .unwrap_or_else(|| h.max(stop_s / 100_000.0));
+    let interval = output_interval_s(scenario, stop_s);
     let decimation = if options.lean {
         steps
     } else {
@@ -1127,14 +1155,15 @@ fn units(
     let cycles: std::collections::BTreeMap<String, String> = crate::observe::CYCLES_HEADER
         .iter()
         .map(|c| {
-            let unit = if c.ends_with("_N") {
-                "N"
-            } else if c.ends_with("_pct") {
-                "%"
-            } else {
-                "1"
+            let unit = match *c {
+                // The crack lengths: the FMUs' own outputs, in their units.
+                "a_hat_m" => unit_of(controller, "a_hat"),
+                "crack_length_m" => unit_of(plant, "crack_length"),
+                c if c.ends_with("_N") => "N".into(),
+                c if c.ends_with("_pct") => "%".into(),
+                _ => "1".into(),
             };
-            (c.to_string(), unit.to_string())
+            (c.to_string(), unit)
         })
         .collect();
     [
@@ -1186,6 +1215,116 @@ pub(crate) fn remove_outputs(dir: &Path, names: &[&str]) -> Result<()> {
 pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
     let text = serde_json::to_string_pretty(value)?;
     write_whole(path, (text + "\n").as_bytes())
+}
+
+/// results.csv's interval: the scenario's, else every step up to 100 000 rows a run.
+fn output_interval_s(scenario: &Scenario, stop_s: f64) -> f64 {
+    scenario
+        .output_interval_s
+        .unwrap_or_else(|| scenario.step_s.max(stop_s / 100_000.0))
+}
+
+/// `seconds` in the largest unit that keeps it above one (minutes, hours, days, years).
+fn human_duration(seconds: f64) -> String {
+    let units = [
+        (365.25 * 86400.0, "years"),
+        (86400.0, "days"),
+        (3600.0, "hours"),
+        (60.0, "minutes"),
+    ];
+    units
+        .iter()
+        .find(|(size, _)| seconds >= 2.0 * size)
+        .map_or_else(
+            || format!("{seconds:.0} s"),
+            |(size, name)| format!("{:.0} {name}", seconds / size),
+        )
+}
+
+/// The bytes a run's files will take, roughly, by file: results.csv at its output interval
+/// (about 110 bytes a row), cycles.csv (about 120 a cycle), waveforms.csv (its full-rate
+/// cycles on the 1-2-5 schedule, about 100 bytes a step of each).
+fn planned_output(
+    scenario: &Scenario,
+    steps: u64,
+    stop_s: f64,
+    frequency_hz: f64,
+) -> Vec<(&'static str, f64)> {
+    let interval = output_interval_s(scenario, stop_s);
+    let cycles = stop_s * frequency_hz;
+    let steps_per_cycle = steps as f64 / cycles.max(1.0);
+    let waveform_cycles = (3.0 * cycles.max(1.0).log10().ceil()).max(3.0);
+    vec![
+        ("results.csv", 110.0 * stop_s / interval),
+        ("cycles.csv", 120.0 * cycles),
+        ("waveforms.csv", 100.0 * steps_per_cycle * waveform_cycles),
+    ]
+}
+
+/// Refuse a run whose files would not fit the free space where `out_dir` is to be.
+fn check_room(out_dir: &Path, planned: &[(&'static str, f64)]) -> Result<()> {
+    let total: f64 = planned.iter().map(|(_, b)| b).sum();
+    let Some(free) = free_bytes(out_dir) else {
+        return Ok(());
+    };
+    if total <= free as f64 {
+        return Ok(());
+    }
+    let by_file: Vec<String> = planned
+        .iter()
+        .map(|(name, bytes)| format!("{name} {}", human_bytes(*bytes)))
+        .collect();
+    Err(HarnessError::Flag {
+        flag: format!("--out {}", out_dir.display()),
+        message: format!(
+            "the run would write about {} ({}), and {} is free there: give fewer cycles, a longer --output-interval, or an --out with room",
+            human_bytes(total),
+            by_file.join(", "),
+            human_bytes(free as f64)
+        ),
+    })
+}
+
+fn human_bytes(bytes: f64) -> String {
+    let units = [(1e12, "TB"), (1e9, "GB"), (1e6, "MB"), (1e3, "kB")];
+    units.iter().find(|(size, _)| bytes >= *size).map_or_else(
+        || format!("{bytes:.0} B"),
+        |(size, name)| format!("{:.1} {name}", bytes / size),
+    )
+}
+
+/// The bytes free for this user on the file system of `path` or its nearest existing parent.
+fn free_bytes(path: &Path) -> Option<u64> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        // A relative path's last ancestor is "": the working directory.
+        let existing = path
+            .ancestors()
+            .map(|p| {
+                if p.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    p
+                }
+            })
+            .find(|p| p.exists())?;
+        let name = std::ffi::CString::new(existing.as_os_str().as_bytes()).ok()?;
+        let mut stats = std::mem::MaybeUninit::<libc::statvfs>::uninit();
+        // SAFETY: `name` is a NUL-terminated path; statvfs fills `stats` or returns -1.
+        let status = unsafe { libc::statvfs(name.as_ptr(), stats.as_mut_ptr()) };
+        if status != 0 {
+            return None;
+        }
+        // SAFETY: statvfs returned 0, so it wrote the whole struct.
+        let stats = unsafe { stats.assume_init() };
+        Some((stats.f_bavail as u64).saturating_mul(stats.f_frsize as u64))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = path;
+        None
+    }
 }
 
 /// What of a failed run is safe in `dir`, in words: whether its summary was written, the

@@ -373,6 +373,7 @@ fn run_point<'a>(
                 figure: options.keep_runs,
                 checkpoint_every_cycles: None,
                 lean: !options.keep_runs,
+                max_cycles: None,
             };
             let outcome = match run_with(&scenario, &run_options, archives, instances) {
                 Err(e) if e.is_write_failure() => {
@@ -508,6 +509,11 @@ pub fn run_points(plan: &Plan, archives: &Archives, options: &SweepOptions) -> R
         }
     });
     bar.finish_and_clear();
+    if !options.keep_runs {
+        // The points' run folders are gone once their rows are written: no empty runs/ stays
+        // (it is not empty while a point of another process is under way).
+        let _ = std::fs::remove_dir(dir.join("runs"));
+    }
     if let Some(e) = first_error.into_inner().ok().flatten() {
         return Err(e);
     }

@@ -948,6 +948,12 @@ pub fn set_parameter(slave: &mut dyn Slave, name: &str, value: &Value) -> Result
     match &v.kind {
         K::Real(r) => {
             let x = match value {
+                Value::Float(x) if !x.is_finite() => {
+                    return Err(invalid(format!(
+                        "{x} is not a finite number: write one, such as its default {}",
+                        r.start.unwrap_or(1.0)
+                    )));
+                }
                 Value::Float(x) => *x,
                 Value::Integer(i) => *i as f64,
                 _ => return Err(wrong_type("Real")),

@@ -187,6 +187,9 @@ fn a_short_run_writes_all_outputs() {
         serde_json::from_str(&std::fs::read_to_string(out.join("units.json")).unwrap()).unwrap();
     assert_eq!(units["results.csv"]["K_sp"], "N/m");
     assert_eq!(units["cycles.csv"]["range_error_pct"], "%");
+    assert_eq!(units["cycles.csv"]["a_hat_m"], "m");
+    assert_eq!(units["cycles.csv"]["crack_length_m"], "m");
+    assert_eq!(units["cycles.csv"]["R"], "1");
     let header = std::fs::read_to_string(out.join("results.csv")).unwrap();
     assert!(
         header.starts_with("\"time\",\"y_ref\",\"y\",\"u\",\"e0\",\"K_sp\",\"K_sp_hat\",\"mu\"\n")
@@ -1067,5 +1070,40 @@ fn a_full_disk_stops_a_sweep_and_the_resume_finishes_it() {
     assert_eq!(
         points_without_wall_time(&reference),
         points_without_wall_time(&out)
+    );
+}
+
+#[test]
+fn what_cannot_be_meant_is_refused_before_the_first_step() {
+    // Beyond a fatigue test's runout, with the time it would take.
+    assert_refused(
+        &["--cycles", "1e12"],
+        &[
+            "1.0000e12 load cycles are more than the 1e7 of a fatigue test's runout",
+            "6 years",
+            "--no-cycle-limit",
+        ],
+    );
+    // Files that would not fit where they are to go, with the estimate by file.
+    assert_refused(
+        &["--cycles", "1e11", "--no-cycle-limit"],
+        &[
+            "the run would write about ",
+            "cycles.csv 12.0 TB",
+            "is free there",
+            "a longer --output-interval",
+        ],
+    );
+    // Numbers that are none.
+    assert_refused(
+        &["--set", "controller.f=inf"],
+        &["controller.f: inf is not a number of Hz", "such as 1.0"],
+    );
+    assert_refused(
+        &["--set", "controller.kappa_p=nan"],
+        &[
+            "controller.kappa_p: NaN is not a finite number",
+            "its default 50",
+        ],
     );
 }

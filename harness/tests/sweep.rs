@@ -296,6 +296,7 @@ fn a_two_dimensional_plan_draws_the_map() {
     assert!(std::fs::metadata(out.join("map.png")).unwrap().len() > 10_000);
     let svg = std::fs::read_to_string(out.join("map.svg")).unwrap();
     assert!(svg.contains("ISO 12108 boundary"));
+    assert!(!out.join("runs").exists(), "an empty runs/ stayed");
 }
 
 #[test]
