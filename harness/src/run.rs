@@ -1318,7 +1318,10 @@ fn free_bytes(path: &Path) -> Option<u64> {
         }
         // SAFETY: statvfs returned 0, so it wrote the whole struct.
         let stats = unsafe { stats.assume_init() };
-        Some((stats.f_bavail as u64).saturating_mul(stats.f_frsize as u64))
+        // The field types are the platform's (u32 on some 32-bit ones).
+        #[allow(clippy::unnecessary_cast)]
+        let (blocks, block_size) = (stats.f_bavail as u64, stats.f_frsize as u64);
+        Some(blocks.saturating_mul(block_size))
     }
     #[cfg(not(unix))]
     {
