@@ -57,10 +57,10 @@ enum Command {
     /// Run a scenario (the paper's Fig. 3 when no scenario file is given).
     Run(RunArgs),
     /// Run a scenario with and without the estimator and print both verdicts side by side.
-    Paper(RunArgs),
+    Paper(PaperArgs),
     /// Write an SSP 1.0 archive of a scenario (SystemStructure.ssd, the FMUs under resources/,
     /// connections and parameter values) for other masters; --out names the .ssp file.
-    ExportSsp(RunArgs),
+    ExportSsp(SspArgs),
     /// Run a sweep plan's points (every core by default) and write DIR/points.csv, one row per
     /// point, and DIR/map.png for a grid over numeric axes.
     Sweep(SweepArgs),
@@ -69,6 +69,7 @@ enum Command {
 }
 
 #[derive(clap::Args, Debug, Clone)]
+#[command(after_help = SWEEP_HELP)]
 struct SweepArgs {
     /// The sweep plan (TOML): a base scenario and the axes.
     #[arg(long)]
@@ -85,9 +86,9 @@ struct SweepArgs {
     /// Keep each point's whole run folder (results.csv, waveforms.csv, figure) in DIR/runs/.
     #[arg(long)]
     keep_runs: bool,
-    /// Folder with the .fmu files.
-    #[arg(long, default_value_os_t = package::workspace_root().join("target/fmu"))]
-    fmu_dir: PathBuf,
+    /// Folder with the .fmu files [default: target/fmu beside the harness's own target/].
+    #[arg(long)]
+    fmu_dir: Option<PathBuf>,
     /// Print the points as JSON lines and stop (nothing is written).
     #[arg(long, conflicts_with_all = ["prepare", "points", "collect", "resume"])]
     list: bool,
@@ -140,7 +141,8 @@ fn sweep(args: SweepArgs) -> harness::Result<Status> {
         sweep::collect(&plan, &out)?
     } else {
         // The FMUs are opened and the plan's names checked before the folder is touched.
-        let archives = sweep::open_fmus(&plan, &args.fmu_dir)?;
+        let fmu_dir = args.fmu_dir.clone().unwrap_or_else(default_fmu_dir);
+        let archives = sweep::open_fmus(&plan, &fmu_dir)?;
         // A worker's --points joins the prepared sweep, as a resume does.
         sweep::prepare(&plan, &out, args.resume || args.points.is_some())?;
         if args.prepare {
@@ -155,7 +157,7 @@ fn sweep(args: SweepArgs) -> harness::Result<Status> {
             &archives,
             &sweep::SweepOptions {
                 out_dir: out.clone(),
-                fmu_dir: args.fmu_dir.clone(),
+                fmu_dir,
                 jobs,
                 keep_runs: args.keep_runs,
                 only: args.points.clone(),
@@ -200,10 +202,11 @@ fn sweep(args: SweepArgs) -> harness::Result<Status> {
     Ok(0)
 }
 
+/// What every command that runs or describes a test takes: the scenario and what changes it.
 #[derive(clap::Args, Debug, Clone)]
-#[command(allow_negative_numbers = true)]
-struct RunArgs {
-    /// Scenario file (TOML); without it, the paper's Fig. 3 scenario.
+struct ScenarioArgs {
+    /// Scenario file (TOML); without it, the paper's Fig. 3 scenario (scenarios/paper.toml
+    /// is that scenario written out, with units; scenarios/ has more).
     #[arg(long)]
     scenario: Option<PathBuf>,
     /// Plant: hydraulic, dc-motor or linear-motor (overrides the scenario).
@@ -217,15 +220,9 @@ struct RunArgs {
     /// compliance): the frame alone.
     #[arg(long)]
     perfect: bool,
-    /// Fixed K_sp_nom instead of the on-line estimate (sets controller.estimator_on = false).
+    /// Folder with the .fmu files [default: target/fmu beside the harness's own target/].
     #[arg(long)]
-    no_estimator: bool,
-    /// Output folder [default: out/<scenario>-<plant>[-no-estimator]; for `paper`, out/paper-<plant>].
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Folder with the .fmu files.
-    #[arg(long, default_value_os_t = package::workspace_root().join("target/fmu"))]
-    fmu_dir: PathBuf,
+    fmu_dir: Option<PathBuf>,
     /// Set an FMU parameter: controller.NAME=VALUE or plant.NAME=VALUE (repeatable).
     #[arg(long = "set", value_name = "INSTANCE.NAME=VALUE")]
     set: Vec<String>,
@@ -238,20 +235,17 @@ struct RunArgs {
     /// Communication step in s (overrides the scenario).
     #[arg(long)]
     step: Option<f64>,
+}
+
+/// What a command that runs a test takes besides the scenario.
+#[derive(clap::Args, Debug, Clone)]
+struct Running {
     /// Seconds between rows of results.csv [default: the step, or stop_time / 100000 if larger].
     #[arg(long)]
     output_interval: Option<f64>,
-    /// Write a checkpoint to <out>/checkpoint/ every N load cycles (for --resume; a run of
-    /// more than 1000 cycles keeps one every 1000 without it).
-    #[arg(long, value_name = "N")]
-    checkpoint_every: Option<f64>,
     /// Allow a run of more than 10 million load cycles (a fatigue test's usual runout).
     #[arg(long)]
     no_cycle_limit: bool,
-    /// Continue the run in DIR from its last checkpoint, to the same files an uninterrupted run
-    /// writes (the scenario and options come from the checkpoint).
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "plant", "machine", "perfect", "no_estimator", "out", "set", "stop_time", "cycles", "step", "jacobi", "checkpoint_every", "output_interval"])]
-    resume: Option<PathBuf>,
     /// Use the Jacobi algorithm (one step of delay on feedthrough paths) instead of Gauss-Seidel.
     #[arg(long)]
     jacobi: bool,
@@ -263,7 +257,92 @@ struct RunArgs {
     quiet: bool,
 }
 
-impl RunArgs {
+#[derive(clap::Args, Debug, Clone)]
+#[command(allow_negative_numbers = true, after_help = RUN_HELP)]
+struct RunArgs {
+    #[command(flatten)]
+    test: ScenarioArgs,
+    #[command(flatten)]
+    running: Running,
+    /// Fixed K_sp_nom instead of the on-line estimate (sets controller.estimator_on = false).
+    #[arg(long)]
+    no_estimator: bool,
+    /// Output folder [default: out/<scenario>-<machine or plant>[-no-estimator]].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write a checkpoint to <out>/checkpoint/ every N load cycles (for --resume; a run of
+    /// more than 1000 cycles keeps one every 1000 without it).
+    #[arg(long, value_name = "N")]
+    checkpoint_every: Option<f64>,
+    /// Continue the run in DIR from its last checkpoint, to the same files an uninterrupted run
+    /// writes (the scenario and options come from the checkpoint).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "plant", "machine", "perfect", "no_estimator", "out", "set", "stop_time", "cycles", "step", "jacobi", "checkpoint_every", "output_interval"])]
+    resume: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Debug, Clone)]
+#[command(allow_negative_numbers = true, after_help = PAPER_HELP)]
+struct PaperArgs {
+    #[command(flatten)]
+    test: ScenarioArgs,
+    #[command(flatten)]
+    running: Running,
+    /// Folder for the two runs, DIR/with-estimator and DIR/without-estimator [default:
+    /// out/paper-<machine or plant>; with a scenario or a change, out/<scenario>-<plant>-estimator-on-off].
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Debug, Clone)]
+#[command(allow_negative_numbers = true, after_help = SSP_HELP)]
+struct SspArgs {
+    #[command(flatten)]
+    test: ScenarioArgs,
+    /// Fixed K_sp_nom instead of the on-line estimate (sets controller.estimator_on = false).
+    #[arg(long)]
+    no_estimator: bool,
+    /// The .ssp file to write [default: out/<scenario>-<plant>.ssp].
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+const RUN_HELP: &str = "\
+Exit status: 0 every evaluated cycle within +-2 % (ISO 12108); 1 a cycle outside it, or none
+evaluated; 2 bad input (one line on stderr, nothing written); 3 an interlock stopped the test;
+4 an FMU failed or a file could not be written (summary.json says what is on disk); 130/143
+Ctrl-C or SIGTERM (stopped at a checkpoint: continue with --resume DIR).
+
+Example:
+  harness run --scenario scenarios/paper.toml --machine hydraulic-25kN --cycles 1000 --out out/lab
+  (scenarios/paper.toml is the paper's test written out with units; docs/cli.md lists every
+  key of a scenario file)";
+
+const PAPER_HELP: &str = "\
+Exit status: 0 the paper's claim reproduced (every cycle within +-2 % with the estimator, not
+without); 1 not; with a scenario or a change the first run's verdict as `harness run` gives it;
+2 bad input; 4 an FMU failed or a file could not be written; 130/143 interrupted.
+
+Example:
+  harness paper --machine screw-25kN";
+
+const SWEEP_HELP: &str = "\
+Exit status: 0 every point has run (points that do not pass are findings, counted in the last
+lines); 2 a bad plan (one line, nothing written); 4 a point could not write its files (the
+sweep stops; --resume continues it); 130/143 Ctrl-C or SIGTERM (finished points keep their
+rows; --resume continues).
+
+Example:
+  harness sweep --plan scenarios/shootout.toml   (docs/studies.md: the plan format)";
+
+const SSP_HELP: &str = "\
+Exit status: 0 written; 2 bad input or a file that could not be written.
+
+Example:
+  harness export-ssp --machine linear-10kN --out out/linear.ssp";
+
+impl ScenarioArgs {
+    /// The scenario with the plant or machine, the `--set` values and the duration and step
+    /// flags applied (each flag's value checked, so that a message names the flag).
     fn scenario(&self) -> harness::Result<Scenario> {
         let mut s = match &self.scenario {
             Some(path) => Scenario::load(path)?,
@@ -296,22 +375,9 @@ impl RunArgs {
         for assignment in &self.set {
             s.apply_override(assignment)?;
         }
-        if self.no_estimator {
-            s.controller
-                .insert("estimator_on".into(), Value::Bool(false));
-        }
-        // Flag values are checked here, so that a message names the flag, not the scenario.
-        let positive = |flag: &str, value: Option<f64>, unit: &str| match value {
-            Some(v) if !(v.is_finite() && v > 0.0) => Err(harness::HarnessError::Flag {
-                flag: format!("{flag} {v}"),
-                message: format!("must be a positive number{unit}"),
-            }),
-            _ => Ok(()),
-        };
         positive("--stop-time", self.stop_time, " of seconds")?;
         positive("--cycles", self.cycles, " of load cycles")?;
         positive("--step", self.step, " of seconds")?;
-        positive("--output-interval", self.output_interval, " of seconds")?;
         // A later refusal of the duration or step (not a whole number of steps, say) names
         // the flags along with the scenario they changed.
         let flags: Vec<String> = [
@@ -334,12 +400,57 @@ impl RunArgs {
         if let Some(h) = self.step {
             s.step_s = h;
         }
+        Ok(s)
+    }
+
+    /// Whether the scenario is the paper's as it is (no file, no change).
+    fn is_papers(&self) -> bool {
+        self.scenario.is_none()
+            && self.set.is_empty()
+            && self.stop_time.is_none()
+            && self.cycles.is_none()
+            && self.step.is_none()
+    }
+
+    fn fmu_dir(&self) -> PathBuf {
+        self.fmu_dir.clone().unwrap_or_else(default_fmu_dir)
+    }
+}
+
+/// The FMUs `harness package` writes for this harness: target/fmu beside the target/ folder
+/// the executable runs from (`target/release/harness`), else ./target/fmu.
+fn default_fmu_dir() -> PathBuf {
+    std::env::current_exe()
+        .ok()
+        .and_then(|exe| {
+            exe.ancestors()
+                .find(|p| p.file_name().is_some_and(|n| n == "target"))
+                .map(|target| target.join("fmu"))
+        })
+        .unwrap_or_else(|| PathBuf::from("target/fmu"))
+}
+
+/// A flag's value must be a positive, finite number.
+fn positive(flag: &str, value: Option<f64>, unit: &str) -> harness::Result<()> {
+    match value {
+        Some(v) if !(v.is_finite() && v > 0.0) => Err(harness::HarnessError::Flag {
+            flag: format!("{flag} {v}"),
+            message: format!("must be a positive number{unit}"),
+        }),
+        _ => Ok(()),
+    }
+}
+
+impl Running {
+    /// `s` with the output interval and the algorithm applied, checked whole.
+    fn apply(&self, mut s: Scenario, step_flag: bool) -> harness::Result<Scenario> {
+        positive("--output-interval", self.output_interval, " of seconds")?;
         if let Some(i) = self.output_interval {
             s.output_interval_s = Some(i);
         }
         if let (Some(i), true) = (
             s.output_interval_s,
-            self.output_interval.is_some() || self.step.is_some(),
+            self.output_interval.is_some() || step_flag,
         ) && let Some(problem) = harness::scenario::output_interval_problem(i, s.step_s)
         {
             let flag = if self.output_interval.is_some() {
@@ -362,16 +473,37 @@ impl RunArgs {
         Ok(s)
     }
 
-    fn options(&self, out_dir: PathBuf) -> RunOptions {
+    fn options(
+        &self,
+        test: &ScenarioArgs,
+        out_dir: PathBuf,
+        checkpoint_every: Option<f64>,
+    ) -> RunOptions {
         RunOptions {
             out_dir,
-            fmu_dir: self.fmu_dir.clone(),
+            fmu_dir: test.fmu_dir(),
             progress: !self.quiet,
             figure: !self.no_figure,
-            checkpoint_every_cycles: self.checkpoint_every,
+            checkpoint_every_cycles: checkpoint_every,
             lean: false,
             max_cycles: (!self.no_cycle_limit).then_some(harness::run::RUNOUT_CYCLES),
         }
+    }
+}
+
+impl RunArgs {
+    fn scenario(&self) -> harness::Result<Scenario> {
+        let mut s = self.test.scenario()?;
+        if self.no_estimator {
+            s.controller
+                .insert("estimator_on".into(), Value::Bool(false));
+        }
+        self.running.apply(s, self.test.step.is_some())
+    }
+
+    fn options(&self, out_dir: PathBuf) -> RunOptions {
+        self.running
+            .options(&self.test, out_dir, self.checkpoint_every)
     }
 }
 
@@ -448,13 +580,12 @@ fn execute(cli: Cli) -> harness::Result<Status> {
             Ok(report.exit_status())
         }
         Command::ExportSsp(args) => {
-            if args.resume.is_some() {
-                return Err(harness::HarnessError::Usage {
-                    command: "export-ssp",
-                    message: "--resume: an SSP archive describes a system, not a run to continue; drop --resume".into(),
-                });
+            let mut s = args.test.scenario()?;
+            if args.no_estimator {
+                s.controller
+                    .insert("estimator_on".into(), Value::Bool(false));
             }
-            let s = args.scenario()?;
+            s.check()?;
             let out = args.out.clone().unwrap_or_else(|| {
                 PathBuf::from("out").join(format!("{}-{}.ssp", s.name, s.plant.name()))
             });
@@ -464,7 +595,7 @@ fn execute(cli: Cli) -> harness::Result<Status> {
             }
             out!(
                 "{}",
-                harness::ssp::export(&s, &args.fmu_dir, &out)?.display()
+                harness::ssp::export(&s, &args.test.fmu_dir(), &out)?.display()
             );
             Ok(0)
         }
@@ -497,31 +628,16 @@ fn execute(cli: Cli) -> harness::Result<Status> {
             Ok(0)
         }
         Command::Paper(args) => {
-            if args.no_estimator {
-                return Err(harness::HarnessError::Usage {
-                    command: "paper",
-                    message: "runs with and without the estimator itself; drop --no-estimator"
-                        .into(),
-                });
-            }
-            if args.resume.is_some() {
-                return Err(harness::HarnessError::Usage {
-                    command: "paper",
-                    message: "--resume: resume each of its run folders with `harness run --resume DIR` (DIR/with-estimator, DIR/without-estimator)".into(),
-                });
-            }
-            let with = args.scenario()?;
+            let with = args
+                .running
+                .apply(args.test.scenario()?, args.test.step.is_some())?;
             let mut without = with.clone();
             without
                 .controller
                 .insert("estimator_on".into(), Value::Bool(false));
             // The paper's claim is a claim about its scenario; any other scenario is compared,
             // with and without the estimator, under its own name.
-            let is_papers = args.scenario.is_none()
-                && args.set.is_empty()
-                && args.stop_time.is_none()
-                && args.cycles.is_none()
-                && args.step.is_none();
+            let is_papers = args.test.is_papers();
             // A lab frame (a preset other than the paper's) runs the paper's test as well.
             let lab_frame = with
                 .machine
@@ -538,12 +654,13 @@ fn execute(cli: Cli) -> harness::Result<Status> {
                     format!("{}-{}-estimator-on-off", with.name, with.plant.name())
                 })
             });
-            let a = run(&with, &args.options(base.join("with-estimator")))?;
+            let options = |dir: &str| args.running.options(&args.test, base.join(dir), None);
+            let a = run(&with, &options("with-estimator"))?;
             if a.interruption.is_some() {
                 out!("{}", verdict_line("with estimator", &a));
                 return Ok(a.exit_status());
             }
-            let b = run(&without, &args.options(base.join("without-estimator")))?;
+            let b = run(&without, &options("without-estimator"))?;
             if b.interruption.is_some() {
                 out!("{}", verdict_line("without estimator", &b));
                 return Ok(b.exit_status());

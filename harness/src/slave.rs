@@ -278,10 +278,20 @@ impl FmuArchive {
     pub fn open(path: &Path) -> Result<Self> {
         use std::io::Read;
         let file = std::fs::File::open(path).map_err(|e| match e.kind() {
-            std::io::ErrorKind::NotFound => fmu_error(
-                path,
-                "FMU file not found (run `harness package` to build the FMUs)",
-            ),
+            // A folder that is not there is a typo; a folder without the FMU, an unbuilt one.
+            std::io::ErrorKind::NotFound => match path.parent() {
+                Some(dir) if !dir.as_os_str().is_empty() && !dir.is_dir() => fmu_error(
+                    path,
+                    format!(
+                        "no folder {} (check --fmu-dir or the scenario's [fmus])",
+                        dir.display()
+                    ),
+                ),
+                _ => fmu_error(
+                    path,
+                    "FMU file not found (`harness package` writes the FMUs into target/fmu)",
+                ),
+            },
             _ => fmu_error(path, format!("cannot open the FMU: {e}")),
         })?;
         let mut zip = zip::ZipArchive::new(file).map_err(|e| {

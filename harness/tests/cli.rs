@@ -126,9 +126,18 @@ fn an_invalid_value() {
 
 #[test]
 fn a_missing_fmu() {
+    // A mistyped folder is named as such; a folder without the FMU says how to build it.
     assert_refused(
         &["--fmu-dir", "/nonexistent"],
-        &["/nonexistent/fatigue_controller.fmu", "not found"],
+        &[
+            "/nonexistent/fatigue_controller.fmu",
+            "no folder /nonexistent (check --fmu-dir",
+        ],
+    );
+    let empty = tempfile::tempdir().unwrap();
+    assert_refused(
+        &["--fmu-dir", &empty.path().display().to_string()],
+        &["FMU file not found", "`harness package` writes the FMUs"],
     );
     assert_refused(
         &["--fmu-dir", &fmu_dir(), "--plant", "steam"],
@@ -194,6 +203,55 @@ fn a_short_run_writes_all_outputs() {
     assert!(
         header.starts_with("\"time\",\"y_ref\",\"y\",\"u\",\"e0\",\"K_sp\",\"K_sp_hat\",\"mu\"\n")
     );
+}
+
+#[test]
+fn each_commands_help_lists_its_own_flags_its_exit_statuses_and_an_example() {
+    let help = |command: &str| {
+        let o = harness_cmd().args([command, "--help"]).output().unwrap();
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let (run, paper, ssp, sweep) = (
+        help("run"),
+        help("paper"),
+        help("export-ssp"),
+        help("sweep"),
+    );
+    for (name, text) in [
+        ("run", &run),
+        ("paper", &paper),
+        ("export-ssp", &ssp),
+        ("sweep", &sweep),
+    ] {
+        assert!(text.contains("Exit status: 0 "), "{name}: {text}");
+        assert!(
+            text.contains(&format!("Example:\n  harness {name} ")),
+            "{name}: {text}"
+        );
+        // No default path of the machine the harness was built on.
+        assert!(!text.contains(env!("CARGO_MANIFEST_DIR")), "{name}: {text}");
+    }
+    assert!(run.contains("130/143") && run.contains("scenarios/paper.toml"));
+    // paper runs both itself and cannot resume; an SSP archive is no run.
+    for flag in ["--no-estimator", "--resume", "--checkpoint-every"] {
+        assert!(!paper.contains(flag), "paper --help lists {flag}");
+    }
+    for flag in [
+        "--jacobi",
+        "--checkpoint-every",
+        "--no-figure",
+        "--output-interval",
+        "--resume",
+        "--quiet",
+    ] {
+        assert!(!ssp.contains(flag), "export-ssp --help lists {flag}");
+    }
+    assert!(ssp.contains("The .ssp file to write [default: out/<scenario>-<plant>.ssp]"));
+    let refused = harness_cmd()
+        .args(["paper", "--no-estimator"])
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(2));
 }
 
 #[test]
