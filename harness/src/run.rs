@@ -685,7 +685,7 @@ fn execute<'a>(
     if let Some(c) = checkpointer.as_mut() {
         observers.push(c);
     }
-    let plan = Plan {
+    let plan = StepPlan {
         first_step,
         steps,
         step_s: h,
@@ -868,7 +868,7 @@ fn execute<'a>(
 /// What [`simulate`] steps: points `first_step ..= steps`, the step and the test frequency
 /// (for the cycle an interlock stopped in).
 #[derive(Debug, Clone, Copy)]
-pub struct Plan {
+pub struct StepPlan {
     pub first_step: u64,
     pub steps: u64,
     pub step_s: f64,
@@ -901,7 +901,7 @@ pub struct Outcome {
 pub fn simulate(
     system: &mut System,
     slots: &TransferSlots,
-    plan: &Plan,
+    plan: &StepPlan,
     observers: &mut [&mut dyn Observer],
     checkpoint: &mut CheckpointFn<'_>,
 ) -> Outcome {

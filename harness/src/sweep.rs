@@ -33,7 +33,7 @@ pub fn format_number(x: f64) -> String {
 }
 
 /// The columns of `points.csv` after `point` and the axes.
-pub const RESULT_COLUMNS: [&str; 17] = [
+pub const POINT_COLUMNS: [&str; 17] = [
     "status",
     "verdict",
     "iso12108_pass",
@@ -661,7 +661,7 @@ pub fn collect(plan: &Plan, dir: &Path) -> Result<SweepReport> {
 pub fn points_csv(plan: &Plan, rows: &[PointRow]) -> String {
     let mut header = vec!["point".to_string()];
     header.extend(plan.axes.iter().map(|a| quote(&a.name)));
-    header.extend(RESULT_COLUMNS.iter().map(|c| c.to_string()));
+    header.extend(POINT_COLUMNS.iter().map(|c| c.to_string()));
     let mut text = header.join(",");
     text.push('\n');
     for row in rows {

@@ -12,7 +12,7 @@ use harness::Result;
 use harness::fmi2::{Component, Status};
 use harness::observe::CycleSpec;
 use harness::run::pipeline::{Flow, Observer, Point, Recording, RecordingSpec, TransferSlots};
-use harness::run::{Outcome, Plan, simulate};
+use harness::run::{Outcome, StepPlan, simulate};
 use harness::scenario::{Algorithm, Limits};
 use harness::slave::{FmuArchive, Slave, StepCalls};
 use harness::system::System;
@@ -237,7 +237,7 @@ fn simulate_whole_run(
     slots: &TransferSlots,
     observers: &mut [&mut dyn Observer],
 ) -> Outcome {
-    let plan = Plan {
+    let plan = StepPlan {
         first_step: 0,
         steps: STEPS,
         step_s: H,

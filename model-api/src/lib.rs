@@ -503,11 +503,6 @@ pub fn floor_i64(x: f64) -> i64 {
     if (t as f64) > x { t - 1 } else { t }
 }
 
-/// Look a variable up by name.
-pub fn variable_index<M>(variables: &[Variable<M>], name: &str) -> Option<usize> {
-    variables.iter().position(|v| v.name == name)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

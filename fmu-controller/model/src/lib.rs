@@ -567,10 +567,6 @@ impl Controller {
         self.u
     }
 
-    pub fn reference_force(&self) -> f64 {
-        self.y_ref
-    }
-
     /// The load cycle at the last output update.
     pub fn cycle_index(&self) -> i32 {
         // floor without a libm call (saturated to i32 as the cast would).

@@ -234,12 +234,6 @@ impl Actuator<4> for HydraulicParams {
     }
 }
 
-impl HydraulicPlant {
-    pub fn hydraulic_force_n(&self) -> f64 {
-        self.state()[FH]
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -8,7 +8,7 @@ use controller_model::Controller;
 use plant_physics::HydraulicPlant;
 
 use super::pipeline::{Recording, RecordingSpec, TransferSlots};
-use super::{Plan, simulate};
+use super::{StepPlan, simulate};
 use crate::in_process::InProcessSlave;
 use crate::observe::CycleSpec;
 use crate::scenario::{Algorithm, Limits};
@@ -57,8 +57,8 @@ fn recording(system: &mut System, dir: &std::path::Path, limits: &Limits) -> Rec
     .unwrap()
 }
 
-fn plan(first_step: u64, steps: u64) -> Plan {
-    Plan {
+fn plan(first_step: u64, steps: u64) -> StepPlan {
+    StepPlan {
         first_step,
         steps,
         step_s: H,
