@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{64ace581-20fe-7fe5-dac6-89eb6d4b926e}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{2ad01675-9158-8e9f-eb57-97718858f491}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="fatigue_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -214,31 +214,37 @@
     <ScalarVariable name="compensator_limit" valueReference="50" description="Largest correction as a fraction: the commanded mean stays within B_d +- compensator_limit A_d and the commanded amplitude within (1 +- compensator_limit) A_d (APC's phase lead is free); bounds the command should the specimen break or the load cell fail" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="10" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="P_max" valueReference="51" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="sample_jump_limit" valueReference="51" description="A sample of y or mu that jumps from the last by more than this fraction of A_d beyond the command's own move is replaced by that prediction, for one step at most: a load cell's single glitch costs nothing, a real jump (a specimen that breaks) is taken at the next sample (0 = every sample as measured)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="replaced_samples" valueReference="52" description="Samples of y or mu replaced so far (sample_jump_limit)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="P_max" valueReference="53" description="Upper bound on P with forgetting" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" start="1000000"/>
     </ScalarVariable>
-    <ScalarVariable name="a_hat" valueReference="52" description="Crack length estimated by compliance: K_sp_hat on the C(T) compliance curve (aW_start .. K_sp_end, W_specimen), as ASTM E647 crack-growth tests measure it" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="a_hat" valueReference="54" description="Crack length estimated by compliance: K_sp_hat on the C(T) compliance curve (aW_start .. K_sp_end, W_specimen), as ASTM E647 crack-growth tests measure it" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="dK_hat" valueReference="53" description="Stress-intensity range in MPa sqrt(m) at a_hat for the desired force range 2 A_d (C(T), B_specimen, W_specimen)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="dK_hat" valueReference="55" description="Stress-intensity range in MPa sqrt(m) at a_hat for the desired force range 2 A_d (C(T), B_specimen, W_specimen)" causality="output" variability="continuous" initial="calculated">
       <Real unit="MPa.sqrt(m)"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_start" valueReference="54" description="C(T) curve for a_hat: crack length over width where the stiffness is K_sp_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_start" valueReference="56" description="C(T) curve for a_hat: crack length over width where the stiffness is K_sp_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.62"/>
     </ScalarVariable>
-    <ScalarVariable name="aW_end" valueReference="55" description="C(T) curve for a_hat: a/W where the stiffness is K_sp_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="aW_end" valueReference="57" description="C(T) curve for a_hat: a/W where the stiffness is K_sp_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2" max="0.975" start="0.87"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_start" valueReference="56" description="C(T) curve for a_hat: stiffness at aW_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_start" valueReference="58" description="C(T) curve for a_hat: stiffness at aW_start (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="35000000"/>
     </ScalarVariable>
-    <ScalarVariable name="K_sp_end" valueReference="57" description="C(T) curve for a_hat: stiffness at aW_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="K_sp_end" valueReference="59" description="C(T) curve for a_hat: stiffness at aW_end (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0" start="3500000"/>
     </ScalarVariable>
-    <ScalarVariable name="B_specimen" valueReference="58" description="C(T) specimen thickness B, for dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B_specimen" valueReference="60" description="C(T) specimen thickness B, for dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.0125"/>
     </ScalarVariable>
-    <ScalarVariable name="W_specimen" valueReference="59" description="C(T) specimen width W, for a_hat and dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="W_specimen" valueReference="61" description="C(T) specimen width W, for a_hat and dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.05"/>
     </ScalarVariable>
   </ModelVariables>
@@ -259,26 +265,28 @@
       <Unknown index="16" dependencies=""/>
       <Unknown index="26" dependencies=""/>
       <Unknown index="53" dependencies=""/>
-      <Unknown index="54" dependencies=""/>
+      <Unknown index="55" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="3" dependencies="1 2 17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="4" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="5" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="6" dependencies="1 17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="7" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="8" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="9" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="10" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="11" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="12" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="13" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="14" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="15" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="16" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="26" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="53" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
-      <Unknown index="54" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 55 56 57 58 59 60"/>
+      <Unknown index="3" dependencies="1 2 17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="4" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="5" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="6" dependencies="1 17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="7" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="8" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="9" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="10" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="11" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="12" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="13" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="14" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="15" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="16" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="26" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="53" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="55" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
+      <Unknown index="56" dependencies="17 18 19 20 21 22 23 24 25 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 57 58 59 60 61 62"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -156,8 +156,8 @@ fn a_points_row_is_what_harness_run_writes_to_its_summary() {
         std::fs::read_to_string(out.join("cycles/9.csv")).unwrap(),
         std::fs::read_to_string(run_dir.join("cycles.csv")).unwrap()
     );
-    // Bounded disk: no run folders are kept.
-    assert_eq!(std::fs::read_dir(out.join("runs")).unwrap().count(), 0);
+    // Bounded disk: no run folders are kept, nor an empty runs/.
+    assert!(!out.join("runs").exists());
     // One job gives the same rows as two.
     let single = dir.path().join("single");
     let o = sweep(&plan, &single, &["--jobs", "1"]);

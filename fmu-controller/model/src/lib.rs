@@ -9,6 +9,7 @@
 
 pub mod compensator;
 pub mod estimator;
+pub mod guard;
 pub mod reference;
 
 use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Variable};
@@ -83,6 +84,9 @@ pub struct ControllerParams {
     pub compensator_gain: f64,
     /// The compensator's largest correction, as a fraction of A_d.
     pub compensator_limit: f64,
+    /// A sample of y or mu that jumps more than this fraction of A_d beyond the command's own
+    /// move is replaced for one step (0 = none is).
+    pub sample_jump_limit: f64,
 }
 
 impl Default for ControllerParams {
@@ -129,6 +133,7 @@ impl Default for ControllerParams {
             compensator: compensator::COMPENSATOR_NONE,
             compensator_gain: 0.5,
             compensator_limit: 1.0,
+            sample_jump_limit: 0.1,
         }
     }
 }
@@ -391,6 +396,11 @@ pub struct Controller {
     y_cmd: f64,
     /// The law's error y_cmd - y, N.
     law_error_n: f64,
+    /// Replaces a single wrong sample of y or mu.
+    guard: guard::SampleGuard,
+    /// The samples of y and mu the controller uses at the current point (the inputs, or the
+    /// guard's prediction for a wrong one).
+    sample: guard::Guarded,
 }
 
 static INFO: ModelInfo = ModelInfo {
@@ -529,6 +539,10 @@ static VARIABLES: &[V] = &[
     V::parameter("compensator_limit", "1", |m| m.params.compensator_limit, |m, v| m.params.compensator_limit = v)
         .range(0.0, 10.0)
         .describe("Largest correction as a fraction: the commanded mean stays within B_d +- compensator_limit A_d and the commanded amplitude within (1 +- compensator_limit) A_d (APC's phase lead is free); bounds the command should the specimen break or the load cell fail"),
+    V::parameter("sample_jump_limit", "1", |m| m.params.sample_jump_limit, |m, v| m.params.sample_jump_limit = v)
+        .range(0.0, 10.0)
+        .describe("A sample of y or mu that jumps from the last by more than this fraction of A_d beyond the command's own move is replaced by that prediction, for one step at most: a load cell's single glitch costs nothing, a real jump (a specimen that breaks) is taken at the next sample (0 = every sample as measured)"),
+    V::integer_output("replaced_samples", |m| m.guard.replaced_samples().min(i32::MAX as u64) as i32).describe("Samples of y or mu replaced so far (sample_jump_limit)"),
     V::parameter("P_max", "1/s", |m| m.params.p_max, |m, v| m.params.p_max = v)
         .positive()
         .describe("Upper bound on P with forgetting"),
@@ -630,14 +644,16 @@ impl Controller {
         let p = &self.params;
         let weight = p.moving_mass_kg * p.gravity_m_per_s2;
         // Every plant's mu is a force on the load train in N (the DC motor's N tau_m).
-        self.mu - weight
+        self.sample.mu - weight
     }
 
     /// y' from the backward difference since the last sample, low-passed with T_f (exact in
     /// magnitude for a ramp, unlike a filtered derivative fed with held samples).
     fn force_rate_estimate(&self) -> f64 {
         match self.previous_force {
-            Some((y0, h, a)) => a * self.rate_estimate_n_per_s + (1.0 - a) * (self.y - y0) / h,
+            Some((y0, h, a)) => {
+                a * self.rate_estimate_n_per_s + (1.0 - a) * (self.sample.y - y0) / h
+            }
             None => 0.0,
         }
     }
@@ -719,6 +735,12 @@ impl Model for Controller {
             e0: 0.0,
             y_cmd: 0.0,
             law_error_n: 0.0,
+            guard: guard::SampleGuard::default(),
+            sample: guard::Guarded {
+                y: 5000.0,
+                mu: 5147.15,
+                replaced: (false, false),
+            },
         };
         c.update_outputs(0.0);
         c
@@ -734,6 +756,7 @@ impl Model for Controller {
         self.rate_estimate_n_per_s = 0.0;
         self.previous_force = None;
         self.integral_v = 0.0;
+        self.guard = guard::SampleGuard::default();
         self.compensator = Compensator::new(
             self.params.compensator_settings()?,
             self.params.reference().level(),
@@ -758,7 +781,13 @@ impl Model for Controller {
                 &self.compensator.command(&reference.level()),
             )
         };
-        let e = r.force_n - self.y;
+        self.sample = self.guard.check(
+            self.y,
+            self.mu,
+            r.force_n,
+            p.sample_jump_limit * p.amplitude_n,
+        );
+        let e = r.force_n - self.sample.y;
         let e_rate = r.rate_n_per_s - self.force_rate_estimate();
         let k_m = p.velocity_gain_m_per_s_v * self.stiffness_estimate();
         let u = (p.kappa_p_per_s * e
@@ -770,7 +799,7 @@ impl Model for Controller {
         self.u = u.clamp(-p.u_max_v, p.u_max_v);
         self.phase = phase;
         self.y_ref = desired.force_n;
-        self.e0 = desired.force_n - self.y;
+        self.e0 = desired.force_n - self.sample.y;
         self.y_cmd = r.force_n;
         self.law_error_n = e;
     }
@@ -804,16 +833,17 @@ impl Model for Controller {
         if self.params.estimator_on {
             let v = self.actuator_signal();
             if holding {
-                self.estimator.observe_only(self.y, v, self.u, step_s);
+                self.estimator
+                    .observe_only(self.sample.y, v, self.u, step_s);
             } else {
-                self.estimator.update(self.y, v, self.u, step_s);
+                self.estimator.update(self.sample.y, v, self.u, step_s);
             }
         }
         if self.compensator.kind() != compensator::Kind::None {
             let index = model_api::floor_i64(self.elapsed_s * self.params.frequency_hz);
             self.compensator.observe(
                 index,
-                self.y,
+                self.sample.y,
                 self.y_ref,
                 self.phase,
                 step_s,
@@ -826,7 +856,8 @@ impl Model for Controller {
             Some((_, h, a)) if h == step_s => a,
             _ => (-step_s / self.params.derivative_filter_s).exp(),
         };
-        self.previous_force = Some((self.y, step_s, factor));
+        self.previous_force = Some((self.sample.y, step_s, factor));
+        self.guard.take(&self.sample, self.y_cmd);
         Ok(())
     }
 }
