@@ -340,26 +340,7 @@ fn a_killed_run_resumes_to_the_same_files() {
         }
     }
 
-    let resumed = harness_cmd()
-        .args(["run", "--quiet", "--no-figure", "--resume"])
-        .arg(&killed)
-        .output()
-        .unwrap();
-    assert_eq!(
-        resumed.status.code(),
-        Some(3),
-        "{}",
-        String::from_utf8_lossy(&resumed.stderr)
-    );
-    for file in ["results.csv", "cycles.csv", "waveforms.csv"] {
-        let a = std::fs::read(reference.join(file)).unwrap();
-        let b = std::fs::read(killed.join(file)).unwrap();
-        assert!(a == b, "{file} differs after the resume");
-    }
-    assert_eq!(
-        summary_without_times(&reference),
-        summary_without_times(&killed)
-    );
+    resume_to_the_reference(&killed, &reference, 3, "killed");
 }
 
 #[test]
@@ -779,6 +760,51 @@ fn a_test_defined_once_sets_both_fmus_and_refuses_two_values() {
     assert!((summary["final_K_sp"].as_f64().unwrap() / 3.5e6 - 1.0).abs() < 1e-9);
 }
 
+/// Resume the run in `dir` and check that it ends (exit `status`) with the files and the
+/// summary (but its wall times) of the uninterrupted run in `reference`.
+fn resume_to_the_reference(dir: &Path, reference: &Path, status: i32, what: &str) {
+    let resumed = harness_cmd()
+        .args(["run", "--quiet", "--no-figure", "--resume"])
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert_eq!(
+        resumed.status.code(),
+        Some(status),
+        "{what}: {}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    for file in ["results.csv", "cycles.csv", "waveforms.csv"] {
+        let a = std::fs::read(reference.join(file)).unwrap();
+        let b = std::fs::read(dir.join(file)).unwrap();
+        assert!(a == b, "{what}: {file} differs after the resume");
+    }
+    assert_eq!(
+        summary_without_times(reference),
+        summary_without_times(dir),
+        "{what}"
+    );
+}
+
+/// `harness sweep` of `plan` into `out`, one point at a time, quiet, with `extra` flags.
+fn sweep_command(plan: &Path, out: &Path, extra: &[&str]) -> Command {
+    let mut c = harness_cmd();
+    c.args([
+        "sweep",
+        "--quiet",
+        "--jobs",
+        "1",
+        "--fmu-dir",
+        &fmu_dir(),
+        "--plan",
+    ])
+    .arg(plan)
+    .arg("--out")
+    .arg(out)
+    .args(extra);
+    c
+}
+
 /// A run folder's summary.json without its wall times (no two runs share them).
 fn summary_without_times(dir: &Path) -> serde_json::Value {
     let mut v: serde_json::Value =
@@ -877,27 +903,7 @@ fn an_interrupted_run_says_how_to_resume_and_resumes_to_the_same_files() {
             "{summary}"
         );
         assert!(summary["steps"].as_u64().unwrap() < 20_000_000);
-        let resumed = harness_cmd()
-            .args(["run", "--quiet", "--no-figure", "--resume"])
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert_eq!(
-            resumed.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&resumed.stderr)
-        );
-        for file in ["results.csv", "cycles.csv", "waveforms.csv"] {
-            let a = std::fs::read(reference.join(file)).unwrap();
-            let b = std::fs::read(out.join(file)).unwrap();
-            assert!(a == b, "SIG{signal}: {file} differs after the resume");
-        }
-        assert_eq!(
-            summary_without_times(&reference),
-            summary_without_times(&out),
-            "SIG{signal}"
-        );
+        resume_to_the_reference(&out, &reference, 0, &format!("SIG{signal}"));
     }
 }
 
@@ -913,22 +919,9 @@ fn an_interrupted_sweep_keeps_its_finished_points_and_resumes() {
     )
     .unwrap();
     let sweep = |out: &Path, extra: &[&str]| {
-        let mut c = harness_cmd();
-        c.args([
-            "sweep",
-            "--quiet",
-            "--jobs",
-            "1",
-            "--fmu-dir",
-            &fmu_dir(),
-            "--plan",
-        ])
-        .arg(&plan)
-        .arg("--out")
-        .arg(out)
-        .args(extra)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped());
+        let mut c = sweep_command(&plan, out, extra);
+        c.stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped());
         c
     };
     let reference = dir.path().join("reference");
@@ -1052,22 +1045,7 @@ fn a_full_disk_stops_the_run_at_once_and_the_resume_ends_it_whole() {
         .and_then(|n| n.trim().parse().ok())
         .unwrap();
     assert!((1000..3000).contains(&held), "{held}");
-    let resumed = harness_cmd()
-        .args(["run", "--quiet", "--no-figure", "--resume"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_eq!(
-        resumed.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&resumed.stderr)
-    );
-    for file in ["results.csv", "cycles.csv", "waveforms.csv"] {
-        let a = std::fs::read(reference.join(file)).unwrap();
-        let b = std::fs::read(out.join(file)).unwrap();
-        assert!(a == b, "{file} differs after the resume");
-    }
+    resume_to_the_reference(&out, &reference, 0, "full disk");
 }
 
 /// A sweep whose point cannot write its files stops there with exit 4 and the resume
@@ -1081,23 +1059,7 @@ fn a_full_disk_stops_a_sweep_and_the_resume_finishes_it() {
         "[axes]\n\"controller.kappa_p\" = [30.0, 60.0]\n\"run.cycles\" = [12, 400]\n",
     )
     .unwrap();
-    let sweep = |out: &Path, extra: &[&str]| {
-        let mut c = harness_cmd();
-        c.args([
-            "sweep",
-            "--quiet",
-            "--jobs",
-            "1",
-            "--fmu-dir",
-            &fmu_dir(),
-            "--plan",
-        ])
-        .arg(&plan)
-        .arg("--out")
-        .arg(out)
-        .args(extra);
-        c
-    };
+    let sweep = |out: &Path, extra: &[&str]| sweep_command(&plan, out, extra);
     let reference = dir.path().join("reference");
     assert!(sweep(&reference, &[]).status().unwrap().success());
     let out = dir.path().join("full");

@@ -63,57 +63,40 @@ pub fn write(
     plant_state: &[u8],
 ) -> Result<()> {
     let tmp = out_dir.join("checkpoint.tmp");
-    let written = write_new(
-        out_dir,
-        &tmp,
-        meta,
-        scenario,
-        observer_states,
-        controller_state,
-        plant_state,
-    );
+    // Through the folder `tmp`, renamed into place once whole.
+    let write_new = || -> Result<()> {
+        let dir = out_dir.join("checkpoint");
+        let old = out_dir.join("checkpoint.old");
+        let _ = std::fs::remove_dir_all(&tmp);
+        std::fs::create_dir_all(&tmp).map_err(|e| HarnessError::io(&tmp, e))?;
+        let observers = postcard::to_allocvec(observer_states).map_err(|e| corrupt(&tmp, e))?;
+        let json = |v: &dyn erased::Json| v.to_json().map_err(|e| corrupt(&tmp, e));
+        let files: [(&str, Vec<u8>); 5] = [
+            ("scenario.json", json(scenario)?),
+            ("observers.bin", observers),
+            ("controller.state", controller_state.to_vec()),
+            ("plant.state", plant_state.to_vec()),
+            // Last: its presence marks the folder complete.
+            ("checkpoint.json", json(meta)?),
+        ];
+        for (name, data) in files {
+            let path = tmp.join(name);
+            std::fs::write(&path, data).map_err(|e| HarnessError::io(&path, e))?;
+        }
+        let _ = std::fs::remove_dir_all(&old);
+        if dir.exists() {
+            std::fs::rename(&dir, &old).map_err(|e| HarnessError::io(&dir, e))?;
+        }
+        std::fs::rename(&tmp, &dir).map_err(|e| HarnessError::io(&tmp, e))?;
+        let _ = std::fs::remove_dir_all(&old);
+        Ok(())
+    };
+    let written = write_new();
     if written.is_err() {
         // A full disk, say: the last whole checkpoint stays, and no half-written one.
         let _ = std::fs::remove_dir_all(&tmp);
     }
     written
-}
-
-/// [`write`] through the folder `tmp`, renamed into place once whole.
-fn write_new(
-    out_dir: &Path,
-    tmp: &Path,
-    meta: &Meta,
-    scenario: &Scenario,
-    observer_states: &[Vec<u8>],
-    controller_state: &[u8],
-    plant_state: &[u8],
-) -> Result<()> {
-    let dir = out_dir.join("checkpoint");
-    let old = out_dir.join("checkpoint.old");
-    let _ = std::fs::remove_dir_all(tmp);
-    std::fs::create_dir_all(tmp).map_err(|e| HarnessError::io(tmp, e))?;
-    let observers = postcard::to_allocvec(observer_states).map_err(|e| corrupt(tmp, e))?;
-    let json = |v: &dyn erased::Json| v.to_json().map_err(|e| corrupt(tmp, e));
-    let files: [(&str, Vec<u8>); 5] = [
-        ("scenario.json", json(scenario)?),
-        ("observers.bin", observers),
-        ("controller.state", controller_state.to_vec()),
-        ("plant.state", plant_state.to_vec()),
-        // Last: its presence marks the folder complete.
-        ("checkpoint.json", json(meta)?),
-    ];
-    for (name, data) in files {
-        let path = tmp.join(name);
-        std::fs::write(&path, data).map_err(|e| HarnessError::io(&path, e))?;
-    }
-    let _ = std::fs::remove_dir_all(&old);
-    if dir.exists() {
-        std::fs::rename(&dir, &old).map_err(|e| HarnessError::io(&dir, e))?;
-    }
-    std::fs::rename(tmp, &dir).map_err(|e| HarnessError::io(tmp, e))?;
-    let _ = std::fs::remove_dir_all(&old);
-    Ok(())
 }
 
 /// The description of the checkpoint in `out_dir`, if there is a whole one.
