@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{2ad01675-9158-8e9f-eb57-97718858f491}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{17543a18-5ade-6644-23ab-18193302f141}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="fatigue_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -214,8 +214,8 @@
     <ScalarVariable name="compensator_limit" valueReference="50" description="Largest correction as a fraction: the commanded mean stays within B_d +- compensator_limit A_d and the commanded amplitude within (1 +- compensator_limit) A_d (APC's phase lead is free); bounds the command should the specimen break or the load cell fail" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="10" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="sample_jump_limit" valueReference="51" description="A sample of y or mu that jumps from the last by more than this fraction of A_d beyond the command's own move is replaced by that prediction, for one step at most: a load cell's single glitch costs nothing, a real jump (a specimen that breaks) is taken at the next sample (0 = every sample as measured)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" max="10" start="0.1"/>
+    <ScalarVariable name="sample_jump_limit" valueReference="51" description="A sample of y or mu that jumps from the last by more than this fraction of A_d beyond the command's own move, out of a calm signal (20 samples within the bound), is replaced by that prediction: a load cell's single glitch costs nothing, a real jump (a specimen that breaks) is taken at the next sample, the loop's own fast transients are never touched (0 = every sample as measured)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="0.5"/>
     </ScalarVariable>
     <ScalarVariable name="replaced_samples" valueReference="52" description="Samples of y or mu replaced so far (sample_jump_limit)" causality="output" variability="discrete" initial="calculated">
       <Integer/>

@@ -1,18 +1,23 @@
 //! One wrong sample of y or mu (a load cell's glitch, a master that hands over 0 for a step)
 //! must not cost a test: the guard replaces a sample that jumps from the last one by more
 //! than a bound beyond what the command itself moved, with that prediction, for one step at
-//! most (docs/equations.md, a wrong sample). A real jump (a specimen that breaks, a grip
-//! that slips) persists and is taken at the next sample.
+//! most and only out of a calm signal (docs/equations.md, a wrong sample). A real jump (a
+//! specimen that breaks, a grip that slips) persists and is taken at the next sample; a fast
+//! transient of the loop itself is never touched.
 
 use serde::{Deserialize, Serialize};
 
-/// The last samples taken and whether the one before was replaced.
+/// Samples in a row within the bound before one outside it counts as wrong: a glitch comes
+/// out of a calm signal, a loop's own fast transient does not (20 ms at 1 ms steps).
+pub const CALM_SAMPLES: u32 = 20;
+
+/// The last samples taken and how calm each signal has been.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct SampleGuard {
     /// (y, mu, the command y_cmd) at the last sample, N (`None` before the first).
     last: Option<(f64, f64, f64)>,
-    /// Whether the last sample of each was replaced (the next is then taken as it is).
-    replaced: (bool, bool),
+    /// Samples of y and of mu in a row within the bound of their prediction.
+    calm: (u32, u32),
     /// Samples replaced so far.
     count: u64,
 }
@@ -24,6 +29,8 @@ pub struct Guarded {
     pub mu: f64,
     /// Whether y and mu were replaced.
     pub replaced: (bool, bool),
+    /// Whether y and mu were within the bound of their predictions.
+    pub within: (bool, bool),
 }
 
 impl SampleGuard {
@@ -36,31 +43,36 @@ impl SampleGuard {
                 y,
                 mu,
                 replaced: (false, false),
+                within: (true, true),
             };
         };
         // The loop follows the command: y moves as it did, mu as y (plus the small inertial
         // and damping forces, which change little in a step).
         let y_predicted = y0 + (command_n - command0);
-        // A NaN is no measurement either: it counts as a jump.
+        // A NaN is no measurement either: it is never within.
         let within = |x: f64, predicted: f64| (x - predicted).abs() <= bound_n;
-        let jump = |x: f64, predicted: f64, after_replacement: bool| {
-            !after_replacement && !within(x, predicted)
-        };
-        let replace_y = jump(y, y_predicted, self.replaced.0);
+        let within_y = within(y, y_predicted);
+        let replace_y = !within_y && (self.calm.0 >= CALM_SAMPLES || y.is_nan());
         let y_used = if replace_y { y_predicted } else { y };
         let mu_predicted = mu0 + (y_used - y0);
-        let replace_mu = jump(mu, mu_predicted, self.replaced.1);
+        let within_mu = within(mu, mu_predicted);
+        let replace_mu = !within_mu && (self.calm.1 >= CALM_SAMPLES || mu.is_nan());
         Guarded {
             y: y_used,
             mu: if replace_mu { mu_predicted } else { mu },
             replaced: (replace_y, replace_mu),
+            within: (within_y, within_mu),
         }
     }
 
     /// Move on past the sample `guarded` at the command `command_n`.
     pub fn take(&mut self, guarded: &Guarded, command_n: f64) {
         self.last = Some((guarded.y, guarded.mu, command_n));
-        self.replaced = guarded.replaced;
+        let count = |calm: u32, within: bool| if within { calm.saturating_add(1) } else { 0 };
+        self.calm = (
+            count(self.calm.0, guarded.within.0),
+            count(self.calm.1, guarded.within.1),
+        );
         self.count += u64::from(guarded.replaced.0) + u64::from(guarded.replaced.1);
     }
 
@@ -73,8 +85,14 @@ impl SampleGuard {
 mod tests {
     use super::*;
 
+    /// The guard over `samples` (y, command), after CALM_SAMPLES calm ones at the first's.
     fn run(samples: &[(f64, f64)], bound: f64) -> Vec<Guarded> {
         let mut guard = SampleGuard::default();
+        for _ in 0..CALM_SAMPLES {
+            let (y, command) = samples[0];
+            let g = guard.check(y, y + 147.0, command, bound);
+            guard.take(&g, command);
+        }
         samples
             .iter()
             .map(|&(y, command)| {
@@ -111,9 +129,26 @@ mod tests {
         assert_eq!(out[2].y, 5000.0);
         assert_eq!(out[3].y, 0.0);
         assert_eq!(out[4].y, 0.0);
-        // A start from zeroed inputs: the first real sample is the jump, the second is taken.
-        let out = run(&[(0.0, 5000.0), (5000.0, 5000.0), (5000.0, 5000.0)], 300.0);
-        assert_eq!([out[1].y, out[2].y], [0.0, 5000.0]);
+        // A start from zeroed inputs: nothing was calm before, so the first real sample is
+        // taken as it is.
+        let mut guard = SampleGuard::default();
+        for (y, expected) in [(0.0, 0.0), (5000.0, 5000.0), (5000.0, 5000.0)] {
+            let g = guard.check(y, y, 5000.0, 300.0);
+            guard.take(&g, 5000.0);
+            assert_eq!(g.y, expected);
+        }
+    }
+
+    #[test]
+    fn a_fast_transient_of_the_loop_is_never_replaced() {
+        // The force swings by 400 N a step against a steady command: after the first jump
+        // (replaced: it came out of a calm signal) every sample is taken as it is.
+        let samples: Vec<(f64, f64)> = (0..40)
+            .map(|k| (5000.0 + if k % 2 == 0 { 200.0 } else { -200.0 }, 5000.0))
+            .collect();
+        let out = run(&samples, 300.0);
+        let replaced = out.iter().filter(|g| g.replaced.0).count();
+        assert!(replaced <= 1, "{replaced} samples replaced");
     }
 
     #[test]

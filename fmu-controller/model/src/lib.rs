@@ -85,7 +85,7 @@ pub struct ControllerParams {
     /// The compensator's largest correction, as a fraction of A_d.
     pub compensator_limit: f64,
     /// A sample of y or mu that jumps more than this fraction of A_d beyond the command's own
-    /// move is replaced for one step (0 = none is).
+    /// move out of a calm signal is replaced by the prediction (0 = none is).
     pub sample_jump_limit: f64,
 }
 
@@ -133,7 +133,7 @@ impl Default for ControllerParams {
             compensator: compensator::COMPENSATOR_NONE,
             compensator_gain: 0.5,
             compensator_limit: 1.0,
-            sample_jump_limit: 0.1,
+            sample_jump_limit: 0.5,
         }
     }
 }
@@ -541,7 +541,7 @@ static VARIABLES: &[V] = &[
         .describe("Largest correction as a fraction: the commanded mean stays within B_d +- compensator_limit A_d and the commanded amplitude within (1 +- compensator_limit) A_d (APC's phase lead is free); bounds the command should the specimen break or the load cell fail"),
     V::parameter("sample_jump_limit", "1", |m| m.params.sample_jump_limit, |m, v| m.params.sample_jump_limit = v)
         .range(0.0, 10.0)
-        .describe("A sample of y or mu that jumps from the last by more than this fraction of A_d beyond the command's own move is replaced by that prediction, for one step at most: a load cell's single glitch costs nothing, a real jump (a specimen that breaks) is taken at the next sample (0 = every sample as measured)"),
+        .describe("A sample of y or mu that jumps from the last by more than this fraction of A_d beyond the command's own move, out of a calm signal (20 samples within the bound), is replaced by that prediction: a load cell's single glitch costs nothing, a real jump (a specimen that breaks) is taken at the next sample, the loop's own fast transients are never touched (0 = every sample as measured)"),
     V::integer_output("replaced_samples", |m| m.guard.replaced_samples().min(i32::MAX as u64) as i32).describe("Samples of y or mu replaced so far (sample_jump_limit)"),
     V::parameter("P_max", "1/s", |m| m.params.p_max, |m, v| m.params.p_max = v)
         .positive()
@@ -740,6 +740,7 @@ impl Model for Controller {
                 y: 5000.0,
                 mu: 5147.15,
                 replaced: (false, false),
+                within: (true, true),
             },
         };
         c.update_outputs(0.0);

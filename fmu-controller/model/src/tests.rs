@@ -570,11 +570,12 @@ fn error_after_a_wrong_sample(wrong: f64, jump_limit: f64) -> f64 {
 #[test]
 fn a_single_wrong_load_cell_sample_costs_nothing_with_the_guard() {
     // The loop's own error on this plant stays within 10 N; one sample of 0 N, of a 10 kN
-    // spike either way, or of NaN, leaves it there with the guard and not without.
-    let baseline = error_after_a_wrong_sample(f64::NAN, 0.1);
+    // spike either way, or of NaN, leaves it there with the default guard and not without.
+    let limit = ControllerParams::default().sample_jump_limit;
+    let baseline = error_after_a_wrong_sample(f64::NAN, limit);
     assert!(baseline < 10.0, "{baseline}");
     for wrong in [0.0, 15_000.0, -5_000.0, -1e6] {
-        let guarded = error_after_a_wrong_sample(wrong, 0.1);
+        let guarded = error_after_a_wrong_sample(wrong, limit);
         let unguarded = error_after_a_wrong_sample(wrong, 0.0);
         assert!(guarded < 10.0, "{wrong} N: {guarded} N with the guard");
         assert!(
