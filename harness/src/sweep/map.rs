@@ -327,7 +327,8 @@ impl Figure<'_> {
         match self.layout {
             Layout::Lines { .. } => (1400, 900),
             Layout::Heat { .. } => (
-                (80 + 470 * cols as u32).max(900),
+                // A right margin for the last panel, and room for the colour key's words.
+                (120 + 470 * cols as u32).max(1450),
                 130 + 430 * rows as u32 + 90,
             ),
         }
@@ -607,6 +608,8 @@ impl Drawing for Figure<'_> {
         match self.layout {
             Layout::Heat { x, y } => {
                 let (panels, key) = body.split_vertically(body.dim_in_pixel().1 as i32 - 90);
+                // The last panel keeps off the right edge.
+                let panels = panels.margin(0, 0, 0, 40);
                 let (rows, cols) = self.panel_grid();
                 let areas = panels.split_evenly((rows, cols));
                 for (p, area) in areas.iter().enumerate() {
