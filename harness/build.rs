@@ -72,16 +72,15 @@ struct Plant {
     model_identifier: String,
     #[serde(rename = "crate")]
     cargo_package: String,
-    actuator: i32,
     resources: Option<String>,
     title: String,
     #[serde(default)]
     shared: std::collections::BTreeMap<String, String>,
 }
 
-/// The GUID of the committed modelDescription of `model_identifier` (what `harness package`
-/// puts in the FMU), so that the harness can tell an FMU of other sources.
-fn committed_guid(model_identifier: &str) -> String {
+/// The committed modelDescription of `model_identifier` (what `harness package` puts in the
+/// FMU) and its path.
+fn committed_description(model_identifier: &str) -> (PathBuf, String) {
     let path = PathBuf::from(format!("../modelDescription/{model_identifier}.xml"));
     println!("cargo:rerun-if-changed={}", path.display());
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| {
@@ -90,6 +89,33 @@ fn committed_guid(model_identifier: &str) -> String {
             path.display()
         )
     });
+    (path, text)
+}
+
+/// The start value of the plant's constant `machine_type` output: the controller's
+/// `actuator` for it, declared by the plant itself.
+fn committed_machine_type(model_identifier: &str) -> i32 {
+    let (path, text) = committed_description(model_identifier);
+    let at = text
+        .find("name=\"machine_type\"")
+        .unwrap_or_else(|| panic!("{}: no machine_type output", path.display()));
+    let start = text[at..]
+        .find("start=\"")
+        .unwrap_or_else(|| panic!("{}: machine_type has no start", path.display()))
+        + at
+        + 7;
+    let end = text[start..]
+        .find('"')
+        .unwrap_or_else(|| panic!("{}: unterminated start", path.display()));
+    text[start..start + end]
+        .parse()
+        .unwrap_or_else(|e| panic!("{}: machine_type start: {e}", path.display()))
+}
+
+/// The GUID of the committed modelDescription of `model_identifier`, so that the harness
+/// can tell an FMU of other sources.
+fn committed_guid(model_identifier: &str) -> String {
+    let (path, text) = committed_description(model_identifier);
     let start = text
         .find("guid=\"")
         .unwrap_or_else(|| panic!("{}: no guid attribute", path.display()))
@@ -139,7 +165,7 @@ fn main() {
             code,
             "    PlantEntry {{ name: {:?}, actuator: {}, shared: &{:?}, fmu: FmuEntry {{ model_identifier: {:?}, guid: {:?}, cargo_package: {:?}, resources: {:?}, title: {:?} }} }},",
             p.name,
-            p.actuator,
+            committed_machine_type(&p.model_identifier),
             p.shared
                 .iter()
                 .map(|(c, q)| (c.as_str(), q.as_str()))

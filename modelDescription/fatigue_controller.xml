@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{3a0c16ba-62b6-c237-25e9-a8e7fef49d68}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Fatigue test force controller" guid="{e7150c0f-5f8c-ef8d-d081-508d37bd9034}" description="Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="fatigue_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -318,6 +318,9 @@
     </ScalarVariable>
     <ScalarVariable name="W_specimen" valueReference="82" description="C(T) specimen width W, for a_hat and dK_hat (as the plant's)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="machine_type" valueReference="83" description="The machine type the connected plant declares (its constant output of this name): a step with a type other than `actuator` is refused; 0 = not connected, `actuator` alone decides" causality="input" variability="discrete">
+      <Integer min="0" max="3" start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

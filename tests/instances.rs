@@ -126,6 +126,7 @@ fn step_any(f: &RawFmu, c: fmi2Component, n: u32) -> u64 {
         .variables
         .iter()
         .filter(|v| v.causality() == model_description::Causality::Input)
+        .filter(|v| matches!(v.kind, model_description::VariableKind::Real(_)))
         .map(|v| {
             let value = match v.name.as_str() {
                 "u" => 0.5 * wave,

@@ -75,6 +75,19 @@ fn the_parameter_tables_list_every_variable() {
     }
 }
 
+/// The `machine_type` constant a plant model declares (its value in a fresh model).
+fn machine_type<M: Model>() -> i32 {
+    let v = M::variables()
+        .iter()
+        .find(|v| v.name == model_api::MACHINE_TYPE_PORT)
+        .unwrap_or_else(|| panic!("{} declares no machine type", M::info().model_identifier));
+    assert_eq!(v.variability, model_api::Variability::Constant);
+    match v.access {
+        model_api::Access::Integer { get, .. } => get(&M::new(&model_api::ModelEnv::default())),
+        _ => panic!("machine_type is an Integer"),
+    }
+}
+
 /// The catalogue lists exactly the models there are, each plant with an `actuator` code the
 /// controller accepts, and every committed description belongs to one of them.
 #[test]
@@ -93,12 +106,43 @@ fn the_catalogue_matches_the_models() {
         .iter()
         .find(|v| v.name == "actuator")
         .unwrap();
+    // Each plant declares its own machine type; the harness's code for it (read from the
+    // committed XML at build time) is what the live model says, one of the controller's
+    // accepted codes, and no two plants share one.
+    let declared = [
+        machine_type::<HydraulicPlant>(),
+        machine_type::<DcMotorPlant>(),
+        machine_type::<LinearMotorPlant>(),
+    ];
+    let codes: Vec<i32> = harness::catalogue::PLANTS
+        .iter()
+        .map(|p| p.actuator)
+        .collect();
+    assert_eq!(codes, declared);
+    assert_eq!(
+        codes,
+        model_api::MachineType::ALL.map(model_api::MachineType::code)
+    );
     for plant in harness::catalogue::PLANTS {
         assert!(
             actuator.check_integer(plant.actuator).is_ok(),
             "{}: actuator {}",
             plant.name,
             plant.actuator
+        );
+    }
+    assert!(
+        actuator
+            .check_integer(model_api::MachineType::MAX_CODE + 1)
+            .is_err()
+    );
+    for m in model_api::MachineType::ALL {
+        assert!(
+            actuator
+                .description
+                .contains(&format!("{} = {}", m.code(), m.name())),
+            "the actuator's description names {m:?}: {}",
+            actuator.description
         );
     }
     let mut committed: Vec<String> = std::fs::read_dir(

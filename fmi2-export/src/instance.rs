@@ -597,6 +597,11 @@ impl<M: Model> Instance<M> {
                     }
                 }
             }
+            if let Some(problem) = self.model.input_problem() {
+                return Err(Refusal::error(format!(
+                    "at t = {current_s} s: {problem}; the step was not taken"
+                )));
+            }
             self.inputs_unchecked = false;
         }
         self.refresh_outputs()?;

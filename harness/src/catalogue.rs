@@ -17,7 +17,8 @@ pub struct FmuEntry {
 }
 
 /// One machine: its plant FMU, its name in the CLI and scenario files, and the controller's
-/// `actuator` code for it.
+/// `actuator` code for it (the plant's own `machine_type`, read from its committed
+/// modelDescription when the harness is built).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PlantEntry {
     pub name: &'static str,

@@ -103,6 +103,15 @@ pub enum HarnessError {
     NotConnected { instance: String, input: String },
 
     #[error(
+        "input {instance}.{input} is an Integer fed by {from}.{input}, which is not a constant with a start value: the master couples Real signals at every step and other types only from constants"
+    )]
+    NonConstantConnection {
+        instance: String,
+        input: String,
+        from: String,
+    },
+
+    #[error(
         "input {instance}.{input} could be fed by {sources} outputs of that name; the connection is ambiguous"
     )]
     AmbiguousConnection {

@@ -94,6 +94,10 @@ pub struct Summary {
     pub stopped_at_s: Option<f64>,
     pub stopped_in_cycle: Option<u64>,
     pub tolerance_pct: f64,
+    /// The times of the first and last load-cell reading the plant's fault injection made
+    /// wrong, s: left out of the evaluation (absent without a fault on y).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub injected_fault_s: Option<[f64; 2]>,
     pub ramp_cycles: u64,
     #[serde(rename = "final_K_sp")]
     pub final_k_sp: f64,
@@ -261,6 +265,34 @@ fn plant_value(scenario: &Scenario, plant: &FmuArchive, name: &str) -> Option<f6
         .get(name)
         .and_then(Value::as_f64)
         .or_else(|| start_value(plant, name))
+}
+
+/// The points whose load-cell reading the plant's fault injection makes wrong (its
+/// `fault_*` parameters): the ISO 12108 evaluation leaves them out and judges the force the
+/// specimen carried, while everything the controller did with the wrong sample stays in.
+fn injected_fault_steps(
+    scenario: &Scenario,
+    plant: &FmuArchive,
+    step_s: f64,
+) -> Option<(u64, u64)> {
+    let value = |name| plant_value(scenario, plant, name);
+    let time_s = value("fault_time")?;
+    if value("fault_signal") != Some(1.0) {
+        return None;
+    }
+    fault_window(time_s, value("fault_steps").unwrap_or(1.0), step_s)
+}
+
+/// The points n (t_n = n h) whose readings a fault from `time_s` lasting `steps` steps
+/// covers, as the plants' `fault_time` description defines it: t_f - h/2 < t_n <
+/// t_f + (steps - 1/2) h. `None` for a negative time (no fault).
+fn fault_window(time_s: f64, steps: f64, step_s: f64) -> Option<(u64, u64)> {
+    if time_s < 0.0 {
+        return None;
+    }
+    let first = (time_s / step_s - 0.5).floor() + 1.0;
+    let last = (time_s / step_s + steps - 0.5).ceil() - 1.0;
+    (last >= first).then_some((first as u64, last as u64))
 }
 
 /// The plant's own crack-growth law as the run sets it: acceleration times C_paris, m_paris.
@@ -564,13 +596,30 @@ fn execute<'a>(
     let (ci, pi) = (0, 1);
 
     system.initialize(0.0, Some(stop_s), |system| {
-        // The controller's actuator follows the plant unless the scenario says otherwise.
-        if !scenario.controller.contains_key("actuator") {
-            set_parameter(
+        // The controller's actuator is the plant's machine type; a scenario that names
+        // another would be refused by the controller at its first step.
+        let machine = scenario.plant.actuator_code();
+        match scenario.controller.get("actuator") {
+            None => set_parameter(
                 system.slave_mut(ci),
                 "actuator",
-                &Value::Integer(i64::from(scenario.plant.actuator_code())),
-            )?;
+                &Value::Integer(i64::from(machine)),
+            )?,
+            Some(value) if value.as_f64() == Some(f64::from(machine)) => {}
+            Some(value) => {
+                return Err(scenario.locate(
+                    HarnessError::InvalidValue {
+                        instance: "controller".into(),
+                        name: "actuator".into(),
+                        message: format!(
+                            "{value} does not fit the {} plant, whose machine_type is {machine}: leave actuator out (the harness sets it from the plant) or write {machine}",
+                            scenario.plant.name()
+                        ),
+                    },
+                    "controller",
+                    "actuator",
+                ));
+            }
         }
         for (name, value) in &scenario.controller {
             set_parameter(system.slave_mut(ci), name, value)
@@ -676,6 +725,7 @@ fn execute<'a>(
         cycles: spec,
         limits: &scenario.limits,
         decimation,
+        injected_fault: injected_fault_steps(scenario, plant_fmu, h),
         planned: (stop_s, frequency_hz, h),
         figure: keeps_figure,
         background_writers: !options.lean,
@@ -867,6 +917,10 @@ fn execute<'a>(
         stopped_at_s: stop.as_ref().map(|s| s.time_s),
         stopped_in_cycle: stop.as_ref().map(|s| s.cycle),
         tolerance_pct: spec.tolerance_pct,
+        injected_fault_s: recording
+            .cycles
+            .left_out()
+            .map(|(first, last)| [first as f64 * h, last as f64 * h]),
         ramp_cycles: spec.ramp_cycles,
         final_k_sp: final_values[0],
         final_k_sp_hat: final_values[1],

@@ -17,8 +17,8 @@ use crate::slave::FmuArchive;
 
 const CONTROLLER_ID: &str = crate::catalogue::CONTROLLER.model_identifier;
 
-/// The outputs exposed as connectors.
-const EXPOSED: &[&str] = &["u", "y_ref", "e0", "K_sp_hat", "y", "mu", "z", "K_sp"];
+/// The outputs exposed as connectors besides the connected ones: what a user watches.
+const WATCHED: &[&str] = &["y_ref", "e0", "K_sp_hat", "K_sp"];
 
 fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
@@ -145,9 +145,18 @@ generationTool=\"harness export-ssp\">\n  <ssd:System name=\"fatigue_test\" desc
         xml.push_str("        <ssd:Connectors>\n");
         // The connected signals and the ones a user watches: a master reads every output
         // connector at every step, so the list is kept short.
+        let feeds_an_input = |output: &str| {
+            components.iter().any(|(other, other_md)| {
+                other != name
+                    && other_md
+                        .variable(output)
+                        .is_some_and(|(_, v)| v.causality() == Causality::Input)
+            })
+        };
         for v in md.model_variables.variables.iter().filter(|v| {
             v.causality() == Causality::Input
-                || (v.causality() == Causality::Output && EXPOSED.contains(&v.name.as_str()))
+                || (v.causality() == Causality::Output
+                    && (WATCHED.contains(&v.name.as_str()) || feeds_an_input(&v.name)))
         }) {
             let _ = writeln!(
                 xml,

@@ -7,7 +7,7 @@
 //! output first, which delays feedthrough paths by one step. Then every slave steps from t_n to
 //! t_n + h with its inputs held. The master computes t_n = t_0 + n h (no accumulated drift).
 
-use model_description::{Causality, ModelDescription, Variability};
+use model_description::{Causality, ModelDescription, ScalarVariable, Variability, VariableKind};
 
 use crate::error::{HarnessError, Result};
 use crate::scenario::{Algorithm, Value};
@@ -114,6 +114,9 @@ pub struct System<'a> {
     /// stepped through its [`StepCalls`] does not follow the time itself).
     time_s: f64,
     pub connections: Vec<Connection>,
+    /// Integer inputs fed by another slave's constant output of the same name (the plant's
+    /// machine type), with that constant: set once, before initialization.
+    constant_inputs: Vec<(Port, i32)>,
     algorithm: Algorithm,
     schedule: Vec<Transfer>,
     /// Every transfer's values, each in its region (`start`, `room`): one buffer allocated
@@ -247,6 +250,7 @@ impl<'a> System<'a> {
     /// propagation order.
     pub fn new(slaves: Vec<Box<dyn Slave + 'a>>, algorithm: Algorithm) -> Result<Self> {
         let mut connections = Vec::new();
+        let mut constant_inputs = Vec::new();
         for (to, slave) in slaves.iter().enumerate() {
             for input in slave
                 .description()
@@ -255,7 +259,7 @@ impl<'a> System<'a> {
                 .iter()
                 .filter(|v| v.causality() == Causality::Input)
             {
-                let sources: Vec<(usize, u32)> = slaves
+                let sources: Vec<(usize, &ScalarVariable)> = slaves
                     .iter()
                     .enumerate()
                     .filter(|(from, _)| *from != to)
@@ -263,21 +267,42 @@ impl<'a> System<'a> {
                         s.description()
                             .variable(&input.name)
                             .filter(|(_, v)| v.causality() == Causality::Output)
-                            .map(|(_, v)| (from, v.value_reference))
+                            .map(|(_, v)| (from, v))
                     })
                     .collect();
+                let to_port = Port {
+                    slave: to,
+                    value_reference: input.value_reference,
+                };
                 match sources.as_slice() {
                     [] => {}
-                    [(from, vr)] => connections.push(Connection {
+                    [(from, source)] if !matches!(input.kind, VariableKind::Real(_)) => {
+                        // A declaration such as the plant's machine type: constant, so it is
+                        // set once, from its start value, before initialization.
+                        let start = match &source.kind {
+                            VariableKind::Integer(i)
+                                if source.variability() == Variability::Constant =>
+                            {
+                                i.start
+                            }
+                            _ => None,
+                        };
+                        let Some(value) = start else {
+                            return Err(HarnessError::NonConstantConnection {
+                                instance: slave.instance_name().to_string(),
+                                input: input.name.clone(),
+                                from: slaves[*from].instance_name().to_string(),
+                            });
+                        };
+                        constant_inputs.push((to_port, value));
+                    }
+                    [(from, source)] => connections.push(Connection {
                         name: input.name.clone(),
                         from: Port {
                             slave: *from,
-                            value_reference: *vr,
+                            value_reference: source.value_reference,
                         },
-                        to: Port {
-                            slave: to,
-                            value_reference: input.value_reference,
-                        },
+                        to: to_port,
                     }),
                     _ => {
                         return Err(HarnessError::AmbiguousConnection {
@@ -296,6 +321,7 @@ impl<'a> System<'a> {
             time_s: 0.0,
             slaves,
             connections,
+            constant_inputs,
             algorithm,
             schedule,
             values,
@@ -493,6 +519,9 @@ impl<'a> System<'a> {
             s.setup_experiment(start_s, stop_s)?;
         }
         configure(self)?;
+        for &(port, value) in &self.constant_inputs {
+            self.slaves[port.slave].set_integer(&[port.value_reference], &[value])?;
+        }
         for s in &mut self.slaves {
             s.enter_initialization_mode()?;
         }

@@ -103,6 +103,16 @@ fn messages_say_what_was_wrong_where_and_what_to_write() {
             "did you mean K_sp_const",
         ],
     );
+    // A controller told another machine than its plant declares (machine_type).
+    refused(
+        "[run]\nplant = \"dc-motor\"\ncycles = 10\n[controller]\nactuator = 1\n",
+        &[
+            "[controller] actuator",
+            "does not fit the dc-motor plant",
+            "machine_type is 2",
+            "write 2",
+        ],
+    );
     // A value outside its range inside the file, with a value to write.
     refused(
         "[plant]\nK_sp_profile = 0\nK_sp_const = -1\n",

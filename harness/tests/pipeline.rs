@@ -193,6 +193,7 @@ fn recording(system: &mut System, dir: &Path, limits: &Limits) -> Recording {
             cycles: spec(),
             limits,
             decimation: DECIMATION,
+            injected_fault: None,
             // A 100-cycle test for the figure: its start window (cycles 0-2) is in this run.
             planned: (100.0, 1.0, H),
             figure: true,

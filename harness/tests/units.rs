@@ -70,8 +70,21 @@ fn every_connection_joins_variables_of_one_unit_on_every_machine() {
             _ => description(&fmus.join(format!("{}.fmu", plant.model_identifier()))),
         };
         let found = connections(&ssd);
-        assert_eq!(found.len(), 4, "{}: {found:?}", plant.name());
+        // y, mu, z and the machine type into the controller, u into the plant.
+        assert_eq!(found.len(), 5, "{}: {found:?}", plant.name());
         for [from, from_name, to, to_name] in found {
+            let base = |element: &str, name: &str| {
+                md(element)
+                    .variable(name)
+                    .map(|(_, v)| v.kind.base_type())
+                    .unwrap()
+            };
+            assert_eq!(
+                base(&from, &from_name),
+                base(&to, &to_name),
+                "{}: {from}.{from_name} -> {to}.{to_name}: one type at both ends",
+                plant.name()
+            );
             let (a, b) = (unit(&md(&from), &from_name), unit(&md(&to), &to_name));
             assert_eq!(
                 a,

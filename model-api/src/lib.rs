@@ -9,7 +9,10 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize, de::DeserializeOwned};
 
+pub mod machine;
 pub mod units;
+
+pub use machine::{MACHINE_TYPE_PORT, MachineType};
 
 /// FMI 2.0 causality of a variable (written in modelDescription.xml as the standard spells it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -283,6 +286,34 @@ impl<M> Variable<M> {
         )
     }
 
+    /// A discrete integer input (codes another FMU declares, such as the machine type).
+    pub const fn integer_input(
+        name: &'static str,
+        get: fn(&M) -> i32,
+        set: fn(&mut M, i32),
+    ) -> Self {
+        Self::base(
+            name,
+            Causality::Input,
+            Variability::Discrete,
+            Access::Integer {
+                get,
+                set: Some(set),
+            },
+        )
+    }
+
+    /// A constant integer output: a fact about the model a master may read from the
+    /// modelDescription's start value (the plant's machine type).
+    pub const fn integer_constant(name: &'static str, get: fn(&M) -> i32) -> Self {
+        Self::base(
+            name,
+            Causality::Output,
+            Variability::Constant,
+            Access::Integer { get, set: None },
+        )
+    }
+
     /// A discrete boolean output (flags).
     pub const fn boolean_output(name: &'static str, get: fn(&M) -> bool) -> Self {
         Self::base(
@@ -489,6 +520,12 @@ pub trait Model: Clone + Serialize + DeserializeOwned + 'static {
     /// controller's loop goes unstable beyond some step), or `None`. The FMI layer refuses
     /// such a step before taking it, with the reason logged.
     fn step_problem(&self, _step_s: f64) -> Option<String> {
+        None
+    }
+    /// Why the inputs as set cannot be stepped with (a connected FMU that declares another
+    /// machine than the parameters), or `None`. Asked before a step after inputs changed; the
+    /// FMI layer refuses the step with the reason logged.
+    fn input_problem(&self) -> Option<String> {
         None
     }
     /// Advance from `time_s` to `time_s + step_s` with the inputs held.

@@ -2,6 +2,7 @@
 
 import pathlib
 import tomllib
+import xml.etree.ElementTree as ET
 
 import pytest
 
@@ -12,7 +13,17 @@ HARNESS = ROOT / "target" / "release" / "harness"
 CATALOGUE = tomllib.loads((ROOT / "catalogue.toml").read_text())
 FMUS = [CATALOGUE["controller"]["model_identifier"]] + [p["model_identifier"] for p in CATALOGUE["plant"]]
 PLANTS = {p["name"]: p["model_identifier"] for p in CATALOGUE["plant"]}
-ACTUATOR = {p["name"]: p["actuator"] for p in CATALOGUE["plant"]}
+
+
+def machine_type(identifier: str) -> int:
+    """The plant's constant `machine_type` output, as its committed modelDescription declares
+    it: the controller's `actuator` for that plant."""
+    root = ET.parse(ROOT / "modelDescription" / f"{identifier}.xml").getroot()
+    variable = root.find("ModelVariables/ScalarVariable[@name='machine_type']")
+    return int(variable.find("Integer").get("start"))
+
+
+ACTUATOR = {name: machine_type(identifier) for name, identifier in PLANTS.items()}
 
 
 def fmu_path(identifier: str) -> pathlib.Path:

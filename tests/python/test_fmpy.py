@@ -57,7 +57,19 @@ def test_the_hydraulic_plant_alone_holds_its_force_through_the_oil_column():
     assert expected < y0 - 5.0  # the check sees a real change
 
 
-# The controller's `actuator` parameter per plant (selects v and K_sp_hat of Eq. 15-17).
+@pytest.mark.parametrize("plant_kind", sorted(PLANTS))
+def test_a_plants_injected_fault_is_one_wrong_reading_and_flagged(plant_kind):
+    """fault_time = 1 s on a 1 ms grid: the plant's y reads fault_value at exactly the one
+    communication point t = 1 s, y_faulted says so there and nowhere else; the readings
+    around it are the plant's own (they continue smoothly)."""
+    start = {"fault_time": 1.0, "fault_mode": 0, "fault_value": -1e6}
+    result = simulate_fmu(str(fmu_path(PLANTS[plant_kind])), stop_time=2.0, step_size=1e-3,
+                          output_interval=1e-3, start_values=start, output=["y", "y_faulted"])
+    faulted = np.flatnonzero(result["y_faulted"])
+    assert list(result["time"][faulted]) == pytest.approx([1.0])
+    assert result["y"][faulted[0]] == -1e6
+    before, after = result["y"][faulted[0] - 1], result["y"][faulted[0] + 1]
+    assert abs(after - before) < 100.0, (before, after)
 
 
 class Instance:

@@ -137,3 +137,26 @@ def test_fmpy_simulate_ssp_with_the_archives_parameter_set_runs_every_machine(tm
     worst = worst_cycle_error_pct(result, 5, 19)
     print(f"{plant}: fmpy simulate_ssp with the parameter set, worst cycle 5-19: {worst:.3f} %")
     assert worst < 2.0
+
+
+def test_a_dc_motor_system_without_its_parameter_set_is_refused_at_its_first_steps(tmp_path, harness_binary, capfd):
+    """Without the parameter set the controller keeps its default actuator = 1 (hydraulic);
+    the plant's constant machine_type output (2, connected in the SSD) tells it otherwise, and
+    the controller refuses to step, with a logged message, instead of computing an estimate of
+    the wrong machine (a 507 % range error before this check)."""
+    from fmpy.fmi1 import FMICallException
+    from fmpy.ssp.simulation import simulate_ssp
+
+    ssp = tmp_path / "dc-motor.ssp"
+    subprocess.run([str(harness_binary), "export-ssp", "--plant", "dc-motor", "--stop-time", "20", "--out", str(ssp)],
+                   check=True, stdout=subprocess.DEVNULL)
+    with pytest.raises(FMICallException):
+        simulate_ssp(str(ssp), stop_time=20.0, step_size=STEP)
+    out, err = capfd.readouterr()
+    refusal = [line for line in (out + err).splitlines() if "machine_type" in line]
+    print(refusal)
+    assert refusal, out + err
+    assert "set actuator = 2" in refusal[0]
+    # Refused at the first step that sees the plant's declaration: fmpy's Jacobi master
+    # starts the connectors at 0, so that is the second.
+    assert f"at t = {STEP} s" in refusal[0]

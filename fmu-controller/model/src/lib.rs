@@ -13,7 +13,7 @@ pub mod guard;
 pub mod program;
 pub mod reference;
 
-use model_api::{DefaultExperiment, Model, ModelEnv, ModelError, ModelInfo, Variable};
+use model_api::{DefaultExperiment, MachineType, Model, ModelEnv, ModelError, ModelInfo, Variable};
 use serde::{Deserialize, Serialize};
 
 use compensator::Compensator;
@@ -21,10 +21,10 @@ use estimator::{Estimator, EstimatorSettings, Regression};
 use program::{CrackMeasurement, LoadMode, LoadProgram};
 use reference::{Phasor, Reference};
 
-/// Values of the `actuator` parameter.
-pub const ACTUATOR_HYDRAULIC: i32 = 1;
-pub const ACTUATOR_DC_MOTOR: i32 = 2;
-pub const ACTUATOR_LINEAR_MOTOR: i32 = 3;
+/// Values of the `actuator` parameter (the codes of [`MachineType`]).
+pub const ACTUATOR_HYDRAULIC: i32 = MachineType::Hydraulic.code();
+pub const ACTUATOR_DC_MOTOR: i32 = MachineType::DcMotor.code();
+pub const ACTUATOR_LINEAR_MOTOR: i32 = MachineType::LinearMotor.code();
 
 /// Values of the `estimator_model` parameter.
 pub const MODEL_BY_MACHINE: i32 = 0;
@@ -170,27 +170,38 @@ impl Default for ControllerParams {
 }
 
 /// The machine the controller drives: the `actuator` parameter, parsed at initialization.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Machine {
-    Hydraulic,
-    DcMotor,
-    LinearMotor,
+pub type Machine = MachineType;
+
+/// The machine an `actuator` code names; an error lists the codes.
+pub fn machine_from_code(code: i32) -> Result<Machine, ModelError> {
+    MachineType::from_code(code).ok_or_else(|| ModelError::InvalidParameter {
+        name: "actuator".into(),
+        reason: format!("{code} is not an actuator ({})", MachineType::list()),
+    })
 }
 
-impl Machine {
-    pub fn from_code(code: i32) -> Result<Self, ModelError> {
-        match code {
-            ACTUATOR_HYDRAULIC => Ok(Machine::Hydraulic),
-            ACTUATOR_DC_MOTOR => Ok(Machine::DcMotor),
-            ACTUATOR_LINEAR_MOTOR => Ok(Machine::LinearMotor),
-            other => Err(ModelError::InvalidParameter {
-                name: "actuator".into(),
-                reason: format!(
-                    "{other} is not an actuator (1 = hydraulic, 2 = DC motor, 3 = linear motor)"
-                ),
-            }),
-        }
+/// Why a controller set to `actuator` cannot drive a plant that declares `plant_machine`
+/// (0 = no plant connected), or `None`: a torque-driven screw read as a hydraulic ram
+/// computes an estimate, not an error, so the mismatch is refused instead.
+pub fn machine_problem(actuator: i32, plant_machine: i32) -> Option<String> {
+    if plant_machine == 0 || plant_machine == actuator {
+        return None;
     }
+    let named =
+        |code: i32| MachineType::from_code(code).map_or("no machine type", MachineType::name);
+    Some(match MachineType::from_code(plant_machine) {
+        None => format!(
+            "input {} = {plant_machine} is not a machine type ({}; 0 = not connected)",
+            model_api::MACHINE_TYPE_PORT,
+            MachineType::list()
+        ),
+        Some(plant) => format!(
+            "the connected plant is a {} machine ({} = {plant_machine}) but the controller's actuator = {actuator} ({}): set actuator = {plant_machine}",
+            plant.name(),
+            model_api::MACHINE_TYPE_PORT,
+            named(actuator)
+        ),
+    })
 }
 
 /// The parametric model the estimator identifies: the `estimator_model` parameter.
@@ -231,7 +242,7 @@ impl ControllerParams {
     /// For the DC motor J and B are exact (J = M/N^2 + J_m, B = B_sp/N^2 + B_m).
     fn actuator_terms(&self) -> Result<(f64, f64), ModelError> {
         let n = self.gear_ratio_rad_per_m;
-        Ok(match Machine::from_code(self.actuator)? {
+        Ok(match machine_from_code(self.actuator)? {
             Machine::Hydraulic | Machine::LinearMotor => (
                 self.moving_mass_kg,
                 self.damping_n_s_per_m / self.moving_mass_kg,
@@ -246,7 +257,7 @@ impl ControllerParams {
 
     /// The parametric model `estimator_model` selects on this machine.
     pub fn estimator_model(&self) -> Result<EstimatorModel, ModelError> {
-        EstimatorModel::from_code(self.estimator_model, Machine::from_code(self.actuator)?)
+        EstimatorModel::from_code(self.estimator_model, machine_from_code(self.actuator)?)
     }
 
     /// K_sp per unit of theta for the selected regression.
@@ -460,6 +471,8 @@ pub struct Controller {
     pub mu: f64,
     /// Input: the measured load-line displacement (the actuator's LVDT or encoder), m.
     pub z: f64,
+    /// Input: the machine type the connected plant declares (0 = not connected).
+    pub plant_machine: i32,
     estimator: Estimator,
     /// The `actuator` parameter as parsed at initialization.
     machine: Machine,
@@ -571,7 +584,7 @@ static VARIABLES: &[V] = &[
         .positive()
         .describe("Saturation of the control input: set it to the drive's input range (a servo-valve's 10 V) so that the integral term knows the limit"),
     V::integer_parameter("actuator", |m| m.params.actuator, |m, v| m.params.actuator = v)
-        .range(1.0, 3.0)
+        .range(MachineType::MIN_CODE as f64, MachineType::MAX_CODE as f64)
         .describe("Machine type, selects v and K_sp_hat of Eq. 15-17 and 26-28: 1 = hydraulic, 2 = DC motor, 3 = linear motor"),
     V::parameter("M_sp", "kg", |m| m.params.moving_mass_kg, |m, v| m.params.moving_mass_kg = v)
         .positive()
@@ -708,6 +721,9 @@ static VARIABLES: &[V] = &[
     V::parameter("W_specimen", "m", |m| m.params.width_m, |m, v| m.params.width_m = v)
         .positive()
         .describe("C(T) specimen width W, for a_hat and dK_hat (as the plant's)"),
+    V::integer_input(model_api::MACHINE_TYPE_PORT, |m| m.plant_machine, |m, v| m.plant_machine = v)
+        .range(0.0, MachineType::MAX_CODE as f64)
+        .describe("The machine type the connected plant declares (its constant output of this name): a step with a type other than `actuator` is refused; 0 = not connected, `actuator` alone decides"),
 ];
 
 impl Controller {
@@ -875,12 +891,13 @@ impl Model for Controller {
         );
         let mut c = Self {
             estimator: Estimator::new(settings, params.stiffness_nominal_n_per_m / scale),
-            machine: Machine::from_code(params.actuator).unwrap_or(Machine::Hydraulic),
+            machine: machine_from_code(params.actuator).unwrap_or(Machine::Hydraulic),
             stiffness_per_theta: scale,
             params,
             y: 5000.0,
             mu: 5147.15,
             z: 0.0,
+            plant_machine: 0,
             start_time_s: 0.0,
             elapsed_s: 0.0,
             rate_estimate_n_per_s: 0.0,
@@ -910,7 +927,7 @@ impl Model for Controller {
     fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
         self.params.validate()?;
         let (settings, scale) = self.params.estimator_settings()?;
-        self.machine = Machine::from_code(self.params.actuator)?;
+        self.machine = machine_from_code(self.params.actuator)?;
         self.stiffness_per_theta = scale;
         self.estimator = Estimator::new(settings, self.params.stiffness_nominal_n_per_m / scale);
         self.start_time_s = start_time_s;
@@ -1016,6 +1033,10 @@ impl Model for Controller {
 
     fn step_problem(&self, step_s: f64) -> Option<String> {
         step_problem(self.params.kappa_p_per_s, self.params.frequency_hz, step_s)
+    }
+
+    fn input_problem(&self) -> Option<String> {
+        machine_problem(self.params.actuator, self.plant_machine)
     }
 
     fn do_step(&mut self, _time_s: f64, step_s: f64) -> Result<(), ModelError> {

@@ -241,6 +241,29 @@ fn the_default_model_is_chosen_by_machine() {
     assert_eq!(model(ACTUATOR_DC_MOTOR), EstimatorModel::CommandToForce);
 }
 
+#[test]
+fn a_plant_of_another_machine_type_is_refused_before_a_step() {
+    let mut c = controller(ControllerParams::default());
+    // Not connected (0) or the same machine: nothing to say.
+    assert_eq!(c.input_problem(), None);
+    c.plant_machine = ACTUATOR_HYDRAULIC;
+    assert_eq!(c.input_problem(), None);
+    c.plant_machine = ACTUATOR_DC_MOTOR;
+    let problem = c
+        .input_problem()
+        .expect("a DC motor read as a hydraulic ram is refused");
+    assert!(problem.contains("DC motor"), "{problem}");
+    assert!(problem.contains("actuator = 1 (hydraulic)"), "{problem}");
+    assert!(problem.ends_with("set actuator = 2"), "{problem}");
+    c.plant_machine = 7;
+    let problem = c.input_problem().expect("an unknown code is refused");
+    assert!(problem.contains("7 is not a machine type"), "{problem}");
+    assert!(
+        problem.contains("1 = hydraulic, 2 = DC motor, 3 = linear motor"),
+        "{problem}"
+    );
+}
+
 /// Run the loop on a plant whose drive adds `offset_v` to every command (a null bias, or a
 /// leakage flow in volts of command) for `seconds`; the last error, the last integral term.
 fn run_with_offset(

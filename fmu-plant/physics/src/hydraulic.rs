@@ -93,7 +93,7 @@ type V = Variable<HydraulicPlant>;
 static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", |m| m.u, |m, v| m.u = v).describe("Servo-valve command"),
     V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
-    V::output("mu", "N", |m| m.load.measured_actuator(m.state()[FH])).describe("Hydraulic force F_H = A P_L from the chamber pressures"),
+    V::output("mu", "N", |m| m.load.measured_actuator(m.state()[FH], 1.0)).describe("Hydraulic force F_H = A P_L from the chamber pressures"),
     V::output("z", "m", |m| m.state()[Z]).describe("Actuator displacement (LVDT)"),
     V::output("P_L", "Pa", |m| m.state()[FH] / m.actuator.piston_area_m2).describe("Load pressure P_a - P_b"),
     V::output("x_v", "V", |m| m.state()[XV]).describe("Servo-valve spool position in command units"),
@@ -159,6 +159,7 @@ impl Actuator<4> for HydraulicParams {
     type Zoh = StiffnessZoh<4, 2>;
 
     const DISPLACEMENT: usize = Z;
+    const MACHINE: model_api::MachineType = model_api::MachineType::Hydraulic;
 
     fn info() -> &'static ModelInfo {
         &INFO

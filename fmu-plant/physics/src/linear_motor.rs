@@ -80,7 +80,7 @@ type V = Variable<LinearMotorPlant>;
 static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", |m| m.u, |m, v| m.u = v).describe("Drive command (velocity reference K u)"),
     V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
-    V::output("mu", "N", |m| m.load.measured_actuator(m.motor_force_n())).describe("Motor force F_L = K_f i_q, i_q from the phase currents by Clarke and Park"),
+    V::output("mu", "N", |m| m.load.measured_actuator(m.motor_force_n(), 1.0)).describe("Motor force F_L = K_f i_q, i_q from the phase currents by Clarke and Park"),
     V::output("z", "m", |m| m.state()[Z]).describe("Carriage displacement (linear encoder)"),
     V::output("z_dot", "m/s", |m| m.state()[ZD]).describe("Carriage velocity"),
     V::output("i_a", "A", |m| m.phase_currents().0).describe("Phase current a"),
@@ -174,6 +174,7 @@ impl Actuator<5> for LinearMotorParams {
     type Zoh = StiffnessZoh<5, 2>;
 
     const DISPLACEMENT: usize = Z;
+    const MACHINE: model_api::MachineType = model_api::MachineType::LinearMotor;
 
     fn info() -> &'static ModelInfo {
         &INFO

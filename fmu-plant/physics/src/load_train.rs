@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use model_api::{ModelEnv, ModelError};
 use serde::{Deserialize, Serialize};
 
-use crate::sensors::{SensorParams, Sensors};
+use crate::sensors::{FAULT_ON_MU, FAULT_ON_Y, SensorParams, Sensors};
 use crate::specimen::{
     ComplianceMap, ComplianceRamp, CrackGrowth, CrackStiffness, CtSpecimen, Table, check_a_over_w,
 };
@@ -653,6 +653,7 @@ impl LoadTrain {
     ) -> Result<(), ModelError> {
         self.specimen.end_step(end_time_s, step_s, force_n);
         self.sensors.sample(&self.sensor_params);
+        self.sensors.faulted = self.sensor_params.fault.covers(end_time_s, step_s);
         if state.iter().any(|x| !x.is_finite()) {
             return Err(ModelError::Numerical {
                 time_s: end_time_s,
@@ -668,12 +669,32 @@ impl LoadTrain {
 
     /// The load cell's reading of a true force.
     pub fn measured_force(&self, force_n: f64) -> f64 {
-        force_n + self.sensors.force_n + self.sensor_params.force_offset_n
+        let reading = force_n + self.sensors.force_n + self.sensor_params.force_offset_n;
+        self.faulted(FAULT_ON_Y, reading)
     }
 
-    /// The reading of the actuator signal mu.
-    pub fn measured_actuator(&self, mu: f64) -> f64 {
-        mu + self.sensors.actuator
+    /// The reading of the actuator force mu, N, from the drive's signal (a force, or the DC
+    /// motor's torque) and the newtons per unit of it (1, or the screw's N).
+    pub fn measured_actuator(&self, signal: f64, n_per_unit: f64) -> f64 {
+        self.faulted(FAULT_ON_MU, n_per_unit * self.actuator_reading(signal))
+    }
+
+    /// The drive's measured signal in its own unit (noise, no injected fault).
+    pub fn actuator_reading(&self, signal: f64) -> f64 {
+        signal + self.sensors.actuator
+    }
+
+    /// Whether the load cell's reading is the injected fault's (`y_faulted`).
+    pub fn force_reading_faulted(&self) -> bool {
+        self.sensors.faulted && self.sensor_params.fault.signal == FAULT_ON_Y
+    }
+
+    fn faulted(&self, signal: i32, reading: f64) -> f64 {
+        if self.sensors.faulted && self.sensor_params.fault.signal == signal {
+            self.sensor_params.fault.reading(reading)
+        } else {
+            reading
+        }
     }
 }
 
@@ -783,6 +804,23 @@ macro_rules! plant_variables {
             .describe("Standard deviation of white noise on the measured actuator signal: on mu in N, on the DC motor's torque in N.m (its mu then carries N times it)"),
         <$V>::integer_parameter("noise_seed", |m| m.load.sensor_params.seed, |m, v| m.load.sensor_params.seed = v)
             .describe("Seed of the noise generator (runs repeat exactly)"),
+        <$V>::parameter("fault_time", "s", |m| m.load.sensor_params.fault.time_s, |m, v| m.load.sensor_params.fault.time_s = v)
+            .describe("Fault injection: the communication point from which fault_steps readings of fault_signal are wrong (negative: no fault)"),
+        <$V>::integer_parameter("fault_steps", |m| m.load.sensor_params.fault.steps, |m, v| m.load.sensor_params.fault.steps = v)
+            .min(1.0)
+            .describe("Fault injection: how many communication steps the wrong reading lasts"),
+        <$V>::integer_parameter("fault_signal", |m| m.load.sensor_params.fault.signal, |m, v| m.load.sensor_params.fault.signal = v)
+            .range(1.0, 2.0)
+            .describe("Fault injection: 1 = the load cell's y, 2 = the actuator signal mu"),
+        <$V>::integer_parameter("fault_mode", |m| m.load.sensor_params.fault.mode, |m, v| m.load.sensor_params.fault.mode = v)
+            .range(0.0, 1.0)
+            .describe("Fault injection: 0 = the reading is fault_value (a dropped sample: 0), 1 = fault_value is added to it (a spike)"),
+        <$V>::parameter("fault_value", "N", |m| m.load.sensor_params.fault.value_n, |m, v| m.load.sensor_params.fault.value_n = v)
+            .describe("Fault injection: the wrong reading, or what is added to the right one"),
+        <$V>::boolean_output("y_faulted", |m| m.load.force_reading_faulted())
+            .describe("The load cell's y at this communication point is the injected fault's, for evaluation only (the controller never reads it)"),
+        <$V>::integer_constant(model_api::MACHINE_TYPE_PORT, |m| m.machine_code())
+            .describe("The machine type of this plant (1 = hydraulic, 2 = DC motor, 3 = linear motor): connect it to the controller's input of the same name, which refuses to step when its actuator differs"),
         ]
     };
 }

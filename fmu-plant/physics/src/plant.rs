@@ -5,7 +5,7 @@
 //! the stiffness-following discretization or RK4 substeps (and their errors), the specimen and
 //! the sensors.
 
-use model_api::{Model, ModelEnv, ModelError, ModelInfo, Variable};
+use model_api::{MachineType, Model, ModelEnv, ModelError, ModelInfo, Variable};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -45,6 +45,9 @@ pub trait Actuator<const N: usize>:
 
     /// Index of the actuator displacement z in the state: the specimen force is K_sp z.
     const DISPLACEMENT: usize;
+
+    /// The machine type the plant declares (its `machine_type` output).
+    const MACHINE: MachineType;
 
     fn info() -> &'static ModelInfo;
 
@@ -104,6 +107,11 @@ impl<A: Actuator<N>, const N: usize> Plant<A, N> {
     /// The state, in the actuator's order.
     pub fn state(&self) -> &[f64; N] {
         &self.state
+    }
+
+    /// The code of the machine type the plant declares.
+    pub fn machine_code(&self) -> i32 {
+        A::MACHINE.code()
     }
 
     /// The specimen force K_load z, N (K_sp z with a rigid load train).

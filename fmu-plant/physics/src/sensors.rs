@@ -14,6 +14,60 @@ pub struct SensorParams {
     pub seed: i32,
     /// Zero offset of the load cell, N (added to every reading of y).
     pub force_offset_n: f64,
+    /// A wrong reading injected on purpose (fault-injection tests).
+    pub fault: SensorFault,
+}
+
+/// `fault_signal` values: which reading the injected fault replaces.
+pub const FAULT_ON_Y: i32 = 1;
+pub const FAULT_ON_MU: i32 = 2;
+/// `fault_mode` values: the reading is `fault_value`, or `fault_value` is added to it.
+pub const FAULT_READS_VALUE: i32 = 0;
+pub const FAULT_ADDS_VALUE: i32 = 1;
+
+/// One wrong reading of y or mu for a few communication steps: a dropped sample (0), a spike,
+/// a sensor's full-scale code. The readings at the communication points t with
+/// t_f - h/2 < t < t_f + (n - 1/2) h are wrong (h the step just taken: exactly n of them).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SensorFault {
+    /// t_f, s; negative: no fault.
+    pub time_s: f64,
+    /// n, communication steps.
+    pub steps: i32,
+    pub signal: i32,
+    pub mode: i32,
+    /// The wrong reading, or what is added to the right one, N.
+    pub value_n: f64,
+}
+
+impl Default for SensorFault {
+    fn default() -> Self {
+        Self {
+            time_s: -1.0,
+            steps: 1,
+            signal: FAULT_ON_Y,
+            mode: FAULT_READS_VALUE,
+            value_n: 0.0,
+        }
+    }
+}
+
+impl SensorFault {
+    /// Whether the readings at the end of a step of `step_s` ending at `time_s` are wrong.
+    pub fn covers(&self, time_s: f64, step_s: f64) -> bool {
+        self.time_s >= 0.0
+            && time_s > self.time_s - 0.5 * step_s
+            && time_s < self.time_s + (f64::from(self.steps) - 0.5) * step_s
+    }
+
+    /// The reading the fault makes of a right one.
+    pub fn reading(&self, right: f64) -> f64 {
+        if self.mode == FAULT_ADDS_VALUE {
+            right + self.value_n
+        } else {
+            self.value_n
+        }
+    }
 }
 
 impl Default for SensorParams {
@@ -23,6 +77,7 @@ impl Default for SensorParams {
             actuator_noise: 0.0,
             seed: 1,
             force_offset_n: 0.0,
+            fault: SensorFault::default(),
         }
     }
 }
@@ -33,6 +88,8 @@ pub struct Sensors {
     state: u64,
     pub force_n: f64,
     pub actuator: f64,
+    /// The current readings are the injected fault's.
+    pub faulted: bool,
 }
 
 impl Sensors {
@@ -45,6 +102,7 @@ impl Sensors {
             state: (z ^ (z >> 31)) | 1,
             force_n: 0.0,
             actuator: 0.0,
+            faulted: false,
         };
         s.sample(params);
         s
@@ -84,7 +142,7 @@ mod tests {
             force_noise: 2.0,
             actuator_noise: 0.5,
             seed: 7,
-            force_offset_n: 0.0,
+            ..SensorParams::default()
         };
         let mut s = Sensors::new(&p);
         let n = 200_000;
@@ -106,7 +164,42 @@ mod tests {
             assert_eq!(a.force_n.to_bits(), b.force_n.to_bits());
         }
         let off = SensorParams::default();
+        assert!(!off.fault.covers(0.0, 1e-3), "no fault by default");
         let quiet = Sensors::new(&off);
         assert_eq!((quiet.force_n, quiet.actuator), (0.0, 0.0));
+    }
+}
+
+#[cfg(test)]
+mod fault_tests {
+    use super::*;
+
+    #[test]
+    fn a_fault_covers_exactly_its_steps_and_makes_its_reading() {
+        let h = 1e-3;
+        let fault = SensorFault {
+            time_s: 15.0,
+            steps: 3,
+            signal: FAULT_ON_Y,
+            mode: FAULT_READS_VALUE,
+            value_n: 0.0,
+        };
+        // The communication points of a 1 ms grid, as a master's sum of steps reaches them.
+        let mut t: f64 = 0.0;
+        let mut covered = Vec::new();
+        for n in 0..20_000u32 {
+            t += h;
+            if fault.covers(t, h) {
+                covered.push(n + 1);
+            }
+        }
+        assert_eq!(covered, vec![15_000, 15_001, 15_002]);
+        assert_eq!(fault.reading(4321.0), 0.0);
+        let spike = SensorFault {
+            mode: FAULT_ADDS_VALUE,
+            value_n: 1e4,
+            ..fault
+        };
+        assert_eq!(spike.reading(4321.0), 14_321.0);
     }
 }

@@ -36,6 +36,9 @@ pub struct CycleObserver {
     /// the FMUs compute them (a_hat inverts the compliance curve) at every point.
     boundary_ports: BoundaryPorts,
     step_s: f64,
+    /// The points whose load-cell reading is an injected fault (first, last): left out of the
+    /// evaluation, which judges the force the specimen carried, not a reading known false.
+    left_out: Option<(u64, u64)>,
     /// The last point whose sample the monitor took (`None`: none in this process yet).
     seen_through: Option<u64>,
     /// The first step of the next cycle, and the cycle it was found for (found once a cycle).
@@ -87,16 +90,30 @@ impl BoundaryPorts {
 }
 
 impl CycleObserver {
-    pub fn new(monitor: CycleMonitor, path: &Path, system: &System, step_s: f64) -> Self {
+    pub fn new(
+        monitor: CycleMonitor,
+        path: &Path,
+        system: &System,
+        step_s: f64,
+        left_out: Option<(u64, u64)>,
+    ) -> Self {
         Self {
             monitor,
             path: path.to_path_buf(),
             boundary_ports: BoundaryPorts::of(system),
             step_s,
+            left_out,
             seen_through: None,
             next_cycle: None,
             flushed_at: Instant::now(),
         }
+    }
+}
+
+impl CycleObserver {
+    /// The points left out of the evaluation as an injected fault's (first, last).
+    pub fn left_out(&self) -> Option<(u64, u64)> {
+        self.left_out
     }
 }
 
@@ -116,7 +133,13 @@ impl Observer for CycleObserver {
         }
         let mut finished = None;
         let mut from_each = from;
-        if through > from && self.monitor.in_current_cycle(history.time_s(through - 1)) {
+        let left_out = self
+            .left_out
+            .filter(|&(first, last)| first <= through && last >= from);
+        if left_out.is_none()
+            && through > from
+            && self.monitor.in_current_cycle(history.time_s(through - 1))
+        {
             // Every sample before this point's is in the current cycle (the cycle index
             // never falls): only the peak, valley and mean to follow.
             for run in history.between(from, through) {
@@ -125,6 +148,9 @@ impl Observer for CycleObserver {
             from_each = through;
         }
         for step in from_each..through + 1 {
+            if left_out.is_some_and(|(first, last)| (first..=last).contains(&step)) {
+                continue;
+            }
             let ended =
                 self.monitor
                     .sample_with(history.time_s(step), history.at(step).y, || {
@@ -691,6 +717,9 @@ pub struct RecordingSpec<'l> {
     pub limits: &'l Limits,
     /// Steps between rows of results.csv.
     pub decimation: u64,
+    /// The points (first, last) whose load-cell reading the plant's fault injection makes
+    /// wrong: left out of the ISO 12108 evaluation.
+    pub injected_fault: Option<(u64, u64)>,
     /// The planned test: stop time (s), test frequency (Hz), step (s).
     pub planned: (f64, f64, f64),
     /// Keep the figure's data.
@@ -753,6 +782,7 @@ impl Recording {
                 &spec.out_dir.join("cycles.csv"),
                 system,
                 step_s,
+                spec.injected_fault,
             ),
             interlocks: Interlocks::new(system, spec.limits)?,
             results: ResultsWriter::new(system, results, spec.decimation)?,

@@ -48,6 +48,7 @@ fn recording(system: &mut System, dir: &std::path::Path, limits: &Limits) -> Rec
             cycles: spec(),
             limits,
             decimation: 10,
+            injected_fault: None,
             planned: (10.0, 1.0, H),
             figure: true,
             waveforms: None,
@@ -315,6 +316,7 @@ fn the_cycle_monitor_reading_the_history_finds_each_cycle_at_the_point_it_ends()
             cycles: spec(),
             limits: &limits,
             decimation: 333,
+            injected_fault: None,
             planned: (1000.0, 1.0, H),
             figure: true,
             waveforms: None,
@@ -452,4 +454,31 @@ fn the_history_between_two_points_is_the_points_in_order_also_across_the_rings_e
             assert_eq!(got, want, "{from} ..= {step}");
         }
     }
+}
+
+/// The harness's window of an injected fault is the plant's own rule (`SensorFault::covers`,
+/// a second implementation of the parameters' documented meaning), on and off the step grid.
+#[test]
+fn the_left_out_points_are_the_plants_faulted_readings() {
+    use plant_physics::sensors::{FAULT_ON_Y, FAULT_READS_VALUE, SensorFault};
+    let h = 1e-3;
+    for time_s in [0.0, 0.001, 15.0, 15.0004, 15.0006, 37.25] {
+        for steps in 1..4 {
+            let fault = SensorFault {
+                time_s,
+                steps,
+                signal: FAULT_ON_Y,
+                mode: FAULT_READS_VALUE,
+                value_n: 0.0,
+            };
+            let covered: Vec<u64> = (0..40_000u64)
+                .filter(|&n| fault.covers(n as f64 * h, h))
+                .collect();
+            let window = super::fault_window(time_s, f64::from(steps), h)
+                .map(|(first, last)| (first..=last).collect::<Vec<_>>())
+                .unwrap_or_default();
+            assert_eq!(window, covered, "fault at {time_s} s for {steps} steps");
+        }
+    }
+    assert_eq!(super::fault_window(-1.0, 1.0, h), None);
 }
