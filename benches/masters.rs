@@ -203,6 +203,7 @@ fn harness_run(scenario: &Scenario, steps: u64, out: &Path) -> f64 {
     let options = RunOptions {
         lean: false,
         max_cycles: None,
+        observers: Vec::new(),
         out_dir: out.to_path_buf(),
         fmu_dir: fmu_dir(),
         progress: false,

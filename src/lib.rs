@@ -1,6 +1,13 @@
 //! Root package of the workspace: the integration tests (`tests/`) and benchmarks (`benches/`)
 //! live here, and so does the in-process reference loop they compare the FMI path against.
 
+/// Every model of the project, in catalogue order (the controller, then
+/// [`plant_physics::visit_plants`]): the one list the XML writer and the tests follow.
+pub fn visit_models(visitor: &mut impl model_api::ModelVisitor) {
+    visitor.visit::<controller_model::Controller>();
+    plant_physics::visit_plants(visitor);
+}
+
 pub mod in_process {
     //! A scenario stepped in-process: the controller and a plant model called directly
     //! instead of through FMI, in the master's Gauss-Seidel order. The plant's `y`, `mu` and

@@ -144,6 +144,7 @@ fn options(dir: &Path, sub: &str) -> RunOptions {
         checkpoint_every_cycles: None,
         lean: false,
         max_cycles: None,
+        observers: Vec::new(),
     }
 }
 

@@ -8,7 +8,6 @@
 use controller_model::Controller;
 use model_api::Model;
 use model_description::{ModelDescription, generate_xml};
-use plant_physics::{DcMotorPlant, HydraulicPlant, LinearMotorPlant};
 
 fn check<M: Model>() {
     let id = M::info().model_identifier;
@@ -35,24 +34,65 @@ fn check<M: Model>() {
     }
 }
 
-#[test]
-fn controller_description_is_current() {
-    check::<Controller>();
+/// Collects what a closure takes from each model of a list.
+struct Each<T, F: FnMut(Facts) -> T>(F, Vec<T>);
+
+/// What the tests read of one model, without naming its type.
+struct Facts {
+    id: &'static str,
+    names: Vec<&'static str>,
+    xml: String,
+    /// The `machine_type` constant of a plant, from a fresh model.
+    machine_type: Option<i32>,
+    check: fn(),
+}
+
+impl<T, F: FnMut(Facts) -> T> model_api::ModelVisitor for Each<T, F> {
+    fn visit<M: Model>(&mut self) {
+        let machine_type = M::variables()
+            .iter()
+            .find(|v| {
+                v.name == model_api::MACHINE_TYPE_PORT
+                    && v.causality == model_api::Causality::Output
+            })
+            .map(|v| {
+                assert_eq!(v.variability, model_api::Variability::Constant);
+                match v.access {
+                    model_api::Access::Integer { get, .. } => {
+                        get(&M::new(&model_api::ModelEnv::default()))
+                    }
+                    _ => panic!("machine_type is an Integer"),
+                }
+            });
+        let facts = Facts {
+            id: M::info().model_identifier,
+            names: M::variables().iter().map(|v| v.name).collect(),
+            xml: generate_xml::<M>().expect("the variable table generates a description"),
+            machine_type,
+            check: check::<M>,
+        };
+        let value = (self.0)(facts);
+        self.1.push(value);
+    }
+}
+
+/// `f` of every model (the controller, then the plants), in catalogue order.
+fn every_model<T>(f: impl FnMut(Facts) -> T) -> Vec<T> {
+    let mut each = Each(f, Vec::new());
+    fatigue_fmi::visit_models(&mut each);
+    each.1
+}
+
+/// `f` of every plant model, in catalogue order.
+fn every_plant<T>(f: impl FnMut(Facts) -> T) -> Vec<T> {
+    let mut each = Each(f, Vec::new());
+    plant_physics::visit_plants(&mut each);
+    each.1
 }
 
 #[test]
-fn hydraulic_description_is_current() {
-    check::<HydraulicPlant>();
-}
-
-#[test]
-fn dc_motor_description_is_current() {
-    check::<DcMotorPlant>();
-}
-
-#[test]
-fn linear_motor_description_is_current() {
-    check::<LinearMotorPlant>();
+fn every_committed_description_is_current() {
+    every_model(|m| (m.check)());
 }
 
 #[test]
@@ -61,12 +101,7 @@ fn the_parameter_tables_list_every_variable() {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/parameters.md"),
     )
     .unwrap();
-    let names = Controller::variables()
-        .iter()
-        .map(|v| v.name)
-        .chain(HydraulicPlant::variables().iter().map(|v| v.name))
-        .chain(DcMotorPlant::variables().iter().map(|v| v.name))
-        .chain(LinearMotorPlant::variables().iter().map(|v| v.name));
+    let names = every_model(|m| m.names).into_iter().flatten();
     for name in names {
         assert!(
             tables.contains(&format!("| `{name}` |")),
@@ -75,29 +110,11 @@ fn the_parameter_tables_list_every_variable() {
     }
 }
 
-/// The `machine_type` constant a plant model declares (its value in a fresh model).
-fn machine_type<M: Model>() -> i32 {
-    let v = M::variables()
-        .iter()
-        .find(|v| v.name == model_api::MACHINE_TYPE_PORT)
-        .unwrap_or_else(|| panic!("{} declares no machine type", M::info().model_identifier));
-    assert_eq!(v.variability, model_api::Variability::Constant);
-    match v.access {
-        model_api::Access::Integer { get, .. } => get(&M::new(&model_api::ModelEnv::default())),
-        _ => panic!("machine_type is an Integer"),
-    }
-}
-
 /// The catalogue lists exactly the models there are, each plant with an `actuator` code the
 /// controller accepts, and every committed description belongs to one of them.
 #[test]
 fn the_catalogue_matches_the_models() {
-    let models = [
-        Controller::info().model_identifier,
-        HydraulicPlant::info().model_identifier,
-        DcMotorPlant::info().model_identifier,
-        LinearMotorPlant::info().model_identifier,
-    ];
+    let models = every_model(|m| m.id);
     let listed: Vec<&str> = harness::catalogue::all()
         .map(|f| f.model_identifier)
         .collect();
@@ -109,11 +126,15 @@ fn the_catalogue_matches_the_models() {
     // Each plant declares its own machine type; the harness's code for it (read from the
     // committed XML at build time) is what the live model says, one of the controller's
     // accepted codes, and no two plants share one.
-    let declared = [
-        machine_type::<HydraulicPlant>(),
-        machine_type::<DcMotorPlant>(),
-        machine_type::<LinearMotorPlant>(),
-    ];
+    let declared = every_plant(|m| {
+        m.machine_type
+            .expect("every plant declares its machine type")
+    });
+    assert_eq!(
+        every_model(|m| m.machine_type).first(),
+        Some(&None),
+        "the controller declares none"
+    );
     let codes: Vec<i32> = harness::catalogue::PLANTS
         .iter()
         .map(|p| p.actuator)
@@ -223,11 +244,7 @@ fn input_dependencies(md: &ModelDescription, initial: bool) -> Vec<(String, Opti
 fn a_master_sorting_by_dependencies_finds_no_loop_at_initialization_or_in_steps() {
     let parse = |xml: String| ModelDescription::parse(&xml).unwrap();
     let controller = parse(generate_xml::<Controller>().unwrap());
-    for plant in [
-        parse(generate_xml::<HydraulicPlant>().unwrap()),
-        parse(generate_xml::<DcMotorPlant>().unwrap()),
-        parse(generate_xml::<LinearMotorPlant>().unwrap()),
-    ] {
+    for plant in every_plant(|m| parse(m.xml)) {
         for initial in [true, false] {
             // Every dependency is declared, and the plant's y and mu depend on no input: the
             // loop plant y, mu -> controller u -> plant u is broken at the plant.

@@ -328,6 +328,7 @@ fn against_linux(
             checkpoint_every_cycles: None,
             lean: false,
             max_cycles: None,
+            observers: Vec::new(),
         },
     )
     .unwrap();

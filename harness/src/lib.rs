@@ -1,19 +1,20 @@
 //! The co-simulation master of the fatigue-testing FMUs.
 //!
 //! Data flows one way: scenario file -> [`system::System`] of [`slave::Slave`]s (FMUs connected
-//! by variable name) -> the fixed-step algorithm -> observers ([`run::observer`], the run's own in
-//! [`run::pipeline`]; the per-cycle ISO 12108 monitor in [`observe`]) -> files. The
+//! by variable name) -> the fixed-step algorithm -> observers ([`run::observer`] is what one
+//! is, [`run::pipeline`] registers the run's, each in its file under `run/observers/`; the
+//! per-cycle ISO 12108 monitor they feed is [`cycle_monitor`]) -> files. The
 //! harness knows the FMUs only through their modelDescription and the FMI API.
 
 pub mod catalogue;
 pub mod csv;
+pub mod cycle_monitor;
 pub mod e647;
 pub mod error;
 pub mod fmi2;
 #[cfg(feature = "in-process")]
 pub mod in_process;
 pub mod interrupt;
-pub mod observe;
 pub mod package;
 pub mod plot;
 pub mod run;

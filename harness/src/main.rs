@@ -489,6 +489,7 @@ impl Running {
             checkpoint_every_cycles: checkpoint_every,
             lean: false,
             max_cycles: (!self.no_cycle_limit).then_some(harness::run::RUNOUT_CYCLES),
+            observers: Vec::new(),
         }
     }
 }

@@ -11,8 +11,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+use crate::cycle_monitor::{CycleSpec, Envelope};
 use crate::error::{HarnessError, Result};
-use crate::observe::{CycleSpec, Envelope};
 use crate::run::figure::{FigureData, RecentCycles, Window, per_cycle, stiffness, window};
 
 /// Pixels (PNG) or user units (SVG).

@@ -10,22 +10,25 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use crate::cycle_monitor::{CycleSpec, CycleStats};
 use crate::error::{HarnessError, Result};
-use crate::observe::{CycleSpec, CycleStats};
 use crate::plot::write_figures;
 
 pub mod checkpoint;
 pub mod figure;
 pub mod observer;
+pub mod observers;
 pub mod pipeline;
+pub mod spec;
 #[cfg(all(test, feature = "in-process"))]
 mod tests;
 use crate::scenario::{Algorithm, Duration, Scenario, Value};
 use crate::slave::FmuArchive;
-use crate::system::{System, set_parameter};
+use crate::system::{Port, System, set_parameter};
+pub use pipeline::StepPlan;
 use pipeline::{
-    Checkpointer, Events, Flow, HISTORY_STEPS, History, Observer, Point, Progress, Recording,
-    RecordingSpec, TransferSlots, WaveformSchedule,
+    BuildObserver, Checkpointer, Events, Flow, HISTORY_STEPS, History, Observer, Point, Progress,
+    Recording, RecordingSpec, TransferSlots, WaveformSchedule, save_states,
 };
 
 #[derive(Debug, Clone)]
@@ -43,6 +46,9 @@ pub struct RunOptions {
     pub lean: bool,
     /// Refuse a run of more load cycles than this (`None`: any number).
     pub max_cycles: Option<f64>,
+    /// Observers this run adds after the registered ones (`pipeline::OBSERVERS`); a resume
+    /// must add the same.
+    pub observers: Vec<BuildObserver>,
 }
 
 /// The cycles `harness run` refuses to go beyond unless told to: 10^7, the usual runout of a
@@ -124,15 +130,13 @@ pub struct FmuInfo {
 }
 
 /// What a run concluded, with a documented exit status of `harness run`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
     /// Every evaluated cycle within the ISO 12108 tolerance (exit 0).
     Pass,
     /// At least one evaluated cycle outside it (exit 1).
     Fail,
     /// The run ended before a cycle after the start ramp was complete (exit 1).
-    #[serde(rename = "not evaluated")]
     NotEvaluated,
     /// An interlock ended the test (exit 3); the cycles before it are evaluated as usual.
     Stopped,
@@ -141,6 +145,15 @@ pub enum Verdict {
     /// SIGINT or SIGTERM stopped the run at a checkpoint (exit 130 or 143): `--resume`
     /// continues it.
     Interrupted,
+}
+
+impl Serialize for Verdict {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
 }
 
 impl Verdict {
@@ -153,6 +166,18 @@ impl Verdict {
             Verdict::Error => 4,
             // The usual status; a run reports its signal's own (`RunReport::exit_status`).
             Verdict::Interrupted => 130,
+        }
+    }
+
+    /// How summary.json and points.csv write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Pass => "pass",
+            Verdict::Fail => "fail",
+            Verdict::NotEvaluated => "not evaluated",
+            Verdict::Stopped => "stopped",
+            Verdict::Error => "error",
+            Verdict::Interrupted => "interrupted",
         }
     }
 
@@ -481,7 +506,8 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport> {
         None,
         &archives,
         &mut Instances::default(),
-    )
+    )?
+    .into_result()
 }
 
 /// Run one scenario on FMUs opened already, with instances kept from earlier runs (reset).
@@ -491,7 +517,7 @@ pub fn run_with<'a>(
     archives: &'a Archives,
     instances: &mut Instances<'a>,
 ) -> Result<RunReport> {
-    execute(scenario, options, None, archives, instances)
+    execute(scenario, options, None, archives, instances)?.into_result()
 }
 
 /// Continue the run whose output folder is `dir` from its last checkpoint, to the same files an
@@ -513,138 +539,256 @@ pub fn resume(dir: &Path, options: &RunOptions) -> Result<RunReport> {
         Some(point),
         &archives,
         &mut Instances::default(),
-    )
+    )?
+    .into_result()
 }
 
+/// A run that started: its report, and the failure that ended it early where one did (an
+/// FMU failing mid-run, a file that could not be written; the summary's verdict is "error").
+#[derive(Debug)]
+pub struct Finished {
+    pub report: RunReport,
+    pub failure: Option<HarnessError>,
+}
+
+impl Finished {
+    /// The report, or the failure that ended the run (exit status 4 in the CLI).
+    pub fn into_result(self) -> Result<RunReport> {
+        match self.failure {
+            Some(e) => Err(e),
+            None => Ok(self.report),
+        }
+    }
+}
+
+/// Run one scenario on FMUs opened already, as [`run_with`] does, and give back what the run
+/// concluded also where it failed mid-run (a sweep's row is the summary either way). `Err`:
+/// the run did not start (bad input), or its files could not be finished.
+pub fn run_started<'a>(
+    scenario: &Scenario,
+    options: &RunOptions,
+    archives: &'a Archives,
+    instances: &mut Instances<'a>,
+) -> Result<Finished> {
+    execute(scenario, options, None, archives, instances)
+}
+
+/// The stages of a run: [`Planned::new`] (the test from the scenario and the FMUs'
+/// descriptions, refused before anything is written), [`start`] (instances, parameters,
+/// initialization), [`record`] (the output folder and the observers), [`simulate`], and
+/// [`conclude`] (the summary, the reduction and the figures).
 fn execute<'a>(
     scenario: &Scenario,
     options: &RunOptions,
     resume_from: Option<checkpoint::Point>,
     archives: &'a Archives,
     instances: &mut Instances<'a>,
-) -> Result<RunReport> {
+) -> Result<Finished> {
     let started = Instant::now();
-    let (controller_path, plant_path) = match &resume_from {
-        Some(p) => (p.meta.controller_fmu.clone(), p.meta.plant_fmu.clone()),
-        None => fmu_paths(scenario, &options.fmu_dir),
-    };
-    // The figure's data is kept from the start or not at all.
-    let keeps_figure = resume_from
-        .as_ref()
-        .map_or(options.figure, |p| p.meta.figure);
-    let controller_fmu = archives.get(&controller_path)?;
-    let plant_fmu = archives.get(&plant_path)?;
-    check_identity(
-        controller_fmu,
-        &crate::catalogue::CONTROLLER,
-        "the controller",
-    )?;
-    check_identity(
-        plant_fmu,
-        scenario.plant.fmu_entry(),
-        &format!("the {} plant", scenario.plant.name()),
-    )?;
-    // One test definition: the machine preset under the scenario's values, each shared
-    // quantity set on both FMUs from its one value, a percentage mismatch of the plant's.
-    let scenario = &scenario.with_shared_quantities_from(&|name| start_value(plant_fmu, name))?;
+    let planned = Planned::new(scenario, options, resume_from.as_ref(), archives)?;
+    let (mut system, test) = start(&planned, instances)?;
+    let mut recorded = record(&planned, &test, options, &mut system, resume_from)?;
+    let start_up_s = started.elapsed().as_secs_f64();
+    let stepped = step(&planned, options, &mut system, &mut recorded);
+    release(&planned, system, instances);
+    conclude(
+        &planned,
+        &test,
+        options,
+        &recorded.recording,
+        stepped,
+        (started, start_up_s),
+    )
+}
 
-    let frequency_hz = test_frequency_hz(scenario, controller_fmu);
-    if !(frequency_hz.is_finite() && frequency_hz > 0.0) {
-        return Err(HarnessError::InvalidValue {
-            instance: "controller".into(),
-            name: "f".into(),
-            message: if frequency_hz.is_finite() {
-                format!("{frequency_hz} Hz must be positive: write the test frequency, such as 1.0")
-            } else {
-                format!(
-                    "{frequency_hz} is not a number of Hz: write the test frequency, such as 1.0"
-                )
-            },
-        });
-    }
-    let (steps, stop_s) = step_count(scenario, frequency_hz)?;
-    let h = scenario.step_s;
-    if let Some(limit) = options.max_cycles
-        && stop_s * frequency_hz > limit
-    {
-        return Err(HarnessError::Scenario {
-            path: scenario.source.clone(),
-            message: format!(
-                "{:.4e} load cycles are more than the {limit:.0e} of a fatigue test's runout (at about 5e6 steps a second that is {}); give fewer cycles, or --no-cycle-limit if you mean it",
-                stop_s * frequency_hz,
-                human_duration(steps as f64 / 5e6)
-            ),
-        });
-    }
-    if !options.lean {
-        check_room(
-            &options.out_dir,
-            &planned_output(scenario, steps, stop_s, frequency_hz),
+/// The test a run performs, from the scenario and the FMUs' descriptions: everything that can
+/// be refused before an FMU is instantiated.
+struct Planned<'a> {
+    /// The scenario with the machine preset and the shared quantities applied.
+    scenario: Scenario,
+    controller_fmu: &'a FmuArchive,
+    plant_fmu: &'a FmuArchive,
+    controller_path: PathBuf,
+    plant_path: PathBuf,
+    /// Points 0 ..= steps of `step_s` from the start (or from a checkpoint's step).
+    plan: StepPlan,
+    stop_s: f64,
+    /// The figure's data is kept from the start or not at all.
+    keeps_figure: bool,
+}
+
+impl<'a> Planned<'a> {
+    fn new(
+        scenario: &Scenario,
+        options: &RunOptions,
+        resume_from: Option<&checkpoint::Point>,
+        archives: &'a Archives,
+    ) -> Result<Self> {
+        let (controller_path, plant_path) = match resume_from {
+            Some(p) => (p.meta.controller_fmu.clone(), p.meta.plant_fmu.clone()),
+            None => fmu_paths(scenario, &options.fmu_dir),
+        };
+        let keeps_figure = resume_from.map_or(options.figure, |p| p.meta.figure);
+        let controller_fmu = archives.get(&controller_path)?;
+        let plant_fmu = archives.get(&plant_path)?;
+        check_identity(
+            controller_fmu,
+            &crate::catalogue::CONTROLLER,
+            "the controller",
         )?;
+        check_identity(
+            plant_fmu,
+            scenario.plant.fmu_entry(),
+            &format!("the {} plant", scenario.plant.name()),
+        )?;
+        // One test definition: the machine preset under the scenario's values, each shared
+        // quantity set on both FMUs from its one value, a percentage mismatch of the plant's.
+        let scenario =
+            scenario.with_shared_quantities_from(&|name| start_value(plant_fmu, name))?;
+        let frequency_hz = test_frequency_hz(&scenario, controller_fmu);
+        if !(frequency_hz.is_finite() && frequency_hz > 0.0) {
+            return Err(HarnessError::InvalidValue {
+                instance: "controller".into(),
+                name: "f".into(),
+                message: if frequency_hz.is_finite() {
+                    format!(
+                        "{frequency_hz} Hz must be positive: write the test frequency, such as 1.0"
+                    )
+                } else {
+                    format!(
+                        "{frequency_hz} is not a number of Hz: write the test frequency, such as 1.0"
+                    )
+                },
+            });
+        }
+        let (steps, stop_s) = step_count(&scenario, frequency_hz)?;
+        if let Some(limit) = options.max_cycles
+            && stop_s * frequency_hz > limit
+        {
+            return Err(HarnessError::Scenario {
+                path: scenario.source.clone(),
+                message: format!(
+                    "{:.4e} load cycles are more than the {limit:.0e} of a fatigue test's runout (at about 5e6 steps a second that is {}); give fewer cycles, or --no-cycle-limit if you mean it",
+                    stop_s * frequency_hz,
+                    human_duration(steps as f64 / 5e6)
+                ),
+            });
+        }
+        if !options.lean {
+            check_room(
+                &options.out_dir,
+                &planned_output(&scenario, steps, stop_s, frequency_hz),
+            )?;
+        }
+        check_profile_length(&scenario, plant_fmu, stop_s * frequency_hz)?;
+        Ok(Self {
+            plan: StepPlan {
+                first_step: resume_from.map_or(0, |p| p.meta.step),
+                steps,
+                step_s: scenario.step_s,
+                frequency_hz,
+            },
+            scenario,
+            controller_fmu,
+            plant_fmu,
+            controller_path,
+            plant_path,
+            stop_s,
+            keeps_figure,
+        })
     }
-    check_profile_length(scenario, plant_fmu, stop_s * frequency_hz)?;
+}
 
-    let controller = instances.take(controller_fmu, "controller")?;
-    let plant = match instances.take(plant_fmu, "plant") {
+/// The slaves' order in a run's [`System`].
+const CONTROLLER: usize = 0;
+const PLANT: usize = 1;
+
+/// What the initialized FMUs say of the test: the cycles' evaluation and the estimator switch.
+struct TestSpec {
+    cycles: CycleSpec,
+    estimator_on: bool,
+}
+
+/// Instantiate both FMUs (or take instances kept from an earlier run), set the scenario's
+/// parameters, initialize, and read back what the evaluation needs; a step the controller
+/// cannot control and an evaluation that cannot be made are refused here.
+fn start<'a>(
+    planned: &Planned<'a>,
+    instances: &mut Instances<'a>,
+) -> Result<(System<'a>, TestSpec)> {
+    let scenario = &planned.scenario;
+    let controller = instances.take(planned.controller_fmu, "controller")?;
+    let plant = match instances.take(planned.plant_fmu, "plant") {
         Ok(plant) => plant,
         Err(e) => {
-            instances.give_back(&controller_path, controller);
+            instances.give_back(&planned.controller_path, controller);
             return Err(e);
         }
     };
     let mut system = System::new(vec![controller, plant], scenario.algorithm)?;
-    let (ci, pi) = (0, 1);
-
-    system.initialize(0.0, Some(stop_s), |system| {
-        // The controller's actuator is the plant's machine type; a scenario that names
-        // another would be refused by the controller at its first step.
-        let machine = scenario.plant.actuator_code();
-        match scenario.controller.get("actuator") {
-            None => set_parameter(
-                system.slave_mut(ci),
-                "actuator",
-                &Value::Integer(i64::from(machine)),
-            )?,
-            Some(value) if value.as_f64() == Some(f64::from(machine)) => {}
-            Some(value) => {
-                return Err(scenario.locate(
-                    HarnessError::InvalidValue {
-                        instance: "controller".into(),
-                        name: "actuator".into(),
-                        message: format!(
-                            "{value} does not fit the {} plant, whose machine_type is {machine}: leave actuator out (the harness sets it from the plant) or write {machine}",
-                            scenario.plant.name()
-                        ),
-                    },
-                    "controller",
-                    "actuator",
-                ));
-            }
-        }
+    system.initialize(0.0, Some(planned.stop_s), |system| {
+        set_machine(scenario, system)?;
         for (name, value) in &scenario.controller {
-            set_parameter(system.slave_mut(ci), name, value)
+            set_parameter(system.slave_mut(CONTROLLER), name, value)
                 .map_err(|e| scenario.locate(e, "controller", name))?;
         }
         for (name, value) in &scenario.plant_parameters {
-            set_parameter(system.slave_mut(pi), name, value)
+            set_parameter(system.slave_mut(PLANT), name, value)
                 .map_err(|e| scenario.locate(e, "plant", name))?;
         }
         Ok(())
     })?;
+    let test = test_spec(planned, &mut system)?;
+    Ok((system, test))
+}
 
+/// The controller's actuator is the plant's machine type; a scenario that names another
+/// would be refused by the controller at its first step, so it is refused here.
+fn set_machine(scenario: &Scenario, system: &mut System) -> Result<()> {
+    let machine = scenario.plant.actuator_code();
+    match scenario.controller.get("actuator") {
+        None => set_parameter(
+            system.slave_mut(CONTROLLER),
+            "actuator",
+            &Value::Integer(i64::from(machine)),
+        ),
+        Some(value) if value.as_f64() == Some(f64::from(machine)) => Ok(()),
+        Some(value) => Err(scenario.locate(
+            HarnessError::InvalidValue {
+                instance: "controller".into(),
+                name: "actuator".into(),
+                message: format!(
+                    "{value} does not fit the {} plant, whose machine_type is {machine}: leave actuator out (the harness sets it from the plant) or write {machine}",
+                    scenario.plant.name()
+                ),
+            },
+            "controller",
+            "actuator",
+        )),
+    }
+}
+
+/// The evaluation the initialized controller describes (its A_d, B_d, ramp), with the
+/// scenario's `[iso]` settings; refused where it cannot be made or the step is too long.
+fn test_spec(planned: &Planned, system: &mut System) -> Result<TestSpec> {
+    let (scenario, frequency_hz, h) = (
+        &planned.scenario,
+        planned.plan.frequency_hz,
+        planned.plan.step_s,
+    );
     let read_param = |system: &mut System, name: &str| -> Result<f64> {
         let port = system.real_port("controller", name)?;
         system.get(port)
     };
-    let amplitude = read_param(&mut system, "A_d")?;
-    let mean = read_param(&mut system, "B_d")?;
-    let ramp = read_param(&mut system, "ramp_cycles")?;
+    let amplitude = read_param(system, "A_d")?;
+    let mean = read_param(system, "B_d")?;
+    let ramp = read_param(system, "ramp_cycles")?;
     let estimator_on = {
-        let md = system.slave(ci).description();
+        let md = system.slave(CONTROLLER).description();
         let (_, v) = crate::system::lookup(md, "controller", "estimator_on")?;
         let vr = v.value_reference;
         let mut b = [true];
-        system.slave_mut(ci).get_boolean(&[vr], &mut b)?;
+        system.slave_mut(CONTROLLER).get_boolean(&[vr], &mut b)?;
         b[0]
     };
     // The controller states the longest step its law controls (h_max); a longer one would
@@ -660,7 +804,7 @@ fn execute<'a>(
             });
         }
     }
-    let spec = CycleSpec {
+    let cycles = CycleSpec {
         frequency_hz,
         desired_peak_n: mean + amplitude,
         desired_range_n: 2.0 * amplitude,
@@ -669,7 +813,7 @@ fn execute<'a>(
         valley_enforced: scenario.iso.enforce_valley.unwrap_or(false),
         peak_filter_hz: scenario.iso.peak_filter_hz,
     };
-    if let Some(corner) = spec.peak_filter_hz
+    if let Some(corner) = cycles.peak_filter_hz
         && corner < 2.0 * frequency_hz
     {
         return Err(HarnessError::Scenario {
@@ -679,15 +823,25 @@ fn execute<'a>(
             ),
         });
     }
-    if spec.desired_range_n <= 0.0 {
+    if cycles.desired_range_n <= 0.0 {
         return Err(HarnessError::InvalidValue {
             instance: "controller".into(),
             name: "A_d".into(),
             message: "the force amplitude must be positive for ISO 12108 evaluation".into(),
         });
     }
+    Ok(TestSpec {
+        cycles,
+        estimator_on,
+    })
+}
 
-    let checkpoint_steps = match options.checkpoint_every_cycles {
+/// The steps between checkpoints: `--checkpoint-every` cycles, or every
+/// [`DEFAULT_CHECKPOINT_CYCLES`] in a long run (so that a full disk or a crash costs at most
+/// that many; not a sweep's points, which start over).
+fn checkpoint_steps(planned: &Planned, options: &RunOptions) -> Result<Option<u64>> {
+    let (frequency_hz, h) = (planned.plan.frequency_hz, planned.plan.step_s);
+    Ok(match options.checkpoint_every_cycles {
         Some(c) => {
             let n = (c / frequency_hz / h).round();
             if !(c > 0.0 && n >= 1.0 && (n * h * frequency_hz - c).abs() < 1e-9 * c.max(1.0)) {
@@ -699,36 +853,54 @@ fn execute<'a>(
             }
             Some(n as u64)
         }
-        // A long run keeps a checkpoint every DEFAULT_CHECKPOINT_CYCLES cycles all the same,
-        // so that a full disk or a crash costs at most that many (not a sweep's points,
-        // which start over).
-        None if !options.lean && stop_s * frequency_hz > DEFAULT_CHECKPOINT_CYCLES => {
+        None if !options.lean && planned.stop_s * frequency_hz > DEFAULT_CHECKPOINT_CYCLES => {
             Some(((DEFAULT_CHECKPOINT_CYCLES / frequency_hz / h).round() as u64).max(1))
         }
         None => None,
-    };
-    let interval = output_interval_s(scenario, stop_s);
+    })
+}
+
+/// A run's observers and what the loop reads besides them.
+struct Recorded {
+    recording: Recording,
+    checkpoint_steps: Option<u64>,
+    slots: TransferSlots,
+    /// K_sp and K_sp_hat, read once after the last step.
+    final_ports: [Port; 2],
+}
+
+/// The output folder and the observers: new files, or a checkpoint's files and states
+/// restored (with the FMUs' states) to continue where it was written.
+fn record(
+    planned: &Planned,
+    test: &TestSpec,
+    options: &RunOptions,
+    system: &mut System,
+    resume_from: Option<checkpoint::Point>,
+) -> Result<Recorded> {
+    let (scenario, plan) = (&planned.scenario, planned.plan);
+    let checkpoint_steps = checkpoint_steps(planned, options)?;
     let decimation = if options.lean {
-        steps
+        plan.steps
     } else {
-        ((interval / h).round() as u64).max(1)
+        ((output_interval_s(scenario, planned.stop_s) / plan.step_s).round() as u64).max(1)
     };
-    let slots = TransferSlots::new(&system)?;
+    let slots = TransferSlots::new(system)?;
     let final_ports = [
         system.real_port("plant", "K_sp")?,
         system.real_port("controller", "K_sp_hat")?,
     ];
-
     // Input is good: from here on the output folder is written.
     let recording_spec = RecordingSpec {
         out_dir: options.out_dir.clone(),
-        cycles: spec,
+        cycles: test.cycles,
         limits: &scenario.limits,
         decimation,
-        injected_fault: injected_fault_steps(scenario, plant_fmu, h),
-        planned: (stop_s, frequency_hz, h),
-        figure: keeps_figure,
+        injected_fault: injected_fault_steps(scenario, planned.plant_fmu, plan.step_s),
+        planned: plan,
+        figure: planned.keeps_figure,
         background_writers: !options.lean,
+        extra: &options.observers,
         waveforms: (!options.lean).then(|| {
             (
                 match &scenario.waveform_cycles {
@@ -739,12 +911,11 @@ fn execute<'a>(
                     }
                     None => WaveformSchedule::Series125,
                 },
-                frequency_hz,
+                plan.frequency_hz,
             )
         }),
     };
-    let mut first_step = 0;
-    let mut recording = match resume_from {
+    let recording = match resume_from {
         Some(point) => {
             for (slave, state) in system
                 .slaves_mut()
@@ -752,10 +923,9 @@ fn execute<'a>(
             {
                 slave.restore_state(state)?;
             }
-            let mut recording = Recording::reopen(&mut system, &recording_spec)?;
+            let mut recording = Recording::reopen(system, &recording_spec)?;
             recording.restore(&point.observers)?;
-            first_step = point.meta.step;
-            system.continue_at(first_step as f64 * h);
+            system.continue_at(plan.first_step as f64 * plan.step_s);
             recording
         }
         None => {
@@ -772,53 +942,59 @@ fn execute<'a>(
             remove_previous_outputs(&options.out_dir)?;
             write_json(
                 &options.out_dir.join("units.json"),
-                &units(controller_fmu, plant_fmu),
+                &units(planned.controller_fmu, planned.plant_fmu),
             )?;
-            Recording::create(&mut system, &recording_spec)?
+            Recording::create(system, &recording_spec)?
         }
     };
+    Ok(Recorded {
+        recording,
+        checkpoint_steps,
+        slots,
+        final_ports,
+    })
+}
+
+/// Step the run with its observers, the progress bar and the checkpointer; a checkpoint
+/// holds the FMUs' states and every stateful observer's.
+fn step(
+    planned: &Planned,
+    options: &RunOptions,
+    system: &mut System,
+    recorded: &mut Recorded,
+) -> (Outcome, [f64; 2]) {
+    let (scenario, plan) = (&planned.scenario, planned.plan);
     let mut progress = options.progress.then(|| {
         Progress::new(
-            steps,
+            plan.steps,
             format!("{} on {}", scenario.name, scenario.plant.name()),
         )
     });
-    let mut checkpointer = checkpoint_steps.map(|every| Checkpointer::new(every, steps));
-    let mut observers = recording.observers();
+    let mut checkpointer = recorded
+        .checkpoint_steps
+        .map(|every| Checkpointer::new(every, plan.steps));
+    let mut observers = recorded.recording.observers();
     if let Some(p) = progress.as_mut() {
         observers.push(p);
     }
     if let Some(c) = checkpointer.as_mut() {
         observers.push(c);
     }
-    let plan = StepPlan {
-        first_step,
-        steps,
-        step_s: h,
-        frequency_hz,
-    };
     let mut write_checkpoint =
         |system: &mut System, step: u64, observers: &mut [&mut dyn Observer]| -> Result<()> {
-            // The stateful observers' states in pipeline order: cycle monitor, results
-            // writer, waveform writer and figure data where the run has them (the order a
-            // resume restores them in).
-            let mut states = Vec::new();
-            for o in observers.iter_mut() {
-                if let Some(state) = o.save()? {
-                    states.push(state);
-                }
-            }
+            // Every stateful observer's state, under its name (a resume gives each its own).
+            let states = save_states(observers)?;
             let meta = checkpoint::Meta {
                 version: checkpoint::VERSION,
                 step,
-                time_s: step as f64 * h,
-                controller_fmu: controller_path.clone(),
-                plant_fmu: plant_path.clone(),
+                time_s: step as f64 * plan.step_s,
+                controller_fmu: planned.controller_path.clone(),
+                plant_fmu: planned.plant_path.clone(),
                 checkpoint_every_cycles: options.checkpoint_every_cycles,
-                figure: keeps_figure,
+                figure: planned.keeps_figure,
             };
-            let controller_state = system.slave_mut(ci).save_state()?;
-            let plant_state = system.slave_mut(pi).save_state()?;
+            let controller_state = system.slave_mut(CONTROLLER).save_state()?;
+            let plant_state = system.slave_mut(PLANT).save_state()?;
             checkpoint::write(
                 &options.out_dir,
                 &meta,
@@ -828,31 +1004,49 @@ fn execute<'a>(
                 &plant_state,
             )
         };
-    let start_up_s = started.elapsed().as_secs_f64();
     let outcome = simulate(
-        &mut system,
-        &slots,
+        system,
+        &recorded.slots,
         &plan,
         &mut observers,
         &mut write_checkpoint,
     );
     drop(observers);
     let mut final_values = [f64::NAN; 2];
-    for (value, port) in final_values.iter_mut().zip(final_ports) {
+    for (value, port) in final_values.iter_mut().zip(recorded.final_ports) {
         if let Ok(v) = system.get(port) {
             *value = v;
         }
     }
+    (outcome, final_values)
+}
+
+/// Terminate both FMUs and keep their instances for a next run.
+fn release<'a>(planned: &Planned<'a>, mut system: System<'a>, instances: &mut Instances<'a>) {
     for s in system.slaves_mut() {
         let _ = s.terminate();
     }
     for (slave, path) in system
         .take_slaves()
         .into_iter()
-        .zip([&controller_path, &plant_path])
+        .zip([&planned.controller_path, &planned.plant_path])
     {
         instances.give_back(path, slave);
     }
+}
+
+/// What the run concluded: summary.json, the E647 reduction and the figures. A run an FMU
+/// or a full disk ended has its summary written (verdict "error") and its failure returned.
+fn conclude(
+    planned: &Planned,
+    test: &TestSpec,
+    options: &RunOptions,
+    recording: &Recording,
+    (outcome, final_values): (Outcome, [f64; 2]),
+    (started, start_up_s): (Instant, f64),
+) -> Result<Finished> {
+    let (scenario, plan) = (&planned.scenario, planned.plan);
+    let (h, frequency_hz, spec) = (plan.step_s, plan.frequency_hz, &test.cycles);
     let completed_steps = outcome.completed_steps;
     let stop = outcome.stop;
     let interruption = outcome.interruption;
@@ -874,15 +1068,15 @@ fn execute<'a>(
                 options.out_dir.display()
             )),
         ),
-        None => Verdict::of(&stats, &spec, stop.as_ref(), error.as_deref()),
+        None => Verdict::of(&stats, spec, stop.as_ref(), error.as_deref()),
     };
     let mut summary = Summary {
         scenario: scenario.name.clone(),
         plant: scenario.plant.name().to_string(),
         machine: scenario.machine.map(|m| m.entry().name.to_string()),
         imperfections: scenario.imperfections,
-        estimator: estimator_on,
-        algorithm: match system.algorithm() {
+        estimator: test.estimator_on,
+        algorithm: match scenario.algorithm {
             Algorithm::GaussSeidel => "gauss-seidel".into(),
             Algorithm::Jacobi => "jacobi".into(),
         },
@@ -926,22 +1120,25 @@ fn execute<'a>(
         final_k_sp_hat: final_values[1],
         steps: completed_steps,
         step_s: h,
-        stop_time_s: stop_s,
+        stop_time_s: planned.stop_s,
         wall_s: started.elapsed().as_secs_f64(),
         start_up_s,
-        fmus: [("controller", controller_fmu), ("plant", plant_fmu)]
-            .iter()
-            .map(|(i, a)| FmuInfo {
-                instance: i.to_string(),
-                path: a.path.display().to_string(),
-                guid: a.description.guid.clone(),
-            })
-            .collect(),
+        fmus: [
+            ("controller", planned.controller_fmu),
+            ("plant", planned.plant_fmu),
+        ]
+        .iter()
+        .map(|(i, a)| FmuInfo {
+            instance: i.to_string(),
+            path: a.path.display().to_string(),
+            guid: a.description.guid.clone(),
+        })
+        .collect(),
         e647: None,
     };
     let reduced = match (&scenario.e647, &outcome) {
         (Some(reduction), Ok(())) => {
-            let law = paris_law(scenario, plant_fmu);
+            let law = paris_law(scenario, planned.plant_fmu);
             let reduced = crate::e647::reduce_run(&options.out_dir, reduction, law)?;
             summary.e647 = Some(reduced.report.clone());
             Some(reduced)
@@ -950,13 +1147,22 @@ fn execute<'a>(
     };
     let summary_path = options.out_dir.join("summary.json");
     let summary_written = write_json(&summary_path, &summary);
+    let report = RunReport {
+        summary,
+        out_dir: options.out_dir.clone(),
+        interruption,
+    };
     if let Err(e) = outcome {
-        return Err(HarnessError::RunFailed {
-            saved: saved_after_failure(&options.out_dir, &summary_written, frequency_hz),
-            source: Box::new(e),
+        return Ok(Finished {
+            failure: Some(HarnessError::RunFailed {
+                saved: saved_after_failure(&options.out_dir, &summary_written, frequency_hz),
+                source: Box::new(e),
+            }),
+            report,
         });
     }
     summary_written?;
+    let summary = &report.summary;
     if let Some(figure) = recording.figure.as_ref().filter(|_| options.figure) {
         let machine = match scenario.machine {
             Some(m) if !scenario.imperfections => format!("{} (no imperfections)", m.entry().name),
@@ -966,11 +1172,11 @@ fn execute<'a>(
         let title = format!(
             "{} on {machine}, estimator {} - max range error {:.3} %, ISO 12108 {}",
             scenario.name,
-            if estimator_on { "on" } else { "off" },
+            if test.estimator_on { "on" } else { "off" },
             summary.max_range_error_pct,
             summary.verdict.label().to_lowercase()
         );
-        write_figures(&options.out_dir, &title, &figure.data, &spec)?;
+        write_figures(&options.out_dir, &title, &figure.data, spec)?;
     }
     if let Some(reduced) = reduced.as_ref().filter(|_| options.figure) {
         let title = format!(
@@ -979,21 +1185,10 @@ fn execute<'a>(
         );
         crate::e647::draw(&options.out_dir, &title, reduced)?;
     }
-    Ok(RunReport {
-        summary,
-        out_dir: options.out_dir.clone(),
-        interruption,
+    Ok(Finished {
+        report,
+        failure: None,
     })
-}
-
-/// What [`simulate`] steps: points `first_step ..= steps`, the step and the test frequency
-/// (for the cycle an interlock stopped in).
-#[derive(Debug, Clone, Copy)]
-pub struct StepPlan {
-    pub first_step: u64,
-    pub steps: u64,
-    pub step_s: f64,
-    pub frequency_hz: f64,
 }
 
 /// Writes a checkpoint: (system, the step to continue at, the observers).
@@ -1289,11 +1484,11 @@ fn units(
     );
     let mut waveforms = vec![("cycle".to_string(), "1".to_string())];
     waveforms.extend(results.iter().cloned());
-    let cycles: std::collections::BTreeMap<String, String> = crate::observe::CYCLES_HEADER
+    let cycles: std::collections::BTreeMap<String, String> = crate::cycle_monitor::CYCLES_HEADER
         .iter()
         .map(|c| {
             // The FMUs' own outputs read where a cycle ends, in their units.
-            let output = crate::observe::CYCLE_END_COLUMNS
+            let output = crate::cycle_monitor::CYCLE_END_COLUMNS
                 .iter()
                 .find(|(column, _, _)| column == c);
             let unit = match output {
@@ -1489,7 +1684,7 @@ fn saved_after_failure(dir: &Path, summary: &Result<()>, frequency_hz: f64) -> S
         let last = text
             .lines()
             .skip(1)
-            .filter(|l| l.split(',').count() == crate::observe::CYCLES_HEADER.len())
+            .filter(|l| l.split(',').count() == crate::cycle_monitor::CYCLES_HEADER.len())
             .filter_map(|l| l.split(',').next()?.parse::<u64>().ok())
             .last();
         parts.push(match last {

@@ -1,4 +1,4 @@
-//! Studies over many runs: a plan's points run on every core, each a [`run_with`] on FMUs
+//! Studies over many runs: a plan's points run on every core, each a [`run_started`] on FMUs
 //! opened once and instances reset between points; one row per point in `points.csv`, and
 //! the map of a 2-D plan.
 //!
@@ -18,7 +18,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
-use crate::run::{Archives, Instances, RunOptions, fmu_paths, run_with, write_whole};
+use crate::run::{Archives, Instances, RunOptions, Summary, fmu_paths, run_started, write_whole};
 use crate::scenario::PlantKind;
 
 pub mod map;
@@ -88,34 +88,30 @@ pub struct PointRow {
 }
 
 impl PointRow {
-    /// The row of a point whose run wrote `summary` (summary.json's contents).
-    pub fn from_summary(point: &PlanPoint, plan: &Plan, summary: &serde_json::Value) -> Self {
-        let text = |k: &str| summary.get(k).and_then(|v| v.as_str()).map(String::from);
-        let number = |k: &str| summary.get(k).and_then(|v| v.as_f64());
-        let count = |k: &str| summary.get(k).and_then(|v| v.as_u64()).unwrap_or(0);
+    /// The row of a point from its run's summary (what its summary.json holds: a number
+    /// that is not finite is written there, and here, as no value).
+    pub fn from_summary(point: &PlanPoint, plan: &Plan, summary: &Summary) -> Self {
+        let finite = |x: f64| x.is_finite().then_some(x);
         Self {
             point: point.id,
             axes: axis_cells(point, plan),
-            status: text("status").unwrap_or_else(|| "failed".into()),
-            verdict: text("verdict"),
-            iso12108_pass: summary
-                .get("iso12108_pass")
-                .and_then(|v| v.as_bool())
-                .unwrap_or(false),
-            cycles_evaluated: count("cycles_evaluated"),
-            cycles_failed: count("cycles_failed"),
-            first_passed_cycle: summary.get("first_passed_cycle").and_then(|v| v.as_u64()),
-            last_failed_cycle: summary.get("last_failed_cycle").and_then(|v| v.as_u64()),
-            max_peak_error_pct: number("max_peak_error_pct"),
-            max_range_error_pct: number("max_range_error_pct"),
-            u_rms_v: number("u_rms_V"),
-            u_peak_v: number("u_peak_V"),
-            final_k_sp: number("final_K_sp"),
-            final_k_sp_hat: number("final_K_sp_hat"),
-            stop_reason: text("stop_reason"),
-            error: text("error"),
-            steps: count("steps"),
-            wall_s: number("wall_s").unwrap_or(0.0),
+            status: summary.status.clone(),
+            verdict: Some(summary.verdict.name().to_string()),
+            iso12108_pass: summary.iso12108_pass,
+            cycles_evaluated: summary.cycles_evaluated,
+            cycles_failed: summary.cycles_failed,
+            first_passed_cycle: summary.first_passed_cycle,
+            last_failed_cycle: summary.last_failed_cycle,
+            max_peak_error_pct: finite(summary.max_peak_error_pct),
+            max_range_error_pct: finite(summary.max_range_error_pct),
+            u_rms_v: finite(summary.u_rms_v),
+            u_peak_v: finite(summary.u_peak_v),
+            final_k_sp: finite(summary.final_k_sp),
+            final_k_sp_hat: finite(summary.final_k_sp_hat),
+            stop_reason: summary.stop_reason.clone(),
+            error: summary.error.clone(),
+            steps: summary.steps,
+            wall_s: finite(summary.wall_s).unwrap_or(0.0),
         }
     }
 
@@ -374,36 +370,41 @@ fn run_point<'a>(
                 checkpoint_every_cycles: None,
                 lean: !options.keep_runs,
                 max_cycles: None,
+                observers: Vec::new(),
             };
-            let outcome = match run_with(&scenario, &run_options, archives, instances) {
-                Err(e) if e.is_write_failure() => {
+            // A run that started has its summary (also when an FMU failed mid-run): the row
+            // is what it says.
+            let finished = match run_started(&scenario, &run_options, archives, instances) {
+                Ok(finished)
+                    if finished
+                        .failure
+                        .as_ref()
+                        .is_some_and(|e| e.is_write_failure()) =>
+                {
+                    Err(finished.into_result().err())
+                }
+                Err(e) if e.is_write_failure() => Err(Some(e)),
+                other => Ok(other),
+            };
+            match finished {
+                Err(write_failure) => {
                     // A full disk: no row, so that a resume runs the point again.
                     let _ = std::fs::remove_dir_all(&run_dir);
-                    return Err(e);
+                    return Err(write_failure.unwrap_or_else(|| {
+                        folder_error(&run_dir, "the run could not write its files")
+                    }));
                 }
-                outcome => outcome,
-            };
-            if matches!(&outcome, Ok(report) if report.interruption.is_some()) {
-                std::fs::remove_dir_all(&run_dir).map_err(|e| HarnessError::io(&run_dir, e))?;
-                return Ok(None);
-            }
-            let summary_path = run_dir.join("summary.json");
-            // A run that started wrote summary.json (also when an FMU failed mid-run): the
-            // row is what it says.
-            let summary = std::fs::read_to_string(&summary_path)
-                .ok()
-                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
-            run_start_up = summary.as_ref().map(|s| {
-                let get = |k: &str| s.get(k).and_then(|v| v.as_f64()).unwrap_or(0.0);
-                (get("wall_s"), get("start_up_s"))
-            });
-            match (summary, outcome) {
-                (Some(summary), _) => PointRow::from_summary(point, plan, &summary),
-                (None, Err(e)) => {
+                Ok(Ok(finished)) if finished.report.interruption.is_some() => {
+                    std::fs::remove_dir_all(&run_dir).map_err(|e| HarnessError::io(&run_dir, e))?;
+                    return Ok(None);
+                }
+                Ok(Ok(finished)) => {
+                    let summary = &finished.report.summary;
+                    run_start_up = Some((summary.wall_s, summary.start_up_s));
+                    PointRow::from_summary(point, plan, summary)
+                }
+                Ok(Err(e)) => {
                     PointRow::not_run(point, plan, e.to_string(), started.elapsed().as_secs_f64())
-                }
-                (None, Ok(_)) => {
-                    return Err(folder_error(&summary_path, "the run wrote no summary"));
                 }
             }
         }

@@ -424,7 +424,7 @@ fn a_killed_run_resumes_to_the_same_files() {
     // the checkpoint, which the comparison below checks.
     for (file, columns) in [
         ("results.csv", 8),
-        ("cycles.csv", harness::observe::CYCLES_HEADER.len()),
+        ("cycles.csv", harness::cycle_monitor::CYCLES_HEADER.len()),
     ] {
         let text = std::fs::read_to_string(killed.join(file)).unwrap();
         let lines: Vec<&str> = text.lines().collect();

@@ -9,8 +9,8 @@ use std::path::Path;
 use std::rc::Rc;
 
 use harness::Result;
+use harness::cycle_monitor::CycleSpec;
 use harness::fmi2::{Component, Status};
-use harness::observe::CycleSpec;
 use harness::run::pipeline::{Flow, Observer, Point, Recording, RecordingSpec, TransferSlots};
 use harness::run::{Outcome, StepPlan, simulate};
 use harness::scenario::{Algorithm, Limits};
@@ -194,8 +194,14 @@ fn recording(system: &mut System, dir: &Path, limits: &Limits) -> Recording {
             limits,
             decimation: DECIMATION,
             injected_fault: None,
+            extra: &[],
             // A 100-cycle test for the figure: its start window (cycles 0-2) is in this run.
-            planned: (100.0, 1.0, H),
+            planned: StepPlan {
+                first_step: 0,
+                steps: (100.0 / H).round() as u64,
+                step_s: H,
+                frequency_hz: 1.0,
+            },
             figure: true,
             waveforms: None,
             background_writers: true,

@@ -450,6 +450,22 @@ pub struct DefaultExperiment {
     pub step_size_s: f64,
 }
 
+impl DefaultExperiment {
+    /// Every model's: the paper's Fig. 3 test, 200 load cycles at 1 Hz, at the 1 ms step the
+    /// controller is designed for (a master that reads it picks 1 ms).
+    pub const FIG3: DefaultExperiment = DefaultExperiment {
+        start_time_s: 0.0,
+        stop_time_s: 200.0,
+        step_size_s: 1e-3,
+    };
+}
+
+/// Something done once for each of a list of models, generically (the XML writer, the tests
+/// and the benches go over every model this way instead of naming each).
+pub trait ModelVisitor {
+    fn visit<M: Model>(&mut self);
+}
+
 /// What the modelDescription says about a model apart from its variables.
 #[derive(Debug)]
 pub struct ModelInfo {

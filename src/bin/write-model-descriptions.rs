@@ -4,28 +4,36 @@
 
 use std::process::ExitCode;
 
-use controller_model::Controller;
-use model_api::Model;
+use model_api::{Model, ModelVisitor};
 use model_description::generate_xml;
-use plant_physics::{DcMotorPlant, HydraulicPlant, LinearMotorPlant};
 
-fn write<M: Model>() -> Result<(), String> {
-    let id = M::info().model_identifier;
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("modelDescription")
-        .join(format!("{id}.xml"));
-    let xml = generate_xml::<M>().map_err(|e| format!("{id}: {e}"))?;
-    std::fs::write(&path, xml).map_err(|e| format!("{}: {e}", path.display()))?;
-    println!("{}", path.display());
-    Ok(())
+/// Writes each model's file; the first failure is kept and stops the rest.
+struct Writer(Result<(), String>);
+
+impl ModelVisitor for Writer {
+    fn visit<M: Model>(&mut self) {
+        if self.0.is_err() {
+            return;
+        }
+        let id = M::info().model_identifier;
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("modelDescription")
+            .join(format!("{id}.xml"));
+        self.0 = generate_xml::<M>()
+            .map_err(|e| format!("{id}: {e}"))
+            .and_then(|xml| {
+                std::fs::write(&path, xml).map_err(|e| format!("{}: {e}", path.display()))
+            });
+        if self.0.is_ok() {
+            println!("{}", path.display());
+        }
+    }
 }
 
 fn main() -> ExitCode {
-    let written = write::<Controller>()
-        .and_then(|()| write::<HydraulicPlant>())
-        .and_then(|()| write::<DcMotorPlant>())
-        .and_then(|()| write::<LinearMotorPlant>());
-    match written {
+    let mut writer = Writer(Ok(()));
+    fatigue_fmi::visit_models(&mut writer);
+    match writer.0 {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");

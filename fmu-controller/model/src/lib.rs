@@ -517,11 +517,7 @@ static INFO: ModelInfo = ModelInfo {
     model_name: "Fatigue test force controller",
     description: "Reference y_ref = B_d + A_d sin(2 pi f t) with a smooth start, PD + feedforward law (Eq. 13) and normalized least-squares estimate of the specimen stiffness",
     version: env!("CARGO_PKG_VERSION"),
-    default_experiment: DefaultExperiment {
-        start_time_s: 0.0,
-        stop_time_s: 200.0,
-        step_size_s: 1e-3,
-    },
+    default_experiment: DefaultExperiment::FIG3,
 };
 
 type V = Variable<Controller>;

@@ -137,13 +137,9 @@ pub type DcMotorPlant = Plant<DcMotorParams, 7>;
 static INFO: ModelInfo = ModelInfo {
     model_identifier: "plant_dc_motor",
     model_name: "Electromechanical fatigue testing machine, rotary DC motor",
-    description: "Velocity-PI DC drive, armature circuit, gearbox and screw 1:N with optional backlash, specimen (Eq. 2-5); y = K_sp z, mu = tau_m = k_i i_a",
+    description: "Velocity-PI DC drive, armature circuit, gearbox and screw 1:N with optional backlash, specimen (Eq. 2-5); y = K_sp z, mu = N tau_m with tau_m = k_i i_a",
     version: env!("CARGO_PKG_VERSION"),
-    default_experiment: DefaultExperiment {
-        start_time_s: 0.0,
-        stop_time_s: 200.0,
-        step_size_s: 1e-3,
-    },
+    default_experiment: DefaultExperiment::FIG3,
 };
 
 type V = Variable<DcMotorPlant>;

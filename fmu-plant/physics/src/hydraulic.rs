@@ -81,11 +81,7 @@ static INFO: ModelInfo = ModelInfo {
     model_name: "Servo-hydraulic fatigue testing machine",
     description: "Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H",
     version: env!("CARGO_PKG_VERSION"),
-    default_experiment: DefaultExperiment {
-        start_time_s: 0.0,
-        stop_time_s: 200.0,
-        step_size_s: 1e-3,
-    },
+    default_experiment: DefaultExperiment::FIG3,
 };
 
 type V = Variable<HydraulicPlant>;

@@ -16,3 +16,11 @@ pub use dc_motor::DcMotorPlant;
 pub use hydraulic::HydraulicPlant;
 pub use linear_motor::LinearMotorPlant;
 pub use plant::{Actuator, Plant};
+
+/// Every plant model, in catalogue order: the one list the XML writer, the tests and the
+/// benches follow (`tests/model_descriptions.rs` checks it against catalogue.toml).
+pub fn visit_plants(visitor: &mut impl model_api::ModelVisitor) {
+    visitor.visit::<HydraulicPlant>();
+    visitor.visit::<DcMotorPlant>();
+    visitor.visit::<LinearMotorPlant>();
+}

@@ -68,11 +68,7 @@ static INFO: ModelInfo = ModelInfo {
     model_name: "Electromechanical fatigue testing machine, linear motor",
     description: "Linear motor with velocity PI and dq current loop, phase currents by inverse Park/Clarke, specimen (Eq. 7); y = K_sp z, mu = F_L from the phase currents",
     version: env!("CARGO_PKG_VERSION"),
-    default_experiment: DefaultExperiment {
-        start_time_s: 0.0,
-        stop_time_s: 200.0,
-        step_size_s: 1e-3,
-    },
+    default_experiment: DefaultExperiment::FIG3,
 };
 
 type V = Variable<LinearMotorPlant>;

@@ -3,8 +3,9 @@
 //!
 //! * `checkpoint.json` — layout version, the step and time, the FMU files;
 //! * `scenario.json` — the resolved scenario, so a resume needs no other input;
-//! * `observers.bin` — each stateful observer's own saved state, in pipeline order (postcard;
-//!   the writers' states hold the byte lengths of their CSV files at that step);
+//! * `observers.bin` — each stateful observer's own saved state under its name, in pipeline
+//!   order (postcard; the writers' states hold the byte lengths of their CSV files at that
+//!   step);
 //! * `controller.state`, `plant.state` — the FMUs' own serialized FMU states.
 //!
 //! It is written into `checkpoint.tmp/` and renamed into place, so a kill at any moment leaves
@@ -14,6 +15,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::observer::ObserverStates;
 use crate::error::{HarnessError, Result};
 use crate::scenario::Scenario;
 
@@ -22,7 +24,8 @@ use crate::scenario::Scenario;
 /// 5: the figure's data holds the step, its recent cycles sample by step number.
 /// 6: the plants' FMU states hold their stiffness grid.
 /// 7: a run without the figure keeps no figure data ([`Meta::figure`]).
-pub const VERSION: u32 = 7;
+/// 8: the observers' states are keyed by the observer's name.
+pub const VERSION: u32 = 8;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Meta {
@@ -41,8 +44,8 @@ pub struct Meta {
 pub struct Point {
     pub meta: Meta,
     pub scenario: Scenario,
-    /// The observers' saved states, in the order they were written.
-    pub observers: Vec<Vec<u8>>,
+    /// The observers' saved states, by name.
+    pub observers: ObserverStates,
     pub controller_state: Vec<u8>,
     pub plant_state: Vec<u8>,
 }
@@ -58,7 +61,7 @@ pub fn write(
     out_dir: &Path,
     meta: &Meta,
     scenario: &Scenario,
-    observer_states: &[Vec<u8>],
+    observer_states: &ObserverStates,
     controller_state: &[u8],
     plant_state: &[u8],
 ) -> Result<()> {
@@ -136,7 +139,7 @@ pub fn read(out_dir: &Path) -> Result<Point> {
     }
     let scenario: Scenario =
         serde_json::from_slice(&read("scenario.json")?).map_err(|e| corrupt(&dir, e))?;
-    let observers: Vec<Vec<u8>> =
+    let observers: ObserverStates =
         postcard::from_bytes(&read("observers.bin")?).map_err(|e| corrupt(&dir, e))?;
     Ok(Point {
         meta,

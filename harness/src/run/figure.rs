@@ -6,8 +6,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::observer::{Events, Flow, Observer, Point, RESULT_COLUMNS, state_error};
+use crate::cycle_monitor::Envelope;
 use crate::error::Result;
-use crate::observe::Envelope;
 use crate::system::{Reading, System};
 
 /// Signals of [`FigureData::per_cycle`], over the cycle number.

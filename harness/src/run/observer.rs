@@ -2,9 +2,19 @@
 //! history, one communication point, the events, and what it asks of the loop. The observers
 //! themselves are in `pipeline` (the run's own) and `figure`; this module depends on neither.
 
+use crate::cycle_monitor::CycleRecord;
 use crate::error::{HarnessError, Result};
-use crate::observe::CycleRecord;
 use crate::system::{System, TransferSlot};
+
+/// What [`simulate`] steps: points `first_step ..= steps`, the step and the test frequency
+/// (for the cycle an interlock stopped in).
+#[derive(Debug, Clone, Copy)]
+pub struct StepPlan {
+    pub first_step: u64,
+    pub steps: u64,
+    pub step_s: f64,
+    pub frequency_hz: f64,
+}
 
 /// The columns of `results.csv` after time, and where each comes from.
 pub const RESULT_COLUMNS: [&str; 7] = ["y_ref", "y", "u", "e0", "K_sp", "K_sp_hat", "mu"];
@@ -205,6 +215,17 @@ pub struct Stop {
     pub planned: bool,
 }
 
+impl Stop {
+    /// An interlock's stop (not the test's planned end), about `cycle` where it names one.
+    pub fn interlock(reason: String, cycle: Option<u64>) -> Self {
+        Self {
+            reason,
+            cycle,
+            planned: false,
+        }
+    }
+}
+
 /// Something that watches a run.
 pub trait Observer {
     /// A name for checkpoints and errors.
@@ -243,6 +264,10 @@ pub trait Observer {
         Ok(())
     }
 }
+
+/// Stateful observers' states keyed by their names ([`Observer::name`]), in pipeline order:
+/// what a checkpoint keeps, so a resume gives each observer its own whatever the order.
+pub type ObserverStates = Vec<(String, Vec<u8>)>;
 
 pub(crate) fn state_error(observer: &'static str, e: impl std::fmt::Display) -> HarnessError {
     HarnessError::CheckpointState {

@@ -9,8 +9,8 @@ use plant_physics::HydraulicPlant;
 
 use super::pipeline::{Recording, RecordingSpec, TransferSlots};
 use super::{StepPlan, simulate};
+use crate::cycle_monitor::CycleSpec;
 use crate::in_process::InProcessSlave;
-use crate::observe::CycleSpec;
 use crate::scenario::{Algorithm, Limits};
 use crate::slave::Slave;
 use crate::system::System;
@@ -49,7 +49,13 @@ fn recording(system: &mut System, dir: &std::path::Path, limits: &Limits) -> Rec
             limits,
             decimation: 10,
             injected_fault: None,
-            planned: (10.0, 1.0, H),
+            extra: &[],
+            planned: StepPlan {
+                first_step: 0,
+                steps: (10.0 / H).round() as u64,
+                step_s: H,
+                frequency_hz: 1.0,
+            },
             figure: true,
             waveforms: None,
             background_writers: false,
@@ -317,7 +323,13 @@ fn the_cycle_monitor_reading_the_history_finds_each_cycle_at_the_point_it_ends()
             limits: &limits,
             decimation: 333,
             injected_fault: None,
-            planned: (1000.0, 1.0, H),
+            extra: &[],
+            planned: StepPlan {
+                first_step: 0,
+                steps: (1000.0 / H).round() as u64,
+                step_s: H,
+                frequency_hz: 1.0,
+            },
             figure: true,
             waveforms: None,
             background_writers: false,
@@ -338,7 +350,7 @@ fn the_cycle_monitor_reading_the_history_finds_each_cycle_at_the_point_it_ends()
     assert!(outcome.error.is_none(), "{:?}", outcome.error);
     drop(observers);
     // A second monitor fed every point one by one, as the loop once did.
-    let mut one_by_one = crate::observe::CycleMonitor::new(spec(), 0.0, None);
+    let mut one_by_one = crate::cycle_monitor::CycleMonitor::new(spec(), 0.0, None);
     let mut expected = Vec::new();
     let steps: Vec<u64> = tap.samples.iter().map(|s| s.0).collect();
     assert_eq!(

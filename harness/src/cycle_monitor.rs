@@ -1,5 +1,5 @@
-//! What the observers of a run measure: the per-cycle ISO 12108 monitor (cycles.csv) and the
-//! bounded envelope the figure is drawn from.
+//! What the observers of a run measure: the per-cycle ISO 12108 monitor (cycles.csv, fed by
+//! `run/observers/cycles.rs`) and the bounded envelope the figure is drawn from.
 
 use serde::{Deserialize, Serialize};
 
