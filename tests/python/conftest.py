@@ -38,3 +38,26 @@ def harness_binary() -> pathlib.Path:
     if not HARNESS.is_file():
         pytest.fail(f"{HARNESS} is missing: run `cargo build --release -p harness` first")
     return HARNESS
+
+
+# fmpy's C logging shim (fmpy/logging) forwards every FMU's log message to the logger of the
+# last FMU instantiated with callbacks of its own, kept in one process-wide variable. Once that
+# logger is freed (fmpy.simulate_fmu(logger=...) returns), the next message any FMU logs through
+# fmpy's default callbacks calls freed memory and the process crashes (found with the
+# controller's logged refusal in test_masters.py after test_fmpy.py's custom logger). After each
+# test the variable is pointed at a logger that lives as long as the process.
+_LIVE_CALLBACKS = []
+
+
+@pytest.fixture(autouse=True)
+def fmpy_logger_that_outlives_the_test():
+    yield
+    from ctypes import byref
+
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
+    from fmpy.logging import addLoggerProxy
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(printLogMessage)
+    addLoggerProxy(byref(callbacks))
+    _LIVE_CALLBACKS.append(callbacks)

@@ -52,6 +52,7 @@ def test_the_archive_is_valid_ssp(ssp):
     connections = sorted((c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections)
     assert connections == [
         ("controller", "u", "plant", "u"),
+        ("plant", "machine_type", "controller", "machine_type"),
         ("plant", "mu", "controller", "mu"),
         ("plant", "y", "controller", "y"),
         ("plant", "z", "controller", "z"),

@@ -226,6 +226,16 @@ impl Stop {
     }
 }
 
+/// An observer's end of a run before its last step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ended {
+    pub reason: String,
+    pub time_s: f64,
+    pub cycle: u64,
+    /// The test's own planned end (a load program's) rather than an interlock's.
+    pub planned: bool,
+}
+
 /// Something that watches a run.
 pub trait Observer {
     /// A name for checkpoints and errors.
