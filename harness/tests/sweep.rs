@@ -125,9 +125,14 @@ fn a_points_row_is_what_harness_run_writes_to_its_summary() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(run_dir.join("summary.json")).unwrap())
-            .unwrap();
+    let summary_text = std::fs::read_to_string(run_dir.join("summary.json")).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&summary_text).unwrap();
+    // A number as summary.json writes it, to the last digit.
+    let written = |key: &str| {
+        let at = summary_text.find(&format!("\"{key}\": ")).unwrap() + key.len() + 4;
+        let end = summary_text[at..].find([',', '\n']).unwrap();
+        summary_text[at..at + end].to_string()
+    };
     let cell = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
     for key in ["status", "verdict"] {
         assert_eq!(cell(key), summary[key].as_str().unwrap(), "{key}");
@@ -150,6 +155,9 @@ fn a_points_row_is_what_harness_run_writes_to_its_summary() {
     ] {
         let value: f64 = cell(key).parse().unwrap();
         assert_eq!(value, summary[key].as_f64().unwrap(), "{key}");
+        // The same digits: the row is the run's own value, not one parsed back with an
+        // ulp lost on the way.
+        assert_eq!(cell(key), written(key), "{key}");
     }
     // The point's cycles.csv is the run's.
     assert_eq!(
