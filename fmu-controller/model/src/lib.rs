@@ -204,39 +204,6 @@ pub fn machine_problem(actuator: i32, plant_machine: i32) -> Option<String> {
     })
 }
 
-/// The parametric model the estimator identifies: the `estimator_model` parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum EstimatorModel {
-    /// The paper's, Eq. 14-21 (needs mu).
-    ActuatorForce,
-    /// u -> y through Eq. 9.
-    CommandToForce,
-}
-
-impl EstimatorModel {
-    /// The model a code selects on a machine. Code 0 picks by machine: the paper's
-    /// actuator-force model where the actuator force is a smooth state (the oil column's force,
-    /// the linear motor's current-loop force), the command-to-force model on the DC motor, whose
-    /// torque moves with the sub-millisecond velocity loop inside each communication step, so
-    /// that its samples misdescribe the step (docs/equations.md, correction 6).
-    pub fn from_code(code: i32, machine: Machine) -> Result<Self, ModelError> {
-        match code {
-            MODEL_BY_MACHINE => Ok(match machine {
-                Machine::Hydraulic | Machine::LinearMotor => EstimatorModel::ActuatorForce,
-                Machine::DcMotor => EstimatorModel::CommandToForce,
-            }),
-            MODEL_ACTUATOR_FORCE => Ok(EstimatorModel::ActuatorForce),
-            MODEL_COMMAND_TO_FORCE => Ok(EstimatorModel::CommandToForce),
-            other => Err(ModelError::InvalidParameter {
-                name: "estimator_model".into(),
-                reason: format!(
-                    "{other} is not a model (0 = by machine; 1 = actuator force, Eq. 14-21; 2 = command to force, Eq. 9)"
-                ),
-            }),
-        }
-    }
-}
-
 impl ControllerParams {
     /// The paper's mapping between theta and K_sp (Eq. 15-17, 26-28): K_sp = scale * theta.
     /// For the DC motor J and B are exact (J = M/N^2 + J_m, B = B_sp/N^2 + B_m).
@@ -255,27 +222,46 @@ impl ControllerParams {
         })
     }
 
-    /// The parametric model `estimator_model` selects on this machine.
-    pub fn estimator_model(&self) -> Result<EstimatorModel, ModelError> {
-        EstimatorModel::from_code(self.estimator_model, machine_from_code(self.actuator)?)
+    /// The parametric model `estimator_model` selects on this machine, with its constants.
+    /// Code 0 picks by machine: the paper's actuator-force model where the actuator force is
+    /// a smooth state (the oil column's force, the linear motor's current-loop force), the
+    /// command-to-force model on the DC motor, whose torque moves with the sub-millisecond
+    /// velocity loop inside each communication step, so that its samples misdescribe the
+    /// step (docs/equations.md, correction 6).
+    pub fn regression(&self) -> Result<Regression, ModelError> {
+        let actuator_force = || -> Result<Regression, ModelError> {
+            Ok(Regression::ActuatorForce {
+                a1_per_s: self.actuator_terms()?.1,
+            })
+        };
+        let command_to_force = Regression::CommandToForce { tau_s: self.tau_s };
+        match self.estimator_model {
+            MODEL_BY_MACHINE => match machine_from_code(self.actuator)? {
+                Machine::Hydraulic | Machine::LinearMotor => actuator_force(),
+                Machine::DcMotor => Ok(command_to_force),
+            },
+            MODEL_ACTUATOR_FORCE => actuator_force(),
+            MODEL_COMMAND_TO_FORCE => Ok(command_to_force),
+            other => Err(ModelError::InvalidParameter {
+                name: "estimator_model".into(),
+                reason: format!(
+                    "{other} is not a model (0 = by machine; 1 = actuator force, Eq. 14-21; 2 = command to force, Eq. 9)"
+                ),
+            }),
+        }
     }
 
     /// K_sp per unit of theta for the selected regression.
     fn stiffness_per_theta(&self) -> Result<f64, ModelError> {
-        match self.estimator_model()? {
-            EstimatorModel::ActuatorForce => Ok(self.actuator_terms()?.0),
-            EstimatorModel::CommandToForce => Ok(1.0 / self.velocity_gain_m_per_s_v),
+        match self.regression()? {
+            Regression::ActuatorForce { .. } => Ok(self.actuator_terms()?.0),
+            Regression::CommandToForce { .. } => Ok(1.0 / self.velocity_gain_m_per_s_v),
         }
     }
 
     fn estimator_settings(&self) -> Result<(EstimatorSettings, f64), ModelError> {
         let scale = self.stiffness_per_theta()?;
-        let regression = match self.estimator_model()? {
-            EstimatorModel::CommandToForce => Regression::CommandToForce { tau_s: self.tau_s },
-            EstimatorModel::ActuatorForce => Regression::ActuatorForce {
-                a1_per_s: self.actuator_terms()?.1,
-            },
-        };
+        let regression = self.regression()?;
         // The expected amplitude of phi = 1/Lambda [x] at the test frequency, with
         // |1/Lambda(j w)| = 1/(lambda^2 + w^2): x = v - y = (s^2 + a1 s) y / a0 for the
         // actuator-force model, x = u = (tau s^2 + s) y / K_m for the command model, each for

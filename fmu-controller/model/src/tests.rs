@@ -233,12 +233,21 @@ fn the_default_model_is_chosen_by_machine() {
             actuator,
             ..ControllerParams::default()
         }
-        .estimator_model()
+        .regression()
         .unwrap()
     };
-    assert_eq!(model(ACTUATOR_HYDRAULIC), EstimatorModel::ActuatorForce);
-    assert_eq!(model(ACTUATOR_LINEAR_MOTOR), EstimatorModel::ActuatorForce);
-    assert_eq!(model(ACTUATOR_DC_MOTOR), EstimatorModel::CommandToForce);
+    assert!(matches!(
+        model(ACTUATOR_HYDRAULIC),
+        Regression::ActuatorForce { .. }
+    ));
+    assert!(matches!(
+        model(ACTUATOR_LINEAR_MOTOR),
+        Regression::ActuatorForce { .. }
+    ));
+    assert!(matches!(
+        model(ACTUATOR_DC_MOTOR),
+        Regression::CommandToForce { .. }
+    ));
 }
 
 #[test]
