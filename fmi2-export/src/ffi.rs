@@ -33,9 +33,13 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// Run one API call on an instance: null check, state check, panic guard, logged refusal.
+/// Always inlined into each exported function: left to itself the compiler kept one
+/// out-of-line copy per model once the controller grew, 55 instructions a coupled step
+/// (docs/benchmarks.md, 2026-12-24).
 ///
 /// # Safety
 /// `c` is null or a live component of model `M`.
+#[inline(always)]
 unsafe fn call<M: Model>(
     c: Component,
     function: &str,
