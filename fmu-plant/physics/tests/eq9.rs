@@ -5,20 +5,31 @@
 // Test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use model_api::{Model, ModelEnv};
+use model_api::{Model, ModelEnv, ModelVisitor};
 use plant_physics::load_train::PROFILE_CONSTANT;
-use plant_physics::{DcMotorPlant, HydraulicPlant, LinearMotorPlant};
 
 const K: f64 = 1.0 / 5000.0;
 const TAU: f64 = 0.01;
 const FREQUENCIES_HZ: [f64; 5] = [0.1, 0.3, 1.0, 3.0, 10.0];
 
-/// The largest |G / G_eq9 - 1| over the frequencies, from sinusoidal runs.
-fn worst_deviation<M: Model>(
-    k_sp: f64,
-    set: impl Fn(&mut M, f64),
-    force: impl Fn(&M) -> f64,
-) -> f64 {
+/// A variable's accessors from the model's table, as a master finds them.
+fn access<M: Model>(name: &str) -> &'static model_api::Access<M> {
+    M::variables()
+        .iter()
+        .find(|v| v.name == name)
+        .map(|v| &v.access)
+        .unwrap_or_else(|| panic!("{} has no {name}", M::info().model_identifier))
+}
+
+/// The largest |G / G_eq9 - 1| over the frequencies, from sinusoidal runs of the command
+/// `u` against the load cell's `y` (noise and offset off by default: y is the force).
+fn worst_deviation<M: Model>(k_sp: f64) -> f64 {
+    let model_api::Access::Real { set: Some(set), .. } = *access::<M>("u") else {
+        panic!("u is not a settable real");
+    };
+    let model_api::Access::Real { get: force, .. } = *access::<M>("y") else {
+        panic!("y is not a real");
+    };
     let h = 1e-3;
     let amplitude_v = 0.05;
     let mut worst: f64 = 0.0;
@@ -82,28 +93,40 @@ fn worst_deviation<M: Model>(
     worst
 }
 
-#[test]
-fn hydraulic_plant_follows_eq_9() {
+/// Each plant's bounds on |G/G_eq9 - 1| at K_sp = 3.5e7 and at 3.5e6 N/m.
+const BOUNDS: [(&str, f64, f64); 3] = [
     // The finite oil column lowers the gain by K_sp / (K_sp + 4 beta A^2 / V_t): 8 % at 3.5e7.
-    let hi = worst_deviation::<HydraulicPlant>(3.5e7, |m, u| m.u = u, |m| m.force_n());
-    let lo = worst_deviation::<HydraulicPlant>(3.5e6, |m, u| m.u = u, |m| m.force_n());
-    assert!(hi < 0.10, "{hi}");
-    assert!(lo < 0.02, "{lo}");
-}
-
-#[test]
-fn dc_motor_plant_follows_eq_9() {
-    let hi = worst_deviation::<DcMotorPlant>(3.5e7, |m, u| m.u = u, |m| m.force_n());
-    let lo = worst_deviation::<DcMotorPlant>(3.5e6, |m, u| m.u = u, |m| m.force_n());
-    assert!(hi < 0.02, "{hi}");
-    assert!(lo < 0.02, "{lo}");
-}
-
-#[test]
-fn linear_motor_plant_follows_eq_9() {
+    ("plant_hydraulic", 0.10, 0.02),
+    ("plant_dc_motor", 0.02, 0.02),
     // The drive's position stiffness K_f ki_speed = 1.2e9 N/m in series with the specimen.
-    let hi = worst_deviation::<LinearMotorPlant>(3.5e7, |m, u| m.u = u, |m| m.force_n());
-    let lo = worst_deviation::<LinearMotorPlant>(3.5e6, |m, u| m.u = u, |m| m.force_n());
-    assert!(hi < 0.04, "{hi}");
-    assert!(lo < 0.02, "{lo}");
+    ("plant_linear_motor", 0.04, 0.02),
+];
+
+/// Runs the frequency response of every plant it visits against its row of [`BOUNDS`].
+struct FollowsEq9(Vec<&'static str>);
+
+impl ModelVisitor for FollowsEq9 {
+    fn visit<M: Model>(&mut self) {
+        let id = M::info().model_identifier;
+        let &(_, stiff_bound, soft_bound) = BOUNDS
+            .iter()
+            .find(|(plant, ..)| *plant == id)
+            .unwrap_or_else(|| panic!("{id} has no Eq. 9 bounds: add its row to BOUNDS"));
+        let stiff = worst_deviation::<M>(3.5e7);
+        let soft = worst_deviation::<M>(3.5e6);
+        assert!(stiff < stiff_bound, "{id} at 3.5e7: {stiff}");
+        assert!(soft < soft_bound, "{id} at 3.5e6: {soft}");
+        self.0.push(id);
+    }
+}
+
+#[test]
+fn every_plant_follows_eq_9() {
+    let mut checked = FollowsEq9(Vec::new());
+    plant_physics::visit_plants(&mut checked);
+    assert_eq!(
+        checked.0.len(),
+        BOUNDS.len(),
+        "BOUNDS names a plant that is not a model"
+    );
 }
