@@ -292,15 +292,10 @@ impl<M> Variable<M> {
         get: fn(&M) -> i32,
         set: fn(&mut M, i32),
     ) -> Self {
-        Self::base(
-            name,
-            Causality::Input,
-            Variability::Discrete,
-            Access::Integer {
-                get,
-                set: Some(set),
-            },
-        )
+        let mut v = Self::integer_parameter(name, get, set);
+        v.causality = Causality::Input;
+        v.variability = Variability::Discrete;
+        v
     }
 
     /// A constant integer output: a fact about the model a master may read from the
