@@ -536,6 +536,20 @@ fn verdict_line(label: &str, r: &RunReport) -> String {
     if let Some(reason) = &s.verdict_reason {
         line.push_str(&format!("\n{:<22} {reason}", ""));
     }
+    if let Some([first, last]) = s.injected_fault_s {
+        let readings = ((last - first) / s.step_s).round() as u64 + 1;
+        let which = if readings == 1 {
+            format!("1 load-cell reading at {first} s, an injected fault (the plant's fault_*), is")
+        } else {
+            format!(
+                "{readings} load-cell readings from {first} s to {last} s, an injected fault (the plant's fault_*), are"
+            )
+        };
+        line.push_str(&format!(
+            "\n{:<22} {which} left out of the ISO 12108 evaluation",
+            ""
+        ));
+    }
     line
 }
 

@@ -139,3 +139,26 @@ fn a_lab_frame_with_noise_keeps_its_result_through_a_spike() {
         }
     }
 }
+
+#[test]
+fn the_verdict_line_says_which_readings_were_left_out() {
+    let fmus = harness::package::packaged_fmus().expect("packaging the FMUs");
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/load-cell-glitch.toml");
+    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["run", "--quiet", "--no-figure", "--fmu-dir"])
+        .arg(&fmus)
+        .arg("--scenario")
+        .arg(&scenario)
+        .args(["--cycles", "20", "--set", "plant.fault_steps=3", "--out"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        stdout.contains(
+            "3 load-cell readings from 15 s to 15.002 s, an injected fault (the plant's fault_*), are left out of the ISO 12108 evaluation"
+        ),
+        "{stdout}"
+    );
+}
