@@ -16,6 +16,11 @@ const CYCLES: &str = "40";
 
 /// summary.json of `harness run --scenario scenarios/load-cell-glitch.toml` with `args`.
 fn run(args: &[&str]) -> serde_json::Value {
+    run_and_print(args).0
+}
+
+/// [`run`]'s summary.json and what the run printed on stdout.
+fn run_and_print(args: &[&str]) -> (serde_json::Value, String) {
     let fmus = harness::package::packaged_fmus().expect("packaging the FMUs");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
@@ -36,7 +41,10 @@ fn run(args: &[&str]) -> serde_json::Value {
             String::from_utf8_lossy(&output.stderr)
         )
     });
-    serde_json::from_str(&text).unwrap()
+    (
+        serde_json::from_str(&text).unwrap(),
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+    )
 }
 
 fn number(summary: &serde_json::Value, key: &str) -> f64 {
@@ -142,19 +150,7 @@ fn a_lab_frame_with_noise_keeps_its_result_through_a_spike() {
 
 #[test]
 fn the_verdict_line_says_which_readings_were_left_out() {
-    let fmus = harness::package::packaged_fmus().expect("packaging the FMUs");
-    let dir = tempfile::tempdir().unwrap();
-    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/load-cell-glitch.toml");
-    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
-        .args(["run", "--quiet", "--no-figure", "--fmu-dir"])
-        .arg(&fmus)
-        .arg("--scenario")
-        .arg(&scenario)
-        .args(["--cycles", "20", "--set", "plant.fault_steps=3", "--out"])
-        .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&output.stdout);
+    let (_, stdout) = run_and_print(&["--set", "plant.fault_steps=3"]);
     assert!(
         stdout.contains(
             "3 load-cell readings from 15 s to 15.002 s, an injected fault (the plant's fault_*), are left out of the ISO 12108 evaluation"
