@@ -54,13 +54,19 @@ fn covariance_resets_are_logged_under_log_events() {
         .iter()
         .filter(|m| m.contains("covariance reset"))
         .collect();
-    // Resets at t = 1 s and 2 s.
+    // Resets at t = 1 s and 2 s, each message stamped with its step's time.
     assert_eq!(resets.len(), 2, "{messages:?}");
-    assert!(
-        resets[0].starts_with("t = 1 s") || resets[0].contains("t = 1"),
-        "{}",
-        resets[0]
-    );
+    for (message, expected_s) in resets.iter().zip([1.0, 2.0]) {
+        let stamped_s: f64 = message
+            .strip_prefix("t = ")
+            .and_then(|rest| rest.split_once(" s:"))
+            .and_then(|(t, _)| t.parse().ok())
+            .unwrap_or_else(|| panic!("no time stamp: {message}"));
+        assert!(
+            (stamped_s - expected_s).abs() <= 1e-3 + 1e-9,
+            "reset stamped {stamped_s} s, expected {expected_s} s: {message}"
+        );
+    }
 }
 
 #[test]

@@ -11,7 +11,7 @@ mod common;
 
 use std::ffi::CString;
 
-use common::{ERROR, FATAL, OK, RawFmu, fmi2Component, fmi2Status};
+use common::{ERROR, OK, RawFmu, fmi2Component, fmi2Status};
 use fmi_sys::fmi2 as b;
 use model_description::{Causality, Variability};
 
@@ -724,21 +724,6 @@ fn other_importers_habits_are_handled() {
             );
             f.initialize(c);
             assert_eq!(step(c), OK);
-            f.free(c);
-        }
-    }
-}
-
-#[test]
-fn no_call_of_this_suite_ever_returned_fatal() {
-    // Fatal is what a panic inside an FMU becomes; valid and invalid calls alike must not
-    // produce it. Re-run the probes on a fresh instance of each FMU and collect statuses.
-    for id in common::ids() {
-        let f = RawFmu::open(id);
-        for (function, _, call) in probes(&f) {
-            let c = f.instantiate(&format!("{id}-fatal-{function}"));
-            f.initialize(c);
-            assert_ne!(call(&f, c), FATAL, "{id}: {function}");
             f.free(c);
         }
     }

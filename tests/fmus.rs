@@ -1,5 +1,6 @@
 //! The packaged FMUs through the FMI API, as another tool would load them, and the paper's
-//! claim reproduced through them. Needs `cargo run --release -p harness -- package` first.
+//! claim reproduced through them. The FMUs are packaged from the current sources by the tests
+//! themselves (`harness::package::packaged_fmus`).
 
 // Test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -22,7 +23,7 @@ fn fmu_dir() -> PathBuf {
 
 fn open(id: &str) -> FmuArchive {
     FmuArchive::open(&fmu_dir().join(format!("{id}.fmu")))
-        .expect("run `cargo run --release -p harness -- package` before the tests")
+        .unwrap_or_else(|e| panic!("{id}: the FMU the tests packaged does not open: {e}"))
 }
 
 fn real(slave: &mut dyn Slave, name: &str) -> f64 {
@@ -531,10 +532,19 @@ fn interlocks_stop_the_test_with_reason_time_and_cycle() {
         .find(|c| c[9] == "0" && c[6].parse::<f64>().unwrap() < -10.0)
         .map(|c| c[0].parse::<u64>().unwrap());
     assert_eq!(r.stopped_in_cycle, first_drop);
-    // The files end where the test stopped.
-    let rows = std::fs::read_to_string(out.path().join("drop/results.csv"))
-        .unwrap()
+    // The files end where the test stopped: the last sample of results.csv is the stop's
+    // instant (within one 2 ms output interval), not the 200 s end of a full run.
+    let results = std::fs::read_to_string(out.path().join("drop/results.csv")).unwrap();
+    let last_t: f64 = results
         .lines()
-        .count();
-    assert!(rows < 200_000);
+        .last()
+        .and_then(|l| l.split(',').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    let stopped_at = r.stopped_at_s.unwrap();
+    assert!(
+        (last_t - stopped_at).abs() <= 2.5e-3,
+        "results.csv ends at {last_t} s, the test stopped at {stopped_at} s"
+    );
 }

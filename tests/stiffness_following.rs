@@ -83,6 +83,12 @@ fn check(machine: &str, (worst_y, worst_cycle): (f64, f64)) {
     println!(
         "{machine}: max |dy| {worst_y:.3e} N, max cycle peak/valley difference {worst_cycle:.3e} N"
     );
+    // The two paths are different arithmetic: were they bit-identical, the exact flag would
+    // have changed nothing and this file would compare a loop with itself.
+    assert!(
+        worst_y > 0.0,
+        "{machine}: the fast and the exact loop agree bit for bit: the exact path did not run"
+    );
     assert!(worst_y <= TOLERANCE_N, "{machine}: |dy| = {worst_y} N");
     assert!(
         worst_cycle <= TOLERANCE_N,

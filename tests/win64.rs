@@ -122,9 +122,17 @@ impl<'b> Pe<'b> {
     }
 }
 
+/// The packaged FMU `id`, with its win64 DLL (the tests here fail, saying what to install,
+/// where this machine cannot build one).
+fn win64_fmu(id: &str) -> PathBuf {
+    harness::package::packaged_fmus_with_win64()
+        .unwrap_or_else(|e| panic!("{e}"))
+        .join(format!("{id}.fmu"))
+}
+
 /// (modelDescription, the win64 DLL's bytes) of a packaged FMU.
 fn win64_binary(id: &str) -> (model_description::ModelDescription, Vec<u8>) {
-    let mut zip = zip::ZipArchive::new(std::fs::File::open(common::fmu_path(id)).unwrap()).unwrap();
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(win64_fmu(id)).unwrap()).unwrap();
     let mut xml = String::new();
     zip.by_name("modelDescription.xml")
         .unwrap()
@@ -216,7 +224,7 @@ fn windows_master(dir: &Path) -> PathBuf {
 
 /// The packaged FMU `id` unpacked into `folder`.
 fn unpack(id: &str, folder: &Path) -> PathBuf {
-    zip::ZipArchive::new(std::fs::File::open(common::fmu_path(id)).unwrap())
+    zip::ZipArchive::new(std::fs::File::open(win64_fmu(id)).unwrap())
         .unwrap()
         .extract(folder)
         .unwrap();
@@ -322,7 +330,7 @@ fn against_linux(
         scenario,
         &harness::run::RunOptions {
             out_dir: linux.clone(),
-            fmu_dir: harness::package::packaged_fmus().unwrap(),
+            fmu_dir: harness::package::packaged_fmus_with_win64().unwrap_or_else(|e| panic!("{e}")),
             progress: false,
             figure: false,
             checkpoint_every_cycles: None,

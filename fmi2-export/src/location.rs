@@ -199,8 +199,10 @@ mod tests {
 
     #[test]
     fn this_library_knows_its_own_path() {
-        // The test binary itself: a file that exists.
+        // Linked into the test binary, this code's file is that binary: the one the
+        // operating system says is running.
         let path = own_library_path().expect("the loader names this code's file");
-        assert!(path.is_file(), "{}", path.display());
+        let running = std::fs::canonicalize(std::env::current_exe().unwrap()).unwrap();
+        assert_eq!(std::fs::canonicalize(&path).unwrap(), running);
     }
 }

@@ -7,6 +7,7 @@
 //! harness knows the FMUs only through their modelDescription and the FMI API.
 
 pub mod catalogue;
+pub mod cli;
 pub mod csv;
 pub mod cycle_monitor;
 pub mod e647;

@@ -87,21 +87,61 @@ pub fn build_libraries(root: &Path, quiet: bool, win64: bool) -> Result<(PathBuf
 
 /// The folder of the packaged FMUs, `<workspace>/target/fmu`, built and packaged from the
 /// current sources once per process: what the tests and benchmarks load, so that `cargo test`
-/// on a fresh clone needs no step before it and never tests stale FMUs.
+/// on a fresh clone needs no step before it and never tests stale FMUs. The FMUs carry their
+/// win64 DLLs where this machine can cross-build them ([`win64_toolchain_missing`]); the
+/// tests that load those DLLs ask for them with [`packaged_fmus_with_win64`].
 pub fn packaged_fmus() -> Result<PathBuf> {
     static PACKAGED: std::sync::OnceLock<std::result::Result<PathBuf, String>> =
         std::sync::OnceLock::new();
+    let win64 = win64_toolchain_missing().is_none();
     PACKAGED
-        .get_or_init(|| {
-            let root = workspace_root();
-            let out = root.join("target/fmu");
-            build_libraries(&root, true, true)
-                .and_then(|(linux, win)| package_all(&root, &linux, Some(&win), &out))
-                .map(|_| out)
-                .map_err(|e| e.to_string())
-        })
+        .get_or_init(|| package_for_tests(win64))
         .clone()
         .map_err(HarnessError::Package)
+}
+
+/// [`packaged_fmus`] with the win64 DLLs, which need the Windows target and mingw-w64:
+/// where they are missing, an error that says so and names the command that installs them.
+pub fn packaged_fmus_with_win64() -> Result<PathBuf> {
+    if let Some(missing) = win64_toolchain_missing() {
+        return Err(HarnessError::Package(format!(
+            "these tests load the FMUs' win64 DLLs, and {missing}: `scripts/setup.sh --wine` installs the Windows target, mingw-w64 and Wine"
+        )));
+    }
+    packaged_fmus()
+}
+
+fn package_for_tests(win64: bool) -> std::result::Result<PathBuf, String> {
+    let root = workspace_root();
+    let out = root.join("target/fmu");
+    build_libraries(&root, true, win64)
+        .and_then(|(linux, win)| package_all(&root, &linux, win64.then_some(&win), &out))
+        .map(|_| out)
+        .map_err(|e| e.to_string())
+}
+
+/// What this machine lacks to cross-build the win64 DLLs (the Rust standard library for
+/// [`WINDOWS_TARGET`], or the mingw-w64 linker on PATH); `None` where it has both.
+pub fn win64_toolchain_missing() -> Option<String> {
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let libdir = Command::new(&rustc)
+        .args(["--print", "target-libdir", "--target", WINDOWS_TARGET])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| PathBuf::from(String::from_utf8_lossy(&o.stdout).trim()));
+    let has_std = libdir.is_some_and(|dir| {
+        std::fs::read_dir(dir).is_ok_and(|mut entries| {
+            entries.any(|e| e.is_ok_and(|e| e.file_name().to_string_lossy().starts_with("libstd-")))
+        })
+    });
+    if !has_std {
+        return Some(format!("the Rust target {WINDOWS_TARGET} is not installed"));
+    }
+    let linker = "x86_64-w64-mingw32-gcc";
+    let on_path = std::env::var_os("PATH")
+        .is_some_and(|path| std::env::split_paths(&path).any(|dir| dir.join(linker).is_file()));
+    (!on_path).then(|| format!("the mingw-w64 linker {linker} is not on PATH"))
 }
 
 /// Write `<out>/<id>.fmu` for every FMU from the built libraries in `lib_dir` (and the

@@ -353,25 +353,39 @@ fn each_commands_help_lists_its_own_flags_its_exit_statuses_and_an_example() {
     assert_eq!(refused.status.code(), Some(2));
 }
 
+/// Every flag of every subcommand, read from the command line's own definitions: each has a
+/// help text of its own and `harness <subcommand> --help` shows it, so a new flag is checked
+/// the day it is added.
 #[test]
 fn help_explains_every_option() {
-    let output = harness_cmd().args(["run", "--help"]).output().unwrap();
-    let text = String::from_utf8_lossy(&output.stdout);
-    for option in [
-        "--scenario",
-        "--plant",
-        "--no-estimator",
-        "--out",
-        "--fmu-dir",
-        "--set",
-        "--stop-time",
-        "--cycles",
-        "--step",
-        "--output-interval",
-        "--jacobi",
-    ] {
-        assert!(text.contains(option), "{option} not in --help");
+    use clap::CommandFactory;
+    let cli = harness::cli::Cli::command();
+    let mut checked = 0;
+    for sub in cli.get_subcommands() {
+        let name = sub.get_name();
+        let output = harness_cmd().args([name, "--help"]).output().unwrap();
+        assert!(output.status.success(), "harness {name} --help");
+        let text = String::from_utf8_lossy(&output.stdout);
+        assert!(
+            sub.get_about().is_some_and(|a| !a.to_string().is_empty()),
+            "harness {name} has no description"
+        );
+        for arg in sub.get_arguments() {
+            let Some(long) = arg.get_long() else { continue };
+            if matches!(long, "help" | "version") {
+                continue;
+            }
+            let help = arg.get_help().map(ToString::to_string).unwrap_or_default();
+            assert!(!help.trim().is_empty(), "harness {name} --{long}: no help");
+            assert!(
+                text.contains(&format!("--{long}")),
+                "harness {name} --help does not show --{long}"
+            );
+            checked += 1;
+        }
     }
+    // The run command alone has 20 flags: a definition read as empty is no pass.
+    assert!(checked > 40, "only {checked} flags found");
 }
 
 /// Kill a run at a random moment after its first checkpoint, check that what it left is valid
@@ -413,9 +427,11 @@ fn a_killed_run_resumes_to_the_same_files() {
     child.kill().unwrap();
     let status = child.wait().unwrap();
     assert!(checkpoint.is_file());
-    assert!(
-        !status.success(),
-        "the run finished before it could be killed"
+    // Killed by the signal, not ended on its own (its own end is exit 3, also no success).
+    assert_eq!(
+        std::os::unix::process::ExitStatusExt::signal(&status),
+        Some(9),
+        "the run ended ({status}) before it could be killed: nothing here tests a kill"
     );
 
     // Whole rows up to the last: the writers write only whole rows. The last one may be

@@ -68,6 +68,32 @@ fn check_common(name: &str, machine: &str, summary: &serde_json::Value) {
     assert!(number(e, "cycles_measured") > 1000.0);
 }
 
+/// The largest |da/dN / (C ΔK^m) - 1| over dadn.csv's incremental-polynomial points
+/// (method 7), from its measured ΔK and da/dN columns.
+fn worst_polynomial_rate_error(dadn: &str, c: f64, m: f64) -> f64 {
+    let mut lines = dadn.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|h| h.trim_matches('"'))
+        .collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (method, dk, rate) = (
+        column("method_points"),
+        column("dK_MPa_sqrt_m"),
+        column("dadN_m_per_cycle"),
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .filter(|r: &Vec<f64>| r[method] == 7.0)
+        .collect();
+    assert!(rows.len() > 20, "{} polynomial points", rows.len());
+    rows.iter()
+        .map(|r| (r[rate] / (c * r[dk].powf(m)) - 1.0).abs())
+        .fold(0.0, f64::max)
+}
+
 /// The frames' own load-cell noise (σ = 2 N), and σ = 5 N.
 const NOISE: [&[&str]; 2] = [&[], &["--set", "plant.noise_y=5"]];
 
@@ -78,12 +104,14 @@ fn a_constant_dk_test_holds_dk_and_measures_the_plants_rate() {
         let machine = &format!("{machine} {noise:?}");
         check_common("e647-constant-dk", machine, &summary);
         let e = &summary["e647"];
-        // The plant's law: acceleration 70 times C = 6.9e-12, m = 3 (the scenario's).
-        assert!((number(&e["law"], "c") / (70.0 * 6.9e-12) - 1.0).abs() < 1e-12);
-        // One ΔK: no slope to fit, each rate within 10 % of the law at its ΔK.
+        // One ΔK: no slope to fit, each rate within 10 % of the plant's law at its ΔK: the
+        // scenario's acceleration 70 times C = 6.9e-12, m = 3, written here, not read back.
         assert!(e["fit"].is_null());
-        let worst = number(e, "max_point_rate_error_pct");
-        assert!(worst < 10.0, "{machine}: da/dN off the law by {worst} %");
+        let worst = worst_polynomial_rate_error(&dadn, 70.0 * 6.9e-12, 3.0);
+        assert!(worst < 0.10, "{machine}: da/dN off the law by {worst}");
+        // The harness's own figure agrees with this one.
+        let reported = number(e, "max_point_rate_error_pct") / 100.0;
+        assert!((reported - worst).abs() < 1e-6, "{reported} vs {worst}");
         // 7.5 mm of growth at E647's 0.25 mm spacing: about 30 secant points.
         assert!(number(e, "secant_points") >= 25.0, "{e}");
         assert!(dadn.lines().count() > 40, "{dadn}");

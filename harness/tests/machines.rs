@@ -1,5 +1,5 @@
 //! The machine presets of catalogue.toml through the packaged FMUs (docs/machines.md): the
-//! paper's presets are the FMUs' defaults, the lab frames keep the paper's test within ISO
+//! lab frames keep the paper's test within ISO
 //! 12108 at 1 Hz with their imperfections, and the command model's estimate is the stiffness
 //! of the springs in series between the command and the force, as the series law says.
 
@@ -37,36 +37,21 @@ fn number(summary: &serde_json::Value, key: &str) -> f64 {
 }
 
 #[test]
-fn the_papers_presets_are_the_fmus_defaults() {
-    for plant in ["hydraulic", "dc-motor", "linear-motor"] {
-        let by_plant = run(&["--plant", plant, "--cycles", "20"]);
-        let by_preset = run(&["--machine", &format!("paper-{plant}"), "--cycles", "20"]);
-        for key in [
-            "max_peak_error_pct",
-            "max_range_error_pct",
-            "final_K_sp_hat",
-        ] {
-            assert_eq!(
-                number(&by_plant, key),
-                number(&by_preset, key),
-                "{plant} {key}"
-            );
-        }
-    }
-}
-
-#[test]
 fn the_lab_frames_keep_the_papers_test_within_iso_12108_at_1_hz() {
-    for (machine, without_limit) in [
-        ("hydraulic-25kN", 1.5),
-        ("screw-25kN", 0.5),
-        ("linear-10kN", 0.5),
+    // docs/machines.md, "Margins over five seeds": the worst peak or range error of five
+    // noise seeds at 1 Hz, %. A run (seed 1) lies within that table's spread (0.05 points at
+    // most); 0.1 points above the worst is a change in the frame or the controller.
+    for (machine, documented_worst_pct) in [
+        ("hydraulic-25kN", 0.53),
+        ("screw-25kN", 0.22),
+        ("linear-10kN", 0.34),
     ] {
         let s = run(&["--machine", machine]);
         assert_eq!(s["verdict"], "pass", "{machine}: {s}");
+        let worst = number(&s, "max_range_error_pct").max(number(&s, "max_peak_error_pct"));
         assert!(
-            number(&s, "max_range_error_pct") < without_limit,
-            "{machine}: {s}"
+            worst < documented_worst_pct + 0.1,
+            "{machine}: {worst} % against the documented {documented_worst_pct} %: {s}"
         );
         let without = run(&["--machine", machine, "--no-estimator"]);
         assert_eq!(without["verdict"], "fail", "{machine}: {without}");

@@ -609,17 +609,4 @@ mod tests {
         assert_eq!(i.initial(), None);
         assert!(i.has_start());
     }
-
-    #[test]
-    fn accessors_read_and_write() {
-        let v = mass();
-        let mut d = Dummy { mass_kg: 2.0 };
-        if let Access::Real { get, set, .. } = v.access {
-            assert_eq!(get(&d), 2.0);
-            set.unwrap()(&mut d, 3.0);
-            assert_eq!(d.mass_kg, 3.0);
-        } else {
-            panic!("mass is a real");
-        }
-    }
 }

@@ -45,7 +45,8 @@ impl RawFmu {
         let path = fmu_path(id);
         let dir = tempfile::tempdir().unwrap();
         let mut zip = zip::ZipArchive::new(
-            std::fs::File::open(&path).expect("run `harness package` before the tests"),
+            std::fs::File::open(&path)
+                .unwrap_or_else(|e| panic!("{}: the FMU the tests packaged: {e}", path.display())),
         )
         .unwrap();
         zip.extract(dir.path()).unwrap();

@@ -26,18 +26,48 @@ def machine_type(identifier: str) -> int:
 ACTUATOR = {name: machine_type(identifier) for name, identifier in PLANTS.items()}
 
 
+# What each artifact is built from (Cargo.lock and the crates' sources; not their tests): a
+# source newer than the artifact means the tests would check yesterday's build.
+FMU_SOURCES = ["fmu-controller", "fmu-plant", "fmi2-export", "model-api", "modelDescription"]
+HARNESS_SOURCES = ["harness", "modelDescription", "catalogue.toml"]
+PACKAGE = "cargo run --release -p harness -- package"
+BUILD = "cargo build --release -p harness"
+
+
+def _sources(roots):
+    for root in roots:
+        path = ROOT / root
+        if path.is_file():
+            yield path
+            continue
+        for source in path.rglob("*"):
+            inside = source.relative_to(path).parts
+            if "tests" in inside or "target" in inside or not source.is_file():
+                continue
+            if source.suffix in (".rs", ".xml", ".toml") or source.name == "build.rs":
+                yield source
+    yield ROOT / "Cargo.lock"
+
+
+def _fresh(artifact: pathlib.Path, roots, command: str) -> pathlib.Path:
+    """`artifact`, failing the test with the command to run where it is missing or older
+    than a source it is built from."""
+    if not artifact.is_file():
+        pytest.fail(f"{artifact} is missing: run `{command}` (scripts/test.sh does)")
+    built = artifact.stat().st_mtime
+    newer = max(_sources(roots), key=lambda p: p.stat().st_mtime)
+    if newer.stat().st_mtime > built:
+        pytest.fail(f"{artifact} is older than {newer.relative_to(ROOT)}: run `{command}` (scripts/test.sh does)")
+    return artifact
+
+
 def fmu_path(identifier: str) -> pathlib.Path:
-    path = FMU_DIR / f"{identifier}.fmu"
-    if not path.is_file():
-        pytest.fail(f"{path} is missing: run `cargo run --release -p harness -- package` first")
-    return path
+    return _fresh(FMU_DIR / f"{identifier}.fmu", FMU_SOURCES, PACKAGE)
 
 
 @pytest.fixture(scope="session")
 def harness_binary() -> pathlib.Path:
-    if not HARNESS.is_file():
-        pytest.fail(f"{HARNESS} is missing: run `cargo build --release -p harness` first")
-    return HARNESS
+    return _fresh(HARNESS, HARNESS_SOURCES, BUILD)
 
 
 # fmpy's C logging shim (fmpy/logging) forwards every FMU's log message to the logger of the

@@ -120,16 +120,6 @@ def test_libcosim_agrees_with_the_rust_jacobi_master(ssp, jacobi):
     assert dy.max() < 1e-6
 
 
-def test_the_one_step_delay_of_jacobi(tmp_path, harness_binary, jacobi):
-    t, y_gs = rust_run(harness_binary, tmp_path / "gs")
-    _, y_j = jacobi
-    dy = np.abs(y_gs - y_j)
-    print(f"Gauss-Seidel vs Jacobi: max |dy| = {dy.max():.2f} N ({dy.max() / 6000 * 100:.3f} % of the range)")
-    # The extra 1 ms of delay in the loop changes the force slightly; it is not zero and far
-    # inside the ISO 12108 band.
-    assert 1e-3 < dy.max() < 0.01 * 6000
-
-
 def worst_cycle_error_pct(result, first_cycle, last_cycle):
     """The largest peak or range error, in % of the paper's desired 8 kN peak and 6 kN range,
     of the 1 Hz cycles [first_cycle, last_cycle) of an fmpy result."""

@@ -576,9 +576,10 @@ fn peak_valley_compensation_on_top_of_the_estimator_keeps_the_estimate() {
 }
 
 /// The largest |y_ref - y| of the true plant force over the 5 s after a load-cell reading of
-/// `wrong` N in place of the sample at 15 s (1 ms steps, the estimator on, the exact Eq. 9
-/// plant), with the guard's limit `jump_limit`.
-fn error_after_a_wrong_sample(wrong: f64, jump_limit: f64) -> f64 {
+/// `wrong` N in place of the sample at 15 s (`None`: the clean run; 1 ms steps, the estimator
+/// on, the exact Eq. 9 plant), with the guard's limit `jump_limit`. Infinite where the force
+/// became NaN (`f64::max` would pass over a NaN).
+fn error_after_a_wrong_sample(wrong: Option<f64>, jump_limit: f64) -> f64 {
     let p = ControllerParams {
         estimator_model: MODEL_COMMAND_TO_FORCE,
         sample_jump_limit: jump_limit,
@@ -590,12 +591,19 @@ fn error_after_a_wrong_sample(wrong: f64, jump_limit: f64) -> f64 {
     let mut worst: f64 = 0.0;
     for k in 0..20_000u64 {
         let t = k as f64 * h;
-        let glitch = k == 15_000;
-        c.y = if glitch { wrong } else { plant.y };
+        c.y = match wrong {
+            Some(reading) if k == 15_000 => reading,
+            _ => plant.y,
+        };
         c.mu = c.y + c.params.moving_mass_kg * c.params.gravity_m_per_s2;
         c.update_outputs(t);
         if k > 15_000 {
-            worst = worst.max((c.y_ref - plant.y).abs());
+            let error = (c.y_ref - plant.y).abs();
+            worst = if error.is_nan() {
+                f64::INFINITY
+            } else {
+                worst.max(error)
+            };
         }
         let u = c.control();
         c.do_step(t, h).unwrap();
@@ -609,12 +617,15 @@ fn a_single_wrong_load_cell_sample_costs_nothing_with_the_guard() {
     // The loop's own error on this plant stays within 10 N; one sample of 0 N, of a 10 kN
     // spike either way, or of NaN, leaves it there with the default guard and not without.
     let limit = ControllerParams::default().sample_jump_limit;
-    let baseline = error_after_a_wrong_sample(f64::NAN, limit);
-    assert!(baseline < 10.0, "{baseline}");
-    for wrong in [0.0, 15_000.0, -5_000.0, -1e6] {
-        let guarded = error_after_a_wrong_sample(wrong, limit);
-        let unguarded = error_after_a_wrong_sample(wrong, 0.0);
-        assert!(guarded < 10.0, "{wrong} N: {guarded} N with the guard");
+    let clean = error_after_a_wrong_sample(None, limit);
+    assert!(clean < 10.0, "{clean} N without a wrong sample");
+    for wrong in [0.0, 15_000.0, -5_000.0, -1e6, f64::NAN] {
+        let guarded = error_after_a_wrong_sample(Some(wrong), limit);
+        let unguarded = error_after_a_wrong_sample(Some(wrong), 0.0);
+        assert!(
+            guarded < clean + 1.0,
+            "{wrong} N: {guarded} N with the guard, {clean} N clean"
+        );
         assert!(
             unguarded > 100.0,
             "{wrong} N: only {unguarded} N without the guard"

@@ -1,6 +1,7 @@
-//! Each plant reduces to Eq. 9, tau y'' + y' = K K_sp u, in its linear regime: the small-signal
-//! response u -> y from 0.1 to 10 Hz against K K_sp / (tau s^2 + s), at the largest and the
-//! smallest stiffness of the paper. The deviations found are printed and bounded.
+//! Each plant reduces to Eq. 9, tau y'' + y' = K K_sp u, in its linear regime, with K_sp the
+//! specimen in series with the drive's own stiffness: the small-signal response u -> y from 0.1
+//! to 10 Hz against K K_eff / (tau s^2 + s), at the largest and the smallest stiffness of the
+//! paper. The deviations found are printed and bounded.
 
 // Test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -23,7 +24,7 @@ fn access<M: Model>(name: &str) -> &'static model_api::Access<M> {
 
 /// The largest |G / G_eq9 - 1| over the frequencies, from sinusoidal runs of the command
 /// `u` against the load cell's `y` (noise and offset off by default: y is the force).
-fn worst_deviation<M: Model>(k_sp: f64) -> f64 {
+fn worst_deviation<M: Model>(k_sp: f64, k_eff: f64) -> f64 {
     let model_api::Access::Real { set: Some(set), .. } = *access::<M>("u") else {
         panic!("u is not a settable real");
     };
@@ -71,10 +72,10 @@ fn worst_deviation<M: Model>(k_sp: f64) -> f64 {
         let (re, im) = (2.0 * a / count, 2.0 * b / count);
         // y = re sin + im cos = |G| A sin(w t + phase): G = (re + j im) / A.
         let g = (re / amplitude_v, im / amplitude_v);
-        // Eq. 9: K K_sp / (j w (1 + j w tau)).
+        // Eq. 9 on the stiffness the actuator sees: K K_eff / (j w (1 + j w tau)).
         let den = (-TAU * w * w, w);
         let mag2 = den.0 * den.0 + den.1 * den.1;
-        let eq9 = (K * k_sp * den.0 / mag2, -K * k_sp * den.1 / mag2);
+        let eq9 = (K * k_eff * den.0 / mag2, -K * k_eff * den.1 / mag2);
         let ratio = {
             let m2 = eq9.0 * eq9.0 + eq9.1 * eq9.1;
             (
@@ -93,14 +94,49 @@ fn worst_deviation<M: Model>(k_sp: f64) -> f64 {
     worst
 }
 
-/// Each plant's bounds on |G/G_eq9 - 1| at K_sp = 3.5e7 and at 3.5e6 N/m.
-const BOUNDS: [(&str, f64, f64); 3] = [
-    // The finite oil column lowers the gain by K_sp / (K_sp + 4 beta A^2 / V_t): 8 % at 3.5e7.
-    ("plant_hydraulic", 0.10, 0.02),
-    ("plant_dc_motor", 0.02, 0.02),
-    // The drive's position stiffness K_f ki_speed = 1.2e9 N/m in series with the specimen.
-    ("plant_linear_motor", 0.04, 0.02),
-];
+/// A parameter's start value from the model's table, by name (what a modelDescription says).
+fn parameter<M: Model>(name: &str) -> f64 {
+    let m = M::new(&ModelEnv::default());
+    match *access::<M>(name) {
+        model_api::Access::Real { get, .. } => get(&m),
+        _ => panic!("{name} is not a real"),
+    }
+}
+
+/// Two springs in series, N/m.
+fn series(a: f64, b: f64) -> f64 {
+    a * b / (a + b)
+}
+
+/// The stiffness each drive puts in series with the specimen, from its parameters as a data
+/// sheet gives them (docs/equations.md): the oil column 4 beta A^2 / V_t; the linear motor's
+/// position loop K_f ki_speed; the geared motor's position loop N^2 k_i ki_speed / R (in series
+/// with the gear mesh k_mesh where the backlash model is on).
+fn drive_stiffness_n_per_m<M: Model>() -> f64 {
+    match M::info().model_identifier {
+        "plant_hydraulic" => {
+            4.0 * parameter::<M>("beta") * parameter::<M>("A").powi(2) / parameter::<M>("V_t")
+        }
+        "plant_linear_motor" => parameter::<M>("K_f") * parameter::<M>("ki_speed"),
+        "plant_dc_motor" => {
+            let position_loop = parameter::<M>("N_gear").powi(2)
+                * parameter::<M>("k_i")
+                * parameter::<M>("ki_speed")
+                / parameter::<M>("R");
+            // The gear mesh is a spring only in the backlash model; without, the train is rigid.
+            if parameter::<M>("backlash") > 0.0 {
+                series(position_loop, parameter::<M>("k_mesh"))
+            } else {
+                position_loop
+            }
+        }
+        id => panic!("{id} has no drive stiffness law: add its row here"),
+    }
+}
+
+/// Every plant's response against Eq. 9 on K_sp in series with its drive: what is left is the
+/// drive's own lag beyond tau (valve, current loop), well under this at 0.1-10 Hz.
+const TOLERANCE: f64 = 0.01;
 
 /// Runs the frequency response of every plant it visits against its row of [`BOUNDS`].
 struct FollowsEq9(Vec<&'static str>);
@@ -108,14 +144,14 @@ struct FollowsEq9(Vec<&'static str>);
 impl ModelVisitor for FollowsEq9 {
     fn visit<M: Model>(&mut self) {
         let id = M::info().model_identifier;
-        let &(_, stiff_bound, soft_bound) = BOUNDS
-            .iter()
-            .find(|(plant, ..)| *plant == id)
-            .unwrap_or_else(|| panic!("{id} has no Eq. 9 bounds: add its row to BOUNDS"));
-        let stiff = worst_deviation::<M>(3.5e7);
-        let soft = worst_deviation::<M>(3.5e6);
-        assert!(stiff < stiff_bound, "{id} at 3.5e7: {stiff}");
-        assert!(soft < soft_bound, "{id} at 3.5e6: {soft}");
+        let drive = drive_stiffness_n_per_m::<M>();
+        for k_sp in [3.5e7, 3.5e6] {
+            let deviation = worst_deviation::<M>(k_sp, series(k_sp, drive));
+            assert!(
+                deviation < TOLERANCE,
+                "{id} at K_sp {k_sp:.1e} (drive {drive:.3e} N/m in series): {deviation}"
+            );
+        }
         self.0.push(id);
     }
 }
@@ -124,9 +160,5 @@ impl ModelVisitor for FollowsEq9 {
 fn every_plant_follows_eq_9() {
     let mut checked = FollowsEq9(Vec::new());
     plant_physics::visit_plants(&mut checked);
-    assert_eq!(
-        checked.0.len(),
-        BOUNDS.len(),
-        "BOUNDS names a plant that is not a model"
-    );
+    assert_eq!(checked.0.len(), 3, "{:?}", checked.0);
 }

@@ -171,13 +171,18 @@ fn a_run_continued_from_saved_states_ends_where_the_uninterrupted_one_does() {
     let mut first = system(Algorithm::GaussSeidel);
     let mut o = recording(&mut first, dir.path(), &Limits::default());
     let slots = TransferSlots::new(&first).unwrap();
-    let _ = simulate(
+    let half = simulate(
         &mut first,
         &slots,
         &plan(0, 2500),
         &mut o.observers(),
         &mut |_, _, _| Ok(()),
     );
+    // The first half ran to its end untroubled: a failed or stopped half would make the
+    // continued run's agreement below mean nothing.
+    assert!(half.error.is_none(), "{:?}", half.error);
+    assert!(half.stop.is_none() && half.interruption.is_none());
+    assert_eq!(half.completed_steps, 2500);
     // simulate's last point (2500) is not stepped; continue from there.
     let states: Vec<Vec<u8>> = first
         .slaves_mut()
