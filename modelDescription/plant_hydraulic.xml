@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{3651b44b-bf33-e7ab-856d-8128d2114122}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{38db4951-3409-755b-ff77-72ca75bf3638}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_hydraulic" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -206,37 +206,49 @@
     <ScalarVariable name="u_range" valueReference="47" description="Input range of the drive: commands beyond +-u_range are clipped (a servo-valve's rated 10 V; 0 = unlimited)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="V" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="offset_y" valueReference="48" description="Load-cell zero offset added to y" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="v_limit" valueReference="48" description="Feasibility: the highest actuator speed at the preload within the drive's limits and +-u_range (K u_range; valve flow at the load pressure; bus voltage); infinite where none is stated" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_limit" valueReference="49" description="Feasibility: the highest force the drive exerts (stall force P_s A, current limit times force constant); infinite where none is stated" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_load_min" valueReference="50" description="Feasibility: the softest stiffness the command drives during the run: the specimen at its softest in series with k_series and the drive's own stiffness" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="N/m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau_command" valueReference="51" description="Feasibility: the first-order lag tau of the command's path (Eq. 9)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="offset_y" valueReference="52" description="Load-cell zero offset added to y" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_y" valueReference="49" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_y" valueReference="53" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_mu" valueReference="50" description="Standard deviation of white noise on the measured actuator signal: on mu in N, on the DC motor's torque in N.m (its mu then carries N times it)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_mu" valueReference="54" description="Standard deviation of white noise on the measured actuator signal: on mu in N, on the DC motor's torque in N.m (its mu then carries N times it)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_seed" valueReference="51" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_seed" valueReference="55" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_time" valueReference="52" description="Fault injection: the communication point from which fault_steps readings of fault_signal are wrong (negative: no fault)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_time" valueReference="56" description="Fault injection: the communication point from which fault_steps readings of fault_signal are wrong (negative: no fault)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="-1"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_steps" valueReference="53" description="Fault injection: how many communication steps the wrong reading lasts" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_steps" valueReference="57" description="Fault injection: how many communication steps the wrong reading lasts" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_signal" valueReference="54" description="Fault injection: 1 = the load cell's y, 2 = the actuator signal mu" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_signal" valueReference="58" description="Fault injection: 1 = the load cell's y, 2 = the actuator signal mu" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_mode" valueReference="55" description="Fault injection: 0 = the reading is fault_value (a dropped sample: 0), 1 = fault_value is added to it (a spike)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_mode" valueReference="59" description="Fault injection: 0 = the reading is fault_value (a dropped sample: 0), 1 = fault_value is added to it (a spike)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_value" valueReference="56" description="Fault injection: the wrong reading, or what is added to the right one" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_value" valueReference="60" description="Fault injection: the wrong reading, or what is added to the right one" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="y_faulted" valueReference="57" description="The load cell's y at this communication point is the injected fault's, for evaluation only (the controller never reads it)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="y_faulted" valueReference="61" description="The load cell's y at this communication point is the injected fault's, for evaluation only (the controller never reads it)" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <ScalarVariable name="machine_type" valueReference="58" description="The machine type of this plant (1 = hydraulic, 2 = DC motor, 3 = linear motor): connect it to the controller's input of the same name, which refuses to step when its actuator differs" causality="output" variability="constant" initial="exact">
+    <ScalarVariable name="machine_type" valueReference="62" description="The machine type of this plant (1 = hydraulic, 2 = DC motor, 3 = linear motor): connect it to the controller's input of the same name, which refuses to step when its actuator differs" causality="output" variability="constant" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
   </ModelVariables>
@@ -253,22 +265,26 @@
       <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies=""/>
       <Unknown index="43" dependencies=""/>
-      <Unknown index="58" dependencies=""/>
-      <Unknown index="59" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
+      <Unknown index="63" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="2" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57"/>
-      <Unknown index="3" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57"/>
-      <Unknown index="4" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57"/>
-      <Unknown index="5" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57"/>
-      <Unknown index="6" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57"/>
-      <Unknown index="7" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57"/>
-      <Unknown index="17" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57"/>
-      <Unknown index="18" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57"/>
-      <Unknown index="19" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57"/>
-      <Unknown index="20" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57"/>
-      <Unknown index="43" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57"/>
-      <Unknown index="58" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57"/>
+      <Unknown index="2" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="3" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="4" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="5" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="6" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="7" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="17" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="18" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="19" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="20" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="43" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="49" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="50" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="51" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="52" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
+      <Unknown index="62" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 53 54 55 56 57 58 59 60 61"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, linear motor" guid="{84f12ad9-3b88-b6ea-428b-34e122866d5d}" description="Linear motor with velocity PI and dq current loop, phase currents by inverse Park/Clarke, specimen (Eq. 7); y = K_sp z, mu = F_L from the phase currents" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Electromechanical fatigue testing machine, linear motor" guid="{d2d13698-3df1-1c0f-2f70-9a441398fa5c}" description="Linear motor with velocity PI and dq current loop, phase currents by inverse Park/Clarke, specimen (Eq. 7); y = K_sp z, mu = F_L from the phase currents" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_linear_motor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -215,37 +215,49 @@
     <ScalarVariable name="u_range" valueReference="49" description="Input range of the drive: commands beyond +-u_range are clipped (a servo-valve's rated 10 V; 0 = unlimited)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="V" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="offset_y" valueReference="50" description="Load-cell zero offset added to y" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="v_limit" valueReference="50" description="Feasibility: the highest actuator speed at the preload within the drive's limits and +-u_range (K u_range; valve flow at the load pressure; bus voltage); infinite where none is stated" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_limit" valueReference="51" description="Feasibility: the highest force the drive exerts (stall force P_s A, current limit times force constant); infinite where none is stated" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_load_min" valueReference="52" description="Feasibility: the softest stiffness the command drives during the run: the specimen at its softest in series with k_series and the drive's own stiffness" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="N/m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau_command" valueReference="53" description="Feasibility: the first-order lag tau of the command's path (Eq. 9)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="offset_y" valueReference="54" description="Load-cell zero offset added to y" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_y" valueReference="51" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_y" valueReference="55" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_mu" valueReference="52" description="Standard deviation of white noise on the measured actuator signal: on mu in N, on the DC motor's torque in N.m (its mu then carries N times it)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_mu" valueReference="56" description="Standard deviation of white noise on the measured actuator signal: on mu in N, on the DC motor's torque in N.m (its mu then carries N times it)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_seed" valueReference="53" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_seed" valueReference="57" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_time" valueReference="54" description="Fault injection: the communication point from which fault_steps readings of fault_signal are wrong (negative: no fault)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_time" valueReference="58" description="Fault injection: the communication point from which fault_steps readings of fault_signal are wrong (negative: no fault)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="-1"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_steps" valueReference="55" description="Fault injection: how many communication steps the wrong reading lasts" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_steps" valueReference="59" description="Fault injection: how many communication steps the wrong reading lasts" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_signal" valueReference="56" description="Fault injection: 1 = the load cell's y, 2 = the actuator signal mu" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_signal" valueReference="60" description="Fault injection: 1 = the load cell's y, 2 = the actuator signal mu" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_mode" valueReference="57" description="Fault injection: 0 = the reading is fault_value (a dropped sample: 0), 1 = fault_value is added to it (a spike)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_mode" valueReference="61" description="Fault injection: 0 = the reading is fault_value (a dropped sample: 0), 1 = fault_value is added to it (a spike)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_value" valueReference="58" description="Fault injection: the wrong reading, or what is added to the right one" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_value" valueReference="62" description="Fault injection: the wrong reading, or what is added to the right one" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="y_faulted" valueReference="59" description="The load cell's y at this communication point is the injected fault's, for evaluation only (the controller never reads it)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="y_faulted" valueReference="63" description="The load cell's y at this communication point is the injected fault's, for evaluation only (the controller never reads it)" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <ScalarVariable name="machine_type" valueReference="60" description="The machine type of this plant (1 = hydraulic, 2 = DC motor, 3 = linear motor): connect it to the controller's input of the same name, which refuses to step when its actuator differs" causality="output" variability="constant" initial="exact">
+    <ScalarVariable name="machine_type" valueReference="64" description="The machine type of this plant (1 = hydraulic, 2 = DC motor, 3 = linear motor): connect it to the controller's input of the same name, which refuses to step when its actuator differs" causality="output" variability="constant" initial="exact">
       <Integer start="3"/>
     </ScalarVariable>
   </ModelVariables>
@@ -264,24 +276,28 @@
       <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
       <Unknown index="45" dependencies=""/>
-      <Unknown index="60" dependencies=""/>
-      <Unknown index="61" dependencies=""/>
+      <Unknown index="64" dependencies=""/>
+      <Unknown index="65" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="2" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
-      <Unknown index="3" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
-      <Unknown index="4" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
-      <Unknown index="5" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
-      <Unknown index="6" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
-      <Unknown index="7" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
-      <Unknown index="8" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
-      <Unknown index="9" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
-      <Unknown index="19" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
-      <Unknown index="20" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
-      <Unknown index="21" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
-      <Unknown index="22" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
-      <Unknown index="45" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
-      <Unknown index="60" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 51 52 53 54 55 56 57 58 59"/>
+      <Unknown index="2" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="3" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="4" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="5" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="6" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="7" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="8" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="9" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="19" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="20" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="21" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="22" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="45" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="51" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="52" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="53" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="54" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
+      <Unknown index="64" dependencies="10 11 12 13 14 15 16 17 18 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48 49 50 55 56 57 58 59 60 61 62 63"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -125,6 +125,10 @@ pub struct ScenarioArgs {
     /// Communication step in s (overrides the scenario).
     #[arg(long)]
     pub step: Option<f64>,
+    /// Run a test that asks more of the frame than its plant states it gives (speed, force):
+    /// warned instead of refused (`[run] allow_beyond_limits = true`).
+    #[arg(long)]
+    pub allow_beyond_limits: bool,
 }
 
 /// What a command that runs a test takes besides the scenario.
@@ -264,6 +268,9 @@ impl ScenarioArgs {
         }
         for assignment in &self.set {
             s.apply_override(assignment)?;
+        }
+        if self.allow_beyond_limits {
+            s.allow_beyond_limits = true;
         }
         positive("--stop-time", self.stop_time, " of seconds")?;
         positive("--cycles", self.cycles, " of load cycles")?;

@@ -10,6 +10,15 @@ pub enum HarnessError {
     #[error("{}: {message}", path.display())]
     Fmu { path: PathBuf, message: String },
 
+    /// A test that asks more than its frame states it gives (`run::feasibility`), refused
+    /// before the first step.
+    #[error("{}: the test needs more than {frame} gives: {checks}; lower the frequency or the amplitude, or run it anyway with --allow-beyond-limits ([run] allow_beyond_limits = true)", path.display())]
+    BeyondLimits {
+        path: PathBuf,
+        frame: String,
+        checks: String,
+    },
+
     /// A sweep plan that cannot be run (refused before any point runs).
     #[error("{}: {message}", path.display())]
     Plan { path: PathBuf, message: String },

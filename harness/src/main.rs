@@ -152,6 +152,18 @@ fn verdict_line(label: &str, r: &RunReport) -> String {
     if let Some(reason) = &s.verdict_reason {
         line.push_str(&format!("\n{:<22} {reason}", ""));
     }
+    for check in s.feasibility.iter().filter(|c| c.verdict != "within") {
+        let what = if check.verdict == "beyond" {
+            "beyond the frame's limit (run with --allow-beyond-limits)"
+        } else {
+            "near the frame's limit"
+        };
+        line.push_str(&format!(
+            "\n{:<22} warning: the test needs {}: {what}",
+            "",
+            check.describe()
+        ));
+    }
     if let Some([first, last]) = s.injected_fault_s {
         let readings = ((last - first) / s.step_s).round() as u64 + 1;
         let which = if readings == 1 {

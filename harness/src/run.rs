@@ -15,6 +15,7 @@ use crate::error::{HarnessError, Result};
 use crate::plot::write_figures;
 
 pub mod checkpoint;
+pub mod feasibility;
 pub mod figure;
 pub mod observer;
 pub mod observers;
@@ -531,6 +532,7 @@ const PLANT: usize = 1;
 struct TestSpec {
     cycles: CycleSpec,
     estimator_on: bool,
+    feasibility: Vec<feasibility::Check>,
 }
 
 /// Instantiate both FMUs (or take instances kept from an earlier run), set the scenario's
@@ -562,8 +564,40 @@ fn start<'a>(
         }
         Ok(())
     })?;
-    let test = test_spec(planned, &mut system)?;
+    let mut test = test_spec(planned, &mut system)?;
+    test.feasibility = check_feasibility(planned, &mut system, &test.cycles)?;
     Ok((system, test))
+}
+
+/// The test against the frame's stated limits; refused (before anything is written) where
+/// it is beyond one and the scenario does not allow it.
+fn check_feasibility(
+    planned: &Planned,
+    system: &mut System,
+    cycles: &CycleSpec,
+) -> Result<Vec<feasibility::Check>> {
+    let Some(limits) = feasibility::frame_limits(system)? else {
+        return Ok(Vec::new());
+    };
+    let amplitude_n = 0.5 * cycles.desired_range_n;
+    let program = feasibility::LoadProgram {
+        amplitude_n,
+        mean_n: cycles.desired_peak_n - amplitude_n,
+        frequency_hz: cycles.frequency_hz,
+    };
+    let checks = feasibility::assess(program, limits);
+    let scenario = &planned.scenario;
+    match feasibility::beyond(&checks) {
+        Some(beyond) if !scenario.allow_beyond_limits => Err(HarnessError::BeyondLimits {
+            path: scenario.source.clone(),
+            frame: scenario
+                .machine
+                .map_or(scenario.plant.name(), |m| m.entry().name)
+                .to_string(),
+            checks: beyond,
+        }),
+        _ => Ok(checks),
+    }
 }
 
 /// The controller's actuator is the plant's machine type; a scenario that names another
@@ -657,6 +691,7 @@ fn test_spec(planned: &Planned, system: &mut System) -> Result<TestSpec> {
     Ok(TestSpec {
         cycles,
         estimator_on,
+        feasibility: Vec::new(),
     })
 }
 
@@ -940,6 +975,8 @@ fn conclude(
             .left_out()
             .map(|(first, last)| [first as f64 * h, last as f64 * h]),
         ramp_cycles: spec.ramp_cycles,
+        feasibility: test.feasibility.clone(),
+        allowed_beyond_limits: scenario.allow_beyond_limits,
         final_k_sp: final_values[0],
         final_k_sp_hat: final_values[1],
         steps: completed_steps,

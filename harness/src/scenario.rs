@@ -287,6 +287,7 @@ struct RunSection {
     output_interval: Option<f64>,
     /// Signed here, so that a negative cycle gets a message of its own.
     waveform_cycles: Option<Vec<i64>>,
+    allow_beyond_limits: Option<bool>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -413,6 +414,10 @@ pub struct Scenario {
     pub e647: Option<Reduction>,
     #[serde(default)]
     pub iso: Iso,
+    /// Run a test that asks more than the frame states it gives (`[run]
+    /// allow_beyond_limits`, `--allow-beyond-limits`): warned, not refused.
+    #[serde(default)]
+    pub allow_beyond_limits: bool,
     /// Where the scenario came from (for error messages).
     pub source: PathBuf,
 }
@@ -443,6 +448,7 @@ pub fn paper() -> Scenario {
         plant: PlantKind::default(),
         machine: None,
         imperfections: true,
+        allow_beyond_limits: false,
         duration: Duration::Cycles(200.0),
         step_s: 1e-3,
         algorithm: Algorithm::GaussSeidel,
@@ -561,6 +567,7 @@ impl Scenario {
             plant,
             machine: run.machine,
             imperfections: run.imperfections.unwrap_or(true),
+            allow_beyond_limits: run.allow_beyond_limits.unwrap_or(false),
             duration,
             step_s: run.step.unwrap_or(1e-3),
             algorithm: run.algorithm.unwrap_or_default(),

@@ -404,7 +404,19 @@ fn run_point<'a>(
                     PointRow::from_summary(point, plan, summary)
                 }
                 Ok(Err(e)) => {
-                    PointRow::not_run(point, plan, e.to_string(), started.elapsed().as_secs_f64())
+                    let refused = matches!(e, HarnessError::BeyondLimits { .. });
+                    let mut row = PointRow::not_run(
+                        point,
+                        plan,
+                        e.to_string(),
+                        started.elapsed().as_secs_f64(),
+                    );
+                    if refused {
+                        // Beyond the frame's limits: a finding about the point, not an error.
+                        row.status = "refused".into();
+                        row.verdict = Some("refused".into());
+                    }
+                    row
                 }
             }
         }

@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::linalg::StiffnessZoh;
 use crate::load_train::SpecimenParams;
-use crate::plant::{Actuator, Plant};
+use crate::plant::{Actuator, Capability, Plant};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DcMotorParams {
@@ -294,6 +294,41 @@ impl Actuator<7> for DcMotorParams {
             z0,
             0.0,
         ])
+    }
+
+    /// The bus voltage caps the motor speed at (V_max - R i) / k_e with the current the force
+    /// takes; the current limit caps the force at I_max k_i N; the velocity PI's integral is a
+    /// position servo of N^2 k_i ki_speed / R (with the gear mesh in series where the backlash
+    /// model is on).
+    fn capability(&self, force_n: f64) -> Capability {
+        let n = self.ratio_rad_per_m;
+        let current = force_n.abs() / (n * self.torque_constant_n_m_per_a);
+        let speed_limit = if self.voltage_max_v > 0.0 {
+            ((self.voltage_max_v - self.resistance_ohm * current) / self.back_emf_v_s_per_rad / n)
+                .max(0.0)
+        } else {
+            f64::INFINITY
+        };
+        let force_limit = if self.current_max_a > 0.0 {
+            self.current_max_a * self.torque_constant_n_m_per_a * n
+        } else {
+            f64::INFINITY
+        };
+        let position_loop =
+            n * n * self.torque_constant_n_m_per_a * self.ki_v_per_rad / self.resistance_ohm;
+        let stiffness = if self.backlash_m > 0.0 {
+            let mesh = self.mesh_stiffness_n_per_m;
+            position_loop * mesh / (position_loop + mesh)
+        } else {
+            position_loop
+        };
+        Capability {
+            speed_per_volt: self.velocity_gain_m_per_s_v,
+            lag_s: self.reference_filter_s,
+            speed_limit_m_per_s: speed_limit,
+            force_limit_n: force_limit,
+            stiffness_n_per_m: stiffness,
+        }
     }
 
     fn nonlinear(&self) -> bool {

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::linalg::StiffnessZoh;
 use crate::load_train::SpecimenParams;
-use crate::plant::{Actuator, Plant};
+use crate::plant::{Actuator, Capability, Plant};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HydraulicParams {
@@ -187,6 +187,24 @@ impl Actuator<4> for HydraulicParams {
         };
         let spool0 = h.leakage_m3_per_s_pa * p_l0 / (h.flow_gain() * flow_factor);
         Ok([spool0, force0, specimen.preload_n / k_sp, 0.0])
+    }
+
+    /// The stall force P_s A; under the square-root law the valve's flow, and so the speed a
+    /// volt asks, falls as sqrt(1 - |F| / (P_s A)) with the load pressure.
+    fn capability(&self, force_n: f64) -> Capability {
+        let stall = self.supply_pressure_pa * self.piston_area_m2;
+        let derate = if self.square_root_flow {
+            (1.0 - force_n.abs() / stall).max(0.0).sqrt()
+        } else {
+            1.0
+        };
+        Capability {
+            speed_per_volt: self.velocity_gain_m_per_s_v * derate,
+            lag_s: self.valve_time_constant_s,
+            speed_limit_m_per_s: f64::INFINITY,
+            force_limit_n: stall,
+            stiffness_n_per_m: self.oil_stiffness_n_per_m(),
+        }
     }
 
     fn nonlinear(&self) -> bool {

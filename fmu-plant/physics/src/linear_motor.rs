@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::electrical::{clarke, inverse_clarke, inverse_park, park};
 use crate::linalg::StiffnessZoh;
 use crate::load_train::SpecimenParams;
-use crate::plant::{Actuator, Plant};
+use crate::plant::{Actuator, Capability, Plant};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LinearMotorParams {
@@ -189,6 +189,23 @@ impl Actuator<5> for LinearMotorParams {
             specimen.preload_n / k_sp,
             0.0,
         ])
+    }
+
+    /// The current limit caps the force at I_max K_f; the velocity PI's integral is a position
+    /// servo of K_f ki_speed. The amplifier's bus voltage is not modelled: no speed limit of
+    /// the drive's own.
+    fn capability(&self, _force_n: f64) -> Capability {
+        Capability {
+            speed_per_volt: self.velocity_gain_m_per_s_v,
+            lag_s: self.reference_filter_s,
+            speed_limit_m_per_s: f64::INFINITY,
+            force_limit_n: if self.current_max_a > 0.0 {
+                self.current_max_a * self.force_constant_n_per_a
+            } else {
+                f64::INFINITY
+            },
+            stiffness_n_per_m: self.force_constant_n_per_a * self.ki_a_per_m,
+        }
     }
 
     fn nonlinear(&self) -> bool {

@@ -279,6 +279,20 @@ impl SpecimenParams {
         }
     }
 
+    /// The specimen's softest stiffness during the run, N/m: the profile's end (a ramp's
+    /// K_sp_end, a table's smallest value, a growing crack's stiffness at failure); `None`
+    /// where the parameters select no valid profile.
+    pub fn softest_n_per_m(&self, resource_dir: Option<&Path>) -> Option<f64> {
+        let softest = match self.stiffness_profile(resource_dir).ok()? {
+            StiffnessProfile::Constant { stiffness_n_per_m } => stiffness_n_per_m,
+            StiffnessProfile::Ramp(r) => r.stiffness_n_per_m(r.cycles),
+            StiffnessProfile::CycleTable(t) => t.y.iter().copied().fold(f64::INFINITY, f64::min),
+            StiffnessProfile::CrackGrowth(g) => g.stiffness_n_per_m(self.a_over_w_fail),
+        };
+        // A test that ends when K_sp falls to K_sp_fail never sees a softer specimen.
+        Some(softest.max(self.stiffness_fail_n_per_m))
+    }
+
     /// The gravity load of the moving parts, M_sp g, in N.
     pub fn weight_n(&self) -> f64 {
         self.moving_mass_kg * self.gravity_m_per_s2
@@ -667,6 +681,11 @@ impl LoadTrain {
         &self.specimen
     }
 
+    /// The FMU's resources folder, where relative table paths are taken from.
+    pub fn resource_dir(&self) -> Option<&Path> {
+        self.resource_dir.as_deref()
+    }
+
     /// The load cell's reading of a true force.
     pub fn measured_force(&self, force_n: f64) -> f64 {
         let reading = force_n + self.sensors.force_n + self.sensor_params.force_offset_n;
@@ -794,6 +813,14 @@ macro_rules! plant_variables {
         <$V>::parameter("u_range", "V", |m| m.drive.range_v, |m, v| m.drive.range_v = v)
             .min(0.0)
             .describe("Input range of the drive: commands beyond +-u_range are clipped (a servo-valve's rated 10 V; 0 = unlimited)"),
+        <$V>::calculated_parameter("v_limit", "m/s", |m| m.speed_limit_m_per_s())
+            .describe("Feasibility: the highest actuator speed at the preload within the drive's limits and +-u_range (K u_range; valve flow at the load pressure; bus voltage); infinite where none is stated"),
+        <$V>::calculated_parameter("F_limit", "N", |m| m.capability().force_limit_n)
+            .describe("Feasibility: the highest force the drive exerts (stall force P_s A, current limit times force constant); infinite where none is stated"),
+        <$V>::calculated_parameter("K_load_min", "N/m", |m| m.softest_load_stiffness_n_per_m())
+            .describe("Feasibility: the softest stiffness the command drives during the run: the specimen at its softest in series with k_series and the drive's own stiffness"),
+        <$V>::calculated_parameter("tau_command", "s", |m| m.capability().lag_s)
+            .describe("Feasibility: the first-order lag tau of the command's path (Eq. 9)"),
         <$V>::parameter("offset_y", "N", |m| m.load.sensor_params.force_offset_n, |m, v| m.load.sensor_params.force_offset_n = v)
             .describe("Load-cell zero offset added to y"),
         <$V>::parameter("noise_y", "N", |m| m.load.sensor_params.force_noise, |m, v| m.load.sensor_params.force_noise = v)

@@ -74,6 +74,10 @@ pub trait Actuator<const N: usize>:
     /// with the specimen's friction on the moving mass ([`SpecimenParams::friction_n`]).
     fn derivatives(&self, specimen: &SpecimenParams, x: &[f64; N], u: f64, k_sp: f64) -> [f64; N];
 
+    /// What the drive can give a test, from its data-sheet parameters, while it carries
+    /// `force_n` (docs/machines.md, "Feasibility before the test").
+    fn capability(&self, force_n: f64) -> Capability;
+
     /// The exact step of the linear dynamics from `x` over `h` with `u` held, at `k_sp`.
     /// `None` if the exponential fails.
     fn linear_step(
@@ -85,6 +89,25 @@ pub trait Actuator<const N: usize>:
         x: &[f64; N],
         u: f64,
     ) -> Option<[f64; N]>;
+}
+
+/// A drive's limits and the Eq. 9 constants a feasibility check needs. A limit the
+/// parameters do not state is `f64::INFINITY`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Capability {
+    /// The actuator speed a volt of command asks, K of Eq. 9, (m/s)/V.
+    pub speed_per_volt: f64,
+    /// The command's first-order lag tau of Eq. 9, s.
+    pub lag_s: f64,
+    /// The highest steady speed the drive itself gives at that force (valve flow at its load
+    /// pressure; a motor's bus voltage against its back-EMF), m/s, before the command range.
+    pub speed_limit_m_per_s: f64,
+    /// The highest force the drive exerts (the cylinder's stall force, a drive's current
+    /// limit times its force constant), N.
+    pub force_limit_n: f64,
+    /// The drive's own stiffness in series with the load train (oil column, position loop),
+    /// N/m.
+    pub stiffness_n_per_m: f64,
 }
 
 /// A testing machine: an actuator on the load train and specimen.
@@ -127,6 +150,40 @@ impl<A: Actuator<N>, const N: usize> Plant<A, N> {
     /// The stiffness the actuator pushes against: K_sp in series with the load train, N/m.
     pub fn load_stiffness_n_per_m(&self) -> f64 {
         self.specimen.load_stiffness(self.stiffness_n_per_m())
+    }
+
+    /// The drive's limits at the preload, where a sine's speed peaks (the mean force).
+    pub fn capability(&self) -> Capability {
+        self.actuator
+            .capability(self.specimen.preload_n + self.specimen.weight_n())
+    }
+
+    /// The highest actuator speed within the drive's limits and its command range
+    /// (K u_range), m/s; infinite where neither is stated.
+    pub fn speed_limit_m_per_s(&self) -> f64 {
+        let c = self.capability();
+        let range = if self.drive.range_v > 0.0 {
+            c.speed_per_volt * self.drive.range_v
+        } else {
+            f64::INFINITY
+        };
+        c.speed_limit_m_per_s.min(range)
+    }
+
+    /// The softest stiffness the command drives during the run: the specimen at its softest
+    /// in series with the load train and the drive's own stiffness, N/m; NaN where the
+    /// parameters select no valid profile (initialization says why).
+    pub fn softest_load_stiffness_n_per_m(&self) -> f64 {
+        let Some(specimen) = self.specimen.softest_n_per_m(self.load.resource_dir()) else {
+            return f64::NAN;
+        };
+        let load = self.specimen.load_stiffness(specimen);
+        let drive = self.capability().stiffness_n_per_m;
+        if drive.is_finite() {
+            load * drive / (load + drive)
+        } else {
+            load
+        }
     }
 
     /// Step with the exact discretization rebuilt whenever K_sp changes (the reference the

@@ -63,6 +63,11 @@ pub struct Summary {
     /// initialization, output files.
     pub start_up_s: f64,
     pub fmus: Vec<FmuInfo>,
+    /// What the test needs of the frame against what its plant states (before the first
+    /// step; empty where the plant states no limits).
+    pub feasibility: Vec<super::feasibility::Check>,
+    /// Whether the scenario let a test beyond a limit run (`[run] allow_beyond_limits`).
+    pub allowed_beyond_limits: bool,
     /// The E647 reduction (`[e647]`): da/dN against ΔK and the Paris fit.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub e647: Option<crate::e647::Report>,
