@@ -256,11 +256,10 @@ fn a_master_sorting_by_dependencies_finds_no_loop_at_initialization_or_in_steps(
             for (name, inputs) in &deps {
                 assert!(inputs.is_some(), "controller {name}: undeclared");
             }
+            // u follows y and mu at once, and the vessel pressure whose end load it adds back.
             let u = deps.iter().find(|(n, _)| n == "u").unwrap();
-            assert_eq!(
-                u.1.as_deref(),
-                Some(&["y".to_string(), "mu".to_string()][..])
-            );
+            let expected = ["y", "mu", "p_vessel"].map(String::from);
+            assert_eq!(u.1.as_deref(), Some(&expected[..]));
         }
     }
 }

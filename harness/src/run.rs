@@ -26,7 +26,7 @@ pub use observer::Ended;
 pub use summary::{FmuInfo, Summary, Verdict};
 #[cfg(all(test, feature = "in-process"))]
 mod tests;
-use crate::scenario::{Algorithm, Duration, Scenario, Value};
+use crate::scenario::{Algorithm, Duration, Judged, Scenario, Value};
 use crate::slave::FmuArchive;
 use crate::system::{Port, System, set_parameter};
 pub use pipeline::StepPlan;
@@ -640,7 +640,13 @@ fn test_spec(planned: &Planned, system: &mut System) -> Result<TestSpec> {
     };
     let amplitude = read_param(system, "A_d")?;
     let mean = read_param(system, "B_d")?;
-    let ramp = read_param(system, "ramp_cycles")?;
+    // A preload held before the ramp (an autoclave's pressurization) is not evaluated
+    // either; a controller without the parameter holds none.
+    let hold = match system.real_port("controller", "start_hold_cycles") {
+        Ok(port) => system.get(port)?,
+        Err(_) => 0.0,
+    };
+    let ramp = read_param(system, "ramp_cycles")? + hold;
     let estimator_on = {
         let md = system.slave(CONTROLLER).description();
         let (_, v) = crate::system::lookup(md, "controller", "estimator_on")?;
@@ -744,7 +750,15 @@ fn record(
     } else {
         ((output_interval_s(scenario, planned.stop_s) / plan.step_s).round() as u64).max(1)
     };
-    let slots = TransferSlots::new(system)?;
+    let slots = match scenario.iso.judge.unwrap_or_default() {
+        Judged::Cell => TransferSlots::new(system)?,
+        Judged::Specimen => TransferSlots::judging_the_specimen(system)?.ok_or_else(|| {
+            HarnessError::Scenario {
+                path: scenario.source.clone(),
+                message: "[iso] judge = \"specimen\" reads the plant's y_specimen with its transferred outputs, which the Jacobi algorithm does not allow: run Gauss-Seidel (the default)".into(),
+            }
+        })?,
+    };
     let final_ports = [
         system.real_port("plant", "K_sp")?,
         system.real_port("controller", "K_sp_hat")?,
@@ -975,6 +989,12 @@ fn conclude(
             .left_out()
             .map(|(first, last)| [first as f64 * h, last as f64 * h]),
         ramp_cycles: spec.ramp_cycles,
+        judged: scenario.iso.judge.unwrap_or_default(),
+        cell_minus_specimen_n: recording
+            .cycles
+            .cell_minus_judged_n
+            .filter(|_| scenario.iso.judge == Some(Judged::Specimen))
+            .map(|(lo, hi)| [lo, hi]),
         feasibility: test.feasibility.clone(),
         allowed_beyond_limits: scenario.allow_beyond_limits,
         final_k_sp: final_values[0],

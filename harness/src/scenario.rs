@@ -333,6 +333,19 @@ pub struct Iso {
     /// Peaks and valleys from the force low-passed at this corner, Hz (first order, its gain
     /// at the test frequency corrected); default: from the raw samples.
     pub peak_filter_hz: Option<f64>,
+    /// Which force is judged: the load cell's reading `y` (default: what a lab sees), or
+    /// the force the specimen carries, the plant's `y_specimen` (in an autoclave with the
+    /// cell outside, the two differ by the end load and the seal's friction).
+    pub judge: Option<Judged>,
+}
+
+/// The force ISO 12108 judges (`[iso] judge`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Judged {
+    #[default]
+    Cell,
+    Specimen,
 }
 
 /// The `[e647]` section of a scenario: how the result is reduced.

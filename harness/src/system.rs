@@ -98,6 +98,11 @@ impl Reading {
         self.port
     }
 
+    /// Where the value lands with the propagation's get, if it rides along with one.
+    pub fn rider_slot(self) -> Option<TransferSlot> {
+        self.rider
+    }
+
     /// Whether the value comes with the propagation's get (no call of its own).
     pub fn rides(self) -> bool {
         self.rider.is_some()

@@ -70,8 +70,8 @@ fn every_connection_joins_variables_of_one_unit_on_every_machine() {
             _ => description(&fmus.join(format!("{}.fmu", plant.model_identifier()))),
         };
         let found = connections(&ssd);
-        // y, mu, z and the machine type into the controller, u into the plant.
-        assert_eq!(found.len(), 5, "{}: {found:?}", plant.name());
+        // y, mu, p_vessel, z and the machine type into the controller, u into the plant.
+        assert_eq!(found.len(), 6, "{}: {found:?}", plant.name());
         for [from, from_name, to, to_name] in found {
             let base = |element: &str, name: &str| {
                 md(element)

@@ -60,6 +60,8 @@ pub const CATALOGUE: &[UnitDef] = &[
     unit("N.s/m", 1, 0, -1, 0, 0),
     unit("N.s2", 1, 1, 0, 0, 0),
     unit("Pa", 1, -1, -2, 0, 0),
+    unit("Pa/s", 1, -1, -3, 0, 0),
+    unit("N/Pa", 0, 2, 0, 0, 0),
     unit("V", 1, 2, -3, -1, 0),
     unit("A", 0, 0, 0, 1, 0),
     // (m/s)/V = m/s / (kg m2 s-3 A-1) = kg-1 m-1 s2 A

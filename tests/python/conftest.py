@@ -42,7 +42,8 @@ def _sources(roots):
             continue
         for source in path.rglob("*"):
             inside = source.relative_to(path).parts
-            if "tests" in inside or "target" in inside or not source.is_file():
+            # Test code (tests/ folders, unit-test modules in tests.rs) is not in a build.
+            if "tests" in inside or "target" in inside or source.name == "tests.rs" or not source.is_file():
                 continue
             if source.suffix in (".rs", ".xml", ".toml") or source.name == "build.rs":
                 yield source

@@ -54,6 +54,7 @@ def test_the_archive_is_valid_ssp(ssp):
         ("controller", "u", "plant", "u"),
         ("plant", "machine_type", "controller", "machine_type"),
         ("plant", "mu", "controller", "mu"),
+        ("plant", "p_vessel", "controller", "p_vessel"),
         ("plant", "y", "controller", "y"),
         ("plant", "z", "controller", "z"),
     ]

@@ -13,7 +13,9 @@ pub mod guard;
 pub mod program;
 pub mod protection;
 pub mod reference;
+pub mod seal;
 pub mod supervisor;
+pub mod vessel;
 
 use model_api::{DefaultExperiment, MachineType, Model, ModelEnv, ModelError, ModelInfo, Variable};
 use serde::{Deserialize, Serialize};
@@ -41,6 +43,8 @@ pub struct ControllerParams {
     pub amplitude_n: f64,
     pub mean_n: f64,
     pub ramp_cycles: f64,
+    /// Load cycles the preload is held before the ramp (`reference::Reference`).
+    pub start_hold_cycles: f64,
     pub velocity_gain_m_per_s_v: f64,
     pub tau_s: f64,
     pub kappa_p_per_s: f64,
@@ -92,6 +96,13 @@ pub struct ControllerParams {
     pub force_limit_fraction: f64,
     /// Protection: the command at u_max this long trips, s (0 = off).
     pub saturation_trip_s: f64,
+    /// Protection: the vessel pressure this fraction below its highest trips (0 = off).
+    pub pressure_loss_fraction: f64,
+    /// Autoclave: what the controller adds back of the rod between cell and specimen.
+    pub rod: vessel::RodCompensation,
+    /// Autoclave: identify the seal's friction from each cycle's loop of cell force against
+    /// displacement (`seal`), in place of the data sheet's once a cycle is fitted.
+    pub seal_identification: bool,
     /// The cycle-by-cycle compensator on top of the law (`compensator::COMPENSATOR_*`).
     pub compensator: i32,
     /// Fraction of a cycle's error the compensator corrects in the next cycle.
@@ -127,6 +138,7 @@ impl Default for ControllerParams {
             amplitude_n: 3000.0,
             mean_n: 5000.0,
             ramp_cycles: 3.0,
+            start_hold_cycles: 0.0,
             velocity_gain_m_per_s_v: 1.0 / 5000.0,
             tau_s: 0.01,
             kappa_p_per_s: 50.0,
@@ -165,6 +177,14 @@ impl Default for ControllerParams {
             estimate_rate_limit: 1.0,
             force_limit_fraction: 0.5,
             saturation_trip_s: 0.25,
+            pressure_loss_fraction: 0.05,
+            seal_identification: false,
+            rod: vessel::RodCompensation {
+                end_area_m2: 0.0,
+                seal_friction_n: 0.0,
+                seal_friction_per_pa: 0.0,
+                cell_inside: false,
+            },
             compensator: compensator::COMPENSATOR_NONE,
             compensator_gain: 0.5,
             compensator_limit: 1.0,
@@ -338,6 +358,7 @@ impl ControllerParams {
             saturation_trip_s: self.saturation_trip_s,
             u_max_v: self.u_max_v,
             preload_n: self.mean_n,
+            pressure_loss_fraction: self.pressure_loss_fraction,
         }
     }
 
@@ -365,6 +386,7 @@ impl ControllerParams {
             amplitude_n,
             mean_n,
             ramp_cycles: self.ramp_cycles,
+            hold_cycles: self.start_hold_cycles,
             preload_n: self.mean_n,
         }
     }
@@ -508,6 +530,12 @@ pub struct Controller {
     pub mu: f64,
     /// Input: the measured load-line displacement (the actuator's LVDT or encoder), m.
     pub z: f64,
+    /// Input: the measured vessel pressure, Pa (0 without a vessel).
+    pub p_vessel: f64,
+    /// The direction of the rod's motion the seal friction is taken in, -1 .. 1.
+    seal_direction: f64,
+    /// The seal's friction identified cycle by cycle.
+    seal: seal::SealIdentifier,
     /// Input: the machine type the connected plant declares (0 = not connected).
     pub plant_machine: i32,
     estimator: Estimator,
@@ -570,10 +598,12 @@ static VARIABLES: &[V] = &[
     V::input("y", "N", |m| m.y, |m, v| m.y = v).describe("Measured specimen force (load cell)"),
     V::input("mu", "N", |m| m.mu, |m, v| m.mu = v)
         .describe("Measured actuator force on the load train: F_H, F_L, or N tau_m for the DC motor"),
+    V::input("p_vessel", "Pa", |m| m.p_vessel, |m, v| m.p_vessel = v)
+        .describe("Autoclave: the measured vessel pressure (0 without a vessel): the end load p A_end is added back to y and mu, and its loss trips the protection"),
     V::input("z", "m", |m| m.z, |m, v| m.z = v)
         .describe("Measured load-line displacement (the actuator's LVDT or encoder): E647's compliance method (crack_measurement = 1) regresses it on y each cycle; unused otherwise"),
     V::output("u", "V", |m| m.u)
-        .depends_on(&["y", "mu"])
+        .depends_on(&["y", "mu", "p_vessel"])
         .describe("Control input of the actuator's drive (Eq. 13)"),
     V::output("y_ref", "N", |m| m.y_ref).describe("Desired force (Eq. 8 with the start ramp)"),
     V::calculated_parameter("h_max", "s", |m| max_step_s(m.params.kappa_p_per_s, m.params.frequency_hz))
@@ -586,7 +616,7 @@ static VARIABLES: &[V] = &[
     V::output("B_cmd", "N", |m| m.compensator.full_command().mean_n).describe("Mean of the commanded force wave (B_d unless a compensator corrects it)"),
     V::output("K_sp_hat", "N/m", |m| m.stiffness_estimate()).describe("Estimated specimen stiffness used by the law (K_sp_nom when the estimator is off)"),
     V::output("theta", "1", |m| m.estimator.theta()).describe("Estimator parameter: a0 in 1/s2 (actuator-force model) or K_m in N/(s.V) (command models)"),
-    V::integer_output("interlock", |m| m.trip().map_or(0, |t| t.trip.code())).describe("Protection: 0 = none tripped; 1 = force above the desired peak by more than force_limit_fraction of the range; 2 = below the desired valley by as much; 3 = compression on a tension-only test (desired valley >= 0) beyond 2 % of the range; 4 = command at u_max for saturation_trip_s. On a trip the controller unloads to the preload B_d in 0.5 s on K_sp_nom and holds it"),
+    V::integer_output("interlock", |m| m.trip().map_or(0, |t| t.trip.code())).describe("Protection: 0 = none tripped; 1 = force above the desired peak by more than force_limit_fraction of the range; 2 = below the desired valley by as much; 3 = compression on a tension-only test (desired valley >= 0) beyond 2 % of the range; 4 = command at u_max for saturation_trip_s; 5 = vessel pressure lost (pressure_loss_fraction). On a trip the controller unloads to the preload B_d in 0.5 s on K_sp_nom and holds it"),
     V::boolean_output("unloaded", |m| protection::Protection::unloaded(m.trip(), m.elapsed_s)).describe("Protection: a limit tripped and the unload to the preload is done (the master may stop the test)"),
     V::output("K_sp_raw", "N/m", |m| m.raw_stiffness_estimate()).describe("The estimator's own stiffness estimate, whether the law uses it or not (K_sp_hat is what the law uses: this, or while it is refused the last one trusted)"),
     V::boolean_output("estimate_refused", |m| m.supervisor.refusing()).describe("The estimate is refused now (outside estimate_band about K_sp_nom, or moving faster than estimate_rate_limit): the law holds the last trusted K_sp_hat and leakage rate"),
@@ -607,6 +637,9 @@ static VARIABLES: &[V] = &[
     V::parameter("ramp_cycles", "1", |m| m.params.ramp_cycles, |m, v| m.params.ramp_cycles = v)
         .min(0.0)
         .describe("Cycles over which the amplitude rises smoothly from 0 (ISO 12108 smooth start)"),
+    V::parameter("start_hold_cycles", "1", |m| m.params.start_hold_cycles, |m, v| m.params.start_hold_cycles = v)
+        .min(0.0)
+        .describe("Load cycles the preload B_d is held before the ramp starts (an autoclave's pressurization); not evaluated, like the ramp's; the estimator's hold counts from t = 0"),
     V::parameter("K", "m/(s.V)", |m| m.params.velocity_gain_m_per_s_v, |m, v| m.params.velocity_gain_m_per_s_v = v)
         .positive()
         .describe("Gain of the actuator's inner loop, Eq. 9: K_m = K K_sp"),
@@ -699,6 +732,25 @@ static VARIABLES: &[V] = &[
     V::parameter("saturation_trip_s", "s", |m| m.params.saturation_trip_s, |m, v| m.params.saturation_trip_s = v)
         .min(0.0)
         .describe("Protection: the command at u_max this long without a break trips the interlock; 0 = off"),
+    V::parameter("pressure_loss_fraction", "1", |m| m.params.pressure_loss_fraction, |m, v| m.params.pressure_loss_fraction = v)
+        .range(0.0, 1.0)
+        .describe("Protection: the vessel pressure p_vessel falling this fraction below the highest it reached (once that was 1 MPa or more) trips the interlock: a failed seal or a leak; 0 = off"),
+    V::parameter("A_end", "m2", |m| m.params.rod.end_area_m2, |m, v| m.params.rod.end_area_m2 = v)
+        .min(0.0)
+        .describe("Autoclave: the rod's end-load area at the seal from its drawing (A_rod, less a pressure-balanced rod's balance area); the controller adds p_vessel A_end back to y (cell outside) and mu; 0 = none"),
+    V::parameter("F_seal_hat", "N", |m| m.params.rod.seal_friction_n, |m, v| m.params.rod.seal_friction_n = v)
+        .min(0.0)
+        .describe("Autoclave: the rod seal's friction at atmospheric pressure from its data sheet; added back against the reference's motion (0 = none)"),
+    V::parameter("f_seal_hat_p", "N/Pa", |m| m.params.rod.seal_friction_per_pa, |m, v| m.params.rod.seal_friction_per_pa = v)
+        .min(0.0)
+        .describe("Autoclave: the seal friction's growth with pressure from its data sheet, F = F_seal_hat + f_seal_hat_p p_vessel"),
+    V::boolean_parameter("seal_identification", |m| m.params.seal_identification, |m, v| m.params.seal_identification = v)
+        .describe("Autoclave: identify the seal's friction from each load cycle's loop of y + p_vessel A_end against z (least squares of a + K z + F s, s the direction of motion) and add it back from the next cycle on, in place of F_seal_hat + f_seal_hat_p p_vessel"),
+    V::output("F_seal_id", "N", |m| m.seal_friction_n())
+        .depends_on(&["p_vessel"])
+        .describe("Autoclave: the seal friction the controller adds back now (identified, or the data sheet's)"),
+    V::boolean_parameter("cell_inside", |m| m.params.rod.cell_inside, |m, v| m.params.rod.cell_inside = v)
+        .describe("Autoclave: the load cell sits inside the vessel (y is the specimen's force; only mu is corrected)"),
     V::integer_parameter("compensator", |m| m.params.compensator, |m, v| m.params.compensator = v)
         .range(0.0, 2.0)
         .describe("Cycle-by-cycle compensator on top of the law: 0 = none (the paper); 1 = peak-valley compensation (the command's peak and valley move by compensator_gain times the measured peak and valley errors of the last cycle); 2 = amplitude-phase control (the measured first harmonic and mean correct the command's amplitude, phase and mean). Works with the estimator on or off"),
@@ -828,6 +880,15 @@ impl Controller {
 
     pub fn control(&self) -> f64 {
         self.u
+    }
+
+    /// The seal friction added back, N: the last identified cycle's, else the data sheet's
+    /// at the measured pressure.
+    pub fn seal_friction_n(&self) -> f64 {
+        match self.seal.estimate_n() {
+            Some(f) if self.params.seal_identification => f,
+            _ => self.params.rod.data_sheet_friction_n(self.p_vessel),
+        }
     }
 
     /// The load cycle at the last output update.
@@ -1038,6 +1099,9 @@ impl Model for Controller {
             params,
             y: 5000.0,
             mu: 5147.15,
+            p_vessel: 0.0,
+            seal_direction: 0.0,
+            seal: seal::SealIdentifier::default(),
             z: 0.0,
             plant_machine: 0,
             start_time_s: 0.0,
@@ -1113,9 +1177,18 @@ impl Model for Controller {
                 &self.compensator.command(&reference.level()),
             )
         };
+        // The rod between cell and specimen: end load and seal friction added back.
+        // The rod moves with the specimen's force: the direction the reference asks.
+        self.seal_direction = vessel::RodCompensation::direction(
+            r.rate_n_per_s,
+            reference.angular_frequency() * reference.amplitude_n,
+        );
+        let rod = p
+            .rod
+            .rod_force_n(self.p_vessel, self.seal_friction_n(), self.seal_direction);
         self.sample = self.guard.check(
-            self.y,
-            self.mu,
+            p.rod.specimen_force_n(self.y, rod),
+            self.mu - rod,
             r.force_n,
             p.sample_jump_limit * reference.amplitude_n,
         );
@@ -1136,9 +1209,13 @@ impl Model for Controller {
         self.y_cmd = r.force_n;
         self.law_error_n = e;
         let levels = (self.desired_peak_n(), self.desired_valley_n());
-        self.protection_now =
-            self.protection
-                .assess(elapsed_s, (self.sample.y, r.force_n), u, levels);
+        self.protection_now = self.protection.assess(
+            elapsed_s,
+            (self.sample.y, r.force_n),
+            u,
+            levels,
+            self.p_vessel,
+        );
         self.unload(elapsed_s);
     }
 
@@ -1147,6 +1224,13 @@ impl Model for Controller {
             let what = match t.trip {
                 protection::Trip::CommandPinned => {
                     format!("the command at {} V (y = {:.1} N)", t.limit, t.force_n)
+                }
+                protection::Trip::PressureLost => {
+                    format!(
+                        "p_vessel below {:.3} MPa (y = {:.1} N)",
+                        t.limit / 1e6,
+                        t.force_n
+                    )
                 }
                 _ => format!("y = {:.1} N beyond the limit {:.1} N", t.force_n, t.limit),
             };
@@ -1260,6 +1344,11 @@ impl Model for Controller {
         if self.program.settings().active() {
             self.program
                 .observe(self.sample.y, self.z, self.stiffness_estimate());
+        }
+        if self.params.seal_identification {
+            let cycle = model_api::floor_i64(self.elapsed_s * self.params.frequency_hz);
+            let y = self.y + self.params.rod.end_load_n(self.p_vessel);
+            self.seal.take(cycle, y, self.z, self.seal_direction);
         }
         self.integrate_error(step_s);
         self.take_force_sample(step_s);

@@ -28,6 +28,7 @@ pub enum Trip {
     ForceBelow = 2,
     Compression = 3,
     CommandPinned = 4,
+    PressureLost = 5,
 }
 
 impl Trip {
@@ -45,6 +46,9 @@ impl Trip {
             }
             Trip::Compression => "compression on a tension-only test (desired valley >= 0)",
             Trip::CommandPinned => "command at u_max for saturation_trip_s without a break",
+            Trip::PressureLost => {
+                "vessel pressure below its highest by more than pressure_loss_fraction"
+            }
         }
     }
 }
@@ -59,7 +63,14 @@ pub struct Settings {
     pub u_max_v: f64,
     /// The force the unload goes to, N.
     pub preload_n: f64,
+    /// The vessel pressure falling this fraction below the highest it reached trips, once
+    /// that was at least [`PRESSURE_WATCH_MIN_PA`] (0 = off).
+    pub pressure_loss_fraction: f64,
 }
+
+/// The vessel pressure from which its loss is watched, Pa: below it there is no test
+/// pressure to lose (and a transducer's zero drifts).
+pub const PRESSURE_WATCH_MIN_PA: f64 = 1e6;
 
 /// The trip, once it happened: what, when, from which force.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -70,7 +81,8 @@ pub struct Tripped {
     pub force_n: f64,
     /// The force the law commanded then, where the unload starts, N.
     pub command_n: f64,
-    /// The limit crossed, N (the command limit, V, for a pinned command).
+    /// The limit crossed, N (the command limit, V, for a pinned command; the pressure, Pa,
+    /// for a lost one).
     pub limit: f64,
 }
 
@@ -79,6 +91,7 @@ pub struct Tripped {
 pub struct Assessment {
     pub tripped: Option<Tripped>,
     pinned_since_s: Option<f64>,
+    pressure_peak_pa: f64,
 }
 
 /// The limits' state.
@@ -87,6 +100,8 @@ pub struct Protection {
     settings: Settings,
     /// Since when the command has sat at its limit, s.
     pinned_since_s: Option<f64>,
+    /// The highest vessel pressure so far, Pa.
+    pressure_peak_pa: f64,
     tripped: Option<Tripped>,
     /// Whether the trip has been logged (saved with the state: a restored trip is not
     /// logged again).
@@ -98,6 +113,7 @@ impl Protection {
         Self {
             settings,
             pinned_since_s: None,
+            pressure_peak_pa: 0.0,
             tripped: None,
             reported: false,
         }
@@ -147,11 +163,14 @@ impl Protection {
         (y, command_n): (f64, f64),
         u: f64,
         (peak, valley): (f64, f64),
+        p_vessel_pa: f64,
     ) -> Assessment {
+        let pressure_peak_pa = self.pressure_peak_pa.max(p_vessel_pa);
         if self.tripped.is_some() {
             return Assessment {
                 tripped: self.tripped,
                 pinned_since_s: self.pinned_since_s,
+                pressure_peak_pa,
             };
         }
         let trip = |trip, limit| {
@@ -163,10 +182,14 @@ impl Protection {
                 limit,
             })
         };
-        if let Some((what, limit)) = self.crossed(y, peak, valley) {
+        if let Some((what, limit)) = self
+            .crossed(y, peak, valley)
+            .or_else(|| self.pressure_lost(p_vessel_pa, pressure_peak_pa))
+        {
             return Assessment {
                 tripped: trip(what, limit),
                 pinned_since_s: self.pinned_since_s,
+                pressure_peak_pa,
             };
         }
         let s = self.settings;
@@ -185,7 +208,16 @@ impl Protection {
         Assessment {
             tripped,
             pinned_since_s,
+            pressure_peak_pa,
         }
+    }
+
+    /// The pressure-loss limit, where `p_pa` has fallen below it (`peak_pa` the highest).
+    fn pressure_lost(&self, p_pa: f64, peak_pa: f64) -> Option<(Trip, f64)> {
+        let f = self.settings.pressure_loss_fraction;
+        let limit = (1.0 - f) * peak_pa;
+        (f > 0.0 && peak_pa >= PRESSURE_WATCH_MIN_PA && p_pa < limit)
+            .then_some((Trip::PressureLost, limit))
     }
 
     /// Latch an assessment: the sample it was made of is the one the step takes.
@@ -194,12 +226,13 @@ impl Protection {
             self.tripped = assessment.tripped;
             self.pinned_since_s = assessment.pinned_since_s;
         }
+        self.pressure_peak_pa = assessment.pressure_peak_pa;
     }
 
     /// Assess and latch at once (the unit tests' shorthand for an evaluation and its step).
     #[cfg(test)]
     fn check(&mut self, t_s: f64, sample: (f64, f64), u: f64, peak: f64, valley: f64) {
-        let a = self.assess(t_s, sample, u, (peak, valley));
+        let a = self.assess(t_s, sample, u, (peak, valley), 0.0);
         self.commit(a);
     }
 
@@ -235,7 +268,32 @@ mod tests {
             saturation_trip_s: pinned_s,
             u_max_v: 10.0,
             preload_n: 5000.0,
+            pressure_loss_fraction: 0.05,
         })
+    }
+
+    #[test]
+    fn a_vessel_losing_pressure_trips_once_it_held_one() {
+        // Pressurized to 30 MPa: 28.6 MPa (4.7 % down) holds, 28.4 MPa (5.3 %) trips at
+        // 95 % of the highest, 28.5 MPa.
+        let mut p = protection(0.5, 0.0);
+        for (t, pressure) in [(1.0, 10e6), (2.0, 30e6), (3.0, 28.6e6)] {
+            let a = p.assess(t, (5000.0, 5000.0), 0.0, (8000.0, 2000.0), pressure);
+            p.commit(a);
+            assert!(p.tripped().is_none(), "{pressure} Pa");
+        }
+        let a = p.assess(4.0, (5000.0, 5000.0), 0.0, (8000.0, 2000.0), 28.4e6);
+        p.commit(a);
+        let t = p.tripped().unwrap();
+        assert_eq!(t.trip, Trip::PressureLost);
+        assert!((t.limit - 28.5e6).abs() < 1e-6);
+        // Below 1 MPa there is no test pressure to lose: 0.9 MPa falling to 0 does not trip.
+        let mut q = protection(0.5, 0.0);
+        for pressure in [0.9e6, 0.0] {
+            let a = q.assess(1.0, (5000.0, 5000.0), 0.0, (8000.0, 2000.0), pressure);
+            q.commit(a);
+        }
+        assert!(q.tripped().is_none());
     }
 
     #[test]

@@ -10,6 +10,9 @@ pub struct Reference {
     pub amplitude_n: f64,
     pub mean_n: f64,
     pub ramp_cycles: f64,
+    /// Load cycles the preload is held before the ramp starts (an autoclave's
+    /// pressurization): r = 0 until then.
+    pub hold_cycles: f64,
     /// The force at the start, N: the mean rises from it to `mean_n` with the amplitude's
     /// envelope (B_d itself in a constant-force test; a K-controlled test's mean follows
     /// from its ΔK and R).
@@ -142,7 +145,11 @@ impl Reference {
     pub fn at_level(&self, t_s: f64, (sin, cos): (f64, f64), level: &Level) -> ReferenceValue {
         let w = self.angular_frequency();
         let ramp_s = self.ramp_cycles / self.frequency_hz;
-        let (r, r1, r2) = if t_s <= 0.0 {
+        let hold_s = self.hold_cycles / self.frequency_hz;
+        let t_s = t_s - hold_s;
+        let (r, r1, r2) = if t_s <= 0.0 && (ramp_s > 0.0 || hold_s > 0.0) {
+            (0.0, 0.0, 0.0)
+        } else if t_s <= 0.0 {
             (if ramp_s > 0.0 { 0.0 } else { 1.0 }, 0.0, 0.0)
         } else if t_s < ramp_s {
             let k = std::f64::consts::PI / ramp_s;
@@ -169,7 +176,7 @@ impl Reference {
 
     /// Whether load cycle `index` (0-based) lies inside the start ramp.
     pub fn is_ramp_cycle(&self, index: u64) -> bool {
-        (index as f64) < self.ramp_cycles.ceil()
+        (index as f64) < (self.hold_cycles + self.ramp_cycles).ceil()
     }
 }
 
@@ -183,6 +190,7 @@ mod tests {
             amplitude_n: 3000.0,
             mean_n: 5000.0,
             ramp_cycles: 3.0,
+            hold_cycles: 0.0,
             preload_n: 5000.0,
         }
     }
@@ -310,6 +318,27 @@ mod tests {
             assert!((rate - r.at(t).rate_n_per_s).abs() < 1e-3, "t = {t}");
             assert!((accel - r.at(t).accel_n_per_s2).abs() < 5.0, "t = {t}");
         }
+    }
+
+    #[test]
+    fn a_hold_keeps_the_preload_and_then_starts_the_ramp() {
+        // Held 5 cycles at 1 Hz: the preload exactly, then the paper's ramp 5 s later.
+        let held = Reference {
+            hold_cycles: 5.0,
+            ..paper()
+        };
+        for t in [0.0, 1.25, 4.999] {
+            let v = held.at(t);
+            assert_eq!(
+                (v.force_n, v.rate_n_per_s, v.accel_n_per_s2),
+                (5000.0, 0.0, 0.0)
+            );
+        }
+        for t in [5.3, 6.7, 9.1] {
+            let (a, b) = (held.at(t), paper().at(t - 5.0));
+            assert!((a.force_n - b.force_n).abs() < 1e-6, "{t}");
+        }
+        assert!(held.is_ramp_cycle(7) && !held.is_ramp_cycle(8));
     }
 
     #[test]

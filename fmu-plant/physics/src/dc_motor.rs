@@ -146,7 +146,7 @@ type V = Variable<DcMotorPlant>;
 
 static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", |m| m.u, |m, v| m.u = v).describe("Drive command (speed reference K_w u)"),
-    V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
+    V::output("y", "N", |m| m.load.measured_force(m.cell_force_n())).describe("The load cell's reading: the specimen force K_sp z (with a vessel and the cell outside it, the rod's force: end load and seal friction included)"),
     V::output("mu", "N", |m| m.load.measured_actuator(m.torque_n_m(), m.actuator.ratio_rad_per_m)).describe("The motor's force on the load train, N tau_m, from the measured armature current (tau_m = k_i i_a): in N like every plant's mu"),
     V::output("motor_torque", "N.m", |m| m.load.actuator_reading(m.torque_n_m())).describe("Motor torque tau_m = k_i i_a from the measured armature current"),
     V::output("z", "m", |m| m.state()[Z]).describe("Actuator (load-side) displacement"),
@@ -262,6 +262,7 @@ impl Actuator<7> for DcMotorParams {
     type Zoh = StiffnessZoh<5, 2>;
 
     const DISPLACEMENT: usize = Z;
+    const VELOCITY: usize = ZD;
     const MACHINE: model_api::MachineType = model_api::MachineType::DcMotor;
 
     fn info() -> &'static ModelInfo {

@@ -88,7 +88,7 @@ type V = Variable<HydraulicPlant>;
 
 static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", |m| m.u, |m, v| m.u = v).describe("Servo-valve command"),
-    V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
+    V::output("y", "N", |m| m.load.measured_force(m.cell_force_n())).describe("The load cell's reading: the specimen force K_sp z (with a vessel and the cell outside it, the rod's force: end load and seal friction included)"),
     V::output("mu", "N", |m| m.load.measured_actuator(m.state()[FH], 1.0)).describe("Hydraulic force F_H = A P_L from the chamber pressures"),
     V::output("z", "m", |m| m.state()[Z]).describe("Actuator displacement (LVDT)"),
     V::output("P_L", "Pa", |m| m.state()[FH] / m.actuator.piston_area_m2).describe("Load pressure P_a - P_b"),
@@ -155,6 +155,7 @@ impl Actuator<4> for HydraulicParams {
     type Zoh = StiffnessZoh<4, 2>;
 
     const DISPLACEMENT: usize = Z;
+    const VELOCITY: usize = ZD;
     const MACHINE: model_api::MachineType = model_api::MachineType::Hydraulic;
 
     fn info() -> &'static ModelInfo {
@@ -259,6 +260,38 @@ mod tests {
         p.specimen.profile = crate::load_train::PROFILE_CONSTANT;
         p.initialize(0.0).unwrap();
         p
+    }
+
+    #[test]
+    fn a_closed_valve_shares_the_vessels_end_load_between_specimen_and_oil_column() {
+        // u = 0, no leakage: pressurized to 30 MPa in 10 s, the end load p A_rod = 9 424.8 N
+        // pushes the rod out against the specimen and the trapped oil in parallel, so the
+        // specimen takes p A_rod K_sp / (K_sp + K_oil); the outside cell reads the rod's
+        // force, the specimen's less the end load (the seal's friction gone at rest).
+        let mut p = plant();
+        p.specimen.vessel.set_pressure_pa = 30e6;
+        p.specimen.vessel.pressure_rate_pa_per_s = 3e6;
+        p.initialize(0.0).unwrap();
+        let h = 1e-3;
+        for n in 0..15_000 {
+            p.do_step(f64::from(n) * h, h).unwrap();
+        }
+        let (k_sp, k_oil) = (p.stiffness_n_per_m(), p.actuator.oil_stiffness_n_per_m());
+        let end_load = 30e6 * std::f64::consts::PI * 0.01 * 0.01;
+        let expected = 5000.0 + end_load * k_sp / (k_sp + k_oil);
+        assert!(
+            (p.force_n() - expected).abs() < 0.5,
+            "{} N against {expected} N",
+            p.force_n()
+        );
+        assert!(
+            (p.cell_force_n() - (p.force_n() - end_load)).abs() < 0.5,
+            "cell {} N, specimen {} N, v = {} m/s",
+            p.cell_force_n(),
+            p.force_n(),
+            p.state()[ZD]
+        );
+        assert_eq!(p.specimen.vessel_pressure_pa, 30e6);
     }
 
     #[test]

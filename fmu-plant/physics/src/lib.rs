@@ -11,6 +11,7 @@ pub mod load_train;
 pub mod plant;
 pub mod sensors;
 pub mod specimen;
+pub mod vessel;
 
 pub use dc_motor::DcMotorPlant;
 pub use hydraulic::HydraulicPlant;

@@ -75,7 +75,7 @@ type V = Variable<LinearMotorPlant>;
 
 static VARIABLES: &[V] = &crate::plant_variables!(V;
     V::input("u", "V", |m| m.u, |m, v| m.u = v).describe("Drive command (velocity reference K u)"),
-    V::output("y", "N", |m| m.load.measured_force(m.force_n())).describe("Specimen force measured by the load cell, y = K_sp z"),
+    V::output("y", "N", |m| m.load.measured_force(m.cell_force_n())).describe("The load cell's reading: the specimen force K_sp z (with a vessel and the cell outside it, the rod's force: end load and seal friction included)"),
     V::output("mu", "N", |m| m.load.measured_actuator(m.motor_force_n(), 1.0)).describe("Motor force F_L = K_f i_q, i_q from the phase currents by Clarke and Park"),
     V::output("z", "m", |m| m.state()[Z]).describe("Carriage displacement (linear encoder)"),
     V::output("z_dot", "m/s", |m| m.state()[ZD]).describe("Carriage velocity"),
@@ -170,6 +170,7 @@ impl Actuator<5> for LinearMotorParams {
     type Zoh = StiffnessZoh<5, 2>;
 
     const DISPLACEMENT: usize = Z;
+    const VELOCITY: usize = ZD;
     const MACHINE: model_api::MachineType = model_api::MachineType::LinearMotor;
 
     fn info() -> &'static ModelInfo {

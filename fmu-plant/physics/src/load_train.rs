@@ -11,6 +11,7 @@ use crate::sensors::{FAULT_ON_MU, FAULT_ON_Y, SensorParams, Sensors};
 use crate::specimen::{
     ComplianceMap, ComplianceRamp, CrackGrowth, CrackStiffness, CtSpecimen, Table, check_a_over_w,
 };
+use crate::vessel::VesselParams;
 
 /// Selector values of the `K_sp_profile` parameter.
 pub const PROFILE_CONSTANT: i32 = 0;
@@ -52,6 +53,11 @@ pub struct SpecimenParams {
     pub coulomb_friction_n: f64,
     /// Speed below which the Coulomb force is smoothed (tanh), m/s.
     pub friction_speed_m_per_s: f64,
+    /// The autoclave the specimen sits in (off by default).
+    pub vessel: VesselParams,
+    /// The vessel pressure over the step under way, Pa: set by the plant before each step
+    /// (the pressure changes over minutes, a step lasts a millisecond).
+    pub vessel_pressure_pa: f64,
 }
 
 impl Default for SpecimenParams {
@@ -82,6 +88,8 @@ impl Default for SpecimenParams {
             series_stiffness_n_per_m: 0.0,
             coulomb_friction_n: 0.0,
             friction_speed_m_per_s: 1e-4,
+            vessel: VesselParams::default(),
+            vessel_pressure_pa: 0.0,
         }
     }
 }
@@ -309,20 +317,38 @@ impl SpecimenParams {
         }
     }
 
-    /// Whether the Coulomb friction is on (it needs the RK4 substeps).
+    /// Whether the Coulomb friction or a vessel's seal is on (they need the RK4 substeps).
     pub fn has_friction(&self) -> bool {
-        self.coulomb_friction_n > 0.0
+        self.coulomb_friction_n > 0.0 || self.vessel.is_on()
     }
 
-    /// The friction force opposing a velocity of the moving mass: Coulomb, smoothed by tanh
-    /// over `friction_speed_m_per_s` so that RK4 can step through a reversal (the viscous
-    /// part is B_sp, in each actuator's equations).
+    /// The longest RK4 substep the friction laws allow, s: within its smoothing band a
+    /// friction F tanh(v / v_c) is a damper of F / v_c on the moving mass M, which RK4 steps
+    /// stably only for dt below about 2.8 M v_c / F (2 here, with a margin).
+    pub fn friction_substep_limit_s(&self) -> f64 {
+        let mass = self.moving_mass_kg;
+        let coulomb = if self.coulomb_friction_n > 0.0 {
+            2.0 * mass * self.friction_speed_m_per_s / self.coulomb_friction_n
+        } else {
+            f64::INFINITY
+        };
+        coulomb.min(self.vessel.seal_substep_limit_s(mass))
+    }
+
+    /// The forces on the moving mass besides the drive, the specimen and B_sp, against a
+    /// velocity: Coulomb friction, smoothed by tanh over `friction_speed_m_per_s` so that RK4
+    /// can step through a reversal, and with a vessel its seal's friction less its end load
+    /// at `vessel_pressure_pa` (the viscous part is B_sp, in each actuator's equations).
     pub fn friction_n(&self, velocity_m_per_s: f64) -> f64 {
-        if self.coulomb_friction_n > 0.0 {
+        let coulomb = if self.coulomb_friction_n > 0.0 {
             self.coulomb_friction_n * tanh(velocity_m_per_s / self.friction_speed_m_per_s)
         } else {
             0.0
-        }
+        };
+        // The vessel's seal rubs the rod, and its pressure pushes the rod out (a negative
+        // resistance: it pulls the specimen).
+        let p = self.vessel_pressure_pa;
+        coulomb + self.vessel.seal_friction_n(velocity_m_per_s, p) - self.vessel.end_load_n(p)
     }
 }
 
@@ -808,6 +834,41 @@ macro_rules! plant_variables {
         <$V>::parameter("v_coulomb", "m/s", |m| m.specimen.friction_speed_m_per_s, |m, v| m.specimen.friction_speed_m_per_s = v)
             .positive()
             .describe("Speed over which the Coulomb force is smoothed, F = F_coulomb tanh(v / v_coulomb)"),
+        <$V>::parameter("p_set", "Pa", |m| m.specimen.vessel.set_pressure_pa, |m, v| m.specimen.vessel.set_pressure_pa = v)
+            .min(0.0)
+            .describe("Autoclave: the test pressure of the vessel the specimen sits in (0 = no vessel); pressurized from atmospheric at t = 0 at p_rate"),
+        <$V>::parameter("p_rate", "Pa/s", |m| m.specimen.vessel.pressure_rate_pa_per_s, |m, v| m.specimen.vessel.pressure_rate_pa_per_s = v)
+            .positive()
+            .describe("Autoclave: the pressurization rate (1 MPa/min = 16 667 Pa/s assumed)"),
+        <$V>::parameter("A_rod", "m2", |m| m.specimen.vessel.rod_area_m2, |m, v| m.specimen.vessel.rod_area_m2 = v)
+            .positive()
+            .describe("Autoclave: the pull rod's cross-section at the seal (a 20 mm rod: 3.14e-4 m2); the pressure pushes it out with p (A_rod - A_balance)"),
+        <$V>::parameter("A_balance", "m2", |m| m.specimen.vessel.balance_area_m2, |m, v| m.specimen.vessel.balance_area_m2 = v)
+            .min(0.0)
+            .describe("Autoclave: the balance area of a pressure-balanced rod (0 = a plain rod; A_rod = a fully balanced one)"),
+        <$V>::parameter("F_seal0", "N", |m| m.specimen.vessel.seal_friction_n, |m, v| m.specimen.vessel.seal_friction_n = v)
+            .min(0.0)
+            .describe("Autoclave: the rod seal's friction at atmospheric pressure"),
+        <$V>::parameter("f_seal_p", "N/Pa", |m| m.specimen.vessel.seal_friction_per_pa, |m, v| m.specimen.vessel.seal_friction_per_pa = v)
+            .min(0.0)
+            .describe("Autoclave: the seal friction's growth with pressure, F_seal = (F_seal0 + f_seal_p p) tanh(v / v_seal) + c_seal v"),
+        <$V>::parameter("v_seal", "m/s", |m| m.specimen.vessel.seal_speed_m_per_s, |m, v| m.specimen.vessel.seal_speed_m_per_s = v)
+            .positive()
+            .describe("Autoclave: the speed over which the seal friction is smoothed"),
+        <$V>::parameter("c_seal", "N.s/m", |m| m.specimen.vessel.seal_viscous_n_s_per_m, |m, v| m.specimen.vessel.seal_viscous_n_s_per_m = v)
+            .min(0.0)
+            .describe("Autoclave: the seal's viscous friction"),
+        <$V>::boolean_parameter("cell_inside", |m| m.specimen.vessel.cell_inside, |m, v| m.specimen.vessel.cell_inside = v)
+            .describe("Autoclave: the load cell inside the vessel (y is the specimen's force) instead of outside (y = the specimen's force - end load + seal friction)"),
+        <$V>::parameter("p_loss_time", "s", |m| m.specimen.vessel.loss_time_s, |m, v| m.specimen.vessel.loss_time_s = v)
+            .describe("Autoclave: when the vessel starts to lose pressure (a failed seal; negative: never)"),
+        <$V>::parameter("tau_p_loss", "s", |m| m.specimen.vessel.loss_time_constant_s, |m, v| m.specimen.vessel.loss_time_constant_s = v)
+            .positive()
+            .describe("Autoclave: the time constant of the pressure loss"),
+        <$V>::output("p_vessel", "Pa", |m| m.specimen.vessel_pressure_pa)
+            .describe("Autoclave: the vessel pressure (its transducer, read exactly: an idealization)"),
+        <$V>::output("y_specimen", "N", |m| m.force_n())
+            .describe("The force the specimen carries, K_load z (what ISO 12108 judges; equals y's true force without a vessel or with the cell inside)"),
         <$V>::parameter("u_offset", "V", |m| m.drive.offset_v, |m, v| m.drive.offset_v = v)
             .describe("Null offset added to the command by the drive (servo-valve null bias, drive input offset)"),
         <$V>::parameter("u_range", "V", |m| m.drive.range_v, |m, v| m.drive.range_v = v)

@@ -46,6 +46,9 @@ pub trait Actuator<const N: usize>:
     /// Index of the actuator displacement z in the state: the specimen force is K_sp z.
     const DISPLACEMENT: usize;
 
+    /// Index of the actuator velocity z' in the state (the vessel seal's friction).
+    const VELOCITY: usize;
+
     /// The machine type the plant declares (its `machine_type` output).
     const MACHINE: MachineType;
 
@@ -142,6 +145,16 @@ impl<A: Actuator<N>, const N: usize> Plant<A, N> {
         self.load_stiffness_n_per_m() * self.state[A::DISPLACEMENT]
     }
 
+    /// What the load cell reads before its noise and offset, N: the specimen's force, or with
+    /// a vessel and the cell outside it the rod's (end load and seal friction included).
+    pub fn cell_force_n(&self) -> f64 {
+        self.specimen.vessel.cell_force_n(
+            self.force_n(),
+            self.state[A::VELOCITY],
+            self.specimen.vessel_pressure_pa,
+        )
+    }
+
     /// The specimen's own stiffness K_sp, N/m.
     pub fn stiffness_n_per_m(&self) -> f64 {
         self.load.specimen().stiffness_n_per_m()
@@ -220,6 +233,8 @@ impl<A: Actuator<N>, const N: usize> Model for Plant<A, N> {
     }
 
     fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
+        self.specimen.vessel.validate()?;
+        self.specimen.vessel_pressure_pa = self.specimen.vessel.pressure_pa(start_time_s);
         let k_sp = self.load.initialize(&self.specimen, start_time_s)?;
         let k_load = self.specimen.load_stiffness(k_sp);
         self.state = self.actuator.equilibrium(&self.specimen, k_load)?;
@@ -231,10 +246,14 @@ impl<A: Actuator<N>, const N: usize> Model for Plant<A, N> {
         let k_sp = self
             .specimen
             .load_stiffness(self.load.stiffness_for_step(time_s, step_s));
+        self.specimen.vessel_pressure_pa = self.specimen.vessel.pressure_pa(time_s + 0.5 * step_s);
         let (actuator, specimen) = (&self.actuator, &self.specimen);
         let u = self.drive.applied(self.u);
-        let substep =
-            (actuator.nonlinear() || specimen.has_friction()).then(|| actuator.max_substep_s());
+        let substep = (actuator.nonlinear() || specimen.has_friction()).then(|| {
+            actuator
+                .max_substep_s()
+                .min(specimen.friction_substep_limit_s())
+        });
         self.state = match substep {
             Some(max_substep_s) => {
                 let n = substeps(step_s, max_substep_s).ok_or_else(|| ModelError::Numerical {
@@ -258,6 +277,7 @@ impl<A: Actuator<N>, const N: usize> Model for Plant<A, N> {
                 })?,
         };
         let force = k_sp * self.state[A::DISPLACEMENT];
+        self.specimen.vessel_pressure_pa = self.specimen.vessel.pressure_pa(time_s + step_s);
         self.load
             .finish_step(time_s + step_s, step_s, force, &self.state)
     }

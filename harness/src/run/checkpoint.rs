@@ -25,7 +25,7 @@ use crate::scenario::Scenario;
 /// 6: the plants' FMU states hold their stiffness grid.
 /// 7: a run without the figure keeps no figure data ([`Meta::figure`]).
 /// 8: the observers' states are keyed by the observer's name.
-pub const VERSION: u32 = 8;
+pub const VERSION: u32 = 9;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Meta {

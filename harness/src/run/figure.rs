@@ -302,7 +302,7 @@ impl Observer for FigureObserver {
             .max(history.first_after(self.seen_through));
         while step <= point.step {
             data.recent
-                .add(step, history.time_s(step), history.at(step).y);
+                .add(step, history.time_s(step), history.at(step).judged);
             step = data.recent.next_sample_step;
         }
         self.seen_through = Some(point.step);
@@ -316,7 +316,7 @@ impl Observer for FigureObserver {
             };
             w.signals.add_signal(point.time_s, window::Y_REF, y_ref);
             w.signals
-                .add_signal(point.time_s, window::Y, point.transferred.y);
+                .add_signal(point.time_s, window::Y, point.transferred.judged);
         }
         Ok(Flow::Continue)
     }

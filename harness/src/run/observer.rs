@@ -21,12 +21,14 @@ pub const RESULT_COLUMNS: [&str; 7] = ["y_ref", "y", "u", "e0", "K_sp", "K_sp_ha
 
 /// The signals the master transfers at every point (the contract of names): the plant's
 /// force y and actuator signal mu into the controller, the controller's command u into the
-/// plant — as the receiving FMU got them.
+/// plant — as the receiving FMU got them — and the force ISO 12108 judges (y itself, or
+/// the plant's `y_specimen` where the scenario judges the specimen: `[iso] judge`).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Transferred {
     pub y: f64,
     pub mu: f64,
     pub u: f64,
+    pub judged: f64,
 }
 
 /// Where the transferred signals are kept in the master.
@@ -35,15 +37,33 @@ pub struct TransferSlots {
     y: TransferSlot,
     mu: TransferSlot,
     u: TransferSlot,
+    judged: TransferSlot,
 }
 
 impl TransferSlots {
+    /// The slots with y judged.
     pub fn new(system: &System) -> Result<Self> {
+        let y = system.transfer_slot("controller", "y")?;
         Ok(Self {
-            y: system.transfer_slot("controller", "y")?,
+            y,
             mu: system.transfer_slot("controller", "mu")?,
             u: system.transfer_slot("plant", "u")?,
+            judged: y,
         })
+    }
+
+    /// The slots with the plant's `y_specimen` judged, where it rides along with the
+    /// plant's get (no FMI call of its own); `None` where it cannot (Jacobi's gets all come
+    /// before its sets).
+    pub fn judging_the_specimen(system: &mut System) -> Result<Option<Self>> {
+        let port = system.real_port("plant", "y_specimen")?;
+        let Some(judged) = system.reading(port).rider_slot() else {
+            return Ok(None);
+        };
+        Ok(Some(Self {
+            judged,
+            ..Self::new(system)?
+        }))
     }
 
     pub fn read(&self, system: &System) -> Transferred {
@@ -51,6 +71,7 @@ impl TransferSlots {
             y: system.transferred(self.y),
             mu: system.transferred(self.mu),
             u: system.transferred(self.u),
+            judged: system.transferred(self.judged),
         }
     }
 }

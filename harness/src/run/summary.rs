@@ -63,6 +63,13 @@ pub struct Summary {
     /// initialization, output files.
     pub start_up_s: f64,
     pub fmus: Vec<FmuInfo>,
+    /// The force ISO 12108 judged: "cell" (the load cell's y) or "specimen" (the plant's
+    /// y_specimen, `[iso] judge`).
+    pub judged: crate::scenario::Judged,
+    /// Where the specimen is judged: the least and largest load-cell reading less the
+    /// specimen's force over the run, N (end load and seal friction, with the cell outside).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cell_minus_specimen_n: Option<[f64; 2]>,
     /// What the test needs of the frame against what its plant states (before the first
     /// step; empty where the plant states no limits).
     pub feasibility: Vec<super::feasibility::Check>,

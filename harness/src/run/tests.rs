@@ -78,7 +78,7 @@ fn inputs_are_connected_to_the_outputs_of_the_same_name() {
     let s = system(Algorithm::GaussSeidel);
     let mut names: Vec<&str> = s.connections.iter().map(|c| c.name.as_str()).collect();
     names.sort_unstable();
-    assert_eq!(names, ["mu", "u", "y", "z"]);
+    assert_eq!(names, ["mu", "p_vessel", "u", "y", "z"]);
 }
 
 #[test]
@@ -450,6 +450,7 @@ fn the_history_between_two_points_is_the_points_in_order_also_across_the_rings_e
         y: step as f64,
         mu: -(step as f64),
         u: 0.5 * step as f64,
+        judged: 2.0 * step as f64,
     };
     for step in 3..3 + 3 * HISTORY_STEPS {
         history.push(step, sample(step));

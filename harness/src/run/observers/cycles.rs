@@ -26,6 +26,9 @@ pub struct CycleObserver {
     /// The points whose load-cell reading is an injected fault (first, last): left out of the
     /// evaluation, which judges the force the specimen carried, not a reading known false.
     left_out: Option<(u64, u64)>,
+    /// The least and largest y - judged force of the run so far, N (the load cell's
+    /// reading against the specimen's force, where the specimen is judged).
+    pub cell_minus_judged_n: Option<(f64, f64)>,
     /// The last point whose sample the monitor took (`None`: none in this process yet).
     seen_through: Option<u64>,
     /// The first step of the next cycle, and the cycle it was found for (found once a cycle).
@@ -90,6 +93,7 @@ impl CycleObserver {
             boundary_ports: BoundaryPorts::of(system),
             step_s,
             left_out,
+            cell_minus_judged_n: None,
             seen_through: None,
             next_cycle: None,
             flushed_at: Instant::now(),
@@ -117,6 +121,11 @@ impl Observer for CycleObserver {
         let (from, through) = (history.first_after(self.seen_through), point.step);
         for run in history.between(from, through + 1) {
             self.monitor.effort.take(run.iter().map(|s| s.u));
+            for s in run {
+                let d = s.y - s.judged;
+                let (lo, hi) = self.cell_minus_judged_n.unwrap_or((d, d));
+                self.cell_minus_judged_n = Some((lo.min(d), hi.max(d)));
+            }
         }
         let mut finished = None;
         let mut from_each = from;
@@ -130,7 +139,7 @@ impl Observer for CycleObserver {
             // Every sample before this point's is in the current cycle (the cycle index
             // never falls): only the peak, valley and mean to follow.
             for run in history.between(from, through) {
-                self.monitor.extend_current(run.iter().map(|s| s.y));
+                self.monitor.extend_current(run.iter().map(|s| s.judged));
             }
             from_each = through;
         }
@@ -140,7 +149,7 @@ impl Observer for CycleObserver {
             }
             let ended =
                 self.monitor
-                    .sample_with(history.time_s(step), history.at(step).y, || {
+                    .sample_with(history.time_s(step), history.at(step).judged, || {
                         ports.read(system)
                     })?;
             if ended.is_some() {
@@ -181,14 +190,15 @@ impl Observer for CycleObserver {
 
     fn save(&mut self) -> Result<Option<Vec<u8>>> {
         let written = self.monitor.written()?;
-        postcard::to_allocvec(&(written, &self.monitor))
+        postcard::to_allocvec(&(written, &self.monitor, self.cell_minus_judged_n))
             .map(Some)
             .map_err(|e| state_error(self.name(), e))
     }
 
     fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        let (written, mut monitor): (u64, CycleMonitor) =
+        let (written, mut monitor, difference): (u64, CycleMonitor, Option<(f64, f64)>) =
             postcard::from_bytes(bytes).map_err(|e| state_error(self.name(), e))?;
+        self.cell_minus_judged_n = difference;
         monitor.attach(CsvWriter::resume(&self.path, written)?);
         self.monitor = monitor;
         // Saved at a point it had seen: the resumed run's first stored point is the next.

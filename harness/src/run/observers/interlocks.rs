@@ -67,6 +67,9 @@ impl ProtectionFlags {
             }
             3 => "compression on a tension-only test",
             4 => "the command at u_max for saturation_trip_s",
+            5 => {
+                "the vessel pressure falling below its highest by more than pressure_loss_fraction"
+            }
             _ => "a limit",
         };
         let reason = format!(
