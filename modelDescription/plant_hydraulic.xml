@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{18ba417c-b967-8d02-6937-d3e31329482e}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Servo-hydraulic fatigue testing machine" guid="{5f90f272-16b0-52af-96f7-9e6d989a9793}" description="Servo-valve, compressible oil column, cylinder and specimen (Eq. 6); y = K_sp z, mu = F_H" version="0.1.0" generationTool="fatigue-fmi model-description 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="plant_hydraulic" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -206,95 +206,95 @@
     <ScalarVariable name="v_coulomb" valueReference="45" description="Speed over which the Coulomb force is smoothed, F = F_coulomb tanh(v / v_coulomb)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0" start="0.0001"/>
     </ScalarVariable>
-    <ScalarVariable name="p_set" valueReference="46" description="Autoclave: the test pressure of the vessel the specimen sits in (0 = no vessel); pressurized from atmospheric at t = 0 at p_rate" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa" min="0" start="0"/>
-    </ScalarVariable>
-    <ScalarVariable name="p_rate" valueReference="47" description="Autoclave: the pressurization rate (1 MPa/min = 16 667 Pa/s assumed)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa/s" min="0" start="16666.666666666668"/>
-    </ScalarVariable>
-    <ScalarVariable name="A_rod" valueReference="48" description="Autoclave: the pull rod's cross-section at the seal (a 20 mm rod: 3.14e-4 m2); the pressure pushes it out with p (A_rod - A_balance)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m2" min="0" start="0.00031415926535897936"/>
-    </ScalarVariable>
-    <ScalarVariable name="A_balance" valueReference="49" description="Autoclave: the balance area of a pressure-balanced rod (0 = a plain rod; A_rod = a fully balanced one)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m2" min="0" start="0"/>
-    </ScalarVariable>
-    <ScalarVariable name="F_seal0" valueReference="50" description="Autoclave: the rod seal's friction at atmospheric pressure" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" min="0" start="50"/>
-    </ScalarVariable>
-    <ScalarVariable name="f_seal_p" valueReference="51" description="Autoclave: the seal friction's growth with pressure, F_seal = (F_seal0 + f_seal_p p) tanh(v / v_seal) + c_seal v" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N/Pa" min="0" start="0.000013"/>
-    </ScalarVariable>
-    <ScalarVariable name="v_seal" valueReference="52" description="Autoclave: the speed over which the seal friction is smoothed" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" min="0" start="0.0002"/>
-    </ScalarVariable>
-    <ScalarVariable name="c_seal" valueReference="53" description="Autoclave: the seal's viscous friction" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.s/m" min="0" start="0"/>
-    </ScalarVariable>
-    <ScalarVariable name="cell_inside" valueReference="54" description="Autoclave: the load cell inside the vessel (y is the specimen's force) instead of outside (y = the specimen's force - end load + seal friction)" causality="parameter" variability="fixed" initial="exact">
-      <Boolean start="false"/>
-    </ScalarVariable>
-    <ScalarVariable name="p_loss_time" valueReference="55" description="Autoclave: when the vessel starts to lose pressure (a failed seal; negative: never)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="-1"/>
-    </ScalarVariable>
-    <ScalarVariable name="tau_p_loss" valueReference="56" description="Autoclave: the time constant of the pressure loss" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0" start="10"/>
-    </ScalarVariable>
-    <ScalarVariable name="p_vessel" valueReference="57" description="Autoclave: the vessel pressure (its transducer, read exactly: an idealization)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="Pa"/>
-    </ScalarVariable>
-    <ScalarVariable name="y_specimen" valueReference="58" description="The force the specimen carries, K_load z (what ISO 12108 judges; equals y's true force without a vessel or with the cell inside)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N"/>
-    </ScalarVariable>
-    <ScalarVariable name="u_offset" valueReference="59" description="Null offset added to the command by the drive (servo-valve null bias, drive input offset)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="u_offset" valueReference="46" description="Null offset added to the command by the drive (servo-valve null bias, drive input offset)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="V" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="u_range" valueReference="60" description="Input range of the drive: commands beyond +-u_range are clipped (a servo-valve's rated 10 V; 0 = unlimited)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="u_range" valueReference="47" description="Input range of the drive: commands beyond +-u_range are clipped (a servo-valve's rated 10 V; 0 = unlimited)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="V" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="v_limit" valueReference="61" description="Feasibility: the highest actuator speed at the preload within the drive's limits and +-u_range (K u_range; valve flow at the load pressure; bus voltage); infinite where none is stated" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="m/s"/>
-    </ScalarVariable>
-    <ScalarVariable name="F_limit" valueReference="62" description="Feasibility: the highest force the drive exerts (stall force P_s A, current limit times force constant); infinite where none is stated" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="N"/>
-    </ScalarVariable>
-    <ScalarVariable name="K_load_min" valueReference="63" description="Feasibility: the softest stiffness the command drives during the run: the specimen at its softest in series with k_series and the drive's own stiffness" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="N/m"/>
-    </ScalarVariable>
-    <ScalarVariable name="tau_command" valueReference="64" description="Feasibility: the first-order lag tau of the command's path (Eq. 9)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="s"/>
-    </ScalarVariable>
-    <ScalarVariable name="offset_y" valueReference="65" description="Load-cell zero offset added to y" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="offset_y" valueReference="48" description="Load-cell zero offset added to y" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_y" valueReference="66" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_y" valueReference="49" description="Standard deviation of white load-cell noise on y, one sample per communication step" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_mu" valueReference="67" description="Standard deviation of white noise on the measured actuator signal: on mu in N, on the DC motor's torque in N.m (its mu then carries N times it)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_mu" valueReference="50" description="Standard deviation of white noise on the measured actuator signal: on mu in N, on the DC motor's torque in N.m (its mu then carries N times it)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="noise_seed" valueReference="68" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="noise_seed" valueReference="51" description="Seed of the noise generator (runs repeat exactly)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_time" valueReference="69" description="Fault injection: the communication point from which fault_steps readings of fault_signal are wrong (negative: no fault)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_time" valueReference="52" description="Fault injection: the communication point from which fault_steps readings of fault_signal are wrong (negative: no fault)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="-1"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_steps" valueReference="70" description="Fault injection: how many communication steps the wrong reading lasts" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_steps" valueReference="53" description="Fault injection: how many communication steps the wrong reading lasts" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_signal" valueReference="71" description="Fault injection: 1 = the load cell's y, 2 = the actuator signal mu" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_signal" valueReference="54" description="Fault injection: 1 = the load cell's y, 2 = the actuator signal mu" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_mode" valueReference="72" description="Fault injection: 0 = the reading is fault_value (a dropped sample: 0), 1 = fault_value is added to it (a spike)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_mode" valueReference="55" description="Fault injection: 0 = the reading is fault_value (a dropped sample: 0), 1 = fault_value is added to it (a spike)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="fault_value" valueReference="73" description="Fault injection: the wrong reading, or what is added to the right one" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fault_value" valueReference="56" description="Fault injection: the wrong reading, or what is added to the right one" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="y_faulted" valueReference="74" description="The load cell's y at this communication point is the injected fault's, for evaluation only (the controller never reads it)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="y_faulted" valueReference="57" description="The load cell's y at this communication point is the injected fault's, for evaluation only (the controller never reads it)" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <ScalarVariable name="machine_type" valueReference="75" description="The machine type of this plant (1 = hydraulic, 2 = DC motor, 3 = linear motor): connect it to the controller's input of the same name, which refuses to step when its actuator differs" causality="output" variability="constant" initial="exact">
+    <ScalarVariable name="machine_type" valueReference="58" description="The machine type of this plant (1 = hydraulic, 2 = DC motor, 3 = linear motor): connect it to the controller's input of the same name, which refuses to step when its actuator differs" causality="output" variability="constant" initial="exact">
       <Integer start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_limit" valueReference="59" description="Feasibility: the highest actuator speed at the preload within the drive's limits and +-u_range (K u_range; valve flow at the load pressure; bus voltage); infinite where none is stated" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_limit" valueReference="60" description="Feasibility: the highest force the drive exerts (stall force P_s A, current limit times force constant); infinite where none is stated" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_load_min" valueReference="61" description="Feasibility: the softest stiffness the command drives during the run: the specimen at its softest in series with k_series and the drive's own stiffness" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="N/m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau_command" valueReference="62" description="Feasibility: the first-order lag tau of the command's path (Eq. 9)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="p_set" valueReference="63" description="Autoclave: the test pressure of the vessel the specimen sits in (0 = no vessel); pressurized from atmospheric at t = 0 at p_rate" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="p_rate" valueReference="64" description="Autoclave: the pressurization rate (1 MPa/min = 16 667 Pa/s assumed)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa/s" min="0" start="16666.666666666668"/>
+    </ScalarVariable>
+    <ScalarVariable name="A_rod" valueReference="65" description="Autoclave: the pull rod's cross-section at the seal (a 20 mm rod: 3.14e-4 m2); the pressure pushes it out with p (A_rod - A_balance)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m2" min="0" start="0.00031415926535897936"/>
+    </ScalarVariable>
+    <ScalarVariable name="A_balance" valueReference="66" description="Autoclave: the balance area of a pressure-balanced rod (0 = a plain rod; A_rod = a fully balanced one)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m2" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_seal0" valueReference="67" description="Autoclave: the rod seal's friction at atmospheric pressure" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0" start="50"/>
+    </ScalarVariable>
+    <ScalarVariable name="f_seal_p" valueReference="68" description="Autoclave: the seal friction's growth with pressure, F_seal = (F_seal0 + f_seal_p p) tanh(v / v_seal) + c_seal v" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/Pa" min="0" start="0.000013"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_seal" valueReference="69" description="Autoclave: the speed over which the seal friction is smoothed" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="0" start="0.0002"/>
+    </ScalarVariable>
+    <ScalarVariable name="c_seal" valueReference="70" description="Autoclave: the seal's viscous friction" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="cell_inside" valueReference="71" description="Autoclave: the load cell inside the vessel (y is the specimen's force) instead of outside (y = the specimen's force - end load + seal friction)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="p_loss_time" valueReference="72" description="Autoclave: when the vessel starts to lose pressure (a failed seal; negative: never)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="-1"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau_p_loss" valueReference="73" description="Autoclave: the time constant of the pressure loss" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" start="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="p_vessel" valueReference="74" description="Autoclave: the vessel pressure (its transducer, read exactly: an idealization)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa"/>
+    </ScalarVariable>
+    <ScalarVariable name="y_specimen" valueReference="75" description="The force the specimen carries, K_load z (what ISO 12108 judges; equals y's true force without a vessel or with the cell inside)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -316,24 +316,24 @@
       <Unknown index="76" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="2" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="3" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="4" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="5" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="6" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="7" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="17" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="18" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="19" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="20" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="43" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="58" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="59" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="62" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="63" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="64" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="65" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
-      <Unknown index="75" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 60 61 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="2" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="3" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="4" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="5" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="6" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="7" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="17" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="18" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="19" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="20" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="43" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="58" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="60" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="61" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="62" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="63" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="75" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
+      <Unknown index="76" dependencies="8 9 10 11 12 13 14 15 16 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 45 46 47 48 49 50 51 52 53 54 55 56 57 64 65 66 67 68 69 70 71 72 73 74"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -14,7 +14,8 @@ const MAGIC: &[u8; 8] = b"FMI2STAT";
 /// discretization and per-cycle crack growth, the controller's cached rate filter; 3: the
 /// plants keep their stiffness grid with the state; 4: and the stiffness it was measured at;
 /// 5: the plants' injected sensor fault, the controller's machine_type input; 6: the
-/// controller's two-parameter leakage estimator).
+/// controller's two-parameter leakage estimator; 7: the autoclave: the plants' vessel, the
+/// controller's vessel pressure, rod compensation and seal identification).
 const LAYOUT_VERSION: u32 = 7;
 
 /// A boxed snapshot with a tag that tells this model's states from foreign pointers.

@@ -641,11 +641,8 @@ fn test_spec(planned: &Planned, system: &mut System) -> Result<TestSpec> {
     let amplitude = read_param(system, "A_d")?;
     let mean = read_param(system, "B_d")?;
     // A preload held before the ramp (an autoclave's pressurization) is not evaluated
-    // either; a controller without the parameter holds none.
-    let hold = match system.real_port("controller", "start_hold_cycles") {
-        Ok(port) => system.get(port)?,
-        Err(_) => 0.0,
-    };
+    // either.
+    let hold = read_param(system, "start_hold_cycles")?;
     let ramp = read_param(system, "ramp_cycles")? + hold;
     let estimator_on = {
         let md = system.slave(CONTROLLER).description();

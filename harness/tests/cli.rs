@@ -390,6 +390,7 @@ fn help_explains_every_option() {
 
 /// Kill a run at a random moment after its first checkpoint, check that what it left is valid
 /// CSV up to the last row, resume it, and compare with an uninterrupted run.
+#[cfg(unix)]
 #[test]
 fn a_killed_run_resumes_to_the_same_files() {
     let scenario = workspace().join("scenarios/carbon-steel-accelerated.toml");

@@ -506,6 +506,12 @@ impl ControllerParams {
                 ),
             );
         }
+        if self.seal_identification && self.rod.cell_inside {
+            return refuse(
+                "seal_identification",
+                "identifies the seal's friction from the load cell's reading, and with cell_inside the cell reads the specimen, past the seal: there is nothing to identify (write seal_identification = false; the data sheet's F_seal_hat still corrects mu)".into(),
+            );
+        }
         let memory = self.forgetting_per_cycle * self.kappa_cycles;
         if memory >= 1.0 {
             return refuse(
@@ -598,8 +604,6 @@ static VARIABLES: &[V] = &[
     V::input("y", "N", |m| m.y, |m, v| m.y = v).describe("Measured specimen force (load cell)"),
     V::input("mu", "N", |m| m.mu, |m, v| m.mu = v)
         .describe("Measured actuator force on the load train: F_H, F_L, or N tau_m for the DC motor"),
-    V::input("p_vessel", "Pa", |m| m.p_vessel, |m, v| m.p_vessel = v)
-        .describe("Autoclave: the measured vessel pressure (0 without a vessel): the end load p A_end is added back to y and mu, and its loss trips the protection"),
     V::input("z", "m", |m| m.z, |m, v| m.z = v)
         .describe("Measured load-line displacement (the actuator's LVDT or encoder): E647's compliance method (crack_measurement = 1) regresses it on y each cycle; unused otherwise"),
     V::output("u", "V", |m| m.u)
@@ -609,15 +613,15 @@ static VARIABLES: &[V] = &[
     V::calculated_parameter("h_max", "s", |m| max_step_s(m.params.kappa_p_per_s, m.params.frequency_hz))
         .describe("The longest communication step the law controls: kappa_p h <= 1 and at least 50 samples a load cycle; a longer step is refused at fmi2DoStep"),
     V::output("e0", "N", |m| m.e0)
-        .depends_on(&["y"])
+        .depends_on(&["y", "p_vessel"])
         .describe("Tracking error y_ref - y"),
     V::output("y_cmd", "N", |m| m.y_cmd).describe("Force the law commands: y_ref with the compensator's per-cycle corrections of mean, amplitude and phase (y_ref itself with compensator = 0)"),
     V::output("A_cmd", "N", |m| m.compensator.full_command().amplitude_n()).describe("Amplitude of the commanded force wave at the full test level (A_d unless a compensator corrects it)"),
     V::output("B_cmd", "N", |m| m.compensator.full_command().mean_n).describe("Mean of the commanded force wave (B_d unless a compensator corrects it)"),
     V::output("K_sp_hat", "N/m", |m| m.stiffness_estimate()).describe("Estimated specimen stiffness used by the law (K_sp_nom when the estimator is off)"),
     V::output("theta", "1", |m| m.estimator.theta()).describe("Estimator parameter: a0 in 1/s2 (actuator-force model) or K_m in N/(s.V) (command models)"),
-    V::integer_output("interlock", |m| m.trip().map_or(0, |t| t.trip.code())).describe("Protection: 0 = none tripped; 1 = force above the desired peak by more than force_limit_fraction of the range; 2 = below the desired valley by as much; 3 = compression on a tension-only test (desired valley >= 0) beyond 2 % of the range; 4 = command at u_max for saturation_trip_s; 5 = vessel pressure lost (pressure_loss_fraction). On a trip the controller unloads to the preload B_d in 0.5 s on K_sp_nom and holds it"),
-    V::boolean_output("unloaded", |m| protection::Protection::unloaded(m.trip(), m.elapsed_s)).describe("Protection: a limit tripped and the unload to the preload is done (the master may stop the test)"),
+    V::integer_output("interlock", |m| m.trip().map_or(0, |t| t.trip.code())).depends_on(&["y", "mu", "p_vessel"]).describe("Protection: 0 = none tripped; 1 = force above the desired peak by more than force_limit_fraction of the range; 2 = below the desired valley by as much; 3 = compression on a tension-only test (desired valley >= 0) beyond 2 % of the range; 4 = command at u_max for saturation_trip_s; 5 = vessel pressure lost (pressure_loss_fraction). On a trip the controller unloads to the preload B_d in 0.5 s on K_sp_nom and holds it"),
+    V::boolean_output("unloaded", |m| protection::Protection::unloaded(m.trip(), m.elapsed_s)).depends_on(&["y", "mu", "p_vessel"]).describe("Protection: a limit tripped and the unload to the preload is done (the master may stop the test)"),
     V::output("K_sp_raw", "N/m", |m| m.raw_stiffness_estimate()).describe("The estimator's own stiffness estimate, whether the law uses it or not (K_sp_hat is what the law uses: this, or while it is refused the last one trusted)"),
     V::boolean_output("estimate_refused", |m| m.supervisor.refusing()).describe("The estimate is refused now (outside estimate_band about K_sp_nom, or moving faster than estimate_rate_limit): the law holds the last trusted K_sp_hat and leakage rate"),
     V::integer_output("refused_estimates", |m| m.supervisor.refused_samples().min(i32::MAX as u64) as i32).describe("Samples at which the estimate was refused so far"),
@@ -637,9 +641,6 @@ static VARIABLES: &[V] = &[
     V::parameter("ramp_cycles", "1", |m| m.params.ramp_cycles, |m, v| m.params.ramp_cycles = v)
         .min(0.0)
         .describe("Cycles over which the amplitude rises smoothly from 0 (ISO 12108 smooth start)"),
-    V::parameter("start_hold_cycles", "1", |m| m.params.start_hold_cycles, |m, v| m.params.start_hold_cycles = v)
-        .min(0.0)
-        .describe("Load cycles the preload B_d is held before the ramp starts (an autoclave's pressurization); not evaluated, like the ramp's; the estimator's hold counts from t = 0"),
     V::parameter("K", "m/(s.V)", |m| m.params.velocity_gain_m_per_s_v, |m, v| m.params.velocity_gain_m_per_s_v = v)
         .positive()
         .describe("Gain of the actuator's inner loop, Eq. 9: K_m = K K_sp"),
@@ -732,25 +733,6 @@ static VARIABLES: &[V] = &[
     V::parameter("saturation_trip_s", "s", |m| m.params.saturation_trip_s, |m, v| m.params.saturation_trip_s = v)
         .min(0.0)
         .describe("Protection: the command at u_max this long without a break trips the interlock; 0 = off"),
-    V::parameter("pressure_loss_fraction", "1", |m| m.params.pressure_loss_fraction, |m, v| m.params.pressure_loss_fraction = v)
-        .range(0.0, 1.0)
-        .describe("Protection: the vessel pressure p_vessel falling this fraction below the highest it reached (once that was 1 MPa or more) trips the interlock: a failed seal or a leak; 0 = off"),
-    V::parameter("A_end", "m2", |m| m.params.rod.end_area_m2, |m, v| m.params.rod.end_area_m2 = v)
-        .min(0.0)
-        .describe("Autoclave: the rod's end-load area at the seal from its drawing (A_rod, less a pressure-balanced rod's balance area); the controller adds p_vessel A_end back to y (cell outside) and mu; 0 = none"),
-    V::parameter("F_seal_hat", "N", |m| m.params.rod.seal_friction_n, |m, v| m.params.rod.seal_friction_n = v)
-        .min(0.0)
-        .describe("Autoclave: the rod seal's friction at atmospheric pressure from its data sheet; added back against the reference's motion (0 = none)"),
-    V::parameter("f_seal_hat_p", "N/Pa", |m| m.params.rod.seal_friction_per_pa, |m, v| m.params.rod.seal_friction_per_pa = v)
-        .min(0.0)
-        .describe("Autoclave: the seal friction's growth with pressure from its data sheet, F = F_seal_hat + f_seal_hat_p p_vessel"),
-    V::boolean_parameter("seal_identification", |m| m.params.seal_identification, |m, v| m.params.seal_identification = v)
-        .describe("Autoclave: identify the seal's friction from each load cycle's loop of y + p_vessel A_end against z (least squares of a + K z + F s, s the direction of motion) and add it back from the next cycle on, in place of F_seal_hat + f_seal_hat_p p_vessel"),
-    V::output("F_seal_id", "N", |m| m.seal_friction_n())
-        .depends_on(&["p_vessel"])
-        .describe("Autoclave: the seal friction the controller adds back now (identified, or the data sheet's)"),
-    V::boolean_parameter("cell_inside", |m| m.params.rod.cell_inside, |m, v| m.params.rod.cell_inside = v)
-        .describe("Autoclave: the load cell sits inside the vessel (y is the specimen's force; only mu is corrected)"),
     V::integer_parameter("compensator", |m| m.params.compensator, |m, v| m.params.compensator = v)
         .range(0.0, 2.0)
         .describe("Cycle-by-cycle compensator on top of the law: 0 = none (the paper); 1 = peak-valley compensation (the command's peak and valley move by compensator_gain times the measured peak and valley errors of the last cycle); 2 = amplitude-phase control (the measured first harmonic and mean correct the command's amplitude, phase and mean). Works with the estimator on or off"),
@@ -834,6 +816,31 @@ static VARIABLES: &[V] = &[
     V::integer_input(model_api::MACHINE_TYPE_PORT, |m| m.plant_machine, |m, v| m.plant_machine = v)
         .range(0.0, MachineType::MAX_CODE as f64)
         .describe("The machine type the connected plant declares (its constant output of this name): a step with a type other than `actuator` is refused; 0 = not connected, `actuator` alone decides"),
+    // Appended, so that the variables before keep their value references.
+    V::input("p_vessel", "Pa", |m| m.p_vessel, |m, v| m.p_vessel = v)
+        .describe("Autoclave: the measured vessel pressure (0 without a vessel): the end load p A_end is added back to y and mu, and its loss trips the protection"),
+    V::parameter("pressure_loss_fraction", "1", |m| m.params.pressure_loss_fraction, |m, v| m.params.pressure_loss_fraction = v)
+        .range(0.0, 1.0)
+        .describe("Protection: the vessel pressure p_vessel falling this fraction below the highest it reached (once that was 1 MPa or more) trips the interlock: a failed seal or a leak; 0 = off"),
+    V::parameter("A_end", "m2", |m| m.params.rod.end_area_m2, |m, v| m.params.rod.end_area_m2 = v)
+        .min(0.0)
+        .describe("Autoclave: the rod's end-load area at the seal from its drawing (A_rod, less a pressure-balanced rod's balance area); the controller adds p_vessel A_end back to y (cell outside) and mu; 0 = none"),
+    V::parameter("F_seal_hat", "N", |m| m.params.rod.seal_friction_n, |m, v| m.params.rod.seal_friction_n = v)
+        .min(0.0)
+        .describe("Autoclave: the rod seal's friction at atmospheric pressure from its data sheet; added back against the reference's motion (0 = none)"),
+    V::parameter("f_seal_hat_p", "N/Pa", |m| m.params.rod.seal_friction_per_pa, |m, v| m.params.rod.seal_friction_per_pa = v)
+        .min(0.0)
+        .describe("Autoclave: the seal friction's growth with pressure from its data sheet, F = F_seal_hat + f_seal_hat_p p_vessel"),
+    V::boolean_parameter("seal_identification", |m| m.params.seal_identification, |m, v| m.params.seal_identification = v)
+        .describe("Autoclave: identify the seal's friction from each load cycle's loop of y + p_vessel A_end against z (least squares of a + K z + F s, s the direction of motion) and add it back from the next cycle on, in place of F_seal_hat + f_seal_hat_p p_vessel"),
+    V::output("F_seal_id", "N", |m| m.seal_friction_n())
+        .depends_on(&["p_vessel"])
+        .describe("Autoclave: the seal friction the controller adds back now (identified, or the data sheet's)"),
+    V::boolean_parameter("cell_inside", |m| m.params.rod.cell_inside, |m, v| m.params.rod.cell_inside = v)
+        .describe("Autoclave: the load cell sits inside the vessel (y is the specimen's force; only mu is corrected)"),
+    V::parameter("start_hold_cycles", "1", |m| m.params.start_hold_cycles, |m, v| m.params.start_hold_cycles = v)
+        .min(0.0)
+        .describe("Load cycles the preload B_d is held before the ramp starts (an autoclave's pressurization); not evaluated, like the ramp's; the estimator's hold counts from t = 0"),
 ];
 
 impl Controller {

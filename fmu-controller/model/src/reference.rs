@@ -339,6 +339,21 @@ mod tests {
             assert!((a.force_n - b.force_n).abs() < 1e-6, "{t}");
         }
         assert!(held.is_ramp_cycle(7) && !held.is_ramp_cycle(8));
+        // A hold that ends mid-cycle: the wave keeps its phase from t = 0 (the cycles the
+        // master counts), and the envelope starts from 0 there, so force and rate stay
+        // continuous across the hold's end.
+        let half = Reference {
+            hold_cycles: 2.5,
+            ..paper()
+        };
+        let (before, after) = (half.at(2.5 - 1e-6), half.at(2.5 + 1e-6));
+        assert!((before.force_n - after.force_n).abs() < 1e-3);
+        assert!((before.rate_n_per_s - after.rate_n_per_s).abs() < 1e-3);
+        let later = half.at(2.5 + 3.0 + 0.25);
+        assert!(
+            (later.force_n - (5000.0 + 3000.0 * (std::f64::consts::TAU * 5.75).sin())).abs() < 1e-6
+        );
+        assert!(half.is_ramp_cycle(5) && !half.is_ramp_cycle(6));
     }
 
     #[test]

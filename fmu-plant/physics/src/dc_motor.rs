@@ -301,6 +301,16 @@ impl Actuator<7> for DcMotorParams {
     /// takes; the current limit caps the force at I_max k_i N; the velocity PI's integral is a
     /// position servo of N^2 k_i ki_speed / R (with the gear mesh in series where the backlash
     /// model is on).
+    /// Rigid, the load train moves with the rotor: M_sp + J_m N^2 (with backlash the load
+    /// side alone).
+    fn friction_mass_kg(&self, specimen: &SpecimenParams) -> f64 {
+        if self.backlash_m > 0.0 {
+            specimen.moving_mass_kg
+        } else {
+            specimen.moving_mass_kg + self.rotor_inertia_kg_m2 * self.ratio_rad_per_m.powi(2)
+        }
+    }
+
     fn capability(&self, force_n: f64) -> Capability {
         let n = self.ratio_rad_per_m;
         let current = force_n.abs() / (n * self.torque_constant_n_m_per_a);

@@ -322,11 +322,10 @@ impl SpecimenParams {
         self.coulomb_friction_n > 0.0 || self.vessel.is_on()
     }
 
-    /// The longest RK4 substep the friction laws allow, s: within its smoothing band a
-    /// friction F tanh(v / v_c) is a damper of F / v_c on the moving mass M, which RK4 steps
+    /// The longest RK4 substep the friction laws allow on a moving `mass` (kg), s: within its
+    /// smoothing band a friction F tanh(v / v_c) is a damper of F / v_c on the mass M, which RK4 steps
     /// stably only for dt below about 2.8 M v_c / F (2 here, with a margin).
-    pub fn friction_substep_limit_s(&self) -> f64 {
-        let mass = self.moving_mass_kg;
+    pub fn friction_substep_limit_s(&self, mass: f64) -> f64 {
         let coulomb = if self.coulomb_friction_n > 0.0 {
             2.0 * mass * self.friction_speed_m_per_s / self.coulomb_friction_n
         } else {
@@ -477,6 +476,11 @@ impl Specimen {
             secant: Secant::flat(0.0, stiffness_n_per_m),
             end_of_step: None,
         }
+    }
+
+    /// When the run started, s (the FMU's start time).
+    pub fn start_time_s(&self) -> f64 {
+        self.start_time_s
     }
 
     fn cycles_at(&self, time_s: f64) -> f64 {
@@ -834,6 +838,47 @@ macro_rules! plant_variables {
         <$V>::parameter("v_coulomb", "m/s", |m| m.specimen.friction_speed_m_per_s, |m, v| m.specimen.friction_speed_m_per_s = v)
             .positive()
             .describe("Speed over which the Coulomb force is smoothed, F = F_coulomb tanh(v / v_coulomb)"),
+        <$V>::parameter("u_offset", "V", |m| m.drive.offset_v, |m, v| m.drive.offset_v = v)
+            .describe("Null offset added to the command by the drive (servo-valve null bias, drive input offset)"),
+        <$V>::parameter("u_range", "V", |m| m.drive.range_v, |m, v| m.drive.range_v = v)
+            .min(0.0)
+            .describe("Input range of the drive: commands beyond +-u_range are clipped (a servo-valve's rated 10 V; 0 = unlimited)"),
+        <$V>::parameter("offset_y", "N", |m| m.load.sensor_params.force_offset_n, |m, v| m.load.sensor_params.force_offset_n = v)
+            .describe("Load-cell zero offset added to y"),
+        <$V>::parameter("noise_y", "N", |m| m.load.sensor_params.force_noise, |m, v| m.load.sensor_params.force_noise = v)
+            .min(0.0)
+            .describe("Standard deviation of white load-cell noise on y, one sample per communication step"),
+        <$V>::parameter("noise_mu", "", |m| m.load.sensor_params.actuator_noise, |m, v| m.load.sensor_params.actuator_noise = v)
+            .min(0.0)
+            .describe("Standard deviation of white noise on the measured actuator signal: on mu in N, on the DC motor's torque in N.m (its mu then carries N times it)"),
+        <$V>::integer_parameter("noise_seed", |m| m.load.sensor_params.seed, |m, v| m.load.sensor_params.seed = v)
+            .describe("Seed of the noise generator (runs repeat exactly)"),
+        <$V>::parameter("fault_time", "s", |m| m.load.sensor_params.fault.time_s, |m, v| m.load.sensor_params.fault.time_s = v)
+            .describe("Fault injection: the communication point from which fault_steps readings of fault_signal are wrong (negative: no fault)"),
+        <$V>::integer_parameter("fault_steps", |m| m.load.sensor_params.fault.steps, |m, v| m.load.sensor_params.fault.steps = v)
+            .min(1.0)
+            .describe("Fault injection: how many communication steps the wrong reading lasts"),
+        <$V>::integer_parameter("fault_signal", |m| m.load.sensor_params.fault.signal, |m, v| m.load.sensor_params.fault.signal = v)
+            .range(1.0, 2.0)
+            .describe("Fault injection: 1 = the load cell's y, 2 = the actuator signal mu"),
+        <$V>::integer_parameter("fault_mode", |m| m.load.sensor_params.fault.mode, |m, v| m.load.sensor_params.fault.mode = v)
+            .range(0.0, 1.0)
+            .describe("Fault injection: 0 = the reading is fault_value (a dropped sample: 0), 1 = fault_value is added to it (a spike)"),
+        <$V>::parameter("fault_value", "N", |m| m.load.sensor_params.fault.value_n, |m, v| m.load.sensor_params.fault.value_n = v)
+            .describe("Fault injection: the wrong reading, or what is added to the right one"),
+        <$V>::boolean_output("y_faulted", |m| m.load.force_reading_faulted())
+            .describe("The load cell's y at this communication point is the injected fault's, for evaluation only (the controller never reads it)"),
+        <$V>::integer_constant(model_api::MACHINE_TYPE_PORT, |m| m.machine_code())
+            .describe("The machine type of this plant (1 = hydraulic, 2 = DC motor, 3 = linear motor): connect it to the controller's input of the same name, which refuses to step when its actuator differs"),
+        // Appended, so that the variables before keep their value references.
+        <$V>::calculated_parameter("v_limit", "m/s", |m| m.speed_limit_m_per_s())
+            .describe("Feasibility: the highest actuator speed at the preload within the drive's limits and +-u_range (K u_range; valve flow at the load pressure; bus voltage); infinite where none is stated"),
+        <$V>::calculated_parameter("F_limit", "N", |m| m.capability().force_limit_n)
+            .describe("Feasibility: the highest force the drive exerts (stall force P_s A, current limit times force constant); infinite where none is stated"),
+        <$V>::calculated_parameter("K_load_min", "N/m", |m| m.softest_load_stiffness_n_per_m())
+            .describe("Feasibility: the softest stiffness the command drives during the run: the specimen at its softest in series with k_series and the drive's own stiffness"),
+        <$V>::calculated_parameter("tau_command", "s", |m| m.capability().lag_s)
+            .describe("Feasibility: the first-order lag tau of the command's path (Eq. 9)"),
         <$V>::parameter("p_set", "Pa", |m| m.specimen.vessel.set_pressure_pa, |m, v| m.specimen.vessel.set_pressure_pa = v)
             .min(0.0)
             .describe("Autoclave: the test pressure of the vessel the specimen sits in (0 = no vessel); pressurized from atmospheric at t = 0 at p_rate"),
@@ -869,46 +914,6 @@ macro_rules! plant_variables {
             .describe("Autoclave: the vessel pressure (its transducer, read exactly: an idealization)"),
         <$V>::output("y_specimen", "N", |m| m.force_n())
             .describe("The force the specimen carries, K_load z (what ISO 12108 judges; equals y's true force without a vessel or with the cell inside)"),
-        <$V>::parameter("u_offset", "V", |m| m.drive.offset_v, |m, v| m.drive.offset_v = v)
-            .describe("Null offset added to the command by the drive (servo-valve null bias, drive input offset)"),
-        <$V>::parameter("u_range", "V", |m| m.drive.range_v, |m, v| m.drive.range_v = v)
-            .min(0.0)
-            .describe("Input range of the drive: commands beyond +-u_range are clipped (a servo-valve's rated 10 V; 0 = unlimited)"),
-        <$V>::calculated_parameter("v_limit", "m/s", |m| m.speed_limit_m_per_s())
-            .describe("Feasibility: the highest actuator speed at the preload within the drive's limits and +-u_range (K u_range; valve flow at the load pressure; bus voltage); infinite where none is stated"),
-        <$V>::calculated_parameter("F_limit", "N", |m| m.capability().force_limit_n)
-            .describe("Feasibility: the highest force the drive exerts (stall force P_s A, current limit times force constant); infinite where none is stated"),
-        <$V>::calculated_parameter("K_load_min", "N/m", |m| m.softest_load_stiffness_n_per_m())
-            .describe("Feasibility: the softest stiffness the command drives during the run: the specimen at its softest in series with k_series and the drive's own stiffness"),
-        <$V>::calculated_parameter("tau_command", "s", |m| m.capability().lag_s)
-            .describe("Feasibility: the first-order lag tau of the command's path (Eq. 9)"),
-        <$V>::parameter("offset_y", "N", |m| m.load.sensor_params.force_offset_n, |m, v| m.load.sensor_params.force_offset_n = v)
-            .describe("Load-cell zero offset added to y"),
-        <$V>::parameter("noise_y", "N", |m| m.load.sensor_params.force_noise, |m, v| m.load.sensor_params.force_noise = v)
-            .min(0.0)
-            .describe("Standard deviation of white load-cell noise on y, one sample per communication step"),
-        <$V>::parameter("noise_mu", "", |m| m.load.sensor_params.actuator_noise, |m, v| m.load.sensor_params.actuator_noise = v)
-            .min(0.0)
-            .describe("Standard deviation of white noise on the measured actuator signal: on mu in N, on the DC motor's torque in N.m (its mu then carries N times it)"),
-        <$V>::integer_parameter("noise_seed", |m| m.load.sensor_params.seed, |m, v| m.load.sensor_params.seed = v)
-            .describe("Seed of the noise generator (runs repeat exactly)"),
-        <$V>::parameter("fault_time", "s", |m| m.load.sensor_params.fault.time_s, |m, v| m.load.sensor_params.fault.time_s = v)
-            .describe("Fault injection: the communication point from which fault_steps readings of fault_signal are wrong (negative: no fault)"),
-        <$V>::integer_parameter("fault_steps", |m| m.load.sensor_params.fault.steps, |m, v| m.load.sensor_params.fault.steps = v)
-            .min(1.0)
-            .describe("Fault injection: how many communication steps the wrong reading lasts"),
-        <$V>::integer_parameter("fault_signal", |m| m.load.sensor_params.fault.signal, |m, v| m.load.sensor_params.fault.signal = v)
-            .range(1.0, 2.0)
-            .describe("Fault injection: 1 = the load cell's y, 2 = the actuator signal mu"),
-        <$V>::integer_parameter("fault_mode", |m| m.load.sensor_params.fault.mode, |m, v| m.load.sensor_params.fault.mode = v)
-            .range(0.0, 1.0)
-            .describe("Fault injection: 0 = the reading is fault_value (a dropped sample: 0), 1 = fault_value is added to it (a spike)"),
-        <$V>::parameter("fault_value", "N", |m| m.load.sensor_params.fault.value_n, |m, v| m.load.sensor_params.fault.value_n = v)
-            .describe("Fault injection: the wrong reading, or what is added to the right one"),
-        <$V>::boolean_output("y_faulted", |m| m.load.force_reading_faulted())
-            .describe("The load cell's y at this communication point is the injected fault's, for evaluation only (the controller never reads it)"),
-        <$V>::integer_constant(model_api::MACHINE_TYPE_PORT, |m| m.machine_code())
-            .describe("The machine type of this plant (1 = hydraulic, 2 = DC motor, 3 = linear motor): connect it to the controller's input of the same name, which refuses to step when its actuator differs"),
         ]
     };
 }

@@ -73,6 +73,12 @@ pub trait Actuator<const N: usize>:
         DEFAULT_MAX_SUBSTEP_S
     }
 
+    /// The mass the friction on the load train moves with, kg (what bounds its substep):
+    /// the load train's own, unless the drive moves rigidly with it.
+    fn friction_mass_kg(&self, specimen: &SpecimenParams) -> f64 {
+        specimen.moving_mass_kg
+    }
+
     /// The right-hand side x' = f(x, u) at load stiffness `k_sp`, for the RK4 substeps,
     /// with the specimen's friction on the moving mass ([`SpecimenParams::friction_n`]).
     fn derivatives(&self, specimen: &SpecimenParams, x: &[f64; N], u: f64, k_sp: f64) -> [f64; N];
@@ -234,7 +240,7 @@ impl<A: Actuator<N>, const N: usize> Model for Plant<A, N> {
 
     fn initialize(&mut self, start_time_s: f64) -> Result<(), ModelError> {
         self.specimen.vessel.validate()?;
-        self.specimen.vessel_pressure_pa = self.specimen.vessel.pressure_pa(start_time_s);
+        self.specimen.vessel_pressure_pa = self.specimen.vessel.pressure_pa(0.0);
         let k_sp = self.load.initialize(&self.specimen, start_time_s)?;
         let k_load = self.specimen.load_stiffness(k_sp);
         self.state = self.actuator.equilibrium(&self.specimen, k_load)?;
@@ -246,13 +252,19 @@ impl<A: Actuator<N>, const N: usize> Model for Plant<A, N> {
         let k_sp = self
             .specimen
             .load_stiffness(self.load.stiffness_for_step(time_s, step_s));
-        self.specimen.vessel_pressure_pa = self.specimen.vessel.pressure_pa(time_s + 0.5 * step_s);
+        // The vessel's clock starts with the run, as the specimen's does.
+        let since_start_s = time_s - self.load.specimen().start_time_s();
+        self.specimen.vessel_pressure_pa = self
+            .specimen
+            .vessel
+            .pressure_pa(since_start_s + 0.5 * step_s);
         let (actuator, specimen) = (&self.actuator, &self.specimen);
         let u = self.drive.applied(self.u);
         let substep = (actuator.nonlinear() || specimen.has_friction()).then(|| {
+            let mass = actuator.friction_mass_kg(specimen);
             actuator
                 .max_substep_s()
-                .min(specimen.friction_substep_limit_s())
+                .min(specimen.friction_substep_limit_s(mass))
         });
         self.state = match substep {
             Some(max_substep_s) => {
@@ -277,7 +289,7 @@ impl<A: Actuator<N>, const N: usize> Model for Plant<A, N> {
                 })?,
         };
         let force = k_sp * self.state[A::DISPLACEMENT];
-        self.specimen.vessel_pressure_pa = self.specimen.vessel.pressure_pa(time_s + step_s);
+        self.specimen.vessel_pressure_pa = self.specimen.vessel.pressure_pa(since_start_s + step_s);
         self.load
             .finish_step(time_s + step_s, step_s, force, &self.state)
     }

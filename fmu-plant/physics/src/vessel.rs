@@ -96,7 +96,7 @@ impl VesselParams {
         Ok(())
     }
 
-    /// The vessel pressure at `time_s`, Pa.
+    /// The vessel pressure `time_s` after the run's start, Pa (atmospheric at the start).
     pub fn pressure_pa(&self, time_s: f64) -> f64 {
         if !self.is_on() {
             return 0.0;

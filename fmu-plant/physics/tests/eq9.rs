@@ -138,7 +138,7 @@ fn drive_stiffness_n_per_m<M: Model>() -> f64 {
 /// drive's own lag beyond tau (valve, current loop), well under this at 0.1-10 Hz.
 const TOLERANCE: f64 = 0.01;
 
-/// Runs the frequency response of every plant it visits against its row of [`BOUNDS`].
+/// Runs the frequency response of every plant it visits against Eq. 9 on its series stiffness.
 struct FollowsEq9(Vec<&'static str>);
 
 impl ModelVisitor for FollowsEq9 {

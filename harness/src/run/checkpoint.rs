@@ -25,6 +25,7 @@ use crate::scenario::Scenario;
 /// 6: the plants' FMU states hold their stiffness grid.
 /// 7: a run without the figure keeps no figure data ([`Meta::figure`]).
 /// 8: the observers' states are keyed by the observer's name.
+/// 9: the cycle observer keeps the cell-minus-specimen range (`[iso] judge`).
 pub const VERSION: u32 = 9;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

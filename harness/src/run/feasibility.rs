@@ -95,8 +95,11 @@ pub fn assess(program: LoadProgram, limits: FrameLimits) -> Vec<Check> {
         ("force", "N", force, limits.force_limit_n),
     ]
     .into_iter()
+    // A limit not stated (infinite) is not checked; a need that cannot be met at all
+    // (infinite: a load path of no stiffness) is beyond any limit; one that cannot be
+    // computed (NaN) is not checked.
     .filter(|(_, _, needed, available)| {
-        available.is_finite() && *available > 0.0 && needed.is_finite()
+        available.is_finite() && *available > 0.0 && !needed.is_nan()
     })
     .map(|(quantity, unit, needed, available)| Check::new(quantity, unit, needed, available))
     .collect()
