@@ -10,6 +10,7 @@ pub mod linear_motor;
 pub mod load_train;
 pub mod plant;
 pub mod sensors;
+pub mod smooth;
 pub mod specimen;
 pub mod vessel;
 

@@ -15,7 +15,7 @@
 use model_api::ModelError;
 use serde::{Deserialize, Serialize};
 
-use crate::load_train::tanh;
+use crate::smooth::tanh;
 
 /// The vessel, its seal and where the load cell sits; `set_pressure_pa = 0` is no vessel.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
