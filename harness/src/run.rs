@@ -1047,8 +1047,13 @@ fn conclude(
             Some(m) => m.entry().name.to_string(),
             None => format!("{} machine", scenario.plant.name()),
         };
+        // Where the specimen's force is judged, the figure's y is that force, not the cell's.
+        let judged = match scenario.iso.judge.unwrap_or_default() {
+            Judged::Cell => "",
+            Judged::Specimen => " (y: the specimen's force)",
+        };
         let title = format!(
-            "{} on {machine}, estimator {} - max range error {:.3} %, ISO 12108 {}",
+            "{} on {machine}, estimator {} - max range error {:.3} %, ISO 12108 {}{judged}",
             scenario.name,
             if test.estimator_on { "on" } else { "off" },
             summary.max_range_error_pct,
