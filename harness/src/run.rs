@@ -769,6 +769,7 @@ fn record(
         injected_fault: injected_fault_steps(scenario, planned.plant_fmu, plan.step_s),
         planned: plan,
         figure: planned.keeps_figure,
+        judging_the_specimen: scenario.iso.judge == Some(Judged::Specimen),
         background_writers: !options.lean,
         extra: &options.observers,
         waveforms: (!options.lean).then(|| {

@@ -203,6 +203,7 @@ fn recording(system: &mut System, dir: &Path, limits: &Limits) -> Recording {
                 frequency_hz: 1.0,
             },
             figure: true,
+            judging_the_specimen: false,
             waveforms: None,
             background_writers: true,
         },

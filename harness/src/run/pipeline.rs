@@ -83,6 +83,7 @@ impl Recording {
                 system,
                 step_s,
                 spec.injected_fault,
+                spec.judging_the_specimen,
             ),
             others,
             figure: spec

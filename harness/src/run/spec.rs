@@ -25,6 +25,9 @@ pub struct RecordingSpec<'l> {
     pub planned: StepPlan,
     /// Keep the figure's data.
     pub figure: bool,
+    /// The judged force is the specimen's, not the cell's reading (`[iso] judge`): the cycle
+    /// observer follows their difference.
+    pub judging_the_specimen: bool,
     /// The cycles kept at full rate in waveforms.csv, and the test frequency that numbers
     /// them; `None`: no waveforms.csv.
     pub waveforms: Option<(WaveformSchedule, f64)>,

@@ -27,8 +27,9 @@ pub struct CycleObserver {
     /// evaluation, which judges the force the specimen carried, not a reading known false.
     left_out: Option<(u64, u64)>,
     /// The least and largest y - judged force of the run so far, N (the load cell's
-    /// reading against the specimen's force, where the specimen is judged).
+    /// reading against the specimen's force); followed only where the specimen is judged.
     pub cell_minus_judged_n: Option<(f64, f64)>,
+    follows_difference: bool,
     /// The last point whose sample the monitor took (`None`: none in this process yet).
     seen_through: Option<u64>,
     /// The first step of the next cycle, and the cycle it was found for (found once a cycle).
@@ -86,6 +87,7 @@ impl CycleObserver {
         system: &System,
         step_s: f64,
         left_out: Option<(u64, u64)>,
+        follows_difference: bool,
     ) -> Self {
         Self {
             monitor,
@@ -94,6 +96,7 @@ impl CycleObserver {
             step_s,
             left_out,
             cell_minus_judged_n: None,
+            follows_difference,
             seen_through: None,
             next_cycle: None,
             flushed_at: Instant::now(),
@@ -121,10 +124,13 @@ impl Observer for CycleObserver {
         let (from, through) = (history.first_after(self.seen_through), point.step);
         for run in history.between(from, through + 1) {
             self.monitor.effort.take(run.iter().map(|s| s.u));
-            for s in run {
-                let d = s.y - s.judged;
-                let (lo, hi) = self.cell_minus_judged_n.unwrap_or((d, d));
-                self.cell_minus_judged_n = Some((lo.min(d), hi.max(d)));
+            // Judging the cell, the judged force is y itself: nothing to follow.
+            if self.follows_difference {
+                for s in run {
+                    let d = s.y - s.judged;
+                    let (lo, hi) = self.cell_minus_judged_n.unwrap_or((d, d));
+                    self.cell_minus_judged_n = Some((lo.min(d), hi.max(d)));
+                }
             }
         }
         let mut finished = None;
